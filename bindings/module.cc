@@ -1,0 +1,13 @@
+// The Python extension copac_cpp._core: one bind_<area>.cc per cpp/ area.
+#include <pybind11/pybind11.h>
+
+#include "bind.h"
+#include "sim/mujoco_guard.h"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "copac C++ core: neural networks, tasks (and later brains, SAC, CopAC)";
+  // MuJoCo's default error handler exits the process; replace it before anything loads a model
+  copac::sim::InstallMujocoHandlers();
+  copac::bindings::BindNn(m);
+  copac::bindings::BindSim(m);
+}

@@ -1,0 +1,29 @@
+# copac::core: everything that runs per step or per gradient update. No Python here.
+add_library(copac_core STATIC
+  nn/activation.cc
+  nn/mlp.cc
+  nn/adam.cc
+  nn/binary_io.cc
+  sim/task.cc
+  sim/mujoco_guard.cc
+  sim/mujoco_task.cc
+  sim/registry.cc
+  sim/tasks/pendulum.cc
+  sim/tasks/inverted_double_pendulum.cc
+  sim/tasks/reacher.cc
+  sim/tasks/swimmer.cc
+  sim/tasks/myo_task.cc
+  sim/tasks/myo_elbow_pose.cc
+  sim/tasks/myo_hand_reach.cc
+)
+add_library(copac::core ALIAS copac_core)
+target_include_directories(copac_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(copac_core PUBLIC Eigen3::Eigen mujoco::mujoco)
+target_compile_options(copac_core PRIVATE -Wall -Wextra)
+# Eigen's matrix product takes its packing buffers (up to ~kc x 512 floats at our widths) from
+# the stack below this limit and from the heap above it; 2 MiB keeps every product at the
+# SPEC's sizes off the heap, so forward and backward passes do not allocate.
+target_compile_definitions(copac_core PUBLIC EIGEN_STACK_ALLOCATION_LIMIT=2097152)
+if(COPAC_NATIVE)
+  target_compile_options(copac_core PUBLIC -march=native)
+endif()

@@ -1,0 +1,83 @@
+#include "nn/adam.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace copac::nn {
+
+void AdamSettings::Validate() const {
+  auto check = [](bool ok, const char* field, float value, const char* expected) {
+    if (!ok) {
+      throw std::invalid_argument(std::string("AdamSettings.") + field + " should be " + expected +
+                                  ", got " + std::to_string(value));
+    }
+  };
+  check(std::isfinite(lr) && lr > 0, "lr", lr, "a positive number");
+  check(beta1 >= 0 && beta1 < 1, "beta1", beta1, "in [0, 1)");
+  check(beta2 >= 0 && beta2 < 1, "beta2", beta2, "in [0, 1)");
+  check(std::isfinite(eps) && eps > 0, "eps", eps, "a positive number");
+  check(std::isfinite(weight_decay) && weight_decay >= 0, "weight_decay", weight_decay, ">= 0");
+}
+
+Adam::Adam(AdamSettings settings, Eigen::Index num_params) : settings_(settings) {
+  settings_.Validate();
+  m_ = Vector::Zero(num_params);
+  v_ = Vector::Zero(num_params);
+  scratch_ = Vector::Zero(num_params);
+}
+
+void Adam::set_lr(float lr) {
+  AdamSettings s = settings_;
+  s.lr = lr;
+  s.Validate();
+  settings_ = s;
+}
+
+void Adam::Reset() {
+  m_.setZero();
+  v_.setZero();
+  t_ = 0;
+}
+
+void Adam::Step(Eigen::Ref<Vector> params, const Eigen::Ref<const Vector>& grads) {
+  if (params.size() != m_.size() || grads.size() != m_.size()) {
+    throw std::invalid_argument("Adam::Step expects " + std::to_string(m_.size()) +
+                                " parameters and gradients, got " + std::to_string(params.size()) +
+                                " and " + std::to_string(grads.size()));
+  }
+  ++t_;
+  const float b1 = settings_.beta1, b2 = settings_.beta2;
+  const double bias1 = 1.0 - std::pow(static_cast<double>(b1), static_cast<double>(t_));
+  const double bias2 = 1.0 - std::pow(static_cast<double>(b2), static_cast<double>(t_));
+  const float step_size = static_cast<float>(settings_.lr / bias1);
+  const float inv_sqrt_bias2 = static_cast<float>(1.0 / std::sqrt(bias2));
+  if (settings_.weight_decay != 0.0f) {
+    scratch_ = grads + settings_.weight_decay * params;
+  } else {
+    scratch_ = grads;
+  }
+  m_ = b1 * m_ + (1.0f - b1) * scratch_;
+  v_ = b2 * v_ + (1.0f - b2) * scratch_.cwiseAbs2();
+  params.array() -= step_size * m_.array() / (v_.array().sqrt() * inv_sqrt_bias2 + settings_.eps);
+}
+
+void Adam::Serialize(BinaryWriter& out) const {
+  out.WriteU64(static_cast<uint64_t>(m_.size()));
+  out.WriteU64(static_cast<uint64_t>(t_));
+  out.WriteFloats(m_.data(), m_.size());
+  out.WriteFloats(v_.data(), v_.size());
+}
+
+void Adam::Deserialize(BinaryReader& in) {
+  const uint64_t n = in.ReadU64();
+  if (n != static_cast<uint64_t>(m_.size())) {
+    throw std::runtime_error(in.context() + ": Adam state holds " + std::to_string(n) +
+                             " moments, the network has " + std::to_string(m_.size()) + " parameters");
+  }
+  t_ = static_cast<long>(in.ReadU64());
+  in.ReadFloats(m_.data(), n);
+  in.ReadFloats(v_.data(), n);
+}
+
+}  // namespace copac::nn

@@ -1,0 +1,179 @@
+#include "nn/mlp.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace copac::nn {
+
+void MlpSettings::Validate() const {
+  if (sizes.size() < 2) {
+    throw std::invalid_argument("MlpSettings.sizes should list at least input and output widths, got " +
+                                std::to_string(sizes.size()) + " entries");
+  }
+  for (size_t i = 0; i < sizes.size(); ++i) {
+    if (sizes[i] <= 0) {
+      throw std::invalid_argument("MlpSettings.sizes[" + std::to_string(i) +
+                                  "] should be positive, got " + std::to_string(sizes[i]));
+    }
+  }
+}
+
+Mlp::Mlp(MlpSettings settings) : settings_(std::move(settings)) {
+  settings_.Validate();
+  const int layers = num_layers();
+  int offset = 0;
+  for (int l = 0; l < layers; ++l) {
+    weight_offset_.push_back(offset);
+    offset += settings_.sizes[l] * settings_.sizes[l + 1];
+    bias_offset_.push_back(offset);
+    offset += settings_.sizes[l + 1];
+  }
+  params_ = Vector::Zero(offset);
+  grads_ = Vector::Zero(offset);
+  z_.resize(layers);
+  a_.resize(layers);
+  delta_.resize(layers);
+}
+
+void Mlp::InitUniform(std::mt19937_64& rng) {
+  for (int l = 0; l < num_layers(); ++l) {
+    const float bound = 1.0f / std::sqrt(static_cast<float>(settings_.sizes[l]));
+    std::uniform_real_distribution<float> dist(-bound, bound);
+    auto w = weight(l);
+    for (Eigen::Index i = 0; i < w.size(); ++i) w.data()[i] = dist(rng);
+    auto b = bias(l);
+    for (Eigen::Index i = 0; i < b.size(); ++i) b[i] = dist(rng);
+  }
+}
+
+Eigen::Map<Matrix> Mlp::weight(int layer) {
+  return {params_.data() + weight_offset_[layer], settings_.sizes[layer + 1], settings_.sizes[layer]};
+}
+Eigen::Map<const Matrix> Mlp::weight(int layer) const {
+  return {params_.data() + weight_offset_[layer], settings_.sizes[layer + 1], settings_.sizes[layer]};
+}
+Eigen::Map<Vector> Mlp::bias(int layer) {
+  return {params_.data() + bias_offset_[layer], settings_.sizes[layer + 1]};
+}
+Eigen::Map<const Vector> Mlp::bias(int layer) const {
+  return {params_.data() + bias_offset_[layer], settings_.sizes[layer + 1]};
+}
+
+void Mlp::SetParameters(const Eigen::Ref<const Vector>& values) {
+  if (values.size() != params_.size()) {
+    throw std::invalid_argument("Mlp parameters should have size " + std::to_string(params_.size()) +
+                                ", got " + std::to_string(values.size()));
+  }
+  params_ = values;
+}
+
+const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& x) {
+  if (x.cols() != input_size()) {
+    throw std::invalid_argument("Mlp input should have " + std::to_string(input_size()) +
+                                " columns, got " + std::to_string(x.cols()));
+  }
+  input_ = x;  // resizes only when the batch size changes
+  for (int l = 0; l < num_layers(); ++l) {
+    const Matrix& in = l == 0 ? input_ : a_[l - 1];
+    Matrix& z = z_[l];
+    z.resize(in.rows(), settings_.sizes[l + 1]);
+    z.noalias() = in * weight(l).transpose();
+    z.rowwise() += bias(l).transpose();
+    ApplyActivation(LayerActivation(l), z, a_[l]);
+  }
+  return a_.back();
+}
+
+const Matrix& Mlp::Backward(const Eigen::Ref<const Matrix>& grad_out) {
+  return BackwardImpl(grad_out, true);
+}
+
+const Matrix& Mlp::InputGradient(const Eigen::Ref<const Matrix>& grad_out) {
+  return BackwardImpl(grad_out, false);
+}
+
+const Matrix& Mlp::BackwardImpl(const Eigen::Ref<const Matrix>& grad_out, bool param_grads) {
+  const int last = num_layers() - 1;
+  if (grad_out.rows() != a_[last].rows() || grad_out.cols() != output_size()) {
+    throw std::invalid_argument("Mlp backward gradient should be " + std::to_string(a_[last].rows()) +
+                                " x " + std::to_string(output_size()) + " (the last forward batch), got " +
+                                std::to_string(grad_out.rows()) + " x " + std::to_string(grad_out.cols()));
+  }
+  delta_[last] = grad_out;
+  for (int l = last; l >= 0; --l) {
+    Matrix& delta = delta_[l];  // dL/da_l, turned into dL/dz_l in place
+    MultiplyByDerivative(LayerActivation(l), z_[l], a_[l], delta);
+    const Matrix& in = l == 0 ? input_ : a_[l - 1];
+    if (param_grads) {
+      Eigen::Map<Matrix> dw(grads_.data() + weight_offset_[l], settings_.sizes[l + 1], settings_.sizes[l]);
+      dw.noalias() = delta.transpose() * in;
+      Eigen::Map<Vector> db(grads_.data() + bias_offset_[l], settings_.sizes[l + 1]);
+      db.noalias() = delta.colwise().sum().transpose();
+    }
+    Matrix& next = l == 0 ? grad_input_ : delta_[l - 1];
+    next.resize(delta.rows(), settings_.sizes[l]);
+    next.noalias() = delta * weight(l);
+  }
+  return grad_input_;
+}
+
+void Mlp::Serialize(BinaryWriter& out) const {
+  out.WriteU32(static_cast<uint32_t>(settings_.sizes.size()));
+  for (int size : settings_.sizes) out.WriteI32(size);
+  out.WriteI32(static_cast<int32_t>(settings_.hidden));
+  out.WriteI32(static_cast<int32_t>(settings_.output));
+  out.WriteU64(static_cast<uint64_t>(params_.size()));
+  out.WriteFloats(params_.data(), params_.size());
+}
+
+Mlp Mlp::Deserialize(BinaryReader& in) {
+  MlpSettings settings;
+  const uint32_t count = in.ReadU32();
+  if (count < 2 || count > 64) {
+    throw std::runtime_error(in.context() + ": implausible MLP layer count " + std::to_string(count));
+  }
+  for (uint32_t i = 0; i < count; ++i) settings.sizes.push_back(in.ReadI32());
+  auto read_activation = [&in]() {
+    const int32_t code = in.ReadI32();
+    if (code < 0 || code > static_cast<int32_t>(Activation::kSilu)) {
+      throw std::runtime_error(in.context() + ": unknown activation code " + std::to_string(code));
+    }
+    return static_cast<Activation>(code);
+  };
+  settings.hidden = read_activation();
+  settings.output = read_activation();
+  try {
+    settings.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(in.context() + ": " + e.what());
+  }
+  Mlp mlp(settings);
+  const uint64_t n = in.ReadU64();
+  if (n != static_cast<uint64_t>(mlp.params_.size())) {
+    throw std::runtime_error(in.context() + ": MLP stores " + std::to_string(n) +
+                             " parameters, its architecture needs " + std::to_string(mlp.params_.size()));
+  }
+  in.ReadFloats(mlp.params_.data(), n);
+  return mlp;
+}
+
+namespace {
+constexpr char kMlpMagic[9] = "COPACMLP";
+constexpr uint32_t kMlpVersion = 1;
+}  // namespace
+
+void Mlp::Save(const std::string& path) const {
+  BinaryWriter out;
+  Serialize(out);
+  WriteChecksummedFile(path, kMlpMagic, kMlpVersion, out.bytes());
+}
+
+Mlp Mlp::Load(const std::string& path) {
+  uint32_t version = 0;
+  BinaryReader in(ReadChecksummedFile(path, kMlpMagic, kMlpVersion, &version), "MLP file '" + path + "'");
+  Mlp mlp = Deserialize(in);
+  in.ExpectEnd();
+  return mlp;
+}
+
+}  // namespace copac::nn

@@ -1,0 +1,84 @@
+#include "sim/mujoco_task.h"
+
+#include <cstring>
+#include <fstream>
+
+#include "sim/mujoco_guard.h"
+
+namespace copac::sim {
+
+mjModel* MujocoTask::LoadModel(const std::string& path) {
+  InstallMujocoHandlers();
+  if (!std::ifstream(path).good()) {
+    throw ModelFileNotFound("model file not found: '" + path +
+                             "' (run `python -m copac_cpp.assets` to install the task models)");
+  }
+  char error[1024] = "";
+  mjModel* model = mj_loadXML(path.c_str(), nullptr, error, sizeof error);
+  if (!model) throw MujocoError("cannot load '" + path + "': " + error);
+  return model;
+}
+
+TaskSpec MujocoTask::WithDt(TaskSpec spec, const mjModel* model, int frame_skip) {
+  spec.dt = model->opt.timestep * frame_skip;
+  return spec;
+}
+
+MujocoTask::MujocoTask(TaskSpec spec, const std::string& model_path, int frame_skip)
+    : MujocoTask(std::move(spec), LoadModel(model_path), frame_skip) {}
+
+MujocoTask::MujocoTask(TaskSpec spec, mjModel* model, int frame_skip)
+    : Task(WithDt(std::move(spec), model, frame_skip)), model_(model), frame_skip_(frame_skip) {
+  data_.reset(mj_makeData(model_.get()));
+  if (!data_) throw MujocoError("mj_makeData failed for task " + this->spec().id);
+  if (model_->nu != this->spec().act_dim) {
+    throw MujocoError(this->spec().id + ": model has " + std::to_string(model_->nu) +
+                      " actuators, the task expects " + std::to_string(this->spec().act_dim));
+  }
+}
+
+void MujocoTask::GetState(Eigen::Ref<Vec> qpos, Eigen::Ref<Vec> qvel) const {
+  if (qpos.size() != model_->nq || qvel.size() != model_->nv) {
+    throw std::invalid_argument("GetState expects qpos.size " + std::to_string(model_->nq) +
+                                " and qvel.size " + std::to_string(model_->nv));
+  }
+  std::memcpy(qpos.data(), data_->qpos, sizeof(double) * model_->nq);
+  std::memcpy(qvel.data(), data_->qvel, sizeof(double) * model_->nv);
+}
+
+bool MujocoTask::Simulate(const double* ctrl) {
+  const bool stable = StepPhysics(ctrl);
+  mj_rnePostConstraint(model_.get(), data_.get());
+  return stable;
+}
+
+bool MujocoTask::StepPhysics(const double* ctrl) {
+  mjData* data = data_.get();
+  const int bad_before = data->warning[mjWARN_BADQPOS].number + data->warning[mjWARN_BADQVEL].number +
+                         data->warning[mjWARN_BADQACC].number;
+  std::memcpy(data->ctrl, ctrl, sizeof(double) * model_->nu);
+  for (int i = 0; i < frame_skip_; ++i) mj_step(model_.get(), data);
+  const int bad_after = data->warning[mjWARN_BADQPOS].number + data->warning[mjWARN_BADQVEL].number +
+                        data->warning[mjWARN_BADQACC].number;
+  return bad_after == bad_before;
+}
+
+void MujocoTask::SetQposQvel(const double* qpos, const double* qvel) {
+  std::memcpy(data_->qpos, qpos, sizeof(double) * model_->nq);
+  std::memcpy(data_->qvel, qvel, sizeof(double) * model_->nv);
+  mj_forward(model_.get(), data_.get());
+}
+
+namespace {
+int IdOrThrow(const mjModel* m, int type, const char* kind, const char* name) {
+  const int id = mj_name2id(m, type, name);
+  if (id < 0) throw MujocoError(std::string("model has no ") + kind + " named '" + name + "'");
+  return id;
+}
+}  // namespace
+
+int MujocoTask::BodyId(const char* name) const { return IdOrThrow(m(), mjOBJ_BODY, "body", name); }
+int MujocoTask::SiteId(const char* name) const { return IdOrThrow(m(), mjOBJ_SITE, "site", name); }
+int MujocoTask::JointId(const char* name) const { return IdOrThrow(m(), mjOBJ_JOINT, "joint", name); }
+
+}  // namespace copac::sim

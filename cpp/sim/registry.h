@@ -1,0 +1,26 @@
+// Task registry: creates a C++ task from its Gymnasium / MyoSuite id.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/task.h"
+
+namespace copac::sim {
+
+// model_root holds the third-party model files laid out as
+//   <model_root>/gymnasium/*.xml            (Gymnasium's MuJoCo assets)
+//   <model_root>/myosuite/...               (MyoSuite's envs/myo/assets and simhive/myo_sim)
+// Throws std::invalid_argument for an unknown id (listing the known ones), and
+// ModelFileNotFound / MujocoError if the model cannot be loaded.
+std::unique_ptr<Task> MakeTask(const std::string& id, const std::string& model_root);
+
+// The ids MakeTask knows, in the order of SPEC section 2.
+std::vector<std::string> TaskIds();
+
+// COPAC_MODEL_ROOT if set, else $HOME/.cache/copac/models (where `python -m copac_cpp.assets`
+// installs them); for C++ programs that have no Python to ask.
+std::string DefaultModelRoot();
+
+}  // namespace copac::sim

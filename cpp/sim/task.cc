@@ -1,0 +1,60 @@
+#include "sim/task.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace copac::sim {
+
+void Task::CheckVector(const Eigen::Ref<const Vec>& v, int size, const char* what) {
+  if (v.size() != size) {
+    throw std::invalid_argument(std::string(what) + ".size should be " + std::to_string(size) +
+                                ", got " + std::to_string(v.size()));
+  }
+  for (int i = 0; i < size; ++i) {
+    if (!std::isfinite(v[i])) {
+      throw std::invalid_argument(std::string(what) + "[" + std::to_string(i) + "] is not finite (" +
+                                  std::to_string(v[i]) + ")");
+    }
+  }
+}
+
+void Task::Reset(uint64_t seed, Eigen::Ref<Vec> obs) {
+  if (obs.size() != spec_.obs_dim) {
+    throw std::invalid_argument("obs.size should be " + std::to_string(spec_.obs_dim) + ", got " +
+                                std::to_string(obs.size()));
+  }
+  rng_.seed(seed);
+  DoReset(rng_, obs.data());
+  elapsed_steps_ = 0;
+  active_ = true;
+}
+
+StepResult Task::Step(const Eigen::Ref<const Vec>& action, Eigen::Ref<Vec> obs) {
+  if (!active_) {
+    throw std::logic_error(spec_.id + ": Step called without an active episode; call Reset first");
+  }
+  CheckVector(action, spec_.act_dim, "action");
+  if (obs.size() != spec_.obs_dim) {
+    throw std::invalid_argument("obs.size should be " + std::to_string(spec_.obs_dim) + ", got " +
+                                std::to_string(obs.size()));
+  }
+  StepResult result = DoStep(action.data(), obs.data());
+  ++elapsed_steps_;
+  if (elapsed_steps_ >= spec_.max_episode_steps || result.unstable) result.truncated = true;
+  if (result.terminated || result.truncated) active_ = false;
+  return result;
+}
+
+void Task::SetState(const Eigen::Ref<const Vec>& qpos, const Eigen::Ref<const Vec>& qvel,
+                    Eigen::Ref<Vec> obs) {
+  CheckVector(qpos, nq(), "qpos");
+  CheckVector(qvel, nv(), "qvel");
+  if (obs.size() != spec_.obs_dim) {
+    throw std::invalid_argument("obs.size should be " + std::to_string(spec_.obs_dim) + ", got " +
+                                std::to_string(obs.size()));
+  }
+  DoSetState(qpos.data(), qvel.data(), obs.data());
+  active_ = true;
+}
+
+}  // namespace copac::sim

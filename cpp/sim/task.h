@@ -1,0 +1,84 @@
+// The task interface: one episodic world MDP (Gymnasium semantics) behind Reset and Step.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace copac::sim {
+
+using Vec = Eigen::VectorXd;
+
+// What a task is: dimensions, bounds and episode length, fixed at construction.
+struct TaskSpec {
+  std::string id;                 // registry id, e.g. "Swimmer-v4"
+  int obs_dim = 0;                // observation length
+  int act_dim = 0;                // action length
+  std::vector<double> act_low;    // action box, act_dim entries
+  std::vector<double> act_high;
+  std::vector<double> obs_low;    // observation box, obs_dim entries (may be +-inf)
+  std::vector<double> obs_high;
+  int max_episode_steps = 0;      // time limit; the step that reaches it is truncated
+  double dt = 0.0;                // seconds of simulated time per step
+  bool obs_float32 = false;       // Gymnasium's observation space is float32 (else float64)
+};
+
+struct StepResult {
+  double reward = 0.0;
+  bool terminated = false;  // a true end of the MDP (the task's own rule)
+  bool truncated = false;   // the time limit, or the simulation became unstable
+  bool unstable = false;    // MuJoCo hit a bad qpos/qvel/qacc and reset itself: the step is void
+};
+
+// Lifecycle: construct, Reset(seed), Step until terminated or truncated, Reset again.
+// Reset and Step validate their arguments and throw std::invalid_argument or
+// std::logic_error naming the problem; the subclasses implement DoReset and DoStep.
+class Task {
+ public:
+  explicit Task(TaskSpec spec) : spec_(std::move(spec)) {}
+  virtual ~Task() = default;
+  Task(const Task&) = delete;
+  Task& operator=(const Task&) = delete;
+
+  const TaskSpec& spec() const { return spec_; }
+
+  // Starts an episode; all randomness of the episode's start comes from `seed`.
+  // Writes the first observation into obs (obs_dim entries).
+  void Reset(uint64_t seed, Eigen::Ref<Vec> obs);
+
+  // Applies `action` (act_dim entries, finite; values outside the box are passed to the task
+  // as Gymnasium would, where the task or MuJoCo clamps them) and writes the next observation.
+  StepResult Step(const Eigen::Ref<const Vec>& action, Eigen::Ref<Vec> obs);
+
+  // Physical state as Gymnasium's MuJoCo envs see it (Pendulum: qpos = [theta], qvel = [thetadot]).
+  virtual int nq() const = 0;
+  virtual int nv() const = 0;
+  virtual void GetState(Eigen::Ref<Vec> qpos, Eigen::Ref<Vec> qvel) const = 0;
+  // Puts the task into a state (Gymnasium's set_state), re-opens the episode and writes the
+  // observation of that state. The step counter is kept.
+  void SetState(const Eigen::Ref<const Vec>& qpos, const Eigen::Ref<const Vec>& qvel,
+                Eigen::Ref<Vec> obs);
+
+  int elapsed_steps() const { return elapsed_steps_; }
+  bool episode_active() const { return active_; }
+
+ protected:
+  virtual void DoReset(std::mt19937_64& rng, double* obs) = 0;
+  // Fills reward, terminated and unstable; the base class adds the time limit.
+  virtual StepResult DoStep(const double* action, double* obs) = 0;
+  virtual void DoSetState(const double* qpos, const double* qvel, double* obs) = 0;
+
+  // Throws std::invalid_argument unless `v` has `size` finite entries.
+  static void CheckVector(const Eigen::Ref<const Vec>& v, int size, const char* what);
+
+ private:
+  TaskSpec spec_;
+  std::mt19937_64 rng_;
+  int elapsed_steps_ = 0;
+  bool active_ = false;
+};
+
+}  // namespace copac::sim

@@ -1,0 +1,72 @@
+#include "sim/tasks/inverted_double_pendulum.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace copac::sim {
+namespace {
+
+TaskSpec Spec() {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  TaskSpec spec;
+  spec.id = "InvertedDoublePendulum-v4";
+  spec.obs_dim = 11;
+  spec.act_dim = 1;
+  spec.act_low = {-1.0};
+  spec.act_high = {1.0};
+  spec.obs_low.assign(11, -kInf);
+  spec.obs_high.assign(11, kInf);
+  spec.max_episode_steps = 1000;
+  return spec;
+}
+
+}  // namespace
+
+InvertedDoublePendulum::InvertedDoublePendulum(const std::string& model_dir)
+    : MujocoTask(Spec(), model_dir + "/inverted_double_pendulum.xml", 5) {}
+
+// [cart x, sin(hinges), cos(hinges), clip(qvel, +-10), clip(qfrc_constraint, +-10)]
+void InvertedDoublePendulum::Observe(double* obs) const {
+  const mjData* data = d();
+  obs[0] = data->qpos[0];
+  obs[1] = std::sin(data->qpos[1]);
+  obs[2] = std::sin(data->qpos[2]);
+  obs[3] = std::cos(data->qpos[1]);
+  obs[4] = std::cos(data->qpos[2]);
+  for (int i = 0; i < 3; ++i) obs[5 + i] = std::clamp(data->qvel[i], -10.0, 10.0);
+  for (int i = 0; i < 3; ++i) obs[8 + i] = std::clamp(data->qfrc_constraint[i], -10.0, 10.0);
+}
+
+void InvertedDoublePendulum::DoReset(std::mt19937_64& rng, double* obs) {
+  mj_resetData(m(), d());
+  std::uniform_real_distribution<double> uniform(-0.1, 0.1);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<double> qpos(nq()), qvel(nv());
+  for (int i = 0; i < nq(); ++i) qpos[i] = m()->qpos0[i] + uniform(rng);
+  for (int i = 0; i < nv(); ++i) qvel[i] = 0.1 * normal(rng);
+  SetQposQvel(qpos.data(), qvel.data());
+  Observe(obs);
+}
+
+StepResult InvertedDoublePendulum::DoStep(const double* action, double* obs) {
+  StepResult result;
+  result.unstable = !Simulate(action);
+  Observe(obs);
+  // site 0 is the tip of the second pole
+  const double x = d()->site_xpos[0], y = d()->site_xpos[2];
+  const double dist_penalty = 0.01 * x * x + (y - 2.0) * (y - 2.0);
+  const double v1 = d()->qvel[1], v2 = d()->qvel[2];
+  const double vel_penalty = 1e-3 * v1 * v1 + 5e-3 * v2 * v2;
+  result.reward = 10.0 - dist_penalty - vel_penalty;
+  result.terminated = y <= 1.0;
+  return result;
+}
+
+void InvertedDoublePendulum::DoSetState(const double* qpos, const double* qvel, double* obs) {
+  SetQposQvel(qpos, qvel);
+  Observe(obs);
+}
+
+}  // namespace copac::sim

@@ -1,0 +1,94 @@
+#include "sim/tasks/myo_hand_reach.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace copac::sim {
+namespace {
+
+// MyoSuite's registration: far_th 0.044 (x 5 tips), near threshold 5 x 0.0125, weights
+// reach 1, bonus 4, penalty 50 (act_reg 0).
+constexpr double kFarThreshold = 0.044 * 5;
+constexpr double kNearThreshold = 0.0125 * 5;
+constexpr const char* kTips[5] = {"THtip", "IFtip", "MFtip", "RFtip", "LFtip"};
+
+TaskSpec Spec() {
+  TaskSpec spec;
+  spec.id = "myoHandReachFixed-v0";
+  spec.obs_dim = 115;
+  spec.act_dim = 39;
+  spec.act_low.assign(39, -1.0);
+  spec.act_high.assign(39, 1.0);
+  spec.obs_low.assign(115, -10.0);
+  spec.obs_high.assign(115, 10.0);
+  spec.max_episode_steps = 100;
+  spec.obs_float32 = true;
+  return spec;
+}
+
+}  // namespace
+
+const std::array<double, 15> MyoHandReach::kFixedTargets = {
+    -0.165, -0.537, 1.495,  -0.151, -0.547, 1.455,  -0.146, -0.547, 1.447,
+    -0.148, -0.543, 1.445,  -0.148, -0.528, 1.434};
+
+MyoHandReach::MyoHandReach(const std::string& myosuite_dir)
+    : MyoTask(Spec(), myosuite_dir + "/envs/myo/assets/hand/myohand_pose.xml"),
+      target_(kFixedTargets) {
+  for (int k = 0; k < 5; ++k) {
+    tip_sites_[k] = SiteId(kTips[k]);
+    target_sites_[k] = SiteId((std::string(kTips[k]) + "_target").c_str());
+  }
+  StoreTarget(target_.data());
+}
+
+// the target sites sit on the world body, so their site_pos is their world position
+void MyoHandReach::StoreTarget(const double* target) {
+  std::memcpy(target_.data(), target, sizeof(double) * 15);
+  for (int k = 0; k < 5; ++k) std::memcpy(m()->site_pos + 3 * target_sites_[k], target + 3 * k, sizeof(double) * 3);
+}
+
+// [qpos(23), qvel * dt(23), tip_pos(15), reach_err = target - tip (15), act(39)]
+void MyoHandReach::Observe(double* obs) const {
+  int i = ObserveJoints(obs);
+  for (int k = 0; k < 5; ++k) {
+    for (int j = 0; j < 3; ++j) obs[i + 3 * k + j] = d()->site_xpos[3 * tip_sites_[k] + j];
+  }
+  i += 15;
+  for (int k = 0; k < 15; ++k) obs[i + k] = target_[k] - obs[i - 15 + k];
+  ObserveActivation(obs);
+}
+
+double MyoHandReach::ReachDistance() const {
+  double sum = 0.0;
+  for (int k = 0; k < 5; ++k) {
+    for (int j = 0; j < 3; ++j) {
+      const double err = target_[3 * k + j] - d()->site_xpos[3 * tip_sites_[k] + j];
+      sum += err * err;
+    }
+  }
+  return std::sqrt(sum);
+}
+
+void MyoHandReach::DoReset(std::mt19937_64&, double* obs) {
+  // fixed targets and a start at qpos0 (all zeros): nothing random
+  StoreTarget(kFixedTargets.data());
+  std::vector<double> qpos0(m()->qpos0, m()->qpos0 + nq());
+  ResetTo(qpos0.data());
+  Observe(obs);
+}
+
+StepResult MyoHandReach::DoStep(const double* action, double* obs) {
+  StepResult result;
+  result.unstable = !Actuate(action);
+  Observe(obs);
+  const double dist = ReachDistance();
+  // MyoSuite does not apply the far penalty while sim time <= 2 dt (only the first step)
+  const bool far = d()->time > 2.0 * spec().dt && dist > kFarThreshold;
+  const double bonus = (dist < 2.0 * kNearThreshold ? 1.0 : 0.0) + (dist < kNearThreshold ? 1.0 : 0.0);
+  result.reward = -dist + 4.0 * bonus - (far ? 50.0 : 0.0);
+  result.terminated = far;
+  return result;
+}
+
+}  // namespace copac::sim

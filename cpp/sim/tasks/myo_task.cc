@@ -1,0 +1,69 @@
+#include "sim/tasks/myo_task.h"
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace copac::sim {
+
+double MyoTask::MuscleCommand(double action) { return 1.0 / (1.0 + std::exp(-5.0 * (action - 0.5))); }
+
+MyoTask::MyoTask(TaskSpec spec, const std::string& model_path)
+    : MujocoTask(std::move(spec), model_path, 10), ctrl_(m()->nu) {
+  for (int i = 0; i < m()->nu; ++i) is_muscle_.push_back(m()->actuator_dyntype[i] == mjDYN_MUSCLE);
+}
+
+bool MyoTask::Actuate(const double* action) {
+  for (int i = 0; i < m()->nu; ++i) ctrl_[i] = is_muscle_[i] ? MuscleCommand(action[i]) : action[i];
+  const bool stable = StepPhysics(ctrl_.data());
+  mj_forward(m(), d());
+  return stable;
+}
+
+void MyoTask::ResetTo(const double* qpos) {
+  mj_resetData(m(), d());
+  std::vector<double> zero_qvel(nv(), 0.0);
+  SetQposQvel(qpos, zero_qvel.data());
+}
+
+int MyoTask::ObserveJoints(double* obs) const {
+  const double dt = spec().dt;
+  for (int i = 0; i < nq(); ++i) obs[i] = d()->qpos[i];
+  for (int i = 0; i < nv(); ++i) obs[nq() + i] = d()->qvel[i] * dt;
+  return nq() + nv();
+}
+
+void MyoTask::ObserveActivation(double* obs) const {
+  std::memcpy(obs + spec().obs_dim - na(), d()->act, sizeof(double) * na());
+}
+
+void MyoTask::CheckObsSize(const Eigen::Ref<Vec>& obs) const {
+  if (obs.size() != spec().obs_dim) {
+    throw std::invalid_argument("obs.size should be " + std::to_string(spec().obs_dim) + ", got " +
+                                std::to_string(obs.size()));
+  }
+}
+
+std::vector<double> MyoTask::activation() const { return {d()->act, d()->act + na()}; }
+
+void MyoTask::SetActivation(const Eigen::Ref<const Vec>& act, Eigen::Ref<Vec> obs) {
+  CheckVector(act, na(), "act");
+  CheckObsSize(obs);
+  std::memcpy(d()->act, act.data(), sizeof(double) * na());
+  mj_forward(m(), d());
+  Observe(obs.data());
+}
+
+void MyoTask::SetTarget(const Eigen::Ref<const Vec>& target, Eigen::Ref<Vec> obs) {
+  CheckVector(target, target_size(), "target");
+  CheckObsSize(obs);
+  StoreTarget(target.data());
+  Observe(obs.data());
+}
+
+void MyoTask::DoSetState(const double* qpos, const double* qvel, double* obs) {
+  SetQposQvel(qpos, qvel);
+  Observe(obs);
+}
+
+}  // namespace copac::sim

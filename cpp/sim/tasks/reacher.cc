@@ -1,0 +1,86 @@
+#include "sim/tasks/reacher.h"
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace copac::sim {
+namespace {
+
+TaskSpec Spec() {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  TaskSpec spec;
+  spec.id = "Reacher-v4";
+  spec.obs_dim = 11;
+  spec.act_dim = 2;
+  spec.act_low = {-1.0, -1.0};
+  spec.act_high = {1.0, 1.0};
+  spec.obs_low.assign(11, -kInf);
+  spec.obs_high.assign(11, kInf);
+  spec.max_episode_steps = 50;
+  return spec;
+}
+
+}  // namespace
+
+Reacher::Reacher(const std::string& model_dir)
+    : MujocoTask(Spec(), model_dir + "/reacher.xml", 2),
+      fingertip_(BodyId("fingertip")),
+      target_(BodyId("target")) {}
+
+// [cos(arm angles), sin(arm angles), target xy, arm velocities, fingertip - target (xyz)]
+void Reacher::Observe(double* obs) const {
+  const mjData* data = d();
+  obs[0] = std::cos(data->qpos[0]);
+  obs[1] = std::cos(data->qpos[1]);
+  obs[2] = std::sin(data->qpos[0]);
+  obs[3] = std::sin(data->qpos[1]);
+  obs[4] = data->qpos[2];
+  obs[5] = data->qpos[3];
+  obs[6] = data->qvel[0];
+  obs[7] = data->qvel[1];
+  for (int k = 0; k < 3; ++k) obs[8 + k] = data->xpos[3 * fingertip_ + k] - data->xpos[3 * target_ + k];
+}
+
+void Reacher::DoReset(std::mt19937_64& rng, double* obs) {
+  mj_resetData(m(), d());
+  std::vector<double> qpos(nq()), qvel(nv());
+  std::uniform_real_distribution<double> pos_noise(-0.1, 0.1);
+  for (int i = 0; i < nq(); ++i) qpos[i] = m()->qpos0[i] + pos_noise(rng);
+  // the goal: uniform in the disc of radius 0.2, by rejection from the square
+  std::uniform_real_distribution<double> goal(-0.2, 0.2);
+  double gx, gy;
+  do {
+    gx = goal(rng);
+    gy = goal(rng);
+  } while (std::hypot(gx, gy) >= 0.2);
+  qpos[nq() - 2] = gx;
+  qpos[nq() - 1] = gy;
+  std::uniform_real_distribution<double> vel_noise(-0.005, 0.005);
+  for (int i = 0; i < nv(); ++i) qvel[i] = vel_noise(rng);
+  qvel[nv() - 2] = qvel[nv() - 1] = 0.0;
+  SetQposQvel(qpos.data(), qvel.data());
+  Observe(obs);
+}
+
+StepResult Reacher::DoStep(const double* action, double* obs) {
+  // Gymnasium scores the distance of the state before the step and the raw action
+  double dist2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double diff = d()->xpos[3 * fingertip_ + k] - d()->xpos[3 * target_ + k];
+    dist2 += diff * diff;
+  }
+  const double ctrl_cost = action[0] * action[0] + action[1] * action[1];
+  StepResult result;
+  result.reward = -std::sqrt(dist2) - ctrl_cost;
+  result.unstable = !Simulate(action);
+  Observe(obs);
+  return result;
+}
+
+void Reacher::DoSetState(const double* qpos, const double* qvel, double* obs) {
+  SetQposQvel(qpos, qvel);
+  Observe(obs);
+}
+
+}  // namespace copac::sim

@@ -1,0 +1,64 @@
+#include "sim/tasks/swimmer.h"
+
+#include <limits>
+#include <vector>
+
+namespace copac::sim {
+namespace {
+
+constexpr double kForwardRewardWeight = 1.0;
+constexpr double kCtrlCostWeight = 1e-4;
+constexpr double kResetNoise = 0.1;
+
+TaskSpec Spec() {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  TaskSpec spec;
+  spec.id = "Swimmer-v4";
+  spec.obs_dim = 8;
+  spec.act_dim = 2;
+  spec.act_low = {-1.0, -1.0};
+  spec.act_high = {1.0, 1.0};
+  spec.obs_low.assign(8, -kInf);
+  spec.obs_high.assign(8, kInf);
+  spec.max_episode_steps = 1000;
+  return spec;
+}
+
+}  // namespace
+
+Swimmer::Swimmer(const std::string& model_dir)
+    : MujocoTask(Spec(), model_dir + "/swimmer.xml", 4) {}
+
+// [qpos without the root x, y; qvel]
+void Swimmer::Observe(double* obs) const {
+  for (int i = 2; i < nq(); ++i) obs[i - 2] = d()->qpos[i];
+  for (int i = 0; i < nv(); ++i) obs[nq() - 2 + i] = d()->qvel[i];
+}
+
+void Swimmer::DoReset(std::mt19937_64& rng, double* obs) {
+  mj_resetData(m(), d());
+  std::uniform_real_distribution<double> noise(-kResetNoise, kResetNoise);
+  std::vector<double> qpos(nq()), qvel(nv());
+  for (int i = 0; i < nq(); ++i) qpos[i] = m()->qpos0[i] + noise(rng);
+  for (int i = 0; i < nv(); ++i) qvel[i] = noise(rng);
+  SetQposQvel(qpos.data(), qvel.data());
+  Observe(obs);
+}
+
+StepResult Swimmer::DoStep(const double* action, double* obs) {
+  const double x_before = d()->qpos[0];
+  StepResult result;
+  result.unstable = !Simulate(action);
+  const double x_velocity = (d()->qpos[0] - x_before) / spec().dt;
+  const double ctrl_cost = kCtrlCostWeight * (action[0] * action[0] + action[1] * action[1]);
+  result.reward = kForwardRewardWeight * x_velocity - ctrl_cost;
+  Observe(obs);
+  return result;
+}
+
+void Swimmer::DoSetState(const double* qpos, const double* qvel, double* obs) {
+  SetQposQvel(qpos, qvel);
+  Observe(obs);
+}
+
+}  // namespace copac::sim

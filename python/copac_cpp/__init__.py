@@ -1,0 +1,17 @@
+"""copac: Coprocessor Actor Critic (Pan et al., ICML 2024) on a C++ core.
+
+``copac_cpp.make_task(id)`` creates a task; ``gymnasium.make("copac/<id>")`` wraps one as a
+Gymnasium env. The numerics live in the extension ``copac_cpp._core``.
+"""
+
+from . import _core
+from ._core import Adam, Mlp, ModelFileNotFound, MujocoError, Task
+from .envs import TaskEnv, register_envs
+from .tasks import GymnasiumTask, make_task, task_ids
+
+register_envs()
+
+__all__ = [
+    "Adam", "GymnasiumTask", "Mlp", "ModelFileNotFound", "MujocoError", "Task", "TaskEnv",
+    "make_task", "register_envs", "task_ids", "_core",
+]

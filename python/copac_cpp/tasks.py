@@ -1,0 +1,80 @@
+"""Creating tasks by id: the C++ tasks, and LunarLander through Gymnasium's Box2D env."""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+
+from . import _core, assets
+
+PYTHON_TASK_IDS = ("LunarLander-v2",)
+MYOSUITE_TASK_IDS = ("myoElbowPose1D6MRandom-v0", "myoHandReachFixed-v0")
+
+
+def task_ids() -> list[str]:
+    """Every task id, in the order of SPEC section 2."""
+    cpp = list(_core.cpp_task_ids())
+    return cpp[:1] + list(PYTHON_TASK_IDS) + cpp[1:]
+
+
+class GymnasiumTask:
+    """A task backed by a Gymnasium env, with the same methods as the C++ ``Task``.
+
+    Used for LunarLander-v2 (continuous), which stays on Gymnasium's own Box2D code.
+    """
+
+    def __init__(self, task_id: str, **kwargs):
+        if task_id != "LunarLander-v2":
+            raise ValueError(f"no Gymnasium-backed task {task_id!r}")
+        self._env = gymnasium.make("LunarLander-v2", continuous=True, **kwargs)
+        self.id = task_id
+        self.obs_dim = int(self._env.observation_space.shape[0])
+        self.act_dim = int(self._env.action_space.shape[0])
+        self.act_low = self._env.action_space.low.astype(np.float64)
+        self.act_high = self._env.action_space.high.astype(np.float64)
+        self.obs_low = self._env.observation_space.low.astype(np.float64)
+        self.obs_high = self._env.observation_space.high.astype(np.float64)
+        self.max_episode_steps = int(self._env.spec.max_episode_steps)
+        self.dt = 1.0 / 50.0  # Gymnasium's LunarLander FPS
+        self.obs_float32 = True
+        self.elapsed_steps = 0
+        self._active = False
+
+    def reset(self, seed: int) -> np.ndarray:
+        obs, _ = self._env.reset(seed=int(seed) % (2**32))
+        self.elapsed_steps = 0
+        self._active = True
+        return obs.astype(np.float64)
+
+    def step(self, action):
+        if not self._active:
+            raise RuntimeError(f"{self.id}: step called without an active episode; call reset first")
+        action = np.asarray(action, dtype=np.float64)
+        if action.ndim != 1:
+            raise ValueError(f"action should be a 1-D array, got {action.ndim} dimensions")
+        if action.size != self.act_dim:
+            raise ValueError(f"action.size should be {self.act_dim}, got {action.size}")
+        bad = np.flatnonzero(~np.isfinite(action))
+        if bad.size:
+            raise ValueError(f"action[{bad[0]}] is not finite ({action[bad[0]]})")
+        obs, reward, terminated, truncated, info = self._env.step(action.astype(np.float32))
+        self.elapsed_steps += 1
+        if terminated or truncated:
+            self._active = False
+        return obs.astype(np.float64), float(reward), bool(terminated), bool(truncated), dict(info)
+
+
+def make_task(task_id: str):
+    """Creates the task ``task_id`` (see ``task_ids()``): a C++ ``Task`` or a ``GymnasiumTask``."""
+    if task_id in PYTHON_TASK_IDS:
+        return GymnasiumTask(task_id)
+    if task_id not in _core.cpp_task_ids():
+        raise ValueError(f"unknown task id {task_id!r} (known: {', '.join(task_ids())})")
+    root = assets.model_root()
+    assets.install_gymnasium_models(root)
+    if task_id in MYOSUITE_TASK_IDS and not assets.myosuite_installed(root):
+        raise FileNotFoundError(
+            f"MyoSuite model files not found under {root / 'myosuite'}; "
+            "run `python -m copac_cpp.assets` to unpack them from the pinned myosuite wheel"
+        )
+    return _core.make_cpp_task(task_id, str(root))

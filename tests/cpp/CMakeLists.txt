@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# counts heap allocations in a scope, for the no-allocation tests
+add_library(copac_test_support STATIC support/alloc_counter.cc)
+target_include_directories(copac_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+function(copac_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE copac::core copac_test_support GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "COPAC_MODEL_ROOT=$ENV{COPAC_MODEL_ROOT}")
+endfunction()
+
+copac_add_test(nn_test
+  nn/activation_test.cc
+  nn/mlp_test.cc
+  nn/adam_test.cc
+  nn/binary_io_test.cc)
+copac_add_test(sim_test
+  sim/pendulum_test.cc
+  sim/mujoco_task_test.cc
+  sim/registry_test.cc)

@@ -1,0 +1,46 @@
+#include "nn/binary_io.h"
+
+#include <cstdio>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+namespace copac::nn {
+namespace {
+
+constexpr char kMagic[9] = "TESTFILE";
+
+TEST(BinaryIo, Crc32KnownValue) {
+  // the standard check value of CRC-32/ISO-HDLC
+  EXPECT_EQ(Crc32("123456789", 9), 0xCBF43926u);
+}
+
+TEST(BinaryIo, RoundTripAndRejections) {
+  const std::string path = ::testing::TempDir() + "/binary_io_test.bin";
+  BinaryWriter out;
+  out.WriteU32(7);
+  out.WriteString("hello");
+  out.WriteF64(2.5);
+  WriteChecksummedFile(path, kMagic, 2, out.bytes());
+
+  uint32_t version = 0;
+  BinaryReader in(ReadChecksummedFile(path, kMagic, 2, &version), "test");
+  EXPECT_EQ(version, 2u);
+  EXPECT_EQ(in.ReadU32(), 7u);
+  EXPECT_EQ(in.ReadString(), "hello");
+  EXPECT_EQ(in.ReadF64(), 2.5);
+  EXPECT_TRUE(in.AtEnd());
+  EXPECT_THROW(in.ReadU32(), std::runtime_error);
+
+  // a newer version than this build reads, and the wrong magic
+  EXPECT_THROW(ReadChecksummedFile(path, kMagic, 1, nullptr), std::runtime_error);
+  constexpr char kOther[9] = "OTHERFMT";
+  EXPECT_THROW(ReadChecksummedFile(path, kOther, 2, nullptr), std::runtime_error);
+  // an empty file
+  std::ofstream(path, std::ios::trunc).close();
+  EXPECT_THROW(ReadChecksummedFile(path, kMagic, 2, nullptr), std::runtime_error);
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace copac::nn

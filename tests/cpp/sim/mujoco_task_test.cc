@@ -1,0 +1,113 @@
+#include "sim/mujoco_task.h"
+
+#include <cstdio>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "sim/mujoco_guard.h"
+
+namespace copac::sim {
+namespace {
+
+// A hinge with an absurd gear: a unit control makes qacc overflow, so MuJoCo 2.2 flags a bad
+// state and silently resets the data inside mj_step.
+constexpr char kExplodingModel[] = R"(
+<mujoco>
+  <option timestep="0.01"/>
+  <worldbody>
+    <body>
+      <joint name="hinge" type="hinge" axis="0 0 1"/>
+      <geom type="capsule" size="0.05" fromto="0 0 0 0.5 0 0" mass="1"/>
+    </body>
+  </worldbody>
+  <actuator><motor joint="hinge" gear="1e300"/></actuator>
+</mujoco>)";
+
+class TinyTask : public MujocoTask {
+ public:
+  explicit TinyTask(const std::string& path) : MujocoTask(MakeSpec(), path, 2) {}
+
+ private:
+  static TaskSpec MakeSpec() {
+    TaskSpec spec;
+    spec.id = "tiny";
+    spec.obs_dim = 2;
+    spec.act_dim = 1;
+    spec.act_low = {-1};
+    spec.act_high = {1};
+    spec.obs_low = {-1e9, -1e9};
+    spec.obs_high = {1e9, 1e9};
+    spec.max_episode_steps = 10;
+    return spec;
+  }
+  void Observe(double* obs) const {
+    obs[0] = d()->qpos[0];
+    obs[1] = d()->qvel[0];
+  }
+  void DoReset(std::mt19937_64&, double* obs) override {
+    mj_resetData(m(), d());
+    const double qpos = 0.3, qvel = 0.0;
+    SetQposQvel(&qpos, &qvel);
+    Observe(obs);
+  }
+  StepResult DoStep(const double* action, double* obs) override {
+    StepResult r;
+    r.unstable = !Simulate(action);
+    Observe(obs);
+    return r;
+  }
+  void DoSetState(const double* qpos, const double* qvel, double* obs) override {
+    SetQposQvel(qpos, qvel);
+    Observe(obs);
+  }
+};
+
+class MujocoTaskTest : public ::testing::Test {
+ protected:
+  void SetUp() override { std::ofstream(path_) << kExplodingModel; }
+  void TearDown() override { std::remove(path_.c_str()); }
+  std::string path_ = ::testing::TempDir() + "/exploding.xml";
+};
+
+TEST_F(MujocoTaskTest, BadStateEndsTheEpisodeWithAFlag) {
+  TinyTask task(path_);
+  EXPECT_DOUBLE_EQ(task.spec().dt, 0.02);
+  Vec obs(2), act(1);
+  task.Reset(0, obs);
+  act << 0.0;
+  StepResult r = task.Step(act, obs);
+  EXPECT_FALSE(r.unstable);
+  EXPECT_FALSE(r.truncated);
+  act << 1.0;
+  r = task.Step(act, obs);
+  EXPECT_TRUE(r.unstable);
+  EXPECT_TRUE(r.truncated);
+  EXPECT_FALSE(task.episode_active());
+}
+
+TEST_F(MujocoTaskTest, MissingAndBrokenModelsThrow) {
+  EXPECT_THROW(TinyTask("/nonexistent/model.xml"), ModelFileNotFound);
+  std::ofstream(path_) << "<mujoco><worldbody><body><joint type='nonsense'/></body></worldbody></mujoco>";
+  EXPECT_THROW(TinyTask task(path_), MujocoError);
+}
+
+TEST(MujocoGuard, MujocoErrorsBecomeExceptions) {
+  InstallMujocoHandlers();
+  EXPECT_THROW(mju_error("deliberate test error"), MujocoError);
+}
+
+TEST_F(MujocoTaskTest, RejectsBadActions) {
+  TinyTask task(path_);
+  Vec obs(2), act(1), wrong(2);
+  EXPECT_THROW(task.Step(act.setZero(), obs), std::logic_error);  // before Reset
+  task.Reset(0, obs);
+  act << std::nan("");
+  EXPECT_THROW(task.Step(act, obs), std::invalid_argument);
+  EXPECT_THROW(task.Step(wrong.setZero(), obs), std::invalid_argument);
+  act << 0.0;
+  EXPECT_NO_THROW(task.Step(act, obs));
+}
+
+}  // namespace
+}  // namespace copac::sim

@@ -1,0 +1,67 @@
+#include "sim/registry.h"
+
+#include <gtest/gtest.h>
+
+#include "sim/mujoco_guard.h"
+#include "sim/tasks/myo_hand_reach.h"
+#include "sim/tasks/myo_task.h"
+
+namespace copac::sim {
+namespace {
+
+// The model files are installed by `python -m copac_cpp.assets` (the setup script).
+TEST(Registry, EveryTaskRunsAndIsDeterministic) {
+  const std::string root = DefaultModelRoot();
+  for (const std::string& id : TaskIds()) {
+    SCOPED_TRACE(id);
+    auto a = MakeTask(id, root);
+    auto b = MakeTask(id, root);
+    const TaskSpec& spec = a->spec();
+    EXPECT_EQ(spec.id, id);
+    Vec obs_a(spec.obs_dim), obs_b(spec.obs_dim), act(spec.act_dim);
+    a->Reset(42, obs_a);
+    b->Reset(42, obs_b);
+    EXPECT_TRUE(obs_a == obs_b);
+    std::mt19937_64 rng(1);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int t = 0; t < 20 && a->episode_active(); ++t) {
+      for (int i = 0; i < spec.act_dim; ++i) act[i] = spec.act_high[i] * u(rng);
+      const StepResult ra = a->Step(act, obs_a);
+      const StepResult rb = b->Step(act, obs_b);
+      ASSERT_TRUE(obs_a == obs_b);
+      ASSERT_EQ(ra.reward, rb.reward);
+      ASSERT_TRUE(std::isfinite(ra.reward));
+      EXPECT_FALSE(ra.unstable);
+    }
+  }
+}
+
+TEST(Registry, UnknownIdAndMissingModelsThrow) {
+  EXPECT_THROW(MakeTask("Hopper-v4", DefaultModelRoot()), std::invalid_argument);
+  EXPECT_THROW(MakeTask("Swimmer-v4", "/nonexistent"), ModelFileNotFound);
+  EXPECT_THROW(MakeTask("myoHandReachFixed-v0", "/nonexistent"), ModelFileNotFound);
+}
+
+TEST(MyoTask, MuscleCommandIsMyoSuitesSigmoid) {
+  EXPECT_NEAR(MyoTask::MuscleCommand(0.5), 0.5, 1e-15);
+  EXPECT_NEAR(MyoTask::MuscleCommand(0.0), 1.0 / (1.0 + std::exp(2.5)), 1e-15);
+  EXPECT_NEAR(MyoTask::MuscleCommand(1.0), 1.0 / (1.0 + std::exp(-2.5)), 1e-15);
+}
+
+TEST(MyoTask, HandStartsAtQpos0WithFixedTargetsAndZeroActivation) {
+  auto task = MakeTask("myoHandReachFixed-v0", DefaultModelRoot());
+  auto* hand = dynamic_cast<MyoHandReach*>(task.get());
+  ASSERT_NE(hand, nullptr);
+  Vec obs(115);
+  hand->Reset(3, obs);
+  for (int i = 0; i < 46; ++i) EXPECT_EQ(obs[i], 0.0) << i;  // qpos and qvel*dt
+  for (int i = 76; i < 115; ++i) EXPECT_EQ(obs[i], 0.0) << i;  // activations
+  const auto target = hand->target();
+  for (int k = 0; k < 15; ++k) {
+    EXPECT_EQ(target[k], MyoHandReach::kFixedTargets[k]);
+    EXPECT_NEAR(obs[61 + k], target[k] - obs[46 + k], 1e-15);  // reach_err = target - tip
+  }
+}
+
+}  // namespace
+}  // namespace copac::sim
