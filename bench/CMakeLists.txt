@@ -1,1 +1,6 @@
-# benchmarks added later
+find_package(benchmark REQUIRED)
+
+foreach(name mlp_bench task_step_bench)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE copac::core benchmark::benchmark benchmark::benchmark_main)
+endforeach()

@@ -6,6 +6,8 @@
 #include "bind.h"
 #include "sim/mujoco_guard.h"
 #include "sim/registry.h"
+#include "sim/tasks/myo_elbow_pose.h"
+#include "sim/tasks/myo_hand_reach.h"
 
 namespace py = pybind11;
 
@@ -78,6 +80,30 @@ void BindSim(py::module_& m) {
              return obs;
            },
            py::arg("qpos"), py::arg("qvel"), "puts the task in a state; returns its observation");
+
+  py::class_<sim::MyoTask, sim::Task>(m, "MyoTask", "A MyoSuite muscle task: also target and activation.")
+      .def_property_readonly("na", &sim::MyoTask::na)
+      .def_property_readonly("target", [](const sim::MyoTask& t) { return t.target(); },
+                             "elbow: [target angle]; hand: five fingertip targets (15)")
+      .def("set_target",
+           [](sim::MyoTask& t, const DoubleArray& target) {
+             Vec obs(t.spec().obs_dim);
+             t.SetTarget(AsVector(target, "target"), obs);
+             return obs;
+           },
+           py::arg("target"), "sets the target; returns the observation")
+      .def_property_readonly("activation", [](const sim::MyoTask& t) { return t.activation(); },
+                             "muscle activation state (mjData.act)")
+      .def("set_activation",
+           [](sim::MyoTask& t, const DoubleArray& act) {
+             Vec obs(t.spec().obs_dim);
+             t.SetActivation(AsVector(act, "act"), obs);
+             return obs;
+           },
+           py::arg("act"), "sets the activation state; returns the observation");
+  // pybind11 returns the most derived registered type, so the concrete tasks are registered too
+  py::class_<sim::MyoElbowPose, sim::MyoTask>(m, "MyoElbowPose");
+  py::class_<sim::MyoHandReach, sim::MyoTask>(m, "MyoHandReach");
 
   m.def("make_cpp_task", &sim::MakeTask, py::arg("task_id"), py::arg("model_root"),
         "creates a C++ task by id; model_root holds gymnasium/ and myosuite/ model files");

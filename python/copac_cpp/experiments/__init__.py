@@ -1,0 +1,1 @@
+"""Experiment entry points (``python -m copac_cpp.experiments.<name>``)."""
