@@ -54,7 +54,8 @@ std::vector<std::string> TaskIds() {
 }
 
 std::string DefaultModelRoot() {
-  if (const char* root = std::getenv("COPAC_MODEL_ROOT")) return root;
+  const char* root = std::getenv("COPAC_MODEL_ROOT");
+  if (root && *root) return root;
   const char* home = std::getenv("HOME");
   return std::string(home ? home : ".") + "/.cache/copac/models";
 }

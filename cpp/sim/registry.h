@@ -19,7 +19,7 @@ std::unique_ptr<Task> MakeTask(const std::string& id, const std::string& model_r
 // The ids MakeTask knows, in the order of SPEC section 2.
 std::vector<std::string> TaskIds();
 
-// COPAC_MODEL_ROOT if set, else $HOME/.cache/copac/models (where `python -m copac_cpp.assets`
+// COPAC_MODEL_ROOT if set and not empty, else $HOME/.cache/copac/models (where `python -m copac_cpp.assets`
 // installs them); for C++ programs that have no Python to ask.
 std::string DefaultModelRoot();
 

@@ -8,8 +8,7 @@ target_include_directories(copac_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 function(copac_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE copac::core copac_test_support GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "COPAC_MODEL_ROOT=$ENV{COPAC_MODEL_ROOT}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 copac_add_test(nn_test
