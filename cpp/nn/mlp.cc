@@ -30,9 +30,6 @@ Mlp::Mlp(MlpSettings settings) : settings_(std::move(settings)) {
   }
   params_ = Vector::Zero(offset);
   grads_ = Vector::Zero(offset);
-  z_.resize(layers);
-  a_.resize(layers);
-  delta_.resize(layers);
 }
 
 void Mlp::InitUniform(std::mt19937_64& rng) {
@@ -67,54 +64,63 @@ void Mlp::SetParameters(const Eigen::Ref<const Vector>& values) {
   params_ = values;
 }
 
-const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& x) {
+const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& x, MlpWorkspace& ws) const {
   if (x.cols() != input_size()) {
     throw std::invalid_argument("Mlp input should have " + std::to_string(input_size()) +
                                 " columns, got " + std::to_string(x.cols()));
   }
-  input_ = x;  // resizes only when the batch size changes
-  for (int l = 0; l < num_layers(); ++l) {
-    const Matrix& in = l == 0 ? input_ : a_[l - 1];
-    Matrix& z = z_[l];
+  const int layers = num_layers();
+  if (static_cast<int>(ws.z.size()) != layers) {
+    ws.z.resize(layers);
+    ws.a.resize(layers);
+    ws.delta.resize(layers);
+  }
+  ws.input = x;  // resizes only when the batch size changes
+  for (int l = 0; l < layers; ++l) {
+    const Matrix& in = l == 0 ? ws.input : ws.a[l - 1];
+    Matrix& z = ws.z[l];
     z.resize(in.rows(), settings_.sizes[l + 1]);
     z.noalias() = in * weight(l).transpose();
     z.rowwise() += bias(l).transpose();
-    ApplyActivation(LayerActivation(l), z, a_[l]);
+    ApplyActivation(LayerActivation(l), z, ws.a[l]);
   }
-  return a_.back();
+  return ws.a.back();
 }
 
-const Matrix& Mlp::Backward(const Eigen::Ref<const Matrix>& grad_out) {
-  return BackwardImpl(grad_out, true);
+const Matrix& Mlp::Backward(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws) {
+  return BackwardImpl(grad_out, ws, &grads_);
 }
 
-const Matrix& Mlp::InputGradient(const Eigen::Ref<const Matrix>& grad_out) {
-  return BackwardImpl(grad_out, false);
+const Matrix& Mlp::InputGradient(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws) const {
+  return BackwardImpl(grad_out, ws, nullptr);
 }
 
-const Matrix& Mlp::BackwardImpl(const Eigen::Ref<const Matrix>& grad_out, bool param_grads) {
+const Matrix& Mlp::BackwardImpl(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws,
+                                Vector* param_grads) const {
   const int last = num_layers() - 1;
-  if (grad_out.rows() != a_[last].rows() || grad_out.cols() != output_size()) {
-    throw std::invalid_argument("Mlp backward gradient should be " + std::to_string(a_[last].rows()) +
-                                " x " + std::to_string(output_size()) + " (the last forward batch), got " +
+  if (static_cast<int>(ws.a.size()) != num_layers() || grad_out.rows() != ws.a[last].rows() ||
+      grad_out.cols() != output_size()) {
+    const long rows = ws.a.empty() ? 0 : ws.a[last].rows();
+    throw std::invalid_argument("Mlp backward gradient should be " + std::to_string(rows) + " x " +
+                                std::to_string(output_size()) + " (the last forward batch), got " +
                                 std::to_string(grad_out.rows()) + " x " + std::to_string(grad_out.cols()));
   }
-  delta_[last] = grad_out;
+  ws.delta[last] = grad_out;
   for (int l = last; l >= 0; --l) {
-    Matrix& delta = delta_[l];  // dL/da_l, turned into dL/dz_l in place
-    MultiplyByDerivative(LayerActivation(l), z_[l], a_[l], delta);
-    const Matrix& in = l == 0 ? input_ : a_[l - 1];
+    Matrix& delta = ws.delta[l];  // dL/da_l, turned into dL/dz_l in place
+    MultiplyByDerivative(LayerActivation(l), ws.z[l], ws.a[l], delta);
+    const Matrix& in = l == 0 ? ws.input : ws.a[l - 1];
     if (param_grads) {
-      Eigen::Map<Matrix> dw(grads_.data() + weight_offset_[l], settings_.sizes[l + 1], settings_.sizes[l]);
+      Eigen::Map<Matrix> dw(param_grads->data() + weight_offset_[l], settings_.sizes[l + 1], settings_.sizes[l]);
       dw.noalias() = delta.transpose() * in;
-      Eigen::Map<Vector> db(grads_.data() + bias_offset_[l], settings_.sizes[l + 1]);
+      Eigen::Map<Vector> db(param_grads->data() + bias_offset_[l], settings_.sizes[l + 1]);
       db.noalias() = delta.colwise().sum().transpose();
     }
-    Matrix& next = l == 0 ? grad_input_ : delta_[l - 1];
+    Matrix& next = l == 0 ? ws.grad_input : ws.delta[l - 1];
     next.resize(delta.rows(), settings_.sizes[l]);
     next.noalias() = delta * weight(l);
   }
-  return grad_input_;
+  return ws.grad_input;
 }
 
 void Mlp::Serialize(BinaryWriter& out) const {

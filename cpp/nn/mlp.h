@@ -11,6 +11,17 @@
 
 namespace copac::nn {
 
+// The per-batch caches of one forward/backward pass. A network can be run on several
+// batches at once (say a critic on (s, a) and on (s, a_pi)) by giving each its own workspace;
+// the matrices are sized on first use at a batch size and then reused without allocating.
+struct MlpWorkspace {
+  Matrix input;              // the forward input, B x input_size
+  std::vector<Matrix> z;     // pre-activations per layer
+  std::vector<Matrix> a;     // activations per layer (a.back() is the output)
+  std::vector<Matrix> delta; // backward scratch: dL/da_l, then dL/dz_l
+  Matrix grad_input;         // dL/dx
+};
+
 struct MlpSettings {
   std::vector<int> sizes;                  // widths from input to output, e.g. {3, 64, 64, 1}
   Activation hidden = Activation::kRelu;   // after every layer but the last
@@ -23,8 +34,8 @@ struct MlpSettings {
 //
 // All parameters live in one flat vector (layer by layer: W row-major, then b) so optimisers,
 // Polyak averaging and checkpoints treat a network as a single array. Forward caches what
-// Backward needs; the caches are sized on the first call at a batch size and reused, so
-// forward and backward do not allocate while the batch size stays the same.
+// Backward needs in a workspace (the network's own one unless the caller passes another);
+// forward and backward do not allocate while a workspace's batch size stays the same.
 class Mlp {
  public:
   explicit Mlp(MlpSettings settings);
@@ -32,16 +43,19 @@ class Mlp {
   // PyTorch's nn.Linear default: W and b ~ U(-1/sqrt(in), 1/sqrt(in)).
   void InitUniform(std::mt19937_64& rng);
 
-  // x: B x input_size. Returns B x output_size, owned by this object (valid until next call).
-  const Matrix& Forward(const Eigen::Ref<const Matrix>& x);
+  // x: B x input_size. Returns B x output_size, owned by the workspace (valid until its next use).
+  const Matrix& Forward(const Eigen::Ref<const Matrix>& x, MlpWorkspace& ws) const;
+  const Matrix& Forward(const Eigen::Ref<const Matrix>& x) { return Forward(x, own_); }
 
-  // grad_out: dL/dy for the last Forward's batch. Overwrites the parameter gradients
+  // grad_out: dL/dy for the workspace's last forward batch. Overwrites the parameter gradients
   // (gradients()) and returns dL/dx (B x input_size).
-  const Matrix& Backward(const Eigen::Ref<const Matrix>& grad_out);
+  const Matrix& Backward(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws);
+  const Matrix& Backward(const Eigen::Ref<const Matrix>& grad_out) { return Backward(grad_out, own_); }
 
   // Like Backward but leaves the parameter gradients alone: for gradients of a fixed network
   // with respect to its input (dQ/da in SAC's actor loss, the stimulation search).
-  const Matrix& InputGradient(const Eigen::Ref<const Matrix>& grad_out);
+  const Matrix& InputGradient(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws) const;
+  const Matrix& InputGradient(const Eigen::Ref<const Matrix>& grad_out) { return InputGradient(grad_out, own_); }
 
   int input_size() const { return settings_.sizes.front(); }
   int output_size() const { return settings_.sizes.back(); }
@@ -69,7 +83,9 @@ class Mlp {
   static Mlp Load(const std::string& path);
 
  private:
-  const Matrix& BackwardImpl(const Eigen::Ref<const Matrix>& grad_out, bool param_grads);
+  // param_grads: where to write dL/dparameters, or nullptr to skip them
+  const Matrix& BackwardImpl(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws,
+                             Vector* param_grads) const;
   Activation LayerActivation(int layer) const {
     return layer == num_layers() - 1 ? settings_.output : settings_.hidden;
   }
@@ -79,13 +95,7 @@ class Mlp {
   std::vector<int> bias_offset_;
   Vector params_;
   Vector grads_;
-  // caches of the last forward pass: input, pre-activations z_l, activations a_l
-  Matrix input_;
-  std::vector<Matrix> z_;
-  std::vector<Matrix> a_;
-  // backward scratch: the gradient flowing into layer l's output, and dL/dx
-  std::vector<Matrix> delta_;
-  Matrix grad_input_;
+  MlpWorkspace own_;  // for callers that run one batch at a time
 };
 
 }  // namespace copac::nn

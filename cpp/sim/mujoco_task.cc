@@ -1,5 +1,6 @@
 #include "sim/mujoco_task.h"
 
+#include <cstddef>
 #include <cstring>
 #include <fstream>
 
@@ -67,6 +68,34 @@ void MujocoTask::SetQposQvel(const double* qpos, const double* qvel) {
   std::memcpy(data_->qpos, qpos, sizeof(double) * model_->nq);
   std::memcpy(data_->qvel, qvel, sizeof(double) * model_->nv);
   mj_forward(model_.get(), data_.get());
+}
+
+namespace {
+// mjData starts with plain sizes, diagnostics, time and energy, then the buffer pointers
+constexpr size_t kDataHeaderBytes = offsetof(mjData, buffer);
+}  // namespace
+
+void MujocoTask::SerializeState(nn::BinaryWriter& out) const {
+  out.WriteU64(kDataHeaderBytes);
+  out.WriteU64(static_cast<uint64_t>(data_->nbuffer));
+  out.WriteRaw(data_.get(), kDataHeaderBytes);
+  out.WriteRaw(data_->buffer, data_->nbuffer);
+}
+
+void MujocoTask::DeserializeState(nn::BinaryReader& in) {
+  const uint64_t header = in.ReadU64(), buffer = in.ReadU64();
+  if (header != kDataHeaderBytes || buffer != static_cast<uint64_t>(data_->nbuffer)) {
+    throw std::runtime_error(in.context() + ": MuJoCo state layout differs (saved by another MuJoCo "
+                             "build or model)");
+  }
+  std::string bytes(header, '\0');
+  in.ReadRaw(bytes.data(), header);
+  const mjData* saved = reinterpret_cast<const mjData*>(bytes.data());
+  if (saved->nstack != data_->nstack || saved->nbuffer != data_->nbuffer) {
+    throw std::runtime_error(in.context() + ": MuJoCo state sizes differ from this model's");
+  }
+  in.ReadRaw(data_->buffer, data_->nbuffer);
+  std::memcpy(data_.get(), bytes.data(), header);
 }
 
 namespace {

@@ -31,6 +31,11 @@ class MujocoTask : public Task {
   bool StepPhysics(const double* ctrl);
   // Gymnasium's do_simulation: StepPhysics, then mj_rnePostConstraint.
   bool Simulate(const double* ctrl);
+  // The whole mjData (info header and main buffer), so that a restored task continues exactly,
+  // stale-by-one-substep quantities included.
+  void SerializeState(nn::BinaryWriter& out) const override;
+  void DeserializeState(nn::BinaryReader& in) override;
+
   // Gymnasium's set_state: copy qpos and qvel, then mj_forward.
   void SetQposQvel(const double* qpos, const double* qvel);
 

@@ -1,6 +1,7 @@
 #include "sim/task.h"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 namespace copac::sim {
@@ -55,6 +56,33 @@ void Task::SetState(const Eigen::Ref<const Vec>& qpos, const Eigen::Ref<const Ve
   }
   DoSetState(qpos.data(), qvel.data(), obs.data());
   active_ = true;
+}
+
+void Task::SaveState(nn::BinaryWriter& out) const {
+  out.WriteString(spec_.id);
+  out.WriteI32(elapsed_steps_);
+  out.WriteU32(active_ ? 1 : 0);
+  std::ostringstream rng;
+  rng << rng_;
+  out.WriteString(rng.str());
+  SerializeState(out);
+}
+
+void Task::LoadState(nn::BinaryReader& in) {
+  const std::string id = in.ReadString();
+  if (id != spec_.id) {
+    throw std::runtime_error(in.context() + ": holds the state of task '" + id + "', not '" + spec_.id + "'");
+  }
+  const int elapsed = in.ReadI32();
+  const bool active = in.ReadU32() != 0;
+  std::istringstream rng(in.ReadString());
+  std::mt19937_64 engine;
+  rng >> engine;
+  if (!rng) throw std::runtime_error(in.context() + ": unreadable task RNG state");
+  DeserializeState(in);
+  elapsed_steps_ = elapsed;
+  active_ = active;
+  rng_ = engine;
 }
 
 }  // namespace copac::sim

@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "nn/binary_io.h"
+
 namespace copac::sim {
 
 using Vec = Eigen::VectorXd;
@@ -62,6 +64,12 @@ class Task {
   void SetState(const Eigen::Ref<const Vec>& qpos, const Eigen::Ref<const Vec>& qvel,
                 Eigen::Ref<Vec> obs);
 
+  // Everything needed to continue the current episode bit for bit (the episode clock, the
+  // reset RNG and the simulator's whole state), for checkpoints of a run in progress. Only
+  // valid for a task of the same id built against the same MuJoCo.
+  void SaveState(nn::BinaryWriter& out) const;
+  void LoadState(nn::BinaryReader& in);
+
   int elapsed_steps() const { return elapsed_steps_; }
   bool episode_active() const { return active_; }
 
@@ -70,6 +78,8 @@ class Task {
   // Fills reward, terminated and unstable; the base class adds the time limit.
   virtual StepResult DoStep(const double* action, double* obs) = 0;
   virtual void DoSetState(const double* qpos, const double* qvel, double* obs) = 0;
+  virtual void SerializeState(nn::BinaryWriter& out) const = 0;
+  virtual void DeserializeState(nn::BinaryReader& in) = 0;
 
   // Throws std::invalid_argument unless `v` has `size` finite entries.
   static void CheckVector(const Eigen::Ref<const Vec>& v, int size, const char* what);

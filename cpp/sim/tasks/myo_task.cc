@@ -66,4 +66,21 @@ void MyoTask::DoSetState(const double* qpos, const double* qvel, double* obs) {
   Observe(obs);
 }
 
+void MyoTask::SerializeState(nn::BinaryWriter& out) const {
+  MujocoTask::SerializeState(out);
+  const std::vector<double> t = target();
+  out.WriteU64(t.size());
+  out.WriteDoubles(t.data(), t.size());
+}
+
+void MyoTask::DeserializeState(nn::BinaryReader& in) {
+  MujocoTask::DeserializeState(in);
+  if (in.ReadU64() != static_cast<uint64_t>(target_size())) {
+    throw std::runtime_error(in.context() + ": target size differs");
+  }
+  std::vector<double> t(target_size());
+  in.ReadDoubles(t.data(), t.size());
+  StoreTarget(t.data());
+}
+
 }  // namespace copac::sim

@@ -42,6 +42,9 @@ class MyoTask : public MujocoTask {
   virtual void StoreTarget(const double* target) = 0;
   virtual int target_size() const = 0;
   void DoSetState(const double* qpos, const double* qvel, double* obs) override;
+  // the physics plus the target
+  void SerializeState(nn::BinaryWriter& out) const override;
+  void DeserializeState(nn::BinaryReader& in) override;
 
  private:
   void CheckObsSize(const Eigen::Ref<Vec>& obs) const;

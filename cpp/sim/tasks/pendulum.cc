@@ -74,4 +74,14 @@ void Pendulum::DoSetState(const double* qpos, const double* qvel, double* obs) {
   Observe(obs);
 }
 
+void Pendulum::SerializeState(nn::BinaryWriter& out) const {
+  out.WriteF64(theta_);
+  out.WriteF64(theta_dot_);
+}
+
+void Pendulum::DeserializeState(nn::BinaryReader& in) {
+  theta_ = in.ReadF64();
+  theta_dot_ = in.ReadF64();
+}
+
 }  // namespace copac::sim

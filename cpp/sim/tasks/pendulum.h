@@ -16,6 +16,8 @@ class Pendulum : public Task {
   void DoReset(std::mt19937_64& rng, double* obs) override;
   StepResult DoStep(const double* action, double* obs) override;
   void DoSetState(const double* qpos, const double* qvel, double* obs) override;
+  void SerializeState(nn::BinaryWriter& out) const override;
+  void DeserializeState(nn::BinaryReader& in) override;
   void Observe(double* obs) const;
 
   double theta_ = 0.0;

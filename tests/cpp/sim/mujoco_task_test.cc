@@ -67,7 +67,9 @@ class MujocoTaskTest : public ::testing::Test {
  protected:
   void SetUp() override { std::ofstream(path_) << kExplodingModel; }
   void TearDown() override { std::remove(path_.c_str()); }
-  std::string path_ = ::testing::TempDir() + "/exploding.xml";
+  // one file per test: ctest runs tests in parallel processes
+  std::string path_ = ::testing::TempDir() + "/" +
+                      ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".xml";
 };
 
 TEST_F(MujocoTaskTest, BadStateEndsTheEpisodeWithAFlag) {

@@ -65,3 +65,50 @@ TEST(MyoTask, HandStartsAtQpos0WithFixedTargetsAndZeroActivation) {
 
 }  // namespace
 }  // namespace copac::sim
+
+namespace copac::sim {
+namespace {
+
+// A saved state continues bit for bit in a fresh task: the checkpoint mechanism of trainers.
+TEST(TaskState, SaveLoadContinuesExactly) {
+  for (const std::string& id : TaskIds()) {
+    SCOPED_TRACE(id);
+    auto a = MakeTask(id, DefaultModelRoot());
+    auto b = MakeTask(id, DefaultModelRoot());
+    const TaskSpec& spec = a->spec();
+    Vec obs_a(spec.obs_dim), obs_b(spec.obs_dim), act(spec.act_dim);
+    std::mt19937_64 rng(2);
+    std::uniform_real_distribution<double> u(-1, 1);
+    auto random_action = [&] {
+      for (int i = 0; i < spec.act_dim; ++i) act[i] = spec.act_high[i] * u(rng);
+      return act;
+    };
+    a->Reset(9, obs_a);
+    for (int t = 0; t < 3; ++t) a->Step(0.1 * random_action(), obs_a);
+    nn::BinaryWriter out;
+    a->SaveState(out);
+    b->Reset(1234, obs_b);  // some other episode, overwritten by the load
+    nn::BinaryReader in(out.bytes(), "state");
+    b->LoadState(in);
+    EXPECT_TRUE(in.AtEnd());
+    EXPECT_EQ(b->elapsed_steps(), 3);
+    for (int t = 0; t < 10 && a->episode_active(); ++t) {
+      random_action();
+      const StepResult ra = a->Step(act, obs_a);
+      const StepResult rb = b->Step(act, obs_b);
+      ASSERT_TRUE(obs_a == obs_b) << "step " << t;
+      ASSERT_EQ(ra.reward, rb.reward) << "step " << t;
+    }
+    // the next reset draws from the same RNG on both
+    a->Reset(77, obs_a);
+    b->Reset(77, obs_b);
+    EXPECT_TRUE(obs_a == obs_b);
+    // a state of another task is refused
+    auto other = MakeTask(id == "Pendulum-v1" ? "Swimmer-v4" : "Pendulum-v1", DefaultModelRoot());
+    nn::BinaryReader wrong(out.bytes(), "state");
+    EXPECT_THROW(other->LoadState(wrong), std::runtime_error);
+  }
+}
+
+}  // namespace
+}  // namespace copac::sim
