@@ -4,6 +4,11 @@ add_library(copac_core STATIC
   nn/mlp.cc
   nn/adam.cc
   nn/binary_io.cc
+  rl/random.cc
+  rl/replay_buffer.cc
+  rl/gaussian_policy.cc
+  rl/sac.cc
+  rl/sac_trainer.cc
   sim/task.cc
   sim/mujoco_guard.cc
   sim/mujoco_task.cc

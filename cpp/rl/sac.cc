@@ -1,0 +1,288 @@
+#include "rl/sac.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace copac::rl {
+namespace {
+
+nn::MlpSettings CriticNet(int obs_dim, int act_dim, const std::vector<int>& hidden) {
+  nn::MlpSettings settings;
+  settings.sizes.push_back(obs_dim + act_dim);
+  settings.sizes.insert(settings.sizes.end(), hidden.begin(), hidden.end());
+  settings.sizes.push_back(1);
+  return settings;
+}
+
+nn::Mlp InitNet(nn::Mlp net, Rng& rng) {
+  std::mt19937_64 engine(rng());
+  net.InitUniform(engine);
+  return net;
+}
+
+}  // namespace
+
+void SacSettings::Validate() const {
+  auto fail = [](const std::string& field, const std::string& expected, const std::string& got) {
+    throw std::invalid_argument("SacSettings." + field + " should be " + expected + ", got " + got);
+  };
+  if (hidden.empty()) fail("hidden", "at least one layer width", "none");
+  for (int h : hidden) {
+    if (h <= 0) fail("hidden", "positive widths", std::to_string(h));
+  }
+  if (!(lr > 0) || !std::isfinite(lr)) fail("lr", "positive", std::to_string(lr));
+  if (buffer_size <= 0) fail("buffer_size", "positive", std::to_string(buffer_size));
+  if (learning_starts < 0) fail("learning_starts", ">= 0", std::to_string(learning_starts));
+  if (batch_size <= 0) fail("batch_size", "positive", std::to_string(batch_size));
+  if (!(tau > 0 && tau <= 1)) fail("tau", "in (0, 1]", std::to_string(tau));
+  if (!(gamma >= 0 && gamma <= 1)) fail("gamma", "in [0, 1]", std::to_string(gamma));
+  if (!(init_alpha > 0) || !std::isfinite(init_alpha)) fail("init_alpha", "positive", std::to_string(init_alpha));
+  if (target_entropy_set && !std::isfinite(target_entropy)) fail("target_entropy", "finite", std::to_string(target_entropy));
+  if (gradient_steps < 0) fail("gradient_steps", ">= 0", std::to_string(gradient_steps));
+}
+
+Sac::Sac(int obs_dim, int act_dim, SacSettings settings)
+    : settings_((settings.Validate(), std::move(settings))),
+      obs_dim_(obs_dim),
+      act_dim_(act_dim),
+      target_entropy_(settings_.target_entropy_set ? settings_.target_entropy : -static_cast<float>(act_dim)),
+      rng_(settings_.seed),
+      actor_(obs_dim, act_dim, settings_.hidden),
+      critic_{InitNet(nn::Mlp(CriticNet(obs_dim, act_dim, settings_.hidden)), rng_),
+              InitNet(nn::Mlp(CriticNet(obs_dim, act_dim, settings_.hidden)), rng_)},
+      target_{critic_[0], critic_[1]},
+      actor_adam_(nn::AdamSettings{settings_.lr}, actor_.net().parameters().size()),
+      critic_adam_{nn::Adam(nn::AdamSettings{settings_.lr}, critic_[0].parameters().size()),
+                   nn::Adam(nn::AdamSettings{settings_.lr}, critic_[1].parameters().size())},
+      log_alpha_(Vector::Constant(1, std::log(settings_.init_alpha))),
+      alpha_adam_(nn::AdamSettings{settings_.lr}, 1),
+      buffer_(settings_.buffer_size, obs_dim, act_dim) {
+  std::mt19937_64 engine(rng_());
+  actor_.net().InitUniform(engine);
+}
+
+double Sac::alpha() const { return std::exp(static_cast<double>(log_alpha_[0])); }
+
+void Sac::Act(const double* obs, bool deterministic, double* action) {
+  obs_row_.resize(1, obs_dim_);
+  for (int j = 0; j < obs_dim_; ++j) obs_row_(0, j) = static_cast<float>(obs[j]);
+  if (deterministic) {
+    actor_.Mean(obs_row_, act_ws_, act_row_);
+    for (int j = 0; j < act_dim_; ++j) action[j] = act_row_(0, j);
+    return;
+  }
+  act_sample_.noise.resize(1, act_dim_);
+  FillStandardNormal(rng_, act_sample_.noise.data(), act_dim_);
+  actor_.Sample(obs_row_, act_sample_);
+  for (int j = 0; j < act_dim_; ++j) action[j] = act_sample_.action(0, j);
+}
+
+void Sac::RandomAction(double* action) {
+  for (int j = 0; j < act_dim_; ++j) action[j] = 2.0 * UniformFloat(rng_) - 1.0;
+}
+
+void Sac::Observe(const double* obs, const double* action, double reward, const double* next_obs,
+                  bool terminated) {
+  buffer_.Add(obs, action, reward, next_obs, terminated);
+}
+
+void Sac::FillCriticInput(const Matrix& obs, const Matrix& action, Matrix& out) const {
+  out.resize(obs.rows(), obs_dim_ + act_dim_);
+  out.leftCols(obs_dim_) = obs;
+  out.rightCols(act_dim_) = action;
+}
+
+Vector Sac::QValue(const Eigen::Ref<const Matrix>& obs, const Eigen::Ref<const Matrix>& action) {
+  if (obs.cols() != obs_dim_ || action.cols() != act_dim_ || obs.rows() != action.rows()) {
+    throw std::invalid_argument("QValue expects obs (B x " + std::to_string(obs_dim_) + ") and action (B x " +
+                                std::to_string(act_dim_) + ")");
+  }
+  Matrix sa(obs.rows(), obs_dim_ + act_dim_);
+  sa << obs, action;
+  nn::MlpWorkspace ws;
+  Vector q = critic_[0].Forward(sa, ws).col(0);
+  return q.cwiseMin(critic_[1].Forward(sa, ws).col(0));
+}
+
+SacUpdateStats Sac::Update() {
+  const int b = settings_.batch_size;
+  const float inv_b = 1.0f / static_cast<float>(b);
+  buffer_.Sample(b, rng_, batch_);
+  const float alpha = std::exp(log_alpha_[0]);
+  SacUpdateStats stats;
+  stats.alpha = alpha;
+
+  // target y = r + gamma * not_done * (min Q'(s', a') - alpha log pi(a'|s')), a' ~ pi(s')
+  next_sample_.noise.resize(b, act_dim_);
+  FillStandardNormal(rng_, next_sample_.noise.data(), next_sample_.noise.size());
+  actor_.Sample(batch_.next_obs, next_sample_);
+  FillCriticInput(batch_.next_obs, next_sample_.action, sa_next_);
+  const Matrix& q1_next = target_[0].Forward(sa_next_, target_ws_[0]);
+  const Matrix& q2_next = target_[1].Forward(sa_next_, target_ws_[1]);
+  target_y_.resize(b);
+  for (int i = 0; i < b; ++i) {
+    const float soft_q = std::fmin(q1_next(i, 0), q2_next(i, 0)) - alpha * next_sample_.log_prob[i];
+    target_y_[i] = batch_.reward[i] + settings_.gamma * batch_.not_done[i] * soft_q;
+  }
+
+  // a_pi ~ pi(s) with the actor as it is now (its workspace is kept for the actor's backward)
+  pi_sample_.noise.resize(b, act_dim_);
+  FillStandardNormal(rng_, pi_sample_.noise.data(), pi_sample_.noise.size());
+  actor_.Sample(batch_.obs, pi_sample_);
+  stats.entropy = -pi_sample_.log_prob.mean();
+
+  // critic losses and gradients, checked before any parameter moves
+  FillCriticInput(batch_.obs, batch_.action, sa_);
+  double critic_loss = 0.0;
+  for (int c = 0; c < 2; ++c) {
+    const Matrix& q = critic_[c].Forward(sa_, ws_[c]);
+    grad_q_[c].resize(b, 1);
+    for (int i = 0; i < b; ++i) {
+      const float err = q(i, 0) - target_y_[i];
+      critic_loss += 0.5 * err * err * inv_b;
+      grad_q_[c](i, 0) = err * inv_b;  // d/dQ of 0.5 * mean(err^2)
+    }
+  }
+  stats.critic_loss = critic_loss;
+  if (!std::isfinite(critic_loss) || !std::isfinite(stats.entropy)) {
+    throw std::runtime_error("SAC update " + std::to_string(updates_) + ": non-finite critic loss (" +
+                             std::to_string(critic_loss) + ") or entropy; the networks were not changed");
+  }
+
+  // temperature: loss -log_alpha * mean(log_prob + target_entropy)
+  if (settings_.auto_alpha) {
+    alpha_grad_.resize(1);
+    alpha_grad_[0] = -(pi_sample_.log_prob.array() + target_entropy_).mean();
+    alpha_adam_.Step(log_alpha_, alpha_grad_);
+  }
+
+  for (int c = 0; c < 2; ++c) {
+    critic_[c].Backward(grad_q_[c], ws_[c]);
+    critic_adam_[c].Step(critic_[c].parameters(), critic_[c].gradients());
+  }
+
+  // actor: mean(alpha * log_prob - min(Q1, Q2)(s, a_pi)) with the updated critics
+  FillCriticInput(batch_.obs, pi_sample_.action, sa_pi_);
+  const Matrix& q1 = critic_[0].Forward(sa_pi_, pi_ws_[0]);
+  const Matrix& q2 = critic_[1].Forward(sa_pi_, pi_ws_[1]);
+  double actor_loss = 0.0;
+  for (int i = 0; i < b; ++i) {
+    const bool first = q1(i, 0) <= q2(i, 0);
+    actor_loss += (alpha * pi_sample_.log_prob[i] - (first ? q1(i, 0) : q2(i, 0))) * inv_b;
+    grad_q_[0](i, 0) = first ? -inv_b : 0.0f;
+    grad_q_[1](i, 0) = first ? 0.0f : -inv_b;
+  }
+  stats.actor_loss = actor_loss;
+  const Matrix& dsa1 = critic_[0].InputGradient(grad_q_[0], pi_ws_[0]);
+  grad_action_ = dsa1.rightCols(act_dim_);
+  const Matrix& dsa2 = critic_[1].InputGradient(grad_q_[1], pi_ws_[1]);
+  grad_action_ += dsa2.rightCols(act_dim_);
+  grad_log_prob_.setConstant(b, alpha * inv_b);
+  actor_.Backward(grad_action_, grad_log_prob_, pi_sample_);
+  actor_adam_.Step(actor_.net().parameters(), actor_.net().gradients());
+
+  // Polyak averaging of the targets
+  const float tau = settings_.tau;
+  for (int c = 0; c < 2; ++c) {
+    target_[c].parameters() = (1.0f - tau) * target_[c].parameters() + tau * critic_[c].parameters();
+  }
+  ++updates_;
+  return stats;
+}
+
+void WriteSacSettings(nn::BinaryWriter& out, const SacSettings& s) {
+  out.WriteU32(static_cast<uint32_t>(s.hidden.size()));
+  for (int h : s.hidden) out.WriteI32(h);
+  out.WriteF64(s.lr);
+  out.WriteU64(static_cast<uint64_t>(s.buffer_size));
+  out.WriteU64(static_cast<uint64_t>(s.learning_starts));
+  out.WriteI32(s.batch_size);
+  out.WriteF64(s.tau);
+  out.WriteF64(s.gamma);
+  out.WriteF64(s.init_alpha);
+  out.WriteU32(s.auto_alpha);
+  out.WriteF64(s.target_entropy);
+  out.WriteU32(s.target_entropy_set);
+  out.WriteI32(s.gradient_steps);
+  out.WriteU64(s.seed);
+}
+
+SacSettings ReadSacSettings(nn::BinaryReader& in) {
+  SacSettings s;
+  const uint32_t layers = in.ReadU32();
+  if (layers > 64) throw std::runtime_error(in.context() + ": implausible hidden layer count");
+  s.hidden.clear();
+  for (uint32_t i = 0; i < layers; ++i) s.hidden.push_back(in.ReadI32());
+  s.lr = static_cast<float>(in.ReadF64());
+  s.buffer_size = static_cast<long>(in.ReadU64());
+  s.learning_starts = static_cast<long>(in.ReadU64());
+  s.batch_size = in.ReadI32();
+  s.tau = static_cast<float>(in.ReadF64());
+  s.gamma = static_cast<float>(in.ReadF64());
+  s.init_alpha = static_cast<float>(in.ReadF64());
+  s.auto_alpha = in.ReadU32() != 0;
+  s.target_entropy = static_cast<float>(in.ReadF64());
+  s.target_entropy_set = in.ReadU32() != 0;
+  s.gradient_steps = in.ReadI32();
+  s.seed = in.ReadU64();
+  try {
+    s.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(in.context() + ": " + e.what());
+  }
+  return s;
+}
+
+namespace {
+void ReadParameters(nn::BinaryReader& in, nn::Mlp& into) {
+  nn::Mlp loaded = nn::Mlp::Deserialize(in);
+  if (loaded.settings().sizes != into.settings().sizes) {
+    throw std::runtime_error(in.context() + ": a saved network's layer sizes differ from this learner's");
+  }
+  into.SetParameters(loaded.parameters());
+}
+}  // namespace
+
+void Sac::Serialize(nn::BinaryWriter& out, bool with_buffer) const {
+  out.WriteI32(obs_dim_);
+  out.WriteI32(act_dim_);
+  WriteSacSettings(out, settings_);
+  actor_.net().Serialize(out);
+  for (int c = 0; c < 2; ++c) {
+    critic_[c].Serialize(out);
+    target_[c].Serialize(out);
+  }
+  actor_adam_.Serialize(out);
+  for (int c = 0; c < 2; ++c) critic_adam_[c].Serialize(out);
+  out.WriteF64(log_alpha_[0]);
+  alpha_adam_.Serialize(out);
+  out.WriteU64(static_cast<uint64_t>(updates_));
+  out.WriteString(SaveRng(rng_));
+  out.WriteU32(with_buffer ? 1 : 0);
+  if (with_buffer) buffer_.Serialize(out);
+}
+
+void Sac::Deserialize(nn::BinaryReader& in) {
+  const int obs_dim = in.ReadI32(), act_dim = in.ReadI32();
+  const SacSettings saved = ReadSacSettings(in);
+  if (obs_dim != obs_dim_ || act_dim != act_dim_ || saved.hidden != settings_.hidden) {
+    throw std::runtime_error(in.context() + ": saved SAC learner has obs_dim " + std::to_string(obs_dim) +
+                             ", act_dim " + std::to_string(act_dim) +
+                             " or hidden sizes that differ from this learner's");
+  }
+  ReadParameters(in, actor_.net());
+  for (int c = 0; c < 2; ++c) {
+    ReadParameters(in, critic_[c]);
+    ReadParameters(in, target_[c]);
+  }
+  actor_adam_.Deserialize(in);
+  for (int c = 0; c < 2; ++c) critic_adam_[c].Deserialize(in);
+  log_alpha_[0] = static_cast<float>(in.ReadF64());
+  alpha_adam_.Deserialize(in);
+  updates_ = static_cast<long>(in.ReadU64());
+  rng_ = LoadRng(in.ReadString(), in.context());
+  if (in.ReadU32() != 0) buffer_.Deserialize(in);
+}
+
+}  // namespace copac::rl

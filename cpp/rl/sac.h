@@ -1,0 +1,108 @@
+// Soft Actor-Critic (Haarnoja et al. 2018) with Stable-Baselines3's defaults: squashed
+// Gaussian actor, twin critics with Polyak-averaged targets, automatic entropy temperature,
+// uniform replay. Actions are in [-1, 1]^act_dim; callers rescale to the task's bounds.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "nn/adam.h"
+#include "nn/mlp.h"
+#include "rl/gaussian_policy.h"
+#include "rl/random.h"
+#include "rl/replay_buffer.h"
+
+namespace copac::rl {
+
+struct SacSettings {
+  std::vector<int> hidden = {256, 256};  // hidden widths of the actor and of each critic
+  float lr = 3e-4f;                      // Adam learning rate of actor, critics and temperature
+  long buffer_size = 1000000;            // replay capacity (transitions)
+  long learning_starts = 100;            // uniformly random actions for this many env steps
+  int batch_size = 256;                  // minibatch size of every gradient step
+  float tau = 0.005f;                    // Polyak coefficient of the target critics
+  float gamma = 0.99f;                   // discount
+  float init_alpha = 1.0f;               // initial entropy temperature
+  bool auto_alpha = true;                // learn alpha towards target_entropy
+  float target_entropy = 0.0f;           // used only if target_entropy_set; default -act_dim
+  bool target_entropy_set = false;
+  int gradient_steps = 1;                // gradient steps per env step
+  uint64_t seed = 0;                     // seeds network init, exploration and minibatches
+  void Validate() const;
+};
+
+struct SacUpdateStats {
+  double critic_loss = 0;  // 0.5 * (MSE(Q1, y) + MSE(Q2, y)), as SB3 reports it
+  double actor_loss = 0;   // mean(alpha * log_prob - min(Q1, Q2)(s, a_pi))
+  double alpha = 0;        // temperature used in this step
+  double entropy = 0;      // -mean(log_prob)
+};
+
+// The settings as stored in checkpoints.
+void WriteSacSettings(nn::BinaryWriter& out, const SacSettings& settings);
+SacSettings ReadSacSettings(nn::BinaryReader& in);
+
+class Sac {
+ public:
+  Sac(int obs_dim, int act_dim, SacSettings settings);
+
+  // One action in [-1, 1]^act_dim for one observation: tanh(mean) if deterministic, else a
+  // sample. No heap allocation after the first call.
+  void Act(const double* obs, bool deterministic, double* action);
+  // Uniform in [-1, 1]^act_dim (the warm-up policy).
+  void RandomAction(double* action);
+  // Stores a transition; `action` in [-1, 1] units, `terminated` a true MDP end (not a timeout).
+  void Observe(const double* obs, const double* action, double reward, const double* next_obs,
+               bool terminated);
+  // One gradient step on a minibatch (needs a non-empty buffer). Throws std::runtime_error if a
+  // loss becomes non-finite, before the networks are changed by it.
+  SacUpdateStats Update();
+
+  // min(Q1, Q2)(obs, action) for a batch (B x obs_dim, B x act_dim in [-1, 1]).
+  Vector QValue(const Eigen::Ref<const Matrix>& obs, const Eigen::Ref<const Matrix>& action);
+
+  const SacSettings& settings() const { return settings_; }
+  int obs_dim() const { return obs_dim_; }
+  int act_dim() const { return act_dim_; }
+  double alpha() const;
+  float target_entropy() const { return target_entropy_; }
+  long updates() const { return updates_; }
+  const ReplayBuffer& buffer() const { return buffer_; }
+  SquashedGaussianPolicy& actor() { return actor_; }
+  nn::Mlp& critic(int i) { return critic_[i]; }
+  nn::Mlp& target_critic(int i) { return target_[i]; }
+  Rng& rng() { return rng_; }
+
+  // Networks, optimiser moments, temperature, counters and RNG; the replay buffer if asked.
+  void Serialize(nn::BinaryWriter& out, bool with_buffer) const;
+  // Restores a learner saved with the same dimensions and hidden sizes; this learner's
+  // settings (learning rate and the rest) stay as constructed.
+  void Deserialize(nn::BinaryReader& in);
+
+ private:
+  void FillCriticInput(const Matrix& obs, const Matrix& action, Matrix& out) const;
+
+  SacSettings settings_;
+  int obs_dim_, act_dim_;
+  float target_entropy_;
+  Rng rng_;
+  SquashedGaussianPolicy actor_;
+  std::array<nn::Mlp, 2> critic_;
+  std::array<nn::Mlp, 2> target_;
+  nn::Adam actor_adam_;
+  std::array<nn::Adam, 2> critic_adam_;
+  Vector log_alpha_;  // one entry, so that Adam applies to it unchanged
+  nn::Adam alpha_adam_;
+  ReplayBuffer buffer_;
+  long updates_ = 0;
+
+  // scratch, sized on first use
+  Batch batch_;
+  PolicySample next_sample_, pi_sample_, act_sample_;
+  nn::MlpWorkspace act_ws_;
+  std::array<nn::MlpWorkspace, 2> ws_, target_ws_, pi_ws_;
+  Matrix obs_row_, act_row_, sa_, sa_next_, sa_pi_, grad_q_[2], grad_action_;
+  Vector target_y_, grad_log_prob_, alpha_grad_;
+};
+
+}  // namespace copac::rl
