@@ -16,6 +16,10 @@ copac_add_test(nn_test
   nn/mlp_test.cc
   nn/adam_test.cc
   nn/binary_io_test.cc)
+copac_add_test(rl_test
+  rl/gaussian_policy_test.cc
+  rl/replay_buffer_test.cc
+  rl/sac_trainer_test.cc)
 copac_add_test(sim_test
   sim/pendulum_test.cc
   sim/mujoco_task_test.cc

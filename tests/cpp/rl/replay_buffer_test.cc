@@ -1,0 +1,47 @@
+#include "rl/replay_buffer.h"
+
+#include <gtest/gtest.h>
+
+namespace copac::rl {
+namespace {
+
+TEST(ReplayBuffer, StoresWrapsAndSamplesStoredTransitions) {
+  ReplayBuffer buffer(3, 2, 1);
+  for (int i = 0; i < 5; ++i) {
+    const double obs[2] = {double(i), -double(i)}, next[2] = {i + 0.5, 0}, act[1] = {0.1 * i};
+    buffer.Add(obs, act, 10.0 * i, next, i == 4);
+  }
+  EXPECT_EQ(buffer.size(), 3);
+  Rng rng(0);
+  Batch batch;
+  buffer.Sample(64, rng, batch);
+  for (int k = 0; k < 64; ++k) {
+    const float i = batch.obs(k, 0);
+    EXPECT_GE(i, 2.0f);  // transitions 0 and 1 were overwritten
+    EXPECT_FLOAT_EQ(batch.reward[k], 10.0f * i);
+    EXPECT_FLOAT_EQ(batch.next_obs(k, 0), i + 0.5f);
+    EXPECT_FLOAT_EQ(batch.not_done[k], i == 4.0f ? 0.0f : 1.0f);
+  }
+}
+
+TEST(ReplayBuffer, SerializeRoundTripAndMismatch) {
+  ReplayBuffer buffer(4, 1, 1);
+  const double obs[1] = {1}, act[1] = {0.5};
+  buffer.Add(obs, act, 2.0, obs, false);
+  nn::BinaryWriter out;
+  buffer.Serialize(out);
+  ReplayBuffer restored(4, 1, 1);
+  nn::BinaryReader in(out.bytes(), "buffer");
+  restored.Deserialize(in);
+  EXPECT_EQ(restored.size(), 1);
+  ReplayBuffer wrong(4, 2, 1);
+  nn::BinaryReader again(out.bytes(), "buffer");
+  EXPECT_THROW(wrong.Deserialize(again), std::runtime_error);
+  EXPECT_THROW(ReplayBuffer(0, 1, 1), std::invalid_argument);
+  Batch batch;
+  Rng rng(1);
+  EXPECT_THROW(ReplayBuffer(2, 1, 1).Sample(4, rng, batch), std::logic_error);
+}
+
+}  // namespace
+}  // namespace copac::rl

@@ -1,0 +1,166 @@
+#include "rl/sac_trainer.h"
+
+#include <cstdio>
+#include <fstream>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "sim/registry.h"
+#include "support/alloc_counter.h"
+
+namespace copac::rl {
+namespace {
+
+SacSettings Small(uint64_t seed) {
+  SacSettings s;
+  s.hidden = {32, 32};
+  s.batch_size = 32;
+  s.seed = seed;
+  s.buffer_size = 10000;
+  return s;
+}
+
+std::string TempPath(const std::string& name) {
+  return ::testing::TempDir() + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+         "_" + name;
+}
+
+TEST(SacTrainer, SameSeedSameRunOtherSeedOtherRun) {
+  SacTrainer a(sim::MakeTask("Pendulum-v1", ""), Small(3));
+  SacTrainer b(sim::MakeTask("Pendulum-v1", ""), Small(3));
+  SacTrainer c(sim::MakeTask("Pendulum-v1", ""), Small(4));
+  a.Run(400);
+  b.Run(400);
+  c.Run(400);
+  EXPECT_TRUE(a.sac().actor().net().parameters() == b.sac().actor().net().parameters());
+  EXPECT_FALSE(a.sac().actor().net().parameters() == c.sac().actor().net().parameters());
+  EXPECT_EQ(a.sac().updates(), 300);  // one per step after the 100 warm-up steps
+}
+
+// A run saved mid-episode and resumed in a fresh process-like trainer ends exactly where the
+// uninterrupted run does: same networks, same counters, same next episode.
+TEST(SacTrainer, ResumedRunEqualsUninterruptedRun) {
+  for (const std::string id : {"Pendulum-v1", "Reacher-v4"}) {
+    SCOPED_TRACE(id);
+    const std::string root = sim::DefaultModelRoot();
+    SacTrainer straight(sim::MakeTask(id, root), Small(7));
+    straight.Run(330);
+    const TrainerChunk last_straight = straight.Run(170);
+
+    SacTrainer first(sim::MakeTask(id, root), Small(7));
+    first.Run(330);
+    const std::string path = TempPath("run.ckpt");
+    first.Save(path, true);
+    auto resumed = SacTrainer::Load(path, sim::MakeTask(id, root));
+    const TrainerChunk last_resumed = resumed->Run(170);
+    std::remove(path.c_str());
+
+    EXPECT_TRUE(straight.sac().actor().net().parameters() == resumed->sac().actor().net().parameters());
+    EXPECT_TRUE(straight.sac().critic(1).parameters() == resumed->sac().critic(1).parameters());
+    EXPECT_TRUE(straight.sac().target_critic(0).parameters() == resumed->sac().target_critic(0).parameters());
+    EXPECT_EQ(straight.sac().alpha(), resumed->sac().alpha());
+    EXPECT_EQ(last_straight.episode_returns, last_resumed.episode_returns);
+    EXPECT_EQ(straight.env_steps(), resumed->env_steps());
+    EXPECT_EQ(straight.episodes(), resumed->episodes());
+  }
+}
+
+TEST(SacTrainer, CorruptTruncatedOrMismatchedCheckpointsAreRejected) {
+  SacTrainer trainer(sim::MakeTask("Pendulum-v1", ""), Small(1));
+  trainer.Run(150);
+  const std::string path = TempPath("bad.ckpt");
+  trainer.Save(path, false);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  auto write = [&](const std::string& b) { std::ofstream(path, std::ios::binary | std::ios::trunc) << b; };
+  write(bytes.substr(0, bytes.size() / 2));
+  EXPECT_THROW(SacTrainer::Load(path, sim::MakeTask("Pendulum-v1", "")), std::runtime_error);
+  std::string flipped = bytes;
+  flipped[bytes.size() / 3] ^= 0x01;
+  write(flipped);
+  EXPECT_THROW(SacTrainer::Load(path, sim::MakeTask("Pendulum-v1", "")), std::runtime_error);
+  write(bytes);
+  EXPECT_THROW(SacTrainer::Load(path, sim::MakeTask("Reacher-v4", sim::DefaultModelRoot())), std::runtime_error);
+  EXPECT_NO_THROW(SacTrainer::Load(path, sim::MakeTask("Pendulum-v1", "")));
+  std::remove(path.c_str());
+}
+
+// A task whose reward turns NaN after a few steps.
+class PoisonedTask : public sim::Task {
+ public:
+  PoisonedTask() : Task(Spec()) {}
+  int nq() const override { return 1; }
+  int nv() const override { return 1; }
+  void GetState(Eigen::Ref<sim::Vec> qpos, Eigen::Ref<sim::Vec> qvel) const override {
+    qpos[0] = qvel[0] = 0;
+  }
+
+ private:
+  static sim::TaskSpec Spec() {
+    sim::TaskSpec s;
+    s.id = "poisoned";
+    s.obs_dim = s.act_dim = 1;
+    s.act_low = {-1};
+    s.act_high = {1};
+    s.obs_low = {-1};
+    s.obs_high = {1};
+    s.max_episode_steps = 1000;
+    return s;
+  }
+  void DoReset(std::mt19937_64&, double* obs) override { obs[0] = 0; }
+  sim::StepResult DoStep(const double*, double* obs) override {
+    obs[0] = 0;
+    sim::StepResult r;
+    r.reward = ++calls_ > 120 ? std::numeric_limits<double>::quiet_NaN() : 0.0;
+    return r;
+  }
+  void DoSetState(const double*, const double*, double* obs) override { obs[0] = 0; }
+  void SerializeState(nn::BinaryWriter&) const override {}
+  void DeserializeState(nn::BinaryReader&) override {}
+  int calls_ = 0;
+};
+
+TEST(SacTrainer, NonFiniteRewardStopsTrainingBeforePoisoningTheNetworks) {
+  SacTrainer trainer(std::make_unique<PoisonedTask>(), Small(2));
+  trainer.Run(120);
+  const Vector before = trainer.sac().critic(0).parameters();
+  EXPECT_THROW(trainer.Run(10), std::runtime_error);
+  EXPECT_TRUE(trainer.sac().critic(0).parameters() == before);
+  EXPECT_TRUE(trainer.sac().critic(0).parameters().allFinite());
+}
+
+TEST(Sac, ActingAndUpdatingDoNotAllocate) {
+  Sac sac(3, 1, Small(0));
+  double obs[3] = {0.1, 0.2, 0.3}, action[1];
+  for (int i = 0; i < 64; ++i) sac.Observe(obs, obs, 1.0, obs, false);
+  sac.Act(obs, false, action);
+  sac.Act(obs, true, action);
+  sac.Update();
+  testing::AllocationCounter counter;
+  sac.Act(obs, false, action);
+  sac.Act(obs, true, action);
+  sac.Update();
+  EXPECT_EQ(counter.count(), 0u);
+}
+
+// Learning test with a small budget: Pendulum from about -1200 (random) to clearly better.
+TEST(SacTrainer, LearnsPendulumInAFewThousandSteps) {
+  SacSettings s;
+  s.hidden = {64, 64};
+  s.batch_size = 100;
+  s.seed = 0;
+  SacTrainer trainer(sim::MakeTask("Pendulum-v1", ""), s);
+  trainer.Run(6000);
+  auto eval_task = sim::MakeTask("Pendulum-v1", "");
+  const std::vector<double> returns = trainer.Evaluate(*eval_task, 10, 99);
+  double mean = 0;
+  for (double r : returns) mean += r / returns.size();
+  EXPECT_GT(mean, -600.0);
+}
+
+}  // namespace
+}  // namespace copac::rl
