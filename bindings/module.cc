@@ -5,9 +5,10 @@
 #include "sim/mujoco_guard.h"
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "copac C++ core: neural networks, tasks (and later brains, SAC, CopAC)";
+  m.doc() = "copac C++ core: neural networks, tasks, SAC";
   // MuJoCo's default error handler exits the process; replace it before anything loads a model
   copac::sim::InstallMujocoHandlers();
   copac::bindings::BindNn(m);
   copac::bindings::BindSim(m);
+  copac::bindings::BindRl(m);
 }

@@ -285,4 +285,23 @@ void Sac::Deserialize(nn::BinaryReader& in) {
   if (in.ReadU32() != 0) buffer_.Deserialize(in);
 }
 
+namespace {
+constexpr char kLearnerMagic[9] = "COPACLRN";
+constexpr uint32_t kLearnerVersion = 1;
+}  // namespace
+
+void Sac::Save(const std::string& path, bool with_buffer) const {
+  nn::BinaryWriter out;
+  Serialize(out, with_buffer);
+  nn::WriteChecksummedFile(path, kLearnerMagic, kLearnerVersion, out.bytes());
+}
+
+void Sac::Load(const std::string& path) {
+  uint32_t version = 0;
+  nn::BinaryReader in(nn::ReadChecksummedFile(path, kLearnerMagic, kLearnerVersion, &version),
+                      "SAC learner file '" + path + "'");
+  Deserialize(in);
+  in.ExpectEnd();
+}
+
 }  // namespace copac::rl

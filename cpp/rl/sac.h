@@ -79,6 +79,10 @@ class Sac {
   // settings (learning rate and the rest) stay as constructed.
   void Deserialize(nn::BinaryReader& in);
 
+  // The learner alone as a checksummed file (for loops driven from Python).
+  void Save(const std::string& path, bool with_buffer) const;
+  void Load(const std::string& path);
+
  private:
   void FillCriticInput(const Matrix& obs, const Matrix& action, Matrix& out) const;
 

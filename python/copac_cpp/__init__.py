@@ -5,13 +5,14 @@ Gymnasium env. The numerics live in the extension ``copac_cpp._core``.
 """
 
 from . import _core
-from ._core import Adam, Mlp, ModelFileNotFound, MujocoError, Task
+from ._core import Adam, Mlp, ModelFileNotFound, MujocoError, Sac, SacSettings, SacTrainer, Task
 from .envs import TaskEnv, register_envs
 from .tasks import GymnasiumTask, make_task, task_ids
 
 register_envs()
 
 __all__ = [
-    "Adam", "GymnasiumTask", "Mlp", "ModelFileNotFound", "MujocoError", "Task", "TaskEnv",
+    "Adam", "GymnasiumTask", "Mlp", "ModelFileNotFound", "MujocoError", "Sac", "SacSettings",
+    "SacTrainer", "Task", "TaskEnv",
     "make_task", "register_envs", "task_ids", "_core",
 ]

@@ -1,0 +1,180 @@
+// Python face of cpp/rl: SAC settings, the learner (for Python-driven loops) and the C++
+// trainer over C++ tasks (chunks run with the GIL released).
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "bind.h"
+#include "rl/sac_trainer.h"
+#include "sim/registry.h"
+
+namespace py = pybind11;
+
+namespace copac::bindings {
+namespace {
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// Checks a 1-D finite vector of `size` entries and returns its data.
+const double* CheckedVector(const DoubleArray& array, long size, const char* what) {
+  if (array.ndim() != 1 || array.shape(0) != size) {
+    throw py::value_error(std::string(what) + " should be a 1-D array of size " + std::to_string(size) +
+                          ", got shape with " + std::to_string(array.ndim()) + " dimensions and " +
+                          std::to_string(array.size()) + " entries");
+  }
+  for (long i = 0; i < size; ++i) {
+    if (!std::isfinite(array.data()[i])) {
+      throw py::value_error(std::string(what) + "[" + std::to_string(i) + "] is not finite");
+    }
+  }
+  return array.data();
+}
+
+py::dict StatsDict(const rl::SacUpdateStats& s) {
+  py::dict d;
+  d["critic_loss"] = s.critic_loss;
+  d["actor_loss"] = s.actor_loss;
+  d["alpha"] = s.alpha;
+  d["entropy"] = s.entropy;
+  return d;
+}
+
+py::dict ChunkDict(const rl::TrainerChunk& c) {
+  py::dict d;
+  d["env_steps"] = c.env_steps;
+  d["updates"] = c.updates;
+  d["episode_returns"] = c.episode_returns;
+  d["episode_lengths"] = c.episode_lengths;
+  d["episode_end_steps"] = c.episode_end_steps;
+  d["critic_loss"] = c.critic_loss;
+  d["actor_loss"] = c.actor_loss;
+  d["alpha"] = c.alpha;
+  d["entropy"] = c.entropy;
+  return d;
+}
+
+}  // namespace
+
+void BindRl(py::module_& m) {
+  py::class_<rl::SacSettings>(m, "SacSettings", "SAC hyperparameters (Stable-Baselines3 defaults).")
+      .def(py::init([](std::vector<int> hidden, float lr, long buffer_size, long learning_starts,
+                       int batch_size, float tau, float gamma, float init_alpha, bool auto_alpha,
+                       py::object target_entropy, int gradient_steps, uint64_t seed) {
+             rl::SacSettings s;
+             s.hidden = std::move(hidden);
+             s.lr = lr;
+             s.buffer_size = buffer_size;
+             s.learning_starts = learning_starts;
+             s.batch_size = batch_size;
+             s.tau = tau;
+             s.gamma = gamma;
+             s.init_alpha = init_alpha;
+             s.auto_alpha = auto_alpha;
+             if (!target_entropy.is_none()) {
+               s.target_entropy = target_entropy.cast<float>();
+               s.target_entropy_set = true;
+             }
+             s.gradient_steps = gradient_steps;
+             s.seed = seed;
+             s.Validate();
+             return s;
+           }),
+           py::arg("hidden") = std::vector<int>{256, 256}, py::arg("lr") = 3e-4f,
+           py::arg("buffer_size") = 1000000, py::arg("learning_starts") = 100, py::arg("batch_size") = 256,
+           py::arg("tau") = 0.005f, py::arg("gamma") = 0.99f, py::arg("init_alpha") = 1.0f,
+           py::arg("auto_alpha") = true, py::arg("target_entropy") = py::none(),
+           py::arg("gradient_steps") = 1, py::arg("seed") = 0)
+      .def_readonly("hidden", &rl::SacSettings::hidden)
+      .def_readonly("lr", &rl::SacSettings::lr)
+      .def_readonly("buffer_size", &rl::SacSettings::buffer_size)
+      .def_readonly("learning_starts", &rl::SacSettings::learning_starts)
+      .def_readonly("batch_size", &rl::SacSettings::batch_size)
+      .def_readonly("tau", &rl::SacSettings::tau)
+      .def_readonly("gamma", &rl::SacSettings::gamma)
+      .def_readonly("init_alpha", &rl::SacSettings::init_alpha)
+      .def_readonly("auto_alpha", &rl::SacSettings::auto_alpha)
+      .def_readonly("gradient_steps", &rl::SacSettings::gradient_steps)
+      .def_readonly("seed", &rl::SacSettings::seed);
+
+  py::class_<rl::Sac>(m, "Sac", "SAC learner in [-1, 1] action units, for loops driven from Python.")
+      .def(py::init<int, int, rl::SacSettings>(), py::arg("obs_dim"), py::arg("act_dim"), py::arg("settings"))
+      .def("act",
+           [](rl::Sac& self, const DoubleArray& obs, bool deterministic) {
+             Eigen::VectorXd action(self.act_dim());
+             self.Act(CheckedVector(obs, self.obs_dim(), "obs"), deterministic, action.data());
+             return action;
+           },
+           py::arg("obs"), py::arg("deterministic") = false)
+      .def("random_action",
+           [](rl::Sac& self) {
+             Eigen::VectorXd action(self.act_dim());
+             self.RandomAction(action.data());
+             return action;
+           })
+      .def("observe",
+           [](rl::Sac& self, const DoubleArray& obs, const DoubleArray& action, double reward,
+              const DoubleArray& next_obs, bool terminated) {
+             if (!std::isfinite(reward)) throw py::value_error("reward is not finite");
+             self.Observe(CheckedVector(obs, self.obs_dim(), "obs"), CheckedVector(action, self.act_dim(), "action"),
+                          reward, CheckedVector(next_obs, self.obs_dim(), "next_obs"), terminated);
+           },
+           py::arg("obs"), py::arg("action"), py::arg("reward"), py::arg("next_obs"), py::arg("terminated"))
+      .def("update",
+           [](rl::Sac& self) {
+             rl::SacUpdateStats stats;
+             {
+               py::gil_scoped_release release;
+               stats = self.Update();
+             }
+             return StatsDict(stats);
+           })
+      .def("q_value", &rl::Sac::QValue, py::arg("obs"), py::arg("action"),
+           "min(Q1, Q2) for a batch; actions in [-1, 1] units")
+      .def_property_readonly("alpha", &rl::Sac::alpha)
+      .def_property_readonly("updates", &rl::Sac::updates)
+      .def_property_readonly("buffer_size", [](const rl::Sac& s) { return s.buffer().size(); })
+      .def_property_readonly("settings", &rl::Sac::settings)
+      .def("actor_net", [](rl::Sac& s) { return s.actor().net(); }, "a copy of the actor MLP (outputs [mean, log_std])")
+      .def("critic_net", [](rl::Sac& s, int i) {
+             if (i < 0 || i > 1) throw py::index_error("critic index should be 0 or 1");
+             return s.critic(i);
+           }, py::arg("index"), "a copy of critic 0 or 1")
+      .def("save", &rl::Sac::Save, py::arg("path"), py::arg("with_buffer") = false)
+      .def("load", &rl::Sac::Load, py::arg("path"));
+
+  py::class_<rl::SacTrainer>(m, "SacTrainer", "SAC over a C++ task, run in chunks with the GIL released.")
+      .def(py::init([](const std::string& task_id, const std::string& model_root, rl::SacSettings settings) {
+             return std::make_unique<rl::SacTrainer>(sim::MakeTask(task_id, model_root), settings);
+           }),
+           py::arg("task_id"), py::arg("model_root"), py::arg("settings"))
+      .def("run",
+           [](rl::SacTrainer& self, long steps) {
+             if (steps < 0) throw py::value_error("steps should be >= 0");
+             rl::TrainerChunk chunk;
+             {
+               py::gil_scoped_release release;
+               chunk = self.Run(steps);
+             }
+             return ChunkDict(chunk);
+           },
+           py::arg("steps"), "runs env steps with updates; returns the chunk's statistics")
+      .def("evaluate",
+           [](rl::SacTrainer& self, sim::Task& task, int episodes, uint64_t seed) {
+             if (episodes <= 0) throw py::value_error("episodes should be positive");
+             py::gil_scoped_release release;
+             return self.Evaluate(task, episodes, seed);
+           },
+           py::arg("task"), py::arg("episodes"), py::arg("seed"), "returns of deterministic episodes")
+      .def("save", &rl::SacTrainer::Save, py::arg("path"), py::arg("with_buffer") = true)
+      .def_static("load",
+                  [](const std::string& path, const std::string& task_id, const std::string& model_root) {
+                    return rl::SacTrainer::Load(path, sim::MakeTask(task_id, model_root));
+                  },
+                  py::arg("path"), py::arg("task_id"), py::arg("model_root"))
+      .def_property_readonly("env_steps", &rl::SacTrainer::env_steps)
+      .def_property_readonly("episodes", &rl::SacTrainer::episodes)
+      .def_property_readonly("sac", [](rl::SacTrainer& t) -> rl::Sac& { return t.sac(); },
+                             py::return_value_policy::reference_internal);
+}
+
+}  // namespace copac::bindings

@@ -1,0 +1,41 @@
+"""A run directory: config.yaml, progress.csv and summary.json, written as the run goes."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import sys
+from pathlib import Path
+
+import yaml
+
+
+class RunDir:
+    """Creates ``out`` and writes the files every experiment leaves behind."""
+
+    def __init__(self, out: str | os.PathLike, config: dict, progress_fields: list[str]):
+        self.path = Path(out)
+        self.path.mkdir(parents=True, exist_ok=True)
+        with open(self.path / "config.yaml", "w") as f:
+            yaml.safe_dump(config, f, sort_keys=False)
+        self._csv_file = open(self.path / "progress.csv", "w", newline="")
+        self._csv = csv.DictWriter(self._csv_file, fieldnames=progress_fields)
+        self._csv.writeheader()
+
+    def log(self, row: dict) -> None:
+        self._csv.writerow(row)
+        self._csv_file.flush()
+
+    def finish(self, summary: dict) -> None:
+        self._csv_file.close()
+        tmp = self.path / "summary.json.tmp"
+        tmp.write_text(json.dumps(summary, indent=2) + "\n")
+        tmp.replace(self.path / "summary.json")
+
+
+def progress_bar(total: int, desc: str):
+    """A tqdm bar on a terminal, nothing otherwise."""
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="step", disable=not sys.stderr.isatty())

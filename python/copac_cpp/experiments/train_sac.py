@@ -1,0 +1,185 @@
+"""Train SAC on a task and evaluate it.
+
+    python -m copac_cpp.experiments.train_sac --task Pendulum-v1 --steps 10000 \
+        --hidden 64 64 --batch-size 100 --seed 0 --out runs/sac-pendulum
+
+Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per training episode), the learner
+``DIR/sac.ckpt`` (C++ tasks: the whole run, resumable with ``--resume``), the actor and twin
+critic as standalone MLP files, and ``DIR/summary.json``. C++ tasks train inside C++ in
+chunks with the GIL released; Python tasks (LunarLander) step the same learner from Python.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+import copac_cpp
+from copac_cpp import assets
+from copac_cpp.experiments.run_dir import RunDir, progress_bar
+from copac_cpp.tasks import PYTHON_TASK_IDS
+
+PROGRESS_FIELDS = ["step", "episode", "episode_return", "episode_length", "critic_loss",
+                   "actor_loss", "alpha", "steps_per_s"]
+EVAL_SEED_OFFSET = 1_000_003
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description="Train SAC (SB3 defaults) on a task.")
+    p.add_argument("--task", required=True, help="task id, see copac_cpp.task_ids()")
+    p.add_argument("--steps", type=int, required=True, help="environment steps")
+    p.add_argument("--hidden", type=int, nargs="+", default=[256, 256])
+    p.add_argument("--batch-size", type=int, default=256)
+    p.add_argument("--lr", type=float, default=3e-4)
+    p.add_argument("--buffer-size", type=int, default=1_000_000)
+    p.add_argument("--learning-starts", type=int, default=100)
+    p.add_argument("--gamma", type=float, default=0.99)
+    p.add_argument("--tau", type=float, default=0.005)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--eval-episodes", type=int, default=10)
+    p.add_argument("--chunk", type=int, default=1000, help="env steps per C++ call (progress granularity)")
+    p.add_argument("--out", required=True, help="run directory")
+    p.add_argument("--resume", action="store_true", help="continue DIR/sac.ckpt to --steps in total")
+    args = p.parse_args(argv)
+    if args.task not in copac_cpp.task_ids():
+        p.error(f"unknown task {args.task!r}; known: {', '.join(copac_cpp.task_ids())}")
+    if args.steps <= 0 or args.eval_episodes < 0 or args.chunk <= 0:
+        p.error("--steps and --chunk should be positive, --eval-episodes >= 0")
+    return args
+
+
+def make_settings(args) -> copac_cpp.SacSettings:
+    return copac_cpp.SacSettings(
+        hidden=args.hidden, lr=args.lr, buffer_size=min(args.buffer_size, args.steps),
+        learning_starts=args.learning_starts, batch_size=args.batch_size, tau=args.tau,
+        gamma=args.gamma, seed=args.seed,
+    )
+
+
+def train_cpp_task(args, run: RunDir, settings):
+    """Chunks of the C++ trainer; returns (sac, evaluate(episodes) -> returns, train wall s)."""
+    root = str(assets.model_root())
+    ckpt = run.path / "sac.ckpt"
+    if args.resume:
+        trainer = copac_cpp.SacTrainer.load(str(ckpt), args.task, root)
+    else:
+        trainer = copac_cpp.SacTrainer(args.task, root, settings)
+    episode, wall = trainer.episodes, 0.0
+    with progress_bar(args.steps, args.task) as bar:
+        bar.update(trainer.env_steps)
+        while trainer.env_steps < args.steps:
+            n = min(args.chunk, args.steps - trainer.env_steps)
+            start = time.perf_counter()
+            chunk = trainer.run(n)
+            elapsed = time.perf_counter() - start
+            wall += elapsed
+            for ret, length, end in zip(chunk["episode_returns"], chunk["episode_lengths"],
+                                        chunk["episode_end_steps"]):
+                episode += 1
+                run.log({"step": end, "episode": episode, "episode_return": ret,
+                         "episode_length": length, "critic_loss": chunk["critic_loss"],
+                         "actor_loss": chunk["actor_loss"], "alpha": chunk["alpha"],
+                         "steps_per_s": n / elapsed})
+            bar.update(n)
+            bar.set_postfix(ret=f"{chunk['episode_returns'][-1]:.1f}" if chunk["episode_returns"] else "-")
+    trainer.save(str(ckpt), with_buffer=True)
+    eval_task = copac_cpp.make_task(args.task)
+
+    def evaluate(episodes):
+        return trainer.evaluate(eval_task, episodes, args.seed + EVAL_SEED_OFFSET)
+
+    return trainer.sac, evaluate, wall
+
+
+def train_python_task(args, run: RunDir, settings):
+    """The same learner stepped from Python, for Gymnasium-backed tasks."""
+    if args.resume:
+        raise SystemExit("--resume is supported for C++ tasks only")
+    task = copac_cpp.make_task(args.task)
+    sac = copac_cpp.Sac(task.obs_dim, task.act_dim, settings)
+    low, high = task.act_low, task.act_high
+
+    def to_task(unit):
+        return low + 0.5 * (unit + 1.0) * (high - low)
+
+    rng = np.random.default_rng(args.seed)
+    obs = task.reset(int(rng.integers(2**62)))
+    episode, ep_return, ep_len, stats, wall = 0, 0.0, 0, {}, 0.0
+    start = time.perf_counter()
+    last_log = (0, start)
+    with progress_bar(args.steps, args.task) as bar:
+        for step in range(1, args.steps + 1):
+            unit = sac.random_action() if step <= args.learning_starts else sac.act(obs)
+            next_obs, reward, terminated, truncated, _ = task.step(to_task(unit))
+            if not (math.isfinite(reward) and np.all(np.isfinite(next_obs))):
+                raise RuntimeError(f"{args.task} returned a non-finite reward or observation at step {step}")
+            sac.observe(obs, unit, reward, next_obs, terminated)
+            ep_return += reward
+            ep_len += 1
+            obs = next_obs
+            if step > args.learning_starts:
+                stats = sac.update()
+            if terminated or truncated:
+                episode += 1
+                now = time.perf_counter()
+                run.log({"step": step, "episode": episode, "episode_return": ep_return,
+                         "episode_length": ep_len, "critic_loss": stats.get("critic_loss"),
+                         "actor_loss": stats.get("actor_loss"), "alpha": stats.get("alpha"),
+                         "steps_per_s": (step - last_log[0]) / (now - last_log[1])})
+                last_log = (step, now)
+                obs, ep_return, ep_len = task.reset(int(rng.integers(2**62))), 0.0, 0
+            bar.update(1)
+    wall = time.perf_counter() - start
+    sac.save(str(run.path / "sac.ckpt"), with_buffer=False)
+    eval_task = copac_cpp.make_task(args.task)
+    eval_rng = np.random.default_rng(args.seed + EVAL_SEED_OFFSET)
+
+    def evaluate(episodes):
+        returns = []
+        for _ in range(episodes):
+            o, total, done = eval_task.reset(int(eval_rng.integers(2**62))), 0.0, False
+            while not done:
+                o, r, term, trunc, _ = eval_task.step(to_task(sac.act(o, deterministic=True)))
+                total += r
+                done = term or trunc
+            returns.append(total)
+        return returns
+
+    return sac, evaluate, wall
+
+
+def main(argv=None) -> dict:
+    args = parse_args(argv)
+    settings = make_settings(args)
+    run = RunDir(args.out, {"algorithm": "sac", **vars(args)}, PROGRESS_FIELDS)
+    train = train_python_task if args.task in PYTHON_TASK_IDS else train_cpp_task
+    sac, evaluate, wall = train(args, run, settings)
+    sac.actor_net().save(str(run.path / "actor.mlp"))
+    for i in range(2):
+        sac.critic_net(i).save(str(run.path / f"critic{i}.mlp"))
+    start = time.perf_counter()
+    returns = evaluate(args.eval_episodes) if args.eval_episodes else []
+    summary = {
+        "task": args.task,
+        "seed": args.seed,
+        "eval_returns": list(map(float, returns)),
+        "eval_return_mean": float(np.mean(returns)) if returns else None,
+        "eval_return_std": float(np.std(returns)) if returns else None,
+        "wall_s": wall,
+        "eval_wall_s": time.perf_counter() - start,
+        "env_steps": args.steps,
+        "updates": int(sac.updates),
+        "updates_per_s": sac.updates / wall if wall > 0 else None,
+    }
+    run.finish(summary)
+    print(f"{args.task} seed {args.seed}: eval return {summary['eval_return_mean']:.1f} ± "
+          f"{summary['eval_return_std']:.1f} over {len(returns)} episodes; "
+          f"{args.steps} steps in {wall:.2f} s ({summary['updates_per_s']:.0f} updates/s)")
+    return summary
+
+
+if __name__ == "__main__":
+    main()
