@@ -4,6 +4,7 @@ add_library(copac_core STATIC
   nn/mlp.cc
   nn/adam.cc
   nn/binary_io.cc
+  nn/gemm.cc
   rl/random.cc
   rl/replay_buffer.cc
   rl/gaussian_policy.cc
@@ -29,6 +30,10 @@ target_compile_options(copac_core PRIVATE -Wall -Wextra)
 # the stack below this limit and from the heap above it; 2 MiB keeps every product at the
 # SPEC's sizes off the heap, so forward and backward passes do not allocate.
 target_compile_definitions(copac_core PUBLIC EIGEN_STACK_ALLOCATION_LIMIT=2097152)
+if(COPAC_USE_OPENBLAS)
+  target_compile_definitions(copac_core PRIVATE COPAC_USE_OPENBLAS)
+  target_link_libraries(copac_core PUBLIC ${BLAS_LIBRARIES})
+endif()
 if(COPAC_NATIVE)
   target_compile_options(copac_core PUBLIC -march=native)
 endif()

@@ -25,7 +25,9 @@ std::string ActivationName(Activation activation) {
 
 void ApplyActivation(Activation activation, const Matrix& z, Matrix& out) {
   switch (activation) {
-    case Activation::kIdentity: out = z; break;
+    case Activation::kIdentity:
+      if (&out != &z) out = z;
+      break;
     case Activation::kRelu: out = z.cwiseMax(0.0f); break;
     case Activation::kTanh: out = z.array().tanh(); break;
     case Activation::kSilu: out = z.array() / (1.0f + (-z.array()).exp()); break;
@@ -33,9 +35,10 @@ void ApplyActivation(Activation activation, const Matrix& z, Matrix& out) {
 }
 
 void MultiplyByDerivative(Activation activation, const Matrix& z, const Matrix& a, Matrix& grad) {
+  (void)z;
   switch (activation) {
     case Activation::kIdentity: break;
-    case Activation::kRelu: grad.array() *= (z.array() > 0.0f).cast<float>(); break;
+    case Activation::kRelu: grad = (a.array() > 0.0f).select(grad, 0.0f); break;
     case Activation::kTanh: grad.array() *= 1.0f - a.array().square(); break;
     case Activation::kSilu: {
       // silu'(z) = s(z) * (1 + z * (1 - s(z))), s the logistic function.

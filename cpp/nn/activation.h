@@ -13,10 +13,13 @@ enum class Activation { kIdentity = 0, kRelu = 1, kTanh = 2, kSilu = 3 };
 Activation ParseActivation(const std::string& name);
 std::string ActivationName(Activation activation);
 
-// out = f(z). out and z have the same shape; they may not alias.
+// out = f(z), elementwise; out may be z itself (an in-place activation).
 void ApplyActivation(Activation activation, const Matrix& z, Matrix& out);
 
-// grad *= f'(z), where a = f(z) was computed by ApplyActivation (tanh uses a, silu uses z).
+// Only SiLU's derivative needs the pre-activation; the others are functions of a = f(z).
+inline bool NeedsPreActivation(Activation activation) { return activation == Activation::kSilu; }
+
+// grad *= f'(z), where a = f(z). relu and tanh read a, silu reads z (z is unused otherwise).
 void MultiplyByDerivative(Activation activation, const Matrix& z, const Matrix& a, Matrix& grad);
 
 }  // namespace copac::nn

@@ -3,7 +3,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "nn/gemm.h"
+
 namespace copac::nn {
+
 
 void MlpSettings::Validate() const {
   if (sizes.size() < 2) {
@@ -78,25 +81,28 @@ const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& x, MlpWorkspace& ws) 
   ws.input = x;  // resizes only when the batch size changes
   for (int l = 0; l < layers; ++l) {
     const Matrix& in = l == 0 ? ws.input : ws.a[l - 1];
-    Matrix& z = ws.z[l];
-    z.resize(in.rows(), settings_.sizes[l + 1]);
-    z.noalias() = in * weight(l).transpose();
-    z.rowwise() += bias(l).transpose();
-    ApplyActivation(LayerActivation(l), z, ws.a[l]);
+    // a_l = f(b + in W^T), computed in place; z_l is kept only where f' needs it
+    Matrix& a = ws.a[l];
+    a.resize(in.rows(), settings_.sizes[l + 1]);
+    a.rowwise() = bias(l).transpose();
+    GemmTransB(in, weight(l), 1.0f, a);
+    const Activation f = LayerActivation(l);
+    if (NeedsPreActivation(f)) ws.z[l] = a;
+    ApplyActivation(f, a, a);
   }
   return ws.a.back();
 }
 
-const Matrix& Mlp::Backward(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws) {
-  return BackwardImpl(grad_out, ws, &grads_);
+const Matrix& Mlp::Backward(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws, bool input_grad) {
+  return BackwardImpl(grad_out, ws, &grads_, input_grad);
 }
 
 const Matrix& Mlp::InputGradient(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws) const {
-  return BackwardImpl(grad_out, ws, nullptr);
+  return BackwardImpl(grad_out, ws, nullptr, true);
 }
 
 const Matrix& Mlp::BackwardImpl(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws,
-                                Vector* param_grads) const {
+                                Vector* param_grads, bool input_grad) const {
   const int last = num_layers() - 1;
   if (static_cast<int>(ws.a.size()) != num_layers() || grad_out.rows() != ws.a[last].rows() ||
       grad_out.cols() != output_size()) {
@@ -112,13 +118,14 @@ const Matrix& Mlp::BackwardImpl(const Eigen::Ref<const Matrix>& grad_out, MlpWor
     const Matrix& in = l == 0 ? ws.input : ws.a[l - 1];
     if (param_grads) {
       Eigen::Map<Matrix> dw(param_grads->data() + weight_offset_[l], settings_.sizes[l + 1], settings_.sizes[l]);
-      dw.noalias() = delta.transpose() * in;
+      GemmTransA(delta, in, dw);
       Eigen::Map<Vector> db(param_grads->data() + bias_offset_[l], settings_.sizes[l + 1]);
       db.noalias() = delta.colwise().sum().transpose();
     }
+    if (l == 0 && !input_grad) break;
     Matrix& next = l == 0 ? ws.grad_input : ws.delta[l - 1];
     next.resize(delta.rows(), settings_.sizes[l]);
-    next.noalias() = delta * weight(l);
+    Gemm(delta, weight(l), next);
   }
   return ws.grad_input;
 }

@@ -16,7 +16,7 @@ namespace copac::nn {
 // the matrices are sized on first use at a batch size and then reused without allocating.
 struct MlpWorkspace {
   Matrix input;              // the forward input, B x input_size
-  std::vector<Matrix> z;     // pre-activations per layer
+  std::vector<Matrix> z;     // pre-activations per layer (only where f' needs them)
   std::vector<Matrix> a;     // activations per layer (a.back() is the output)
   std::vector<Matrix> delta; // backward scratch: dL/da_l, then dL/dz_l
   Matrix grad_input;         // dL/dx
@@ -48,8 +48,9 @@ class Mlp {
   const Matrix& Forward(const Eigen::Ref<const Matrix>& x) { return Forward(x, own_); }
 
   // grad_out: dL/dy for the workspace's last forward batch. Overwrites the parameter gradients
-  // (gradients()) and returns dL/dx (B x input_size).
-  const Matrix& Backward(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws);
+  // (gradients()) and returns dL/dx (B x input_size); input_grad = false skips dL/dx (the
+  // returned matrix is then stale), which saves a product when only the parameters learn.
+  const Matrix& Backward(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws, bool input_grad = true);
   const Matrix& Backward(const Eigen::Ref<const Matrix>& grad_out) { return Backward(grad_out, own_); }
 
   // Like Backward but leaves the parameter gradients alone: for gradients of a fixed network
@@ -85,7 +86,7 @@ class Mlp {
  private:
   // param_grads: where to write dL/dparameters, or nullptr to skip them
   const Matrix& BackwardImpl(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws,
-                             Vector* param_grads) const;
+                             Vector* param_grads, bool input_grad) const;
   Activation LayerActivation(int layer) const {
     return layer == num_layers() - 1 ? settings_.output : settings_.hidden;
   }

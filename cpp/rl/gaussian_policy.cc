@@ -76,7 +76,7 @@ void SquashedGaussianPolicy::Backward(const Eigen::Ref<const Matrix>& grad_actio
       s.grad_out(i, a + j) = (grad_u * s.std(i, j) * s.noise(i, j) - glp) * s.in_range(i, j);
     }
   }
-  net_.Backward(s.grad_out, s.ws);
+  net_.Backward(s.grad_out, s.ws, /*input_grad=*/false);
 }
 
 }  // namespace copac::rl

@@ -158,7 +158,7 @@ SacUpdateStats Sac::Update() {
   }
 
   for (int c = 0; c < 2; ++c) {
-    critic_[c].Backward(grad_q_[c], ws_[c]);
+    critic_[c].Backward(grad_q_[c], ws_[c], /*input_grad=*/false);
     critic_adam_[c].Step(critic_[c].parameters(), critic_[c].gradients());
   }
 

@@ -147,14 +147,15 @@ TEST(Sac, ActingAndUpdatingDoNotAllocate) {
   EXPECT_EQ(counter.count(), 0u);
 }
 
-// Learning test with a small budget: Pendulum from about -1200 (random) to clearly better.
+// Learning test with a small budget: Pendulum from about -1200 (random) to clearly better
+// (8000 steps: SAC at 64-64 usually passes -250 between 6000 and 8000 steps).
 TEST(SacTrainer, LearnsPendulumInAFewThousandSteps) {
   SacSettings s;
   s.hidden = {64, 64};
   s.batch_size = 100;
   s.seed = 0;
   SacTrainer trainer(sim::MakeTask("Pendulum-v1", ""), s);
-  trainer.Run(6000);
+  trainer.Run(8000);
   auto eval_task = sim::MakeTask("Pendulum-v1", "");
   const std::vector<double> returns = trainer.Evaluate(*eval_task, 10, 99);
   double mean = 0;

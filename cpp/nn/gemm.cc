@@ -1,0 +1,69 @@
+#include "nn/gemm.h"
+
+#ifdef COPAC_USE_OPENBLAS
+extern "C" {
+void sgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k,
+            const float* alpha, const float* a, const int* lda, const float* b, const int* ldb,
+            const float* beta, float* c, const int* ldc);
+void openblas_set_num_threads(int num_threads);
+}
+#endif
+
+namespace copac::nn {
+
+#ifdef COPAC_USE_OPENBLAS
+namespace {
+// One core per learner: OpenBLAS would otherwise start a thread per core for every product,
+// which costs more than it gains at these sizes and competes with the caller's own threads.
+const bool kSingleThreaded = (openblas_set_num_threads(1), true);
+}  // namespace
+#endif
+
+// BLAS is column-major: a row-major m x n matrix is its column-major n x m transpose, so
+// c = a b^T becomes c^T = b a^T, and c = a^T b becomes c^T = b^T a.
+void GemmTransB(const Eigen::Ref<const Matrix>& a, const Eigen::Ref<const Matrix>& b, float beta,
+                Eigen::Ref<Matrix> c) {
+#ifdef COPAC_USE_OPENBLAS
+  (void)kSingleThreaded;
+  const int m = static_cast<int>(a.rows()), n = static_cast<int>(b.rows()), k = static_cast<int>(a.cols());
+  const int lda = static_cast<int>(a.outerStride()), ldb = static_cast<int>(b.outerStride());
+  const int ldc = static_cast<int>(c.outerStride());
+  const float one = 1.0f;
+  sgemm_("T", "N", &n, &m, &k, &one, b.data(), &ldb, a.data(), &lda, &beta, c.data(), &ldc);
+#else
+  if (beta == 0.0f) {
+    c.noalias() = a * b.transpose();
+  } else {
+    c *= beta;
+    c.noalias() += a * b.transpose();
+  }
+#endif
+}
+
+void GemmTransA(const Eigen::Ref<const Matrix>& a, const Eigen::Ref<const Matrix>& b, Eigen::Ref<Matrix> c) {
+#ifdef COPAC_USE_OPENBLAS
+  const int m = static_cast<int>(a.cols()), n = static_cast<int>(b.cols()), k = static_cast<int>(a.rows());
+  const int lda = static_cast<int>(a.outerStride()), ldb = static_cast<int>(b.outerStride());
+  const int ldc = static_cast<int>(c.outerStride());
+  const float one = 1.0f, zero = 0.0f;
+  sgemm_("N", "T", &n, &m, &k, &one, b.data(), &ldb, a.data(), &lda, &zero, c.data(), &ldc);
+#else
+  c.noalias() = a.transpose() * b;
+#endif
+}
+
+void Gemm(const Eigen::Ref<const Matrix>& a, const Eigen::Ref<const Matrix>& b, Eigen::Ref<Matrix> c) {
+#ifdef COPAC_USE_OPENBLAS
+  if (c.cols() % 16 == 0) {
+    const int m = static_cast<int>(a.rows()), n = static_cast<int>(b.cols()), k = static_cast<int>(a.cols());
+    const int lda = static_cast<int>(a.outerStride()), ldb = static_cast<int>(b.outerStride());
+    const int ldc = static_cast<int>(c.outerStride());
+    const float one = 1.0f, zero = 0.0f;
+    sgemm_("N", "N", &n, &m, &k, &one, b.data(), &ldb, a.data(), &lda, &zero, c.data(), &ldc);
+    return;
+  }
+#endif
+  c.noalias() = a * b;
+}
+
+}  // namespace copac::nn
