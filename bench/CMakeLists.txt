@@ -4,3 +4,6 @@ foreach(name mlp_bench task_step_bench)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE copac::core benchmark::benchmark benchmark::benchmark_main)
 endforeach()
+
+add_executable(sac_update_bench sac_update_bench.cc)
+target_link_libraries(sac_update_bench PRIVATE copac::core)

@@ -24,7 +24,6 @@ Adam::Adam(AdamSettings settings, Eigen::Index num_params) : settings_(settings)
   settings_.Validate();
   m_ = Vector::Zero(num_params);
   v_ = Vector::Zero(num_params);
-  scratch_ = Vector::Zero(num_params);
 }
 
 void Adam::set_lr(float lr) {
@@ -52,13 +51,10 @@ void Adam::Step(Eigen::Ref<Vector> params, const Eigen::Ref<const Vector>& grads
   const double bias2 = 1.0 - std::pow(static_cast<double>(b2), static_cast<double>(t_));
   const float step_size = static_cast<float>(settings_.lr / bias1);
   const float inv_sqrt_bias2 = static_cast<float>(1.0 / std::sqrt(bias2));
-  if (settings_.weight_decay != 0.0f) {
-    scratch_ = grads + settings_.weight_decay * params;
-  } else {
-    scratch_ = grads;
-  }
-  m_ = b1 * m_ + (1.0f - b1) * scratch_;
-  v_ = b2 * v_ + (1.0f - b2) * scratch_.cwiseAbs2();
+  // g + wd * p is an expression, evaluated inside each vectorised pass
+  const auto grad = grads.array() + settings_.weight_decay * params.array();
+  m_.array() = b1 * m_.array() + (1.0f - b1) * grad;
+  v_.array() = b2 * v_.array() + (1.0f - b2) * grad.square();
   params.array() -= step_size * m_.array() / (v_.array().sqrt() * inv_sqrt_bias2 + settings_.eps);
 }
 

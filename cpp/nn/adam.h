@@ -41,7 +41,6 @@ class Adam {
   AdamSettings settings_;
   Vector m_;
   Vector v_;
-  Vector scratch_;
   long t_ = 0;
 };
 

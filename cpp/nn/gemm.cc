@@ -20,23 +20,18 @@ const bool kSingleThreaded = (openblas_set_num_threads(1), true);
 #endif
 
 // BLAS is column-major: a row-major m x n matrix is its column-major n x m transpose, so
-// c = a b^T becomes c^T = b a^T, and c = a^T b becomes c^T = b^T a.
-void GemmTransB(const Eigen::Ref<const Matrix>& a, const Eigen::Ref<const Matrix>& b, float beta,
-                Eigen::Ref<Matrix> c) {
+// c = a b^T becomes c^T = b a^T, c = a^T b becomes c^T = b^T a, and c = a b becomes c^T = b^T a^T.
+// beta is always 0: OpenBLAS's small-matrix kernels, the fast path at our sizes, exist only for it.
+void GemmTransB(const Eigen::Ref<const Matrix>& a, const Eigen::Ref<const Matrix>& b, Eigen::Ref<Matrix> c) {
 #ifdef COPAC_USE_OPENBLAS
   (void)kSingleThreaded;
   const int m = static_cast<int>(a.rows()), n = static_cast<int>(b.rows()), k = static_cast<int>(a.cols());
   const int lda = static_cast<int>(a.outerStride()), ldb = static_cast<int>(b.outerStride());
   const int ldc = static_cast<int>(c.outerStride());
-  const float one = 1.0f;
-  sgemm_("T", "N", &n, &m, &k, &one, b.data(), &ldb, a.data(), &lda, &beta, c.data(), &ldc);
+  const float one = 1.0f, zero = 0.0f;
+  sgemm_("T", "N", &n, &m, &k, &one, b.data(), &ldb, a.data(), &lda, &zero, c.data(), &ldc);
 #else
-  if (beta == 0.0f) {
-    c.noalias() = a * b.transpose();
-  } else {
-    c *= beta;
-    c.noalias() += a * b.transpose();
-  }
+  c.noalias() = a * b.transpose();
 #endif
 }
 

@@ -9,9 +9,8 @@
 
 namespace copac::nn {
 
-// c = beta * c + a * b^T, with a: m x k, b: n x k, c: m x n (already sized).
-void GemmTransB(const Eigen::Ref<const Matrix>& a, const Eigen::Ref<const Matrix>& b, float beta,
-                Eigen::Ref<Matrix> c);
+// c = a * b^T, with a: m x k, b: n x k, c: m x n (already sized).
+void GemmTransB(const Eigen::Ref<const Matrix>& a, const Eigen::Ref<const Matrix>& b, Eigen::Ref<Matrix> c);
 
 // c = a^T * b, with a: k x m, b: k x n, c: m x n (already sized).
 void GemmTransA(const Eigen::Ref<const Matrix>& a, const Eigen::Ref<const Matrix>& b, Eigen::Ref<Matrix> c);

@@ -84,11 +84,15 @@ const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& x, MlpWorkspace& ws) 
     // a_l = f(b + in W^T), computed in place; z_l is kept only where f' needs it
     Matrix& a = ws.a[l];
     a.resize(in.rows(), settings_.sizes[l + 1]);
-    a.rowwise() = bias(l).transpose();
-    GemmTransB(in, weight(l), 1.0f, a);
+    GemmTransB(in, weight(l), a);
     const Activation f = LayerActivation(l);
-    if (NeedsPreActivation(f)) ws.z[l] = a;
-    ApplyActivation(f, a, a);
+    if (f == Activation::kRelu) {
+      a = (a.rowwise() + bias(l).transpose()).cwiseMax(0.0f);  // bias and ReLU in one pass
+    } else {
+      a.rowwise() += bias(l).transpose();
+      if (NeedsPreActivation(f)) ws.z[l] = a;
+      ApplyActivation(f, a, a);
+    }
   }
   return ws.a.back();
 }
