@@ -1,0 +1,106 @@
+"""The Python face of SAC: the learner, the C++ trainer, the train_sac command and its files."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+import copac_cpp
+from copac_cpp.experiments import train_sac
+
+
+def small_settings(**kw):
+    return copac_cpp.SacSettings(hidden=[32, 32], batch_size=32, buffer_size=5000, **kw)
+
+
+def test_trainer_runs_in_chunks_and_evaluates():
+    trainer = copac_cpp.SacTrainer("Pendulum-v1", "", small_settings(seed=1))
+    first = trainer.run(250)
+    second = trainer.run(250)
+    assert trainer.env_steps == 500 and second["env_steps"] == 500
+    assert first["updates"] == 150 and second["updates"] == 250
+    assert len(first["episode_returns"]) + len(second["episode_returns"]) == 2  # 200-step episodes
+    returns = trainer.evaluate(copac_cpp.make_task("Pendulum-v1"), 3, 7)
+    assert len(returns) == 3 and all(np.isfinite(returns))
+
+
+def test_learner_step_by_step_matches_bad_input_checks():
+    sac = copac_cpp.Sac(3, 1, small_settings(seed=0))
+    obs = np.array([1.0, 0.0, 0.5])
+    for _ in range(40):
+        sac.observe(obs, sac.random_action(), -1.0, obs, False)
+    stats = sac.update()
+    assert set(stats) == {"critic_loss", "actor_loss", "alpha", "entropy"}
+    action = sac.act(obs, deterministic=True)
+    assert action.shape == (1,) and -1 <= action[0] <= 1
+    with pytest.raises(ValueError, match="obs should be a 1-D array of size 3"):
+        sac.act(np.zeros(4))
+    with pytest.raises(ValueError, match="not finite"):
+        sac.observe(obs * np.nan, action, 0.0, obs, False)
+    with pytest.raises(ValueError, match="reward is not finite"):
+        sac.observe(obs, action, float("inf"), obs, False)
+    q = sac.q_value(np.zeros((5, 3), dtype=np.float32), np.zeros((5, 1), dtype=np.float32))
+    assert q.shape == (5,)
+
+
+def test_settings_are_validated():
+    with pytest.raises(ValueError, match="batch_size"):
+        copac_cpp.SacSettings(batch_size=0)
+    with pytest.raises(ValueError, match="tau"):
+        copac_cpp.SacSettings(tau=2.0)
+
+
+def test_trainer_checkpoint_round_trip_and_corruption(tmp_path):
+    trainer = copac_cpp.SacTrainer("Pendulum-v1", "", small_settings(seed=2))
+    trainer.run(300)
+    path = tmp_path / "run.ckpt"
+    trainer.save(str(path))
+    resumed = copac_cpp.SacTrainer.load(str(path), "Pendulum-v1", "")
+    assert resumed.env_steps == 300
+    a, b = trainer.run(100), resumed.run(100)
+    assert a["critic_loss"] == b["critic_loss"]
+    data = path.read_bytes()
+    (tmp_path / "cut.ckpt").write_bytes(data[: len(data) // 2])
+    with pytest.raises(RuntimeError, match="truncated"):
+        copac_cpp.SacTrainer.load(str(tmp_path / "cut.ckpt"), "Pendulum-v1", "")
+    with pytest.raises(RuntimeError, match="is for task 'Pendulum-v1'"):
+        copac_cpp.SacTrainer.load(str(path), "Reacher-v4", str(copac_cpp.assets.model_root()))
+
+
+def test_train_sac_command_writes_its_files(tmp_path, capsys):
+    out = tmp_path / "run"
+    summary = train_sac.main(["--task", "Pendulum-v1", "--steps", "600", "--hidden", "16", "16",
+                              "--batch-size", "32", "--seed", "3", "--eval-episodes", "2",
+                              "--chunk", "250", "--out", str(out)])
+    config = yaml.safe_load((out / "config.yaml").read_text())
+    assert config["task"] == "Pendulum-v1" and config["hidden"] == [16, 16]
+    rows = list(csv.DictReader(open(out / "progress.csv")))
+    assert [int(r["step"]) for r in rows] == [200, 400, 600]
+    assert set(train_sac.PROGRESS_FIELDS) == set(rows[0])
+    stored = json.loads((out / "summary.json").read_text())
+    assert stored == summary
+    for key in ("eval_return_mean", "eval_return_std", "wall_s", "env_steps", "updates_per_s"):
+        assert stored[key] is not None
+    assert stored["env_steps"] == 600 and len(stored["eval_returns"]) == 2
+    assert f"{stored['eval_return_mean']:.1f}" in capsys.readouterr().out
+    # the saved networks load as standalone MLPs: actor 3 -> 16 -> 16 -> 2 (mean, log_std)
+    assert copac_cpp.Mlp.load(str(out / "actor.mlp")).sizes == [3, 16, 16, 2]
+    assert copac_cpp.Mlp.load(str(out / "critic1.mlp")).sizes == [4, 16, 16, 1]
+    # resuming to a larger budget continues the saved run
+    resumed = train_sac.main(["--task", "Pendulum-v1", "--steps", "800", "--hidden", "16", "16",
+                              "--batch-size", "32", "--seed", "3", "--eval-episodes", "1",
+                              "--out", str(out), "--resume"])
+    assert resumed["updates"] == 700
+
+
+def test_train_sac_on_a_python_task(tmp_path):
+    summary = train_sac.main(["--task", "LunarLander-v2", "--steps", "300", "--hidden", "16", "16",
+                              "--batch-size", "32", "--eval-episodes", "1", "--out", str(tmp_path)])
+    assert summary["updates"] == 200 and summary["eval_return_mean"] is not None
+
+
+def test_train_sac_rejects_unknown_task(tmp_path):
+    with pytest.raises(SystemExit):
+        train_sac.main(["--task", "Nope-v0", "--steps", "10", "--out", str(tmp_path)])
