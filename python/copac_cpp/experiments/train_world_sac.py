@@ -1,11 +1,16 @@
-"""Healthy MLP brains and world critics for the five Gym tasks (SPEC 3.1): SAC with 32-32
-actor and twin critics, SB3 defaults, the budgets below, several seeds; then a table of
-deterministic evaluation returns next to published SB3 SAC results.
+"""The world SAC agents of SPEC 3.1 and 4, with the budgets below, several seeds; then a
+table of deterministic evaluation returns next to published SB3 SAC results.
 
-    python -m copac_cpp.experiments.train_brains --out runs/brains [--seeds 0 1 2] [--tasks ...]
+- ``--suite gym``: the five Gym tasks with 32-32 actor and twin critics. The actor is the
+  healthy MLP brain, the twin critic the world critic Q.
+- ``--suite myo``: the two MyoSuite tasks with 256-256 networks; only the critic is used (the
+  healthy brain there is the modular RNN).
 
-Each run is ``train_sac`` into ``OUT/<task>/seed<k>``; ``--install`` copies the first seed's
-actor and critics to ``models/brains/<task>/`` (what the later experiments load).
+    python -m copac_cpp.experiments.train_world_sac --suite gym --out runs/world-gym
+    python -m copac_cpp.experiments.train_world_sac --suite myo --out runs/world-myo --seeds 0
+
+Each run is ``train_sac`` into ``OUT/<task>/seed<k>`` (finished runs are read, not redone);
+``--install`` copies the first seed's actor and critics to ``models/world/<task>/``.
 """
 
 from __future__ import annotations
@@ -19,13 +24,19 @@ import numpy as np
 
 from copac_cpp.experiments import train_sac
 
-# env steps per task: where 32-32 SAC has levelled off on this machine's runs
-BUDGETS = {
-    "Pendulum-v1": 20_000,
-    "LunarLander-v2": 300_000,
-    "Swimmer-v4": 300_000,
-    "Reacher-v4": 200_000,
-    "InvertedDoublePendulum-v4": 200_000,
+# (hidden sizes, env steps per task): budgets where SAC had levelled off in this machine's runs
+SUITES = {
+    "gym": ([32, 32], {
+        "Pendulum-v1": 20_000,
+        "LunarLander-v2": 300_000,
+        "Swimmer-v4": 300_000,
+        "Reacher-v4": 200_000,
+        "InvertedDoublePendulum-v4": 200_000,
+    }),
+    "myo": ([256, 256], {
+        "myoElbowPose1D6MRandom-v0": 200_000,
+        "myoHandReachFixed-v0": 150_000,
+    }),
 }
 # SB3 SAC (256-256) in the RL Baselines3 Zoo's benchmark.md (one trained agent each, other
 # network sizes and budgets): for orientation only. The zoo table has no SAC row for the
@@ -36,20 +47,27 @@ PUBLISHED_SB3 = {
     "Swimmer-v4": "none published",
     "Reacher-v4": "none published",
     "InvertedDoublePendulum-v4": "none published",
+    "myoElbowPose1D6MRandom-v0": "none published",
+    "myoHandReachFixed-v0": "none published",
 }
-REPO_MODELS = Path(__file__).resolve().parents[3] / "models" / "brains"
+REPO_MODELS = Path(__file__).resolve().parents[3] / "models" / "world"
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description="Train the healthy MLP brains and world critics.")
+    p = argparse.ArgumentParser(description="Train the world SAC agents (brains and critics).")
+    p.add_argument("--suite", choices=sorted(SUITES), default="gym")
     p.add_argument("--out", required=True)
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    p.add_argument("--tasks", nargs="+", default=list(BUDGETS))
-    p.add_argument("--install", action="store_true", help="copy seed 0's networks to models/brains")
+    p.add_argument("--tasks", nargs="+", help="a subset of the suite's tasks")
+    p.add_argument("--install", action="store_true", help="copy the first seed's networks to models/world")
     args = p.parse_args(argv)
+    hidden, budgets = SUITES[args.suite]
+    unknown = set(args.tasks or []) - set(budgets)
+    if unknown:
+        p.error(f"not in suite {args.suite}: {', '.join(sorted(unknown))}")
     out = Path(args.out)
     rows = []
-    for task in args.tasks:
+    for task in args.tasks or budgets:
         means = []
         for seed in args.seeds:
             run = out / task / f"seed{seed}"
@@ -58,7 +76,7 @@ def main(argv=None) -> None:
                 summary = json.loads(summary_path.read_text())
             else:
                 summary = train_sac.main([
-                    "--task", task, "--steps", str(BUDGETS[task]), "--hidden", "32", "32",
+                    "--task", task, "--steps", str(budgets[task]), "--hidden", *map(str, hidden),
                     "--seed", str(seed), "--out", str(run),
                 ])
             means.append(summary["eval_return_mean"])
