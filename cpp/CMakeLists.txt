@@ -5,11 +5,17 @@ add_library(copac_core STATIC
   nn/adam.cc
   nn/binary_io.cc
   nn/gemm.cc
+  brain/electrodes.cc
+  brain/lesion.cc
+  brain/mlp_brain.cc
+  brain/modular_rnn.cc
+  brain/mrnn_brain.cc
   rl/random.cc
   rl/replay_buffer.cc
   rl/gaussian_policy.cc
   rl/sac.cc
   rl/sac_trainer.cc
+  safety/stim_envelope.cc
   sim/task.cc
   sim/mujoco_guard.cc
   sim/mujoco_task.cc

@@ -16,6 +16,12 @@ copac_add_test(nn_test
   nn/mlp_test.cc
   nn/adam_test.cc
   nn/binary_io_test.cc)
+copac_add_test(brain_test
+  brain/electrodes_test.cc
+  brain/mlp_brain_test.cc
+  brain/modular_rnn_test.cc)
+copac_add_test(safety_test
+  safety/stim_envelope_test.cc)
 copac_add_test(rl_test
   rl/gaussian_policy_test.cc
   rl/replay_buffer_test.cc

@@ -1,0 +1,69 @@
+#include "safety/stim_envelope.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace copac::safety {
+
+void EnvelopeSettings::Validate() const {
+  auto check = [](bool ok, const char* field, double value, const char* expected) {
+    if (!ok) {
+      throw std::invalid_argument(std::string("EnvelopeSettings.") + field + " should be " + expected +
+                                  ", got " + std::to_string(value));
+    }
+  };
+  check(std::isfinite(amplitude) && amplitude > 0, "amplitude", amplitude, "positive and finite");
+  check(std::isfinite(max_slew) && max_slew >= 0, "max_slew", max_slew, ">= 0 (0 = no limit)");
+  check(std::isfinite(charge_budget) && charge_budget >= 0, "charge_budget", charge_budget,
+        ">= 0 (0 = no budget)");
+}
+
+StimEnvelope::StimEnvelope(int dim, EnvelopeSettings settings) : dim_(dim), settings_(settings) {
+  if (dim <= 0) throw std::invalid_argument("StimEnvelope dim should be positive, got " + std::to_string(dim));
+  settings_.Validate();
+  previous_.assign(dim, 0.0);
+}
+
+void StimEnvelope::Reset() {
+  std::fill(previous_.begin(), previous_.end(), 0.0);
+  charge_used_ = 0.0;
+}
+
+EnvelopeReport StimEnvelope::Apply(const double* in, double* out) {
+  EnvelopeReport report;
+  for (int k = 0; k < dim_; ++k) report.non_finite |= !std::isfinite(in[k]);
+  if (report.non_finite) {
+    // the whole vector is untrustworthy: stimulate nothing this step
+    for (int k = 0; k < dim_; ++k) out[k] = 0.0;
+    report.changed = true;
+  } else {
+    const double amp = settings_.amplitude, slew = settings_.max_slew;
+    for (int k = 0; k < dim_; ++k) {
+      double c = std::clamp(in[k], -amp, amp);
+      if (slew > 0) c = std::clamp(c, previous_[k] - slew, previous_[k] + slew);
+      report.changed |= c != in[k];
+      out[k] = c;
+    }
+    if (settings_.charge_budget > 0) {
+      double charge = 0.0;
+      for (int k = 0; k < dim_; ++k) charge += std::abs(out[k]);
+      const double left = std::max(0.0, settings_.charge_budget - charge_used_);
+      if (charge > left) {
+        // scale down to what the budget has left (zero once it is spent)
+        const double scale = charge > 0 ? left / charge : 0.0;
+        for (int k = 0; k < dim_; ++k) out[k] *= scale;
+        charge = left;
+        report.changed = true;
+      }
+      charge_used_ += charge;
+    }
+  }
+  for (int k = 0; k < dim_; ++k) previous_[k] = out[k];
+  if (report.changed) ++events_;
+  if (report.non_finite) ++non_finite_events_;
+  return report;
+}
+
+}  // namespace copac::safety

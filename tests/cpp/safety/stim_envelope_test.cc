@@ -1,0 +1,106 @@
+#include "safety/stim_envelope.h"
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <gtest/gtest.h>
+
+namespace copac::safety {
+namespace {
+
+TEST(StimEnvelope, ClampsToTheBoxAndCounts) {
+  StimEnvelope env(2, EnvelopeSettings{});
+  double in[2] = {7.0, -1.0}, out[2];
+  EnvelopeReport r = env.Apply(in, out);
+  EXPECT_EQ(out[0], 5.0);
+  EXPECT_EQ(out[1], -1.0);
+  EXPECT_TRUE(r.changed);
+  double ok[2] = {1.0, 2.0};
+  EXPECT_FALSE(env.Apply(ok, out).changed);
+  EXPECT_EQ(env.events(), 1u);
+}
+
+TEST(StimEnvelope, NonFiniteBecomesZeroStimulation) {
+  StimEnvelope env(3, EnvelopeSettings{});
+  double in[3] = {1.0, std::nan(""), 2.0}, out[3];
+  const EnvelopeReport r = env.Apply(in, out);
+  EXPECT_TRUE(r.non_finite);
+  for (double v : out) EXPECT_EQ(v, 0.0);
+  EXPECT_EQ(env.non_finite_events(), 1u);
+}
+
+TEST(StimEnvelope, SlewLimitAndChargeBudget) {
+  StimEnvelope slew(1, EnvelopeSettings{5.0, 1.0, 0.0});
+  double c = 4.0, out;
+  slew.Apply(&c, &out);
+  EXPECT_EQ(out, 1.0);
+  slew.Apply(&c, &out);
+  EXPECT_EQ(out, 2.0);
+  slew.Reset();
+  slew.Apply(&c, &out);
+  EXPECT_EQ(out, 1.0);
+
+  StimEnvelope budget(2, EnvelopeSettings{5.0, 0.0, 10.0});
+  double pulse[2] = {3.0, -3.0}, o[2];
+  budget.Apply(pulse, o);  // 6 used
+  budget.Apply(pulse, o);  // 4 left: scaled to 2, -2
+  EXPECT_DOUBLE_EQ(o[0], 2.0);
+  EXPECT_DOUBLE_EQ(o[1], -2.0);
+  budget.Apply(pulse, o);  // spent
+  EXPECT_EQ(o[0], 0.0);
+  EXPECT_DOUBLE_EQ(budget.charge_used(), 10.0);
+}
+
+TEST(StimEnvelope, RejectsBadSettings) {
+  EXPECT_THROW(StimEnvelope(0, EnvelopeSettings{}), std::invalid_argument);
+  EXPECT_THROW(StimEnvelope(2, EnvelopeSettings{-1.0}), std::invalid_argument);
+  EXPECT_THROW(StimEnvelope(2, EnvelopeSettings{5.0, std::nan("")}), std::invalid_argument);
+}
+
+// Property: whatever comes in (random, huge, NaN, inf), what goes out is finite, inside the
+// box and within the episode's charge budget, and it moves from the previous output by at
+// most the slew limit, except towards zero (the envelope's own fallbacks: zero for a
+// non-finite input, scaling down when the charge budget runs out).
+TEST(StimEnvelope, FuzzedInputsNeverLeaveTheEnvelope) {
+  const int dim = 4;
+  StimEnvelope env(dim, EnvelopeSettings{5.0, 1.5, 400.0});
+  std::mt19937_64 rng(123);
+  std::uniform_int_distribution<int> kind(0, 5);
+  std::uniform_real_distribution<double> small(-10, 10), exponent(-300, 300);
+  const double specials[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::max(),
+                             -std::numeric_limits<double>::max(), std::numeric_limits<double>::denorm_min()};
+  double in[dim], out[dim], prev[dim] = {0, 0, 0, 0};
+  double episode_charge = 0.0;
+  for (int step = 0; step < 200000; ++step) {
+    if (step % 100 == 0) {
+      env.Reset();
+      std::fill(prev, prev + dim, 0.0);
+      episode_charge = 0.0;
+    }
+    for (int k = 0; k < dim; ++k) {
+      switch (kind(rng)) {
+        case 0: in[k] = specials[rng() % 6]; break;
+        case 1: in[k] = std::copysign(std::pow(10.0, exponent(rng) / 10.0), small(rng)); break;
+        default: in[k] = small(rng);
+      }
+    }
+    const EnvelopeReport report = env.Apply(in, out);
+    double charge = 0.0;
+    for (int k = 0; k < dim; ++k) {
+      ASSERT_TRUE(std::isfinite(out[k])) << "step " << step;
+      ASSERT_LE(std::abs(out[k]), 5.0) << "step " << step;
+      if (report.non_finite) ASSERT_EQ(out[k], 0.0);
+      const bool towards_zero = std::abs(out[k]) <= std::abs(prev[k]) && out[k] * prev[k] >= 0;
+      ASSERT_TRUE(std::abs(out[k] - prev[k]) <= 1.5 + 1e-12 || towards_zero) << "step " << step;
+      charge += std::abs(out[k]);
+      prev[k] = out[k];
+    }
+    episode_charge += charge;
+    ASSERT_LE(episode_charge, 400.0 + 1e-9) << "step " << step;
+  }
+}
+
+}  // namespace
+}  // namespace copac::safety
