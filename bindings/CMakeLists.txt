@@ -1,6 +1,8 @@
 find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
 find_package(pybind11 2.12 CONFIG REQUIRED)
 
-pybind11_add_module(_core module.cc bind_nn.cc bind_sim.cc bind_rl.cc)
+pybind11_add_module(_core module.cc bind_nn.cc bind_sim.cc bind_rl.cc bind_copac.cc)
 target_link_libraries(_core PRIVATE copac::core)
 install(TARGETS _core DESTINATION copac_cpp)
+# the trained networks that ship with the package (world SAC agents, modular RNN brains)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION copac_cpp/models)

@@ -8,5 +8,6 @@ namespace copac::bindings {
 void BindNn(pybind11::module_& m);
 void BindSim(pybind11::module_& m);
 void BindRl(pybind11::module_& m);
+void BindCopac(pybind11::module_& m);
 
 }  // namespace copac::bindings

@@ -5,10 +5,11 @@
 #include "sim/mujoco_guard.h"
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "copac C++ core: neural networks, tasks, SAC";
+  m.doc() = "copac C++ core: networks, tasks, SAC, brains, safety envelope, coprocessor MDPs";
   // MuJoCo's default error handler exits the process; replace it before anything loads a model
   copac::sim::InstallMujocoHandlers();
   copac::bindings::BindNn(m);
   copac::bindings::BindSim(m);
   copac::bindings::BindRl(m);
+  copac::bindings::BindCopac(m);
 }

@@ -1,5 +1,7 @@
 # copac::core: everything that runs per step or per gradient update. No Python here.
 add_library(copac_core STATIC
+  copac/coprocessor.cc
+  copac/stimulated_brain.cc
   nn/activation.cc
   nn/mlp.cc
   nn/adam.cc

@@ -5,14 +5,17 @@ Gymnasium env. The numerics live in the extension ``copac_cpp._core``.
 """
 
 from . import _core
-from ._core import Adam, Mlp, ModelFileNotFound, MujocoError, Sac, SacSettings, SacTrainer, Task
+from ._core import (Adam, CoprocessorMdp, ElectrodeSettings, EnvelopeSettings, Mlp, ModelFileNotFound,
+                    ModelMdp, ModularRnn, MujocoError, Sac, SacSettings, SacTrainer, StimulatedBrain, Task)
+from .coprocessor import CoprocessorEnv, coprocessor_env, model_env
 from .envs import TaskEnv, register_envs
 from .tasks import GymnasiumTask, make_task, task_ids
 
 register_envs()
 
 __all__ = [
-    "Adam", "GymnasiumTask", "Mlp", "ModelFileNotFound", "MujocoError", "Sac", "SacSettings",
-    "SacTrainer", "Task", "TaskEnv",
+    "Adam", "CoprocessorEnv", "CoprocessorMdp", "ElectrodeSettings", "EnvelopeSettings", "GymnasiumTask",
+    "Mlp", "ModelFileNotFound", "ModelMdp", "ModularRnn", "MujocoError", "Sac", "SacSettings",
+    "SacTrainer", "StimulatedBrain", "Task", "TaskEnv", "coprocessor_env", "model_env",
     "make_task", "register_envs", "task_ids", "_core",
 ]

@@ -20,6 +20,8 @@ copac_add_test(brain_test
   brain/electrodes_test.cc
   brain/mlp_brain_test.cc
   brain/modular_rnn_test.cc)
+copac_add_test(copac_test
+  copac/coprocessor_test.cc)
 copac_add_test(safety_test
   safety/stim_envelope_test.cc)
 copac_add_test(rl_test

@@ -10,7 +10,8 @@ table of deterministic evaluation returns next to published SB3 SAC results.
     python -m copac_cpp.experiments.train_world_sac --suite myo --out runs/world-myo --seeds 0
 
 Each run is ``train_sac`` into ``OUT/<task>/seed<k>`` (finished runs are read, not redone);
-``--install`` copies the first seed's actor and critics to ``models/world/<task>/``.
+``--install models/world`` copies the first seed's actor and critics to ``models/world/<task>/``
+in the repository, from where the package build ships them (reinstall to use them).
 """
 
 from __future__ import annotations
@@ -50,7 +51,6 @@ PUBLISHED_SB3 = {
     "myoElbowPose1D6MRandom-v0": "none published",
     "myoHandReachFixed-v0": "none published",
 }
-REPO_MODELS = Path(__file__).resolve().parents[3] / "models" / "world"
 
 
 def main(argv=None) -> None:
@@ -59,7 +59,7 @@ def main(argv=None) -> None:
     p.add_argument("--out", required=True)
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     p.add_argument("--tasks", nargs="+", help="a subset of the suite's tasks")
-    p.add_argument("--install", action="store_true", help="copy the first seed's networks to models/world")
+    p.add_argument("--install", metavar="DIR", help="copy the first seed's networks to DIR/<task>/")
     args = p.parse_args(argv)
     hidden, budgets = SUITES[args.suite]
     unknown = set(args.tasks or []) - set(budgets)
@@ -83,7 +83,7 @@ def main(argv=None) -> None:
             rows.append((task, seed, summary["eval_return_mean"], summary["eval_return_std"],
                          summary["wall_s"]))
         if args.install:
-            target = REPO_MODELS / task
+            target = Path(args.install) / task
             target.mkdir(parents=True, exist_ok=True)
             for name in ("actor.mlp", "critic0.mlp", "critic1.mlp"):
                 shutil.copyfile(out / task / f"seed{args.seeds[0]}" / name, target / name)

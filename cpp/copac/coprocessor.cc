@@ -1,0 +1,91 @@
+#include "copac/coprocessor.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace copac {
+namespace {
+
+void CheckSize(const Eigen::Ref<const sim::Vec>& v, int size, const char* what) {
+  if (v.size() != size) {
+    throw std::invalid_argument(std::string(what) + ".size should be " + std::to_string(size) + ", got " +
+                                std::to_string(v.size()));
+  }
+}
+
+}  // namespace
+
+CoprocessorMdp::CoprocessorMdp(std::unique_ptr<sim::Task> task, std::unique_ptr<brain::Brain> brain,
+                               safety::EnvelopeSettings envelope)
+    : task_(std::move(task)), brain_(std::move(brain), envelope), obs_(task_->spec().obs_dim) {
+  const sim::TaskSpec& spec = task_->spec();
+  if (brain_.brain().obs_dim() != spec.obs_dim || brain_.brain().act_dim() != spec.act_dim) {
+    throw std::invalid_argument("the brain maps " + std::to_string(brain_.brain().obs_dim()) + " observations to " +
+                                std::to_string(brain_.brain().act_dim()) + " actions; task " + spec.id + " has " +
+                                std::to_string(spec.obs_dim) + " and " + std::to_string(spec.act_dim));
+  }
+}
+
+void CoprocessorMdp::Reset(uint64_t seed, Eigen::Ref<sim::Vec> obs) {
+  task_->Reset(seed, obs);
+  brain_.Reset(seed);
+  obs_ = obs;
+  episode_events_ = 0;
+}
+
+CoprocessorStep CoprocessorMdp::Step(const Eigen::Ref<const sim::Vec>& stim, Eigen::Ref<sim::Vec> obs,
+                                     Eigen::Ref<sim::Vec> world_action, Eigen::Ref<sim::Vec> applied_stim) {
+  // stimulation may be anything, NaN included: the envelope handles it, sizes must fit
+  CheckSize(stim, stim_dim(), "stimulation");
+  CheckSize(world_action, task_->spec().act_dim, "world_action");
+  CheckSize(applied_stim, stim_dim(), "applied_stim");
+  if (!task_->episode_active()) {
+    throw std::logic_error(task_->spec().id + ": Step called without an active episode; call Reset first");
+  }
+  CoprocessorStep step;
+  step.envelope = brain_.Act(obs_.data(), stim.data(), applied_stim.data(), world_action.data());
+  if (step.envelope.changed) ++episode_events_;
+  step.result = task_->Step(world_action, obs);
+  obs_ = obs;
+  return step;
+}
+
+ModelMdp::ModelMdp(std::unique_ptr<sim::Task> task, nn::Mlp brain_model, safety::EnvelopeSettings envelope)
+    : task_(std::move(task)),
+      model_(std::move(brain_model)),
+      envelope_(model_.input_size() - task_->spec().obs_dim, envelope),
+      obs_(task_->spec().obs_dim) {
+  const sim::TaskSpec& spec = task_->spec();
+  if (model_.output_size() != spec.act_dim || model_.settings().output != nn::Activation::kTanh) {
+    throw std::invalid_argument("the brain model should output " + std::to_string(spec.act_dim) +
+                                " actions through tanh for task " + spec.id);
+  }
+  input_.resize(1, model_.input_size());
+}
+
+void ModelMdp::Reset(uint64_t seed, Eigen::Ref<sim::Vec> obs) {
+  task_->Reset(seed, obs);
+  envelope_.Reset();
+  obs_ = obs;
+}
+
+CoprocessorStep ModelMdp::Step(const Eigen::Ref<const sim::Vec>& stim, Eigen::Ref<sim::Vec> obs,
+                               Eigen::Ref<sim::Vec> world_action, Eigen::Ref<sim::Vec> applied_stim) {
+  const sim::TaskSpec& spec = task_->spec();
+  CheckSize(stim, stim_dim(), "stimulation");
+  CheckSize(world_action, spec.act_dim, "world_action");
+  CheckSize(applied_stim, stim_dim(), "applied_stim");
+  CoprocessorStep step;
+  step.envelope = envelope_.Apply(stim.data(), applied_stim.data());
+  for (int i = 0; i < spec.obs_dim; ++i) input_(0, i) = static_cast<float>(obs_[i]);
+  for (int k = 0; k < stim_dim(); ++k) input_(0, spec.obs_dim + k) = static_cast<float>(applied_stim[k]);
+  const nn::Matrix& unit = model_.Forward(input_, ws_);
+  for (int j = 0; j < spec.act_dim; ++j) {
+    world_action[j] = spec.act_low[j] + 0.5 * (unit(0, j) + 1.0) * (spec.act_high[j] - spec.act_low[j]);
+  }
+  step.result = task_->Step(world_action, obs);
+  obs_ = obs;
+  return step;
+}
+
+}  // namespace copac

@@ -1,0 +1,68 @@
+// The coprocessor MDPs of SPEC 1: M-bar, the world driven through an (injured) brain by
+// stimulation, and M-hat, the world driven through a brain model f-hat. Both take a
+// stimulation c in the envelope's box as their action and report the world action used.
+#pragma once
+
+#include <memory>
+
+#include "copac/stimulated_brain.h"
+#include "nn/mlp.h"
+#include "sim/task.h"
+
+namespace copac {
+
+struct CoprocessorStep {
+  sim::StepResult result;
+  safety::EnvelopeReport envelope;
+};
+
+// M-bar = task + brain: a = f(s, envelope(c)), s' ~ P(s, a).
+class CoprocessorMdp {
+ public:
+  CoprocessorMdp(std::unique_ptr<sim::Task> task, std::unique_ptr<brain::Brain> brain,
+                 safety::EnvelopeSettings envelope);
+
+  // Resets the task (from `seed`) and the brain and envelope; writes the first observation.
+  void Reset(uint64_t seed, Eigen::Ref<sim::Vec> obs);
+  // One step with stimulation `stim` (stim_dim); writes the next observation, the world action
+  // the brain produced (act_dim, task units) and the stimulation the brain received.
+  CoprocessorStep Step(const Eigen::Ref<const sim::Vec>& stim, Eigen::Ref<sim::Vec> obs,
+                       Eigen::Ref<sim::Vec> world_action, Eigen::Ref<sim::Vec> applied_stim);
+
+  sim::Task& task() { return *task_; }
+  StimulatedBrain& brain() { return brain_; }
+  int stim_dim() const { return brain_.stim_dim(); }
+  // Stimulations the envelope changed in the current episode.
+  long envelope_events() const { return episode_events_; }
+
+ private:
+  std::unique_ptr<sim::Task> task_;
+  StimulatedBrain brain_;
+  sim::Vec obs_;
+  long episode_events_ = 0;
+};
+
+// M-hat = task + brain model: a = rescale(f_hat([s, envelope(c)])), f_hat's tanh output in
+// [-1, 1] mapped to the task's action box (the reference forgot this for Pendulum).
+class ModelMdp {
+ public:
+  ModelMdp(std::unique_ptr<sim::Task> task, nn::Mlp brain_model, safety::EnvelopeSettings envelope);
+
+  void Reset(uint64_t seed, Eigen::Ref<sim::Vec> obs);
+  CoprocessorStep Step(const Eigen::Ref<const sim::Vec>& stim, Eigen::Ref<sim::Vec> obs,
+                       Eigen::Ref<sim::Vec> world_action, Eigen::Ref<sim::Vec> applied_stim);
+
+  sim::Task& task() { return *task_; }
+  nn::Mlp& brain_model() { return model_; }
+  int stim_dim() const { return envelope_.dim(); }
+
+ private:
+  std::unique_ptr<sim::Task> task_;
+  nn::Mlp model_;
+  safety::StimEnvelope envelope_;
+  sim::Vec obs_;
+  nn::Matrix input_;
+  nn::MlpWorkspace ws_;
+};
+
+}  // namespace copac

@@ -1,0 +1,99 @@
+#include "copac/coprocessor.h"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "brain/mlp_brain.h"
+#include "sim/registry.h"
+
+namespace copac {
+namespace {
+
+// Records the largest stimulation it ever received, and whether any was not finite.
+class SpyBrain : public brain::Brain {
+ public:
+  SpyBrain() : Brain({-2.0}, {2.0}) {}
+  int obs_dim() const override { return 3; }
+  int act_dim() const override { return 1; }
+  int stim_dim() const override { return 2; }
+  void Reset(uint64_t) override {}
+  void Act(const double*, const double* stim, double* action) override {
+    for (int k = 0; k < 2; ++k) {
+      all_finite &= std::isfinite(stim[k]);
+      largest = std::max(largest, std::abs(stim[k]));
+    }
+    action[0] = 0.5 * stim[0];
+  }
+  double largest = 0.0;
+  bool all_finite = true;
+};
+
+TEST(CoprocessorMdp, FuzzedStimulationNeverReachesTheBrainOutsideTheEnvelope) {
+  auto spy_owner = std::make_unique<SpyBrain>();
+  SpyBrain* spy = spy_owner.get();
+  CoprocessorMdp mdp(sim::MakeTask("Pendulum-v1", ""), std::move(spy_owner), safety::EnvelopeSettings{5.0});
+  sim::Vec obs(3), stim(2), action(1), applied(2);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double specials[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity(), 1e308, -1e308};
+  long events = 0;
+  uint64_t episode = 0;
+  mdp.Reset(episode, obs);
+  for (int step = 0; step < 100000; ++step) {
+    for (int k = 0; k < 2; ++k) {
+      const uint64_t kind = rng() % 4;
+      stim[k] = kind == 0 ? specials[rng() % 5] : kind == 1 ? u(rng) * 1e6 : u(rng) * 6.0;
+    }
+    const CoprocessorStep s = mdp.Step(stim, obs, action, applied);
+    events += s.envelope.changed;
+    ASSERT_LE(applied.cwiseAbs().maxCoeff(), 5.0);
+    if (s.result.truncated || s.result.terminated) mdp.Reset(++episode, obs);
+  }
+  EXPECT_TRUE(spy->all_finite);
+  EXPECT_LE(spy->largest, 5.0);
+  EXPECT_GT(events, 50000);
+}
+
+TEST(CoprocessorMdp, ReportsTheBrainsWorldActionAndRejectsMismatches) {
+  nn::Mlp actor(nn::MlpSettings{{3, 32, 32, 2}});
+  std::mt19937_64 rng(0);
+  actor.InitUniform(rng);
+  auto brain = std::make_unique<brain::MlpBrain>(actor, std::vector<double>{-2.0}, std::vector<double>{2.0},
+                                                 brain::MlpBrainSettings{0.5, 1, 2, 1});
+  CoprocessorMdp mdp(sim::MakeTask("Pendulum-v1", ""), std::move(brain), safety::EnvelopeSettings{});
+  sim::Vec obs(3), stim = sim::Vec::Zero(2), action(1), applied(2), wrong(3);
+  EXPECT_THROW(mdp.Step(stim, obs, action, applied), std::logic_error);
+  mdp.Reset(3, obs);
+  const CoprocessorStep s = mdp.Step(stim, obs, action, applied);
+  EXPECT_LE(std::abs(action[0]), 2.0);
+  EXPECT_FALSE(s.envelope.changed);
+  EXPECT_THROW(mdp.Step(wrong, obs, action, applied), std::invalid_argument);
+  // a brain for another task
+  auto other = std::make_unique<brain::MlpBrain>(actor, std::vector<double>{-1.0}, std::vector<double>{1.0},
+                                                 brain::MlpBrainSettings{});
+  EXPECT_THROW(CoprocessorMdp(sim::MakeTask("Swimmer-v4", sim::DefaultModelRoot()), std::move(other),
+                              safety::EnvelopeSettings{}),
+               std::invalid_argument);
+}
+
+TEST(ModelMdp, StepsTheTaskWithTheRescaledModelAction) {
+  // f_hat with zero weights and bias atanh(0.5): always 0.5 in [-1, 1], i.e. torque 1 in [-2, 2]
+  nn::Mlp model(nn::MlpSettings{{5, 4, 1}, nn::Activation::kRelu, nn::Activation::kTanh});
+  model.parameters().setZero();
+  model.bias(1)[0] = std::atanh(0.5f);
+  ModelMdp mdp(sim::MakeTask("Pendulum-v1", ""), model, safety::EnvelopeSettings{});
+  sim::Vec obs(3), stim(2), action(1), applied(2);
+  stim << 1.0, -9.0;
+  mdp.Reset(0, obs);
+  mdp.Step(stim, obs, action, applied);
+  EXPECT_NEAR(action[0], 1.0, 1e-6);
+  EXPECT_EQ(applied[1], -5.0);
+  nn::Mlp wrong(nn::MlpSettings{{5, 4, 1}});  // identity output
+  EXPECT_THROW(ModelMdp(sim::MakeTask("Pendulum-v1", ""), wrong, safety::EnvelopeSettings{}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace copac
