@@ -8,19 +8,6 @@
 #include "rl/random.h"
 
 namespace copac::brain {
-namespace {
-
-nn::MlpSettings HeadNet(int n, int act_dim, const std::vector<int>& hidden) {
-  nn::MlpSettings s;
-  s.sizes.push_back(n);
-  s.sizes.insert(s.sizes.end(), hidden.begin(), hidden.end());
-  s.sizes.push_back(act_dim);
-  s.hidden = nn::Activation::kRelu;
-  s.output = nn::Activation::kTanh;
-  return s;
-}
-
-}  // namespace
 
 Module ParseModule(const std::string& name) {
   if (name == "M1") return Module::kM1;
@@ -46,7 +33,8 @@ ModularRnn::ModularRnn(int obs_dim, int act_dim, ModularRnnSettings settings)
       i_offset_(n_total_ * n_total_),
       b_offset_(n_total_ * n_total_ + n_total_ * obs_dim),
       theta_(nn::Vector::Zero(n_total_ * n_total_ + n_total_ * obs_dim + n_total_)),
-      head_(HeadNet(settings_.units_per_module, act_dim, settings_.head_hidden)),
+      head_(nn::StackedMlp(settings_.units_per_module, settings_.head_hidden, act_dim, nn::Activation::kRelu,
+                           nn::Activation::kTanh)),
       adam_rnn_(nn::AdamSettings{1e-3f}, theta_.size()),
       adam_head_(nn::AdamSettings{1e-3f}, head_.parameters().size()) {
   if (obs_dim < 1 || act_dim < 1) throw std::invalid_argument("ModularRnn needs obs_dim and act_dim >= 1");

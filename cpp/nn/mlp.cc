@@ -21,6 +21,17 @@ void MlpSettings::Validate() const {
   }
 }
 
+MlpSettings StackedMlp(int in, const std::vector<int>& hidden, int out, Activation hidden_activation,
+                       Activation output_activation) {
+  MlpSettings settings;
+  settings.sizes.push_back(in);
+  settings.sizes.insert(settings.sizes.end(), hidden.begin(), hidden.end());
+  settings.sizes.push_back(out);
+  settings.hidden = hidden_activation;
+  settings.output = output_activation;
+  return settings;
+}
+
 Mlp::Mlp(MlpSettings settings) : settings_(std::move(settings)) {
   settings_.Validate();
   const int layers = num_layers();

@@ -30,6 +30,10 @@ struct MlpSettings {
   void Validate() const;
 };
 
+// in -> hidden[0] -> ... -> out, the usual shape of every network in this project.
+MlpSettings StackedMlp(int in, const std::vector<int>& hidden, int out, Activation hidden_activation,
+                       Activation output_activation);
+
 // y = f_L(W_L ... f_1(W_1 x + b_1) ... + b_L), weights stored as W (out x in), like PyTorch.
 //
 // All parameters live in one flat vector (layer by layer: W row-major, then b) so optimisers,

@@ -5,17 +5,6 @@
 
 namespace copac::rl {
 namespace {
-
-nn::MlpSettings PolicyNet(int obs_dim, int act_dim, const std::vector<int>& hidden) {
-  nn::MlpSettings settings;
-  settings.sizes.push_back(obs_dim);
-  settings.sizes.insert(settings.sizes.end(), hidden.begin(), hidden.end());
-  settings.sizes.push_back(2 * act_dim);
-  settings.hidden = nn::Activation::kRelu;
-  settings.output = nn::Activation::kIdentity;
-  return settings;
-}
-
 // SB3's epsilon in log(1 - tanh(u)^2 + eps)
 constexpr float kTanhEps = 1e-6f;
 constexpr float kHalfLogTwoPi = 0.91893853320467274f;
@@ -23,7 +12,8 @@ constexpr float kHalfLogTwoPi = 0.91893853320467274f;
 }  // namespace
 
 SquashedGaussianPolicy::SquashedGaussianPolicy(int obs_dim, int act_dim, const std::vector<int>& hidden)
-    : net_(PolicyNet(obs_dim, act_dim, hidden)), act_dim_(act_dim) {}
+    : net_(nn::StackedMlp(obs_dim, hidden, 2 * act_dim, nn::Activation::kRelu, nn::Activation::kIdentity)),
+      act_dim_(act_dim) {}
 
 void SquashedGaussianPolicy::Sample(const Eigen::Ref<const Matrix>& obs, PolicySample& s) const {
   const Matrix& out = net_.Forward(obs, s.ws);

@@ -8,11 +8,7 @@ namespace copac::rl {
 namespace {
 
 nn::MlpSettings CriticNet(int obs_dim, int act_dim, const std::vector<int>& hidden) {
-  nn::MlpSettings settings;
-  settings.sizes.push_back(obs_dim + act_dim);
-  settings.sizes.insert(settings.sizes.end(), hidden.begin(), hidden.end());
-  settings.sizes.push_back(1);
-  return settings;
+  return nn::StackedMlp(obs_dim + act_dim, hidden, 1, nn::Activation::kRelu, nn::Activation::kIdentity);
 }
 
 nn::Mlp InitNet(nn::Mlp net, Rng& rng) {

@@ -36,7 +36,7 @@ SUITES = {
     }),
     "myo": ([256, 256], {
         "myoElbowPose1D6MRandom-v0": 200_000,
-        "myoHandReachFixed-v0": 150_000,
+        "myoHandReachFixed-v0": 100_000,
     }),
 }
 # SB3 SAC (256-256) in the RL Baselines3 Zoo's benchmark.md (one trained agent each, other
