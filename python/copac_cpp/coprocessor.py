@@ -12,12 +12,12 @@ built behind it and cannot be reached otherwise).
 
 from __future__ import annotations
 
-import gymnasium
 import numpy as np
 from gymnasium import spaces
 
 from . import _core, assets, brains
-from .tasks import PYTHON_TASK_IDS, MYOSUITE_TASK_IDS, make_task
+from .envs import SteppedEnv, task_observation_space
+from .tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS, make_task
 
 
 class _PythonCoprocessorMdp:
@@ -84,34 +84,16 @@ def make_coprocessor_mdp(task_id: str, brain: str = "mlp", lesion: float = 0.0, 
     raise ValueError(f"brain should be 'mlp' or 'mrnn', got {brain!r}")
 
 
-class CoprocessorEnv(gymnasium.Env):
-    """A Gymnasium env over an M-bar or M-hat object (actions: stimulation in the envelope's box)."""
+class CoprocessorEnv(SteppedEnv):
+    """An M-bar or M-hat as a Gymnasium env: actions are stimulations in the envelope's box."""
 
-    metadata = {"render_modes": []}
-
-    def __init__(self, mdp, obs_space: spaces.Box, amplitude: float):
+    def __init__(self, mdp, task_id: str, amplitude: float):
         self.mdp = mdp
-        self.observation_space = obs_space
-        self.action_space = spaces.Box(-amplitude, amplitude, shape=(mdp.stim_dim,), dtype=np.float32)
-        self._dtype = obs_space.dtype
-
-    def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
-        obs = self.mdp.reset(int(self.np_random.integers(0, 2**63 - 1)))
-        return obs.astype(self._dtype), {}
-
-    def step(self, action):
-        obs, reward, terminated, truncated, info = self.mdp.step(np.asarray(action, dtype=np.float64))
-        return obs.astype(self._dtype), float(reward), bool(terminated), bool(truncated), info
+        action_space = spaces.Box(-amplitude, amplitude, shape=(mdp.stim_dim,), dtype=np.float32)
+        super().__init__(mdp, task_observation_space(make_task(task_id)), action_space)
 
     def brain_state(self) -> dict:
         return self.mdp.brain_state()
-
-
-def _task_obs_space(task_id: str) -> spaces.Box:
-    task = make_task(task_id)
-    dtype = np.float32 if task.obs_float32 else np.float64
-    return spaces.Box(np.asarray(task.obs_low, dtype=dtype), np.asarray(task.obs_high, dtype=dtype), dtype=dtype)
 
 
 def coprocessor_env(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_dim: int = 2, seed: int = 0,
@@ -119,7 +101,7 @@ def coprocessor_env(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_
     """M-bar as a ``gymnasium.Env`` over stimulations in [-5, 5]^stim_dim (see make_coprocessor_mdp)."""
     envelope = envelope or _core.EnvelopeSettings()
     mdp = make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, envelope)
-    return CoprocessorEnv(mdp, _task_obs_space(task_id), envelope.amplitude)
+    return CoprocessorEnv(mdp, task_id, envelope.amplitude)
 
 
 def model_env(task_id: str, brain_model: _core.Mlp, envelope=None) -> CoprocessorEnv:
@@ -127,4 +109,4 @@ def model_env(task_id: str, brain_model: _core.Mlp, envelope=None) -> Coprocesso
     envelope = envelope or _core.EnvelopeSettings()
     make_task(task_id)
     mdp = _core.ModelMdp(task_id, str(assets.model_root()), brain_model, envelope)
-    return CoprocessorEnv(mdp, _task_obs_space(task_id), envelope.amplitude)
+    return CoprocessorEnv(mdp, task_id, envelope.amplitude)

@@ -9,40 +9,47 @@ from gymnasium import spaces
 from .tasks import make_task, task_ids
 
 
-class TaskEnv(gymnasium.Env):
-    """A ``gymnasium.Env`` around one copac task (C++ or Gymnasium-backed).
+class SteppedEnv(gymnasium.Env):
+    """A ``gymnasium.Env`` over any object with ``reset(seed) -> obs`` and
+    ``step(action) -> (obs, reward, terminated, truncated, info)`` (a task, an M-bar, an M-hat).
 
-    The task truncates at its own time limit, so no TimeLimit wrapper is needed. Each reset
+    The object truncates at its own time limit, so no TimeLimit wrapper is needed. Each reset
     draws the C++ seed from ``self.np_random``: ``reset(seed=s)`` is reproducible and later
     unseeded resets continue the same random stream, as in Gymnasium's own envs.
     """
 
     metadata = {"render_modes": []}
 
+    def __init__(self, stepped, observation_space: spaces.Box, action_space: spaces.Box):
+        self._stepped = stepped
+        self.observation_space, self.action_space = observation_space, action_space
+        self._obs_dtype = observation_space.dtype
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        obs = self._stepped.reset(int(self.np_random.integers(0, 2**63 - 1)))
+        return obs.astype(self._obs_dtype), {}
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self._stepped.step(np.asarray(action, dtype=np.float64))
+        return obs.astype(self._obs_dtype), float(reward), bool(terminated), bool(truncated), info
+
+
+def task_observation_space(task) -> spaces.Box:
+    dtype = np.float32 if task.obs_float32 else np.float64
+    return spaces.Box(np.asarray(task.obs_low, dtype=dtype), np.asarray(task.obs_high, dtype=dtype), dtype=dtype)
+
+
+class TaskEnv(SteppedEnv):
+    """One copac task (C++ or Gymnasium-backed) as a Gymnasium env."""
+
     def __init__(self, task_id: str, render_mode: str | None = None):
         if render_mode is not None:
             raise ValueError(f"copac tasks do not render (render_mode={render_mode!r})")
         self.task = make_task(task_id)
-        self._obs_dtype = np.float32 if self.task.obs_float32 else np.float64
-        self.observation_space = spaces.Box(
-            low=np.asarray(self.task.obs_low, dtype=self._obs_dtype),
-            high=np.asarray(self.task.obs_high, dtype=self._obs_dtype),
-            dtype=self._obs_dtype,
-        )
-        self.action_space = spaces.Box(
-            low=np.asarray(self.task.act_low, dtype=np.float32),
-            high=np.asarray(self.task.act_high, dtype=np.float32),
-            dtype=np.float32,
-        )
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
-        obs = self.task.reset(int(self.np_random.integers(0, 2**63 - 1)))
-        return obs.astype(self._obs_dtype), {}
-
-    def step(self, action):
-        obs, reward, terminated, truncated, info = self.task.step(np.asarray(action, dtype=np.float64))
-        return obs.astype(self._obs_dtype), float(reward), bool(terminated), bool(truncated), info
+        action_space = spaces.Box(np.asarray(self.task.act_low, dtype=np.float32),
+                                  np.asarray(self.task.act_high, dtype=np.float32), dtype=np.float32)
+        super().__init__(self.task, task_observation_space(self.task), action_space)
 
 
 def register_envs() -> None:
