@@ -1,6 +1,8 @@
 # copac::core: everything that runs per step or per gradient update. No Python here.
 add_library(copac_core STATIC
+  copac/brain_model.cc
   copac/coprocessor.cc
+  copac/grid_search.cc
   copac/stimulated_brain.cc
   nn/activation.cc
   nn/mlp.cc

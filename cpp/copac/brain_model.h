@@ -1,0 +1,61 @@
+// The brain model f-hat of SPEC 5: an MLP (obs, stim) -> 64 -> 32 -> 8 -> act with tanh
+// output, fitted to every real transition (world action scaled to [-1, 1] by the task's box).
+#pragma once
+
+#include <vector>
+
+#include "nn/adam.h"
+#include "nn/mlp.h"
+#include "rl/random.h"
+
+namespace copac {
+
+struct BrainModelSettings {
+  std::vector<int> hidden = {64, 32, 8};  // ReLU layers
+  float lr = 5e-3f;                       // Adam, fresh for every fit (weights warm-started)
+  int batch_size = 64;
+  int max_epochs = 75;
+  int patience = 10;                      // stop when the mean epoch loss improved by less than
+  double min_improvement = 1e-3;          // min_improvement over the last `patience` epochs
+  void Validate() const;
+};
+
+struct FitReport {
+  int epochs = 0;
+  double loss = 0.0;  // mean minibatch MSE of the last epoch
+};
+
+class BrainModel {
+ public:
+  BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, std::vector<double> act_high,
+             BrainModelSettings settings, uint64_t seed);
+
+  // Keeps one real transition: the observation, the stimulation the brain received and the
+  // world action it produced (task units). Throws std::invalid_argument on non-finite values.
+  void Add(const double* obs, const double* stim, const double* world_action);
+  size_t size() const { return targets_.size() / act_dim_; }
+  // Fits on everything kept so far (SPEC 5's schedule: fresh Adam, shuffled minibatches,
+  // early stop). Throws std::logic_error with no data.
+  FitReport Fit();
+
+  // f-hat(obs, stim) in [-1, 1] units (act_dim), for one input. No allocation.
+  void PredictUnit(const double* obs, const double* stim, double* unit_action);
+
+  nn::Mlp& net() { return net_; }
+  const nn::Mlp& net() const { return net_; }
+  int obs_dim() const { return obs_dim_; }
+  int stim_dim() const { return stim_dim_; }
+  int act_dim() const { return act_dim_; }
+
+ private:
+  int obs_dim_, stim_dim_, act_dim_;
+  std::vector<double> low_, high_;
+  BrainModelSettings settings_;
+  nn::Mlp net_;
+  rl::Rng rng_;
+  std::vector<float> inputs_, targets_;  // row-major, one transition per row
+  nn::MlpWorkspace ws_, predict_ws_;
+  nn::Matrix batch_in_, batch_target_, grad_, one_;
+};
+
+}  // namespace copac
