@@ -1,5 +1,6 @@
 #include "rl/replay_buffer.h"
 
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -39,11 +40,13 @@ void ReplayBuffer::Sample(int size, Rng& rng, Batch& batch) const {
   batch.action.resize(size, act_dim_);
   batch.reward.resize(size);
   batch.not_done.resize(size);
+  // rows are contiguous (row-major), so each is one memcpy
+  const size_t obs_bytes = sizeof(float) * obs_dim_, act_bytes = sizeof(float) * act_dim_;
   for (int i = 0; i < size; ++i) {
     const long k = static_cast<long>(UniformIndex(rng, static_cast<uint64_t>(size_)));
-    batch.obs.row(i) = obs_.row(k);
-    batch.next_obs.row(i) = next_obs_.row(k);
-    batch.action.row(i) = action_.row(k);
+    std::memcpy(batch.obs.data() + static_cast<long>(i) * obs_dim_, obs_.data() + k * obs_dim_, obs_bytes);
+    std::memcpy(batch.next_obs.data() + static_cast<long>(i) * obs_dim_, next_obs_.data() + k * obs_dim_, obs_bytes);
+    std::memcpy(batch.action.data() + static_cast<long>(i) * act_dim_, action_.data() + k * act_dim_, act_bytes);
     batch.reward[i] = reward_[k];
     batch.not_done[i] = not_done_[k];
   }
