@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include "brain/mlp_brain.h"
+#include "brain/mrnn_brain.h"
 #include "sim/registry.h"
+#include "support/alloc_counter.h"
 
 namespace copac {
 namespace {
@@ -93,6 +95,38 @@ TEST(ModelMdp, StepsTheTaskWithTheRescaledModelAction) {
   EXPECT_EQ(applied[1], -5.0);
   nn::Mlp wrong(nn::MlpSettings{{5, 4, 1}});  // identity output
   EXPECT_THROW(ModelMdp(sim::MakeTask("Pendulum-v1", ""), wrong, safety::EnvelopeSettings{}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace copac
+
+namespace copac {
+namespace {
+
+// The per-step path of M-bar (envelope, brain, task) allocates nothing, for both brains.
+TEST(CoprocessorMdp, StepsWithoutAllocating) {
+  nn::Mlp actor(nn::MlpSettings{{3, 32, 32, 2}});
+  std::mt19937_64 rng(0);
+  actor.InitUniform(rng);
+  CoprocessorMdp mlp_mdp(sim::MakeTask("Pendulum-v1", ""),
+                         std::make_unique<brain::MlpBrain>(actor, std::vector<double>{-2.0}, std::vector<double>{2.0},
+                                                           brain::MlpBrainSettings{0.5, 1, 2, 1}),
+                         safety::EnvelopeSettings{});
+  brain::ModularRnnSettings rnn_settings;
+  rnn_settings.head_hidden = {32};
+  brain::ModularRnn rnn(3, 1, rnn_settings);
+  CoprocessorMdp rnn_mdp(sim::MakeTask("Pendulum-v1", ""),
+                         std::make_unique<brain::MrnnBrain>(rnn, std::vector<double>{-2.0}, std::vector<double>{2.0},
+                                                            brain::ElectrodePreset("bryan", 16)),
+                         safety::EnvelopeSettings{});
+  for (CoprocessorMdp* mdp : {&mlp_mdp, &rnn_mdp}) {
+    sim::Vec obs(3), stim = sim::Vec::Constant(mdp->stim_dim(), 1.0), action(1), applied(mdp->stim_dim());
+    mdp->Reset(0, obs);
+    mdp->Step(stim, obs, action, applied);
+    testing::AllocationCounter counter;
+    for (int t = 0; t < 50; ++t) mdp->Step(stim, obs, action, applied);
+    EXPECT_EQ(counter.count(), 0u);
+  }
 }
 
 }  // namespace
