@@ -7,7 +7,9 @@
 #include "bind.h"
 #include "brain/mlp_brain.h"
 #include "brain/mrnn_brain.h"
+#include "copac/brain_model.h"
 #include "copac/coprocessor.h"
+#include "copac/grid_search.h"
 #include "sim/registry.h"
 
 namespace py = pybind11;
@@ -206,6 +208,53 @@ void BindCopac(py::module_& m) {
            py::arg("obs"), py::arg("stimulation"), "-> (world action, applied stimulation, envelope changed it)")
       .def_property_readonly("stim_dim", &StimulatedBrain::stim_dim)
       .def("brain_state", [](StimulatedBrain& self) { return BrainState(self.brain()); });
+
+  py::class_<BrainModel>(m, "BrainModel", "f-hat: (obs, stim) -> world action in [-1, 1], fitted as SPEC 5 says.")
+      .def(py::init([](int obs_dim, int stim_dim, const DoubleArray& low, const DoubleArray& high, uint64_t seed) {
+             auto l = Vector1d(low, "act_low"), h = Vector1d(high, "act_high");
+             return BrainModel(obs_dim, stim_dim, std::vector<double>(l.data(), l.data() + l.size()),
+                               std::vector<double>(h.data(), h.data() + h.size()), BrainModelSettings{}, seed);
+           }),
+           py::arg("obs_dim"), py::arg("stim_dim"), py::arg("act_low"), py::arg("act_high"), py::arg("seed") = 0)
+      .def("add",
+           [](BrainModel& self, const DoubleArray& obs, const DoubleArray& stim, const DoubleArray& world_action) {
+             auto o = Vector1d(obs, "obs"), c = Vector1d(stim, "stimulation"), a = Vector1d(world_action, "world_action");
+             if (o.size() != self.obs_dim() || c.size() != self.stim_dim() || a.size() != self.act_dim()) {
+               throw py::value_error("add expects obs (" + std::to_string(self.obs_dim()) + "), stimulation (" +
+                                     std::to_string(self.stim_dim()) + ") and world_action (" +
+                                     std::to_string(self.act_dim()) + ")");
+             }
+             self.Add(o.data(), c.data(), a.data());
+           },
+           py::arg("obs"), py::arg("stimulation"), py::arg("world_action"), "keeps one real transition")
+      .def("fit",
+           [](BrainModel& self) {
+             FitReport r;
+             {
+               py::gil_scoped_release release;
+               r = self.Fit();
+             }
+             return py::make_tuple(r.epochs, r.loss);
+           },
+           "-> (epochs, last epoch's mean loss)")
+      .def("__len__", &BrainModel::size)
+      .def_property_readonly("net", [](const BrainModel& self) { return self.net(); }, "a copy of the MLP");
+
+  py::class_<GridSearch>(m, "GridSearch", "argmax over a stimulation grid of min(Q1, Q2)(s, f_hat(s, c)).")
+      .def(py::init<int, int, int, double>(), py::arg("obs_dim"), py::arg("stim_dim"),
+           py::arg("points_per_dim") = 100, py::arg("amplitude") = 5.0)
+      .def("argmax",
+           [](GridSearch& self, const DoubleArray& obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2) {
+             auto o = Vector1d(obs, "obs");
+             if (o.size() != self.obs_dim()) {
+               throw py::value_error("obs.size should be " + std::to_string(self.obs_dim()) + ", got " +
+                                     std::to_string(o.size()));
+             }
+             sim::Vec stim(self.candidates().cols());
+             const double value = self.Argmax(o.data(), f_hat, q1, q2, stim.data());
+             return py::make_tuple(stim, value);
+           },
+           py::arg("obs"), py::arg("f_hat"), py::arg("q1"), py::arg("q2"), "-> (best stimulation, its value)");
 
   py::class_<ModelMdp>(m, "ModelMdp", "M-hat: a C++ task driven through a brain model f-hat.")
       .def(py::init([](const std::string& task_id, const std::string& model_root, const nn::Mlp& brain_model,

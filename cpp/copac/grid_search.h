@@ -19,6 +19,8 @@ class GridSearch {
   double Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2, double* stim);
 
   const nn::Matrix& candidates() const { return grid_; }  // N x stim_dim
+  int obs_dim() const { return obs_dim_; }
+  int stim_dim() const { return stim_dim_; }
 
  private:
   int obs_dim_, stim_dim_;

@@ -5,7 +5,7 @@ Gymnasium env. The numerics live in the extension ``copac_cpp._core``.
 """
 
 from . import _core
-from ._core import (Adam, CoprocessorMdp, ElectrodeSettings, EnvelopeSettings, Mlp, ModelFileNotFound,
+from ._core import (Adam, BrainModel, CoprocessorMdp, GridSearch, ElectrodeSettings, EnvelopeSettings, Mlp, ModelFileNotFound,
                     ModelMdp, ModularRnn, MujocoError, Sac, SacSettings, SacTrainer, StimulatedBrain, Task)
 from .coprocessor import CoprocessorEnv, coprocessor_env, model_env
 from .envs import TaskEnv, register_envs
@@ -14,7 +14,7 @@ from .tasks import GymnasiumTask, make_task, task_ids
 register_envs()
 
 __all__ = [
-    "Adam", "CoprocessorEnv", "CoprocessorMdp", "ElectrodeSettings", "EnvelopeSettings", "GymnasiumTask",
+    "Adam", "BrainModel", "CoprocessorEnv", "GridSearch", "CoprocessorMdp", "ElectrodeSettings", "EnvelopeSettings", "GymnasiumTask",
     "Mlp", "ModelFileNotFound", "ModelMdp", "ModularRnn", "MujocoError", "Sac", "SacSettings",
     "SacTrainer", "StimulatedBrain", "Task", "TaskEnv", "coprocessor_env", "model_env",
     "make_task", "register_envs", "task_ids", "_core",

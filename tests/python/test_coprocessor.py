@@ -105,3 +105,26 @@ def test_modular_rnn_brain_inspection():
     np.testing.assert_allclose(state["electrode_weights"].sum(axis=0), [1.0, 1.0], rtol=1e-5)
     assert state["rates"].shape == (300,) and np.all(state["rates"][:100][state["unit_mask"][:100] == 0] == 0)
     assert np.all(info["world_action"] >= -1) and np.all(info["world_action"] <= 1)
+
+
+def test_brain_model_learns_a_brain_and_grid_search_uses_it():
+    """f-hat fitted on a lesioned Pendulum brain's own transitions, then the grid argmax."""
+    env = copac_cpp.coprocessor_env("Pendulum-v1", lesion=0.5, seed=0)
+    model = copac_cpp.BrainModel(3, 2, np.array([-2.0]), np.array([2.0]), seed=0)
+    rng = np.random.default_rng(0)
+    obs, _ = env.reset(seed=0)
+    for _ in range(400):
+        stim = rng.uniform(-5, 5, size=2)
+        next_obs, _, _, truncated, info = env.step(stim)
+        model.add(obs, info["applied_stimulation"], info["world_action"])
+        obs = next_obs if not truncated else env.reset()[0]
+    epochs, loss = model.fit()
+    assert len(model) == 400 and 1 <= epochs <= 75 and loss < 0.05
+    q1, q2 = copac_cpp.brains.world_critics("Pendulum-v1")
+    search = copac_cpp.GridSearch(3, 2, points_per_dim=20)
+    stim, value = search.argmax(obs, model.net, q1, q2)
+    assert stim.shape == (2,) and np.all(np.abs(stim) <= 5) and np.isfinite(value)
+    with pytest.raises(ValueError, match="obs.size should be 3"):
+        search.argmax(np.zeros(4), model.net, q1, q2)
+    with pytest.raises(ValueError, match="world_action"):
+        model.add(obs, np.zeros(2), np.zeros(2))
