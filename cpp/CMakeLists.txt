@@ -2,6 +2,7 @@
 add_library(copac_core STATIC
   copac/brain_model.cc
   copac/coprocessor.cc
+  copac/gradient_search.cc
   copac/grid_search.cc
   copac/stimulated_brain.cc
   nn/activation.cc
