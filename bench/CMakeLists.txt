@@ -7,3 +7,6 @@ endforeach()
 
 add_executable(sac_update_bench sac_update_bench.cc)
 target_link_libraries(sac_update_bench PRIVATE copac::core)
+
+add_executable(stim_search_bench stim_search_bench.cc)
+target_link_libraries(stim_search_bench PRIVATE copac::core)
