@@ -8,5 +8,7 @@ endforeach()
 add_executable(sac_update_bench sac_update_bench.cc)
 target_link_libraries(sac_update_bench PRIVATE copac::core)
 
-add_executable(stim_search_bench stim_search_bench.cc)
+# the decision-latency benchmark counts allocations with the tests' malloc interposer
+add_executable(stim_search_bench stim_search_bench.cc ${PROJECT_SOURCE_DIR}/tests/cpp/support/alloc_counter.cc)
+target_include_directories(stim_search_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)
 target_link_libraries(stim_search_bench PRIVATE copac::core)

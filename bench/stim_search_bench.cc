@@ -1,45 +1,80 @@
-// Latency of one stimulation decision: the grid (100 per dimension, 10 000 candidates at d = 2)
-// and the multi-start gradient search, with f_hat 64-32-8 and twin 64-64 critics (Pendulum's
-// sizes). Prints median and p99 over 300 decisions at varying states.
+// Latency of one stimulation decision at the SPEC's network sizes: f_hat 64-32-8 and the
+// world critics, Pendulum's 32-32 twin at d = 2 (grid 100 per dimension = 10 000 candidates,
+// the gradient search and CEM), and the elbow's 256-256 twin at d = 16 (the `bryan` preset, where
+// no grid fits). Prints median and p99 over 1000 decisions at varying states, and the heap
+// allocations counted during those decisions.
 //   build/cpp/bench/stim_search_bench
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <random>
 #include <vector>
 
+#include "copac/cem_search.h"
 #include "copac/gradient_search.h"
 #include "copac/grid_search.h"
+#include "support/alloc_counter.h"
 
 using namespace copac;
 
 namespace {
 
-void Report(const char* name, const std::function<void(const double*)>& decide) {
-  std::vector<double> us;
-  double obs[3] = {0.1, 0.2, 0.3};
-  for (int i = 0; i < 330; ++i) {
-    obs[0] = -1.0 + 0.006 * i;
+struct Networks {
+  nn::Mlp f_hat, q1, q2;
+  Networks(int obs_dim, int stim_dim, int act_dim, int critic_width)
+      : f_hat(nn::StackedMlp(obs_dim + stim_dim, {64, 32, 8}, act_dim, nn::Activation::kRelu, nn::Activation::kTanh)),
+        q1(nn::StackedMlp(obs_dim + act_dim, {critic_width, critic_width}, 1, nn::Activation::kRelu, nn::Activation::kIdentity)),
+        q2(q1.settings()) {
+    std::mt19937_64 rng(1);
+    f_hat.InitUniform(rng);
+    q1.InitUniform(rng);
+    q2.InitUniform(rng);
+  }
+};
+
+void Report(const char* name, int obs_dim, int decisions, const std::function<void(const double*)>& decide) {
+  std::vector<double> obs(obs_dim, 0.1), us;
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  for (int i = 0; i < 20; ++i) decide(obs.data());  // sizes the workspaces
+  size_t allocations = 0;
+  for (int i = 0; i < decisions; ++i) {
+    for (double& o : obs) o = uniform(rng);
     const auto start = std::chrono::steady_clock::now();
-    decide(obs);
-    if (i >= 30) us.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() * 1e6);
+    {
+      testing::AllocationCounter counter;
+      decide(obs.data());
+      allocations += counter.count();
+    }
+    us.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() * 1e6);
   }
   std::sort(us.begin(), us.end());
-  std::printf("%-34s median %8.1f us   p99 %8.1f us\n", name, us[us.size() / 2], us[us.size() * 99 / 100]);
+  std::printf("%-44s median %8.1f us   p99 %8.1f us   allocations/call %.2f\n", name, us[us.size() / 2],
+              us[us.size() * 99 / 100], double(allocations) / decisions);
 }
 
 }  // namespace
 
 int main() {
-  nn::Mlp f_hat(nn::StackedMlp(5, {64, 32, 8}, 1, nn::Activation::kRelu, nn::Activation::kTanh));
-  nn::Mlp q1(nn::MlpSettings{{4, 64, 64, 1}}), q2(nn::MlpSettings{{4, 64, 64, 1}});
-  std::mt19937_64 rng(1);
-  f_hat.InitUniform(rng);
-  q1.InitUniform(rng);
-  q2.InitUniform(rng);
-  double stim[2];
+  // Pendulum: obs 3, act 1, d = 2
+  Networks pendulum(3, 2, 1, 32);
+  double stim[16];
   GridSearch grid(3, 2, 100, 5.0);
   GradientSearch gradient(3, 2, 5.0, GradientSearchSettings{});
-  Report("grid 100x100", [&](const double* obs) { grid.Argmax(obs, f_hat, q1, q2, stim); });
-  Report("gradient 16 starts x 40 steps", [&](const double* obs) { gradient.Argmax(obs, f_hat, q1, q2, stim); });
+  Report("Pendulum d=2 grid 100x100", 3, 300,
+         [&](const double* obs) { grid.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
+  Report("Pendulum d=2 gradient", 3, 1000,
+         [&](const double* obs) { gradient.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
+  CemSearch cem(3, 2, 5.0);
+  Report("Pendulum d=2 CEM", 3, 1000,
+         [&](const double* obs) { cem.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
+  // myoElbowPose1D6MRandom: obs 9, act 6 muscles, bryan preset d = 16
+  Networks elbow(9, 16, 6, 256);
+  GradientSearch gradient16(9, 16, 5.0, GradientSearchSettings{});
+  Report("elbow d=16 gradient (256-256 critics)", 9, 1000,
+         [&](const double* obs) { gradient16.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
+  CemSearch cem16(9, 16, 5.0);
+  Report("elbow d=16 CEM (256-256 critics)", 9, 1000,
+         [&](const double* obs) { cem16.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
 }

@@ -1,9 +1,12 @@
 # copac::core: everything that runs per step or per gradient update. No Python here.
 add_library(copac_core STATIC
   copac/brain_model.cc
+  copac/cem_search.cc
   copac/coprocessor.cc
   copac/gradient_search.cc
   copac/grid_search.cc
+  copac/stim_objective.cc
+  copac/stim_search.cc
   copac/stimulated_brain.cc
   nn/activation.cc
   nn/mlp.cc

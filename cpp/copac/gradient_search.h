@@ -1,44 +1,45 @@
-// Stimulation argmax by projected gradient ascent from several starts (SPEC 6's alternative to
-// the grid for stim_dim > 3): maximises min(Q1, Q2)(s, f_hat(s, c)) over c in the box,
-// all starts advanced together as one batch, differentiating through the critics and f_hat.
+// Stimulation argmax by multi-start projected gradient ascent (SPEC 6's alternative to the grid
+// for stim_dim > 3). A fixed set of screening points (c = 0 and quasi-random points over the box)
+// is evaluated as one batch; the best few become the starts, which then climb together as one
+// small batch, differentiating through the critics and f_hat. Each start has its own step length,
+// grown after an improving step and halved (with the step undone) after a worsening one.
 #pragma once
 
-#include <array>
+#include <memory>
+#include <vector>
 
-#include "nn/mlp.h"
+#include "copac/stim_objective.h"
+#include "copac/stim_search.h"
 
 namespace copac {
 
 struct GradientSearchSettings {
-  int starts = 16;          // c = 0 plus starts - 1 fixed points spread over the box
-  int iterations = 40;      // ascent steps per start
-  double step = 0.1;        // first step length, as a fraction of the box's half-width
-  uint64_t seed = 0;        // places the fixed starting points
-  void Validate() const;
+  int screen = 128;        // screening points, c = 0 among them
+  int starts = 2;          // the best screening points that climb
+  int iterations = 10;     // ascent steps per start
+  double step = 0.1;       // first step length, as a fraction of the box's half-width
+  uint64_t seed = 0;       // places the screening points
+  void Validate() const;   // throws std::invalid_argument naming the field
 };
 
-class GradientSearch {
+class GradientSearch : public StimSearch {
  public:
-  GradientSearch(int obs_dim, int stim_dim, double amplitude, GradientSearchSettings settings);
+  GradientSearch(int obs_dim, int stim_dim, double amplitude, GradientSearchSettings settings = {});
 
-  // Writes the best stimulation seen (stim_dim) and returns its objective. Deterministic for
-  // a given input; allocation-free after the first call with the same networks.
-  double Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2, double* stim);
+  double Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2,
+                double* stim) override;
 
-  int obs_dim() const { return obs_dim_; }
-  int stim_dim() const { return stim_dim_; }
+  int obs_dim() const override { return climb_.obs_dim(); }
+  int stim_dim() const override { return climb_.stim_dim(); }
 
  private:
-  // objective per start at the current c_; fills grad_c_ with its gradient when asked
-  void Evaluate(const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2, bool gradient);
-
-  int obs_dim_, stim_dim_;
   double amplitude_;
   GradientSearchSettings settings_;
-  nn::Matrix starts_, c_, grad_c_, model_in_, critic_in_, grad_q_[2], grad_a_;
-  nn::Vector value_;
-  nn::MlpWorkspace model_ws_;
-  std::array<nn::MlpWorkspace, 2> critic_ws_;
+  nn::Matrix screen_points_;
+  StimObjective screen_, climb_;
+  nn::Matrix c_, accepted_c_, accepted_grad_;
+  nn::Vector accepted_value_, length_;
+  std::vector<int> order_;  // screening points by value
 };
 
 }  // namespace copac

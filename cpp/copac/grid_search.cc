@@ -5,21 +5,26 @@
 #include <string>
 
 namespace copac {
+namespace {
+// chunks of at most this many candidates keep every layer's activations in L2
+constexpr long kChunk = 1024;
+}  // namespace
 
-GridSearch::GridSearch(int obs_dim, int stim_dim, int points_per_dim, double amplitude)
-    : obs_dim_(obs_dim), stim_dim_(stim_dim) {
+GridSearch::GridSearch(int obs_dim, int stim_dim, int points_per_dim, double amplitude) {
   if (obs_dim < 1 || stim_dim < 1 || points_per_dim < 2 || !(amplitude > 0)) {
     throw std::invalid_argument("GridSearch needs obs_dim, stim_dim >= 1, points_per_dim >= 2, amplitude > 0");
   }
   const double count = std::pow(static_cast<double>(points_per_dim), stim_dim);
   if (count > 4e6) {
     throw std::invalid_argument("a grid of " + std::to_string(points_per_dim) + "^" + std::to_string(stim_dim) +
-                                " candidates is too large; use a gradient or sampling search for this stim_dim");
+                                " candidates is too large; use the gradient or CEM search for this stim_dim");
   }
-  const long n = static_cast<long>(count);
-  grid_.resize(n, stim_dim);
+  size_ = static_cast<long>(count);
+  const long chunks = (size_ + kChunk - 1) / kChunk;
+  const long rows = (size_ + chunks - 1) / chunks;
+  grid_.resize(chunks * rows, stim_dim);
   // candidate i enumerates the grid like nested loops, last dimension fastest
-  for (long i = 0; i < n; ++i) {
+  for (long i = 0; i < size_; ++i) {
     long rest = i;
     for (int k = stim_dim - 1; k >= 0; --k) {
       const long index = rest % points_per_dim;
@@ -27,36 +32,28 @@ GridSearch::GridSearch(int obs_dim, int stim_dim, int points_per_dim, double amp
       grid_(i, k) = static_cast<float>(-amplitude + 2.0 * amplitude * index / (points_per_dim - 1));
     }
   }
-  model_in_.resize(n, obs_dim + stim_dim);
-  model_in_.rightCols(stim_dim) = grid_;
+  // padding repeats the last candidate; ties go to the first, so it is never chosen over it
+  for (long i = size_; i < grid_.rows(); ++i) grid_.row(i) = grid_.row(size_ - 1);
+  objective_ = std::make_unique<StimObjective>(obs_dim, stim_dim, static_cast<int>(rows));
 }
 
 double GridSearch::Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2,
                           double* stim) {
-  const long n = grid_.rows();
-  const int act_dim = f_hat.output_size();
-  if (f_hat.input_size() != obs_dim_ + stim_dim_ || q1.input_size() != obs_dim_ + act_dim ||
-      q2.input_size() != obs_dim_ + act_dim) {
-    throw std::invalid_argument("GridSearch: f_hat, Q1 and Q2 do not fit obs_dim " + std::to_string(obs_dim_) +
-                                " and stim_dim " + std::to_string(stim_dim_));
-  }
-  for (int i = 0; i < obs_dim_; ++i) model_in_.col(i).setConstant(static_cast<float>(obs[i]));
-  const nn::Matrix& actions = f_hat.Forward(model_in_, model_ws_);
-  critic_in_.resize(n, obs_dim_ + act_dim);
-  critic_in_.leftCols(obs_dim_) = model_in_.leftCols(obs_dim_);
-  critic_in_.rightCols(act_dim) = actions;
-  const nn::Matrix& v1 = q1.Forward(critic_in_, critic_ws_[0]);
-  const nn::Matrix& v2 = q2.Forward(critic_in_, critic_ws_[1]);
+  objective_->CheckNetworks(f_hat, q1, q2);
+  objective_->SetState(obs);
+  const long rows = objective_->rows();
   long best = 0;
   float best_value = -INFINITY;
-  for (long i = 0; i < n; ++i) {
-    const float v = std::fmin(v1(i, 0), v2(i, 0));
-    if (v > best_value) {
-      best_value = v;
-      best = i;
+  for (long start = 0; start < grid_.rows(); start += rows) {
+    objective_->Evaluate(grid_.middleRows(start, rows), f_hat, q1, q2, /*gradient=*/false);
+    for (long i = 0; i < rows; ++i) {
+      if (objective_->value()[i] > best_value) {
+        best_value = objective_->value()[i];
+        best = start + i;
+      }
     }
   }
-  for (int k = 0; k < stim_dim_; ++k) stim[k] = grid_(best, k);
+  for (int k = 0; k < stim_dim(); ++k) stim[k] = grid_(best, k);
   return best_value;
 }
 

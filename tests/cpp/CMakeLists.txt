@@ -23,7 +23,7 @@ copac_add_test(brain_test
 copac_add_test(copac_test
   copac/brain_model_test.cc
   copac/coprocessor_test.cc
-  copac/gradient_search_test.cc)
+  copac/stim_search_test.cc)
 copac_add_test(safety_test
   safety/stim_envelope_test.cc)
 copac_add_test(rl_test
