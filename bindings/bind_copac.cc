@@ -9,7 +9,6 @@
 #include "brain/mrnn_brain.h"
 #include "copac/brain_model.h"
 #include "copac/coprocessor.h"
-#include "copac/grid_search.h"
 #include "sim/registry.h"
 
 namespace py = pybind11;
@@ -17,13 +16,7 @@ namespace py = pybind11;
 namespace copac::bindings {
 namespace {
 
-using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
-
-Eigen::Map<const sim::Vec> Vector1d(const DoubleArray& a, const char* what) {
-  if (a.ndim() != 1) throw py::value_error(std::string(what) + " should be a 1-D array");
-  return {a.data(), a.shape(0)};
-}
 
 std::unique_ptr<brain::Brain> MakeMlpBrain(const sim::TaskSpec& spec, const nn::Mlp& actor, double lesion,
                                            uint64_t injury_seed, int stim_dim, uint64_t stim_seed) {
@@ -239,22 +232,6 @@ void BindCopac(py::module_& m) {
            "-> (epochs, last epoch's mean loss)")
       .def("__len__", &BrainModel::size)
       .def_property_readonly("net", [](const BrainModel& self) { return self.net(); }, "a copy of the MLP");
-
-  py::class_<GridSearch>(m, "GridSearch", "argmax over a stimulation grid of min(Q1, Q2)(s, f_hat(s, c)).")
-      .def(py::init<int, int, int, double>(), py::arg("obs_dim"), py::arg("stim_dim"),
-           py::arg("points_per_dim") = 100, py::arg("amplitude") = 5.0)
-      .def("argmax",
-           [](GridSearch& self, const DoubleArray& obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2) {
-             auto o = Vector1d(obs, "obs");
-             if (o.size() != self.obs_dim()) {
-               throw py::value_error("obs.size should be " + std::to_string(self.obs_dim()) + ", got " +
-                                     std::to_string(o.size()));
-             }
-             sim::Vec stim(self.candidates().cols());
-             const double value = self.Argmax(o.data(), f_hat, q1, q2, stim.data());
-             return py::make_tuple(stim, value);
-           },
-           py::arg("obs"), py::arg("f_hat"), py::arg("q1"), py::arg("q2"), "-> (best stimulation, its value)");
 
   py::class_<ModelMdp>(m, "ModelMdp", "M-hat: a C++ task driven through a brain model f-hat.")
       .def(py::init([](const std::string& task_id, const std::string& model_root, const nn::Mlp& brain_model,

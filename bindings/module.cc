@@ -12,4 +12,5 @@ PYBIND11_MODULE(_core, m) {
   copac::bindings::BindSim(m);
   copac::bindings::BindRl(m);
   copac::bindings::BindCopac(m);
+  copac::bindings::BindAgent(m);
 }

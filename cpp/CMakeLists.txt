@@ -2,9 +2,13 @@
 add_library(copac_core STATIC
   copac/brain_model.cc
   copac/cem_search.cc
+  copac/copac_agent.cc
   copac/coprocessor.cc
   copac/gradient_search.cc
   copac/grid_search.cc
+  copac/inverse_model_policy.cc
+  copac/online_protocol.cc
+  copac/q_calibration.cc
   copac/stim_objective.cc
   copac/stim_search.cc
   copac/stimulated_brain.cc

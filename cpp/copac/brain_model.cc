@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "copac/early_stop.h"
+
 namespace copac {
 
 void BrainModelSettings::Validate() const {
@@ -17,6 +19,8 @@ void BrainModelSettings::Validate() const {
   if (max_epochs < 1) fail("max_epochs", ">= 1");
   if (patience < 1) fail("patience", ">= 1");
   if (!(min_improvement >= 0)) fail("min_improvement", ">= 0");
+  if (fit_period < 1) fail("fit_period", ">= 1");
+  if (min_transitions < 1) fail("min_transitions", ">= 1");
 }
 
 BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, std::vector<double> act_high,
@@ -63,7 +67,7 @@ FitReport BrainModel::Fit() {
   nn::Adam adam(nn::AdamSettings{settings_.lr}, net_.parameters().size());
   std::vector<long> order(n);
   std::iota(order.begin(), order.end(), 0);
-  std::vector<double> epoch_loss;
+  EarlyStop early_stop(settings_.patience, settings_.min_improvement);
   FitReport report;
   for (int epoch = 0; epoch < settings_.max_epochs; ++epoch) {
     for (long i = n - 1; i > 0; --i) std::swap(order[i], order[rl::UniformIndex(rng_, i + 1)]);
@@ -86,16 +90,15 @@ FitReport BrainModel::Fit() {
       adam.Step(net_.parameters(), net_.gradients());
       ++batches;
     }
-    epoch_loss.push_back(total / batches);
     report.epochs = epoch + 1;
-    report.loss = epoch_loss.back();
-    const int p = settings_.patience;
-    if (static_cast<int>(epoch_loss.size()) > p &&
-        epoch_loss[epoch_loss.size() - 1 - p] - epoch_loss.back() < settings_.min_improvement) {
-      break;
-    }
+    report.loss = total / batches;
+    if (early_stop.Stop(report.loss)) break;
   }
   return report;
+}
+
+bool BrainModel::FitDue(int step_in_episode) const {
+  return step_in_episode % settings_.fit_period == 0 && static_cast<int>(size()) >= settings_.min_transitions;
 }
 
 void BrainModel::PredictUnit(const double* obs, const double* stim, double* unit_action) {

@@ -17,6 +17,8 @@ struct BrainModelSettings {
   int max_epochs = 75;
   int patience = 10;                      // stop when the mean epoch loss improved by less than
   double min_improvement = 1e-3;          // min_improvement over the last `patience` epochs
+  int fit_period = 10;                    // refit after every fit_period-th step of an episode
+  int min_transitions = 5;                // ... once this many transitions are kept
   void Validate() const;
 };
 
@@ -37,6 +39,9 @@ class BrainModel {
   // Fits on everything kept so far (SPEC 5's schedule: fresh Adam, shuffled minibatches,
   // early stop). Throws std::logic_error with no data.
   FitReport Fit();
+  // SPEC 5's schedule: whether to fit after step `step_in_episode` (counted from 1) of a real
+  // episode; a fit after the last episode is the caller's.
+  bool FitDue(int step_in_episode) const;
 
   // f-hat(obs, stim) in [-1, 1] units (act_dim), for one input. No allocation.
   void PredictUnit(const double* obs, const double* stim, double* unit_action);

@@ -34,8 +34,8 @@ class RunDir:
         tmp.replace(self.path / "summary.json")
 
 
-def progress_bar(total: int, desc: str):
+def progress_bar(total: int, desc: str, unit: str = "step"):
     """A tqdm bar on a terminal, nothing otherwise."""
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit="step", disable=not sys.stderr.isatty())
+    return tqdm(total=total, desc=desc, unit=unit, disable=not sys.stderr.isatty())

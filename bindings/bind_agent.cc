@@ -1,0 +1,226 @@
+// Python face of CopAC's online phase: the stimulation searches, the agent and its ablations,
+// the inverse-model baseline, and the online protocol's episodes (run with the GIL released).
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "bind.h"
+#include "copac/cem_search.h"
+#include "copac/copac_agent.h"
+#include "copac/gradient_search.h"
+#include "copac/grid_search.h"
+#include "copac/inverse_model_policy.h"
+#include "copac/online_protocol.h"
+#include "sim/registry.h"
+
+namespace py = pybind11;
+
+namespace copac::bindings {
+namespace {
+
+void CheckSize(const Eigen::Ref<const sim::Vec>& v, int size, const char* what) {
+  if (v.size() != size) {
+    throw py::value_error(std::string(what) + ".size should be " + std::to_string(size) + ", got " +
+                          std::to_string(v.size()));
+  }
+}
+
+const char* SearchName(StimSearchKind kind) {
+  switch (kind) {
+    case StimSearchKind::kGrid: return "grid";
+    case StimSearchKind::kGradient: return "gradient";
+    case StimSearchKind::kCem: return "cem";
+  }
+  return "?";
+}
+
+}  // namespace
+
+void BindAgent(py::module_& m) {
+  py::class_<StimSearch>(m, "StimSearch", "argmax over c in the box of min(Q1, Q2)(s, f_hat(s, c)).")
+      .def("argmax",
+           [](StimSearch& self, const DoubleArray& obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2) {
+             auto o = Vector1d(obs, "obs");
+             CheckSize(o, self.obs_dim(), "obs");
+             sim::Vec stim(self.stim_dim());
+             const double value = self.Argmax(o.data(), f_hat, q1, q2, stim.data());
+             return py::make_tuple(stim, value);
+           },
+           py::arg("obs"), py::arg("f_hat"), py::arg("q1"), py::arg("q2"), "-> (best stimulation, its value)")
+      .def_property_readonly("obs_dim", &StimSearch::obs_dim)
+      .def_property_readonly("stim_dim", &StimSearch::stim_dim);
+  py::class_<GridSearch, StimSearch>(m, "GridSearch", "every point of a regular grid (the reference's search)")
+      .def(py::init<int, int, int, double>(), py::arg("obs_dim"), py::arg("stim_dim"),
+           py::arg("points_per_dim") = 100, py::arg("amplitude") = 5.0)
+      .def_property_readonly("size", &GridSearch::size);
+  py::class_<GradientSearch, StimSearch>(m, "GradientSearch", "screened multi-start projected gradient ascent")
+      .def(py::init([](int obs_dim, int stim_dim, double amplitude, int screen, int starts, int iterations,
+                       double step, uint64_t seed) {
+             return std::make_unique<GradientSearch>(obs_dim, stim_dim, amplitude,
+                                                     GradientSearchSettings{screen, starts, iterations, step, seed});
+           }),
+           py::arg("obs_dim"), py::arg("stim_dim"), py::arg("amplitude") = 5.0, py::arg("screen") = 128,
+           py::arg("starts") = 2, py::arg("iterations") = 10, py::arg("step") = 0.1, py::arg("seed") = 0);
+  py::class_<CemSearch, StimSearch>(m, "CemSearch", "the cross-entropy method")
+      .def(py::init([](int obs_dim, int stim_dim, double amplitude, int population, int elites, int iterations,
+                       uint64_t seed) {
+             return std::make_unique<CemSearch>(obs_dim, stim_dim, amplitude,
+                                                CemSearchSettings{population, elites, iterations, 0.01, seed});
+           }),
+           py::arg("obs_dim"), py::arg("stim_dim"), py::arg("amplitude") = 5.0, py::arg("population") = 64,
+           py::arg("elites") = 6, py::arg("iterations") = 6, py::arg("seed") = 0);
+
+  py::class_<CopacSettings>(m, "CopacSettings",
+                            "CopAC's settings (SPEC 5-7 defaults); method = copac, copac-no-qupdate or copac-random.")
+      .def(py::init([](const std::string& method, const std::string& search) {
+             CopacSettings s;
+             s.search = ParseStimSearchKind(search);
+             if (method == "copac-no-qupdate") {
+               s.q_update = false;
+             } else if (method == "copac-random") {
+               s.q_update = false;
+               s.random_collection = true;
+             } else if (method != "copac") {
+               throw py::value_error("method should be 'copac', 'copac-no-qupdate' or 'copac-random', got '" + method +
+                                     "'");
+             }
+             return s;
+           }),
+           py::arg("method") = "copac", py::arg("search") = "gradient")
+      .def_property(
+          "search", [](const CopacSettings& s) { return SearchName(s.search); },
+          [](CopacSettings& s, const std::string& name) { s.search = ParseStimSearchKind(name); })
+      .def_readwrite("grid_points", &CopacSettings::grid_points)
+      .def_readwrite("target_grid_points", &CopacSettings::target_grid_points)
+      .def_readwrite("q_update", &CopacSettings::q_update)
+      .def_readwrite("random_collection", &CopacSettings::random_collection)
+      .def_property(
+          "model_fit_period", [](const CopacSettings& s) { return s.model.fit_period; },
+          [](CopacSettings& s, int v) { s.model.fit_period = v; })
+      .def_property(
+          "calibration_warmup_steps", [](const CopacSettings& s) { return s.calibration.warmup_steps; },
+          [](CopacSettings& s, int v) { s.calibration.warmup_steps = v; })
+      .def_property(
+          "calibration_episodes", [](const CopacSettings& s) { return s.calibration.episodes_per_phase; },
+          [](CopacSettings& s, int v) { s.calibration.episodes_per_phase = v; })
+      .def_property(
+          "calibration_fit_period", [](const CopacSettings& s) { return s.calibration.fit_period; },
+          [](CopacSettings& s, int v) { s.calibration.fit_period = v; })
+      .def("as_dict", [](const CopacSettings& s) {
+        py::dict d;
+        d["search"] = SearchName(s.search);
+        d["grid_points"] = s.grid_points;
+        d["target_grid_points"] = s.target_grid_points;
+        d["q_update"] = s.q_update;
+        d["random_collection"] = s.random_collection;
+        d["model"] = py::dict(py::arg("hidden") = s.model.hidden, py::arg("lr") = s.model.lr,
+                              py::arg("batch_size") = s.model.batch_size, py::arg("max_epochs") = s.model.max_epochs,
+                              py::arg("patience") = s.model.patience,
+                              py::arg("min_improvement") = s.model.min_improvement,
+                              py::arg("fit_period") = s.model.fit_period,
+                              py::arg("min_transitions") = s.model.min_transitions);
+        const QCalibrationSettings& c = s.calibration;
+        d["calibration"] = py::dict(
+            py::arg("warmup_steps") = c.warmup_steps, py::arg("episodes_per_phase") = c.episodes_per_phase,
+            py::arg("fit_period") = c.fit_period, py::arg("first_episode") = c.first_episode,
+            py::arg("gamma") = c.gamma, py::arg("lr") = c.lr, py::arg("batch_size") = c.batch_size,
+            py::arg("max_epochs") = c.max_epochs, py::arg("patience") = c.patience,
+            py::arg("min_improvement") = c.min_improvement, py::arg("tau") = c.tau);
+        return d;
+      });
+
+  py::class_<StimulationPolicy>(m, "StimulationPolicy", "a coprocessor the online protocol drives")
+      .def(
+          "act",
+          [](StimulationPolicy& self, const DoubleArray& obs, bool training) {
+            auto o = Vector1d(obs, "obs");
+            CheckSize(o, self.obs_dim(), "obs");
+            sim::Vec stim(self.stim_dim());
+            self.Act(o.data(), training, stim.data());
+            return stim;
+          },
+          py::arg("obs"), py::arg("training") = false, "the stimulation for obs")
+      .def_property_readonly("obs_dim", &StimulationPolicy::obs_dim)
+      .def_property_readonly("stim_dim", &StimulationPolicy::stim_dim);
+  py::class_<ZeroStimulation, StimulationPolicy>(m, "ZeroStimulation", "no stimulation (the reference lines)")
+      .def(py::init<int, int>(), py::arg("obs_dim"), py::arg("stim_dim"));
+
+  py::class_<CopacAgent, StimulationPolicy>(m, "CopacAgent", "CopAC (Algorithm 1) and its ablations, on a C++ task.")
+      .def(py::init([](const std::string& task_id, const std::string& model_root, int stim_dim, const nn::Mlp& q1,
+                       const nn::Mlp& q2, safety::EnvelopeSettings envelope, CopacSettings settings, uint64_t seed) {
+             auto task = sim::MakeTask(task_id, model_root);
+             auto model_task = settings.q_update ? sim::MakeTask(task_id, model_root) : nullptr;
+             return std::make_unique<CopacAgent>(task->spec(), stim_dim, q1, q2, std::move(model_task), envelope,
+                                                 settings, seed);
+           }),
+           py::arg("task_id"), py::arg("model_root"), py::arg("stim_dim"), py::arg("q1"), py::arg("q2"),
+           py::arg("envelope"), py::arg("settings"), py::arg("seed"))
+      .def("finish", [](CopacAgent& self) {
+        py::gil_scoped_release release;
+        self.Finish();
+      }, "the f-hat fit after the last episode")
+      .def_property_readonly("settings", &CopacAgent::settings)
+      .def_property_readonly("brain_model", [](CopacAgent& self) { return self.brain_model().net(); },
+                             "a copy of f-hat")
+      .def("critic", [](const CopacAgent& self, int i) {
+        if (i != 0 && i != 1) throw py::index_error("critic index should be 0 or 1");
+        return self.critic(i);
+      }, py::arg("i"), "a copy of (calibrated) critic i")
+      .def_property_readonly("counters", [](const CopacAgent& self) {
+        const CopacCounters& c = self.counters();
+        py::dict d;
+        d["real_steps"] = c.real_steps;
+        d["model_fits"] = c.model_fits;
+        d["model_steps"] = c.model_steps;
+        d["calibration_fits"] = c.calibration_fits;
+        d["last_model_loss"] = c.last_model_loss;
+        d["last_calibration_loss"] = c.last_calibration_loss;
+        return d;
+      });
+
+  py::class_<InverseModelPolicy, StimulationPolicy>(m, "InverseModelPolicy",
+                                                    "the inverse-brain-model baseline: c = f_hat^-1(s, pi(s))")
+      .def(py::init([](const std::string& task_id, const std::string& model_root, int stim_dim, double amplitude,
+                       const nn::Mlp& world_actor, uint64_t seed) {
+             auto task = sim::MakeTask(task_id, model_root);
+             return std::make_unique<InverseModelPolicy>(task->spec(), stim_dim, amplitude, world_actor,
+                                                         BrainModelSettings{}, seed);
+           }),
+           py::arg("task_id"), py::arg("model_root"), py::arg("stim_dim"), py::arg("amplitude"),
+           py::arg("world_actor"), py::arg("seed"))
+      .def("finish", [](InverseModelPolicy& self) {
+        py::gil_scoped_release release;
+        self.Finish();
+      });
+
+  m.def(
+      "run_episode",
+      [](CoprocessorMdp& mdp, StimulationPolicy& policy, uint64_t seed, bool training) {
+        EpisodeResult r;
+        {
+          py::gil_scoped_release release;
+          r = RunEpisode(mdp, policy, seed, training);
+        }
+        py::dict d;
+        d["return"] = r.episode_return;
+        d["steps"] = r.steps;
+        d["envelope_events"] = r.envelope_events;
+        d["unstable"] = r.unstable;
+        return d;
+      },
+      py::arg("mdp"), py::arg("policy"), py::arg("seed"), py::arg("training"),
+      "one episode of M-bar; training: the policy sees every transition and the episode's end");
+  m.def(
+      "evaluate",
+      [](CoprocessorMdp& mdp, StimulationPolicy& policy, int episodes, uint64_t first_seed) {
+        Evaluation e;
+        {
+          py::gil_scoped_release release;
+          e = Evaluate(mdp, policy, episodes, first_seed);
+        }
+        return py::make_tuple(e.mean, e.std, e.returns);
+      },
+      py::arg("mdp"), py::arg("policy"), py::arg("episodes"), py::arg("first_seed"),
+      "deterministic episodes with seeds first_seed.. -> (mean, std, returns)");
+}
+
+}  // namespace copac::bindings

@@ -1,0 +1,118 @@
+#include "copac/copac_agent.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace copac {
+
+CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q1, const nn::Mlp& q2,
+                       std::unique_ptr<sim::Task> model_task, safety::EnvelopeSettings envelope,
+                       CopacSettings settings, uint64_t seed)
+    : spec_(spec),
+      stim_dim_(stim_dim),
+      amplitude_((envelope.Validate(), envelope.amplitude)),
+      settings_(std::move(settings)),
+      rng_(seed),
+      model_(spec.obs_dim, stim_dim, spec.act_low, spec.act_high, settings_.model, rng_()),
+      q_{q1, q2} {
+  if (stim_dim < 1) throw std::invalid_argument("CopacAgent: stim_dim should be >= 1, got " + std::to_string(stim_dim));
+  for (const nn::Mlp& q : q_) {
+    if (q.input_size() != spec.obs_dim + spec.act_dim || q.output_size() != 1) {
+      throw std::invalid_argument("CopacAgent: a world critic maps " + std::to_string(q.input_size()) + " inputs to " +
+                                  std::to_string(q.output_size()) + " outputs; task " + spec.id + " needs " +
+                                  std::to_string(spec.obs_dim + spec.act_dim) + " (obs, act) -> 1");
+    }
+  }
+  settings_.calibration.Validate();
+  const int target_points = settings_.search == StimSearchKind::kGrid ? settings_.target_grid_points : settings_.grid_points;
+  search_ = MakeStimSearch(settings_.search, spec.obs_dim, stim_dim, amplitude_, settings_.grid_points);
+  if (settings_.q_update) {
+    if (!model_task) throw std::invalid_argument("CopacAgent: Q calibration needs a task instance for M-hat");
+    if (model_task->spec().id != spec.id) {
+      throw std::invalid_argument("CopacAgent: the M-hat task is " + model_task->spec().id + ", not " + spec.id);
+    }
+    target_search_ = MakeStimSearch(settings_.search, spec.obs_dim, stim_dim, amplitude_, target_points);
+    model_mdp_ = std::make_unique<ModelMdp>(std::move(model_task), model_.net(), envelope);
+    calibration_ = std::make_unique<QCalibration>(spec.obs_dim, q1, q2, settings_.calibration, rng_());
+  }
+  obs_.resize(spec.obs_dim);
+  next_obs_.resize(spec.obs_dim);
+  action_.resize(spec.act_dim);
+  unit_.resize(spec.act_dim);
+  next_unit_.resize(spec.act_dim);
+  stim_.resize(stim_dim);
+  next_stim_.resize(stim_dim);
+  applied_.resize(stim_dim);
+}
+
+void CopacAgent::Act(const double* obs, bool training, double* stim) {
+  if (training && settings_.random_collection) {
+    for (int k = 0; k < stim_dim_; ++k) stim[k] = amplitude_ * (2.0 * rl::UniformFloat(rng_) - 1.0);
+    return;
+  }
+  search_->Argmax(obs, model_.net(), q_[0], q_[1], stim);
+}
+
+void CopacAgent::Observe(const double* obs, const double* applied_stim, const double* world_action) {
+  model_.Add(obs, applied_stim, world_action);
+  ++counters_.real_steps;
+  if (model_.FitDue(++step_in_episode_)) {
+    counters_.last_model_loss = model_.Fit().loss;
+    ++counters_.model_fits;
+  }
+}
+
+void CopacAgent::EndEpisode() {
+  ++episodes_;
+  step_in_episode_ = 0;
+  if (settings_.q_update && episodes_ >= settings_.calibration.first_episode && model_.size() > 0) CalibrationPhase();
+}
+
+void CopacAgent::Finish() {
+  if (model_.size() > 0) {
+    counters_.last_model_loss = model_.Fit().loss;
+    ++counters_.model_fits;
+  }
+}
+
+void CopacAgent::ToUnit(const double* world_action, double* unit) const {
+  for (int j = 0; j < spec_.act_dim; ++j) {
+    unit[j] = 2.0 * (world_action[j] - spec_.act_low[j]) / (spec_.act_high[j] - spec_.act_low[j]) - 1.0;
+  }
+}
+
+void CopacAgent::CalibrationPhase() {
+  // M-hat runs the task through the current f_hat; each phase fits on its own data
+  model_mdp_->brain_model().SetParameters(model_.net().parameters());
+  calibration_->Clear();
+  const QCalibrationSettings& cal = settings_.calibration;
+  if (!warmed_up_) {
+    while (counters_.model_steps < cal.warmup_steps) ModelEpisode(false, cal.warmup_steps - counters_.model_steps);
+    warmed_up_ = true;
+  }
+  for (int e = 0; e < cal.episodes_per_phase; ++e) ModelEpisode(true, spec_.max_episode_steps);
+}
+
+void CopacAgent::ModelEpisode(bool fit, long max_steps) {
+  model_mdp_->Reset(rng_(), obs_);
+  for (long t = 0; t < max_steps; ++t) {
+    search_->Argmax(obs_.data(), model_.net(), q_[0], q_[1], stim_.data());
+    const CoprocessorStep step = model_mdp_->Step(stim_, next_obs_, action_, applied_);
+    if (step.result.unstable) break;  // MuJoCo reset itself: the transition is void
+    ToUnit(action_.data(), unit_.data());
+    // c' = argmax at s' with the critics of now, stored like the reference does
+    target_search_->Argmax(next_obs_.data(), model_.net(), q_[0], q_[1], next_stim_.data());
+    model_.PredictUnit(next_obs_.data(), next_stim_.data(), next_unit_.data());
+    calibration_->Add(obs_.data(), unit_.data(), step.result.reward, next_obs_.data(), next_unit_.data(),
+                      step.result.terminated);
+    ++counters_.model_steps;
+    if (fit && counters_.model_steps % settings_.calibration.fit_period == 0) {
+      counters_.last_calibration_loss = calibration_->Fit(q_[0], q_[1]).loss;
+      ++counters_.calibration_fits;
+    }
+    if (step.result.terminated || step.result.truncated) break;
+    obs_ = next_obs_;
+  }
+}
+
+}  // namespace copac

@@ -1,0 +1,87 @@
+// The CopAC agent (the paper's Algorithm 1, online phase) and its ablations (SPEC 5-8):
+// acts by the stimulation argmax of min(Q1, Q2)(s, f_hat(s, c)), fits f_hat on every real
+// transition, and after each real episode (from the fourth on) calibrates Q on M-hat rollouts.
+//   CopAC:                    q_update = true
+//   CopAC -Q update:          q_update = false
+//   CopAC -Q update -Q max:   q_update = false, random_collection = true (evaluation still argmax)
+#pragma once
+
+#include <memory>
+
+#include "copac/brain_model.h"
+#include "copac/coprocessor.h"
+#include "copac/q_calibration.h"
+#include "copac/stim_search.h"
+#include "copac/stimulation_policy.h"
+#include "rl/random.h"
+
+namespace copac {
+
+struct CopacSettings {
+  StimSearchKind search = StimSearchKind::kGradient;  // acting and Q targets
+  int grid_points = 100;          // per dimension, acting (grid search)
+  int target_grid_points = 50;    // per dimension, Q targets (grid search)
+  bool q_update = true;
+  bool random_collection = false;
+  BrainModelSettings model;
+  QCalibrationSettings calibration;
+};
+
+// What the agent has done, for logs and tests.
+struct CopacCounters {
+  long real_steps = 0;
+  long model_fits = 0;
+  long model_steps = 0;        // M-hat steps
+  long calibration_fits = 0;
+  double last_model_loss = 0.0;
+  double last_calibration_loss = 0.0;
+};
+
+class CopacAgent : public StimulationPolicy {
+ public:
+  // spec: the world task's dimensions and action box. q1, q2: the world critics (copied; the
+  // agent calibrates its copies). model_task: a separate instance of the task for M-hat, needed
+  // when settings.q_update (nullptr otherwise). Throws std::invalid_argument on bad settings,
+  // mismatched critics or a stimulation dimension below 1.
+  CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q1, const nn::Mlp& q2,
+             std::unique_ptr<sim::Task> model_task, safety::EnvelopeSettings envelope, CopacSettings settings,
+             uint64_t seed);
+
+  void Act(const double* obs, bool training, double* stim) override;
+  void Observe(const double* obs, const double* applied_stim, const double* world_action) override;
+  void EndEpisode() override;
+  int obs_dim() const override { return spec_.obs_dim; }
+  int stim_dim() const override { return stim_dim_; }
+
+  // The fit after the last episode (SPEC 5).
+  void Finish();
+
+  BrainModel& brain_model() { return model_; }
+  const nn::Mlp& critic(int i) const { return q_[i]; }
+  const CopacCounters& counters() const { return counters_; }
+  const CopacSettings& settings() const { return settings_; }
+
+ private:
+  void CalibrationPhase();
+  // One M-hat episode of at most max_steps steps; fits Q every fit_period M-hat steps if `fit`.
+  void ModelEpisode(bool fit, long max_steps);
+  void ToUnit(const double* world_action, double* unit) const;
+
+  sim::TaskSpec spec_;
+  int stim_dim_;
+  double amplitude_;
+  CopacSettings settings_;
+  rl::Rng rng_;
+  BrainModel model_;
+  nn::Mlp q_[2];
+  std::unique_ptr<StimSearch> search_, target_search_;
+  std::unique_ptr<ModelMdp> model_mdp_;
+  std::unique_ptr<QCalibration> calibration_;
+  int step_in_episode_ = 0;
+  int episodes_ = 0;
+  bool warmed_up_ = false;
+  CopacCounters counters_;
+  sim::Vec obs_, next_obs_, action_, unit_, next_unit_, stim_, next_stim_, applied_;
+};
+
+}  // namespace copac

@@ -1,0 +1,47 @@
+#include "copac/online_protocol.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace copac {
+
+EpisodeResult RunEpisode(CoprocessorMdp& mdp, StimulationPolicy& policy, uint64_t seed, bool training) {
+  const sim::TaskSpec& spec = mdp.task().spec();
+  if (policy.stim_dim() != mdp.stim_dim() || policy.obs_dim() != spec.obs_dim) {
+    throw std::invalid_argument("the policy maps " + std::to_string(policy.obs_dim()) + " observations to " +
+                                std::to_string(policy.stim_dim()) + " stimulation channels; M-bar (" + spec.id +
+                                ") has " + std::to_string(spec.obs_dim) + " and " + std::to_string(mdp.stim_dim()));
+  }
+  sim::Vec obs(spec.obs_dim), next(spec.obs_dim), action(spec.act_dim), stim(mdp.stim_dim()), applied(mdp.stim_dim());
+  EpisodeResult result;
+  mdp.Reset(seed, obs);
+  while (true) {
+    policy.Act(obs.data(), training, stim.data());
+    const CoprocessorStep step = mdp.Step(stim, next, action, applied);
+    if (step.result.unstable) {
+      result.unstable = true;
+      break;
+    }
+    result.episode_return += step.result.reward;
+    ++result.steps;
+    if (training) policy.Observe(obs.data(), applied.data(), action.data());
+    if (step.result.terminated || step.result.truncated) break;
+    obs.swap(next);
+  }
+  result.envelope_events = mdp.envelope_events();
+  if (training) policy.EndEpisode();
+  return result;
+}
+
+Evaluation Evaluate(CoprocessorMdp& mdp, StimulationPolicy& policy, int episodes, uint64_t first_seed) {
+  if (episodes < 1) throw std::invalid_argument("Evaluate needs at least one episode, got " + std::to_string(episodes));
+  Evaluation e;
+  for (int i = 0; i < episodes; ++i) e.returns.push_back(RunEpisode(mdp, policy, first_seed + i, false).episode_return);
+  for (double r : e.returns) e.mean += r / episodes;
+  for (double r : e.returns) e.std += (r - e.mean) * (r - e.mean) / episodes;
+  e.std = std::sqrt(e.std);
+  return e;
+}
+
+}  // namespace copac

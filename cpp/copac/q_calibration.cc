@@ -1,0 +1,130 @@
+#include "copac/q_calibration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+#include "copac/early_stop.h"
+#include "nn/adam.h"
+
+namespace copac {
+namespace {
+
+void CheckFinite(const double* v, int n, const char* what) {
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i])) throw std::invalid_argument(std::string("QCalibration::Add: ") + what + " is not finite");
+  }
+}
+
+}  // namespace
+
+void QCalibrationSettings::Validate() const {
+  auto fail = [](const char* field, const char* expected) {
+    throw std::invalid_argument(std::string("QCalibrationSettings.") + field + " should be " + expected);
+  };
+  if (warmup_steps < 0) fail("warmup_steps", ">= 0");
+  if (episodes_per_phase < 0) fail("episodes_per_phase", ">= 0");
+  if (fit_period < 1) fail("fit_period", ">= 1");
+  if (first_episode < 1) fail("first_episode", ">= 1");
+  if (!(gamma >= 0 && gamma <= 1)) fail("gamma", "in [0, 1]");
+  if (!(lr > 0)) fail("lr", "positive");
+  if (batch_size < 1) fail("batch_size", ">= 1");
+  if (max_epochs < 1) fail("max_epochs", ">= 1");
+  if (patience < 1) fail("patience", ">= 1");
+  if (!(min_improvement >= 0)) fail("min_improvement", ">= 0");
+  if (!(tau > 0 && tau <= 1)) fail("tau", "in (0, 1]");
+}
+
+QCalibration::QCalibration(int obs_dim, const nn::Mlp& q1, const nn::Mlp& q2, QCalibrationSettings settings,
+                           uint64_t seed)
+    : settings_((settings.Validate(), settings)),
+      obs_dim_(obs_dim),
+      act_dim_(q1.input_size() - obs_dim),
+      target_{q1, q2},
+      rng_(seed) {
+  if (obs_dim < 1 || act_dim_ < 1 || q2.input_size() != q1.input_size() || q1.output_size() != 1 ||
+      q2.output_size() != 1) {
+    throw std::invalid_argument("QCalibration needs two critics (obs " + std::to_string(obs_dim) +
+                                ", act) -> 1 with the same input size");
+  }
+}
+
+void QCalibration::Add(const double* obs, const double* action, double reward, const double* next_obs,
+                       const double* next_action, bool terminated) {
+  CheckFinite(obs, obs_dim_, "obs");
+  CheckFinite(action, act_dim_, "action");
+  CheckFinite(&reward, 1, "reward");
+  CheckFinite(next_obs, obs_dim_, "next_obs");
+  CheckFinite(next_action, act_dim_, "next_action");
+  for (int i = 0; i < obs_dim_; ++i) inputs_.push_back(static_cast<float>(obs[i]));
+  for (int j = 0; j < act_dim_; ++j) inputs_.push_back(static_cast<float>(action[j]));
+  for (int i = 0; i < obs_dim_; ++i) next_inputs_.push_back(static_cast<float>(next_obs[i]));
+  for (int j = 0; j < act_dim_; ++j) next_inputs_.push_back(static_cast<float>(next_action[j]));
+  rewards_.push_back(static_cast<float>(reward));
+  not_done_.push_back(terminated ? 0.0f : 1.0f);
+}
+
+void QCalibration::Clear() {
+  inputs_.clear();
+  next_inputs_.clear();
+  rewards_.clear();
+  not_done_.clear();
+}
+
+FitReport QCalibration::Fit(nn::Mlp& q1, nn::Mlp& q2) {
+  const long n = static_cast<long>(size());
+  if (n == 0) throw std::logic_error("QCalibration::Fit without data");
+  if (q1.parameters().size() != target_[0].parameters().size() ||
+      q2.parameters().size() != target_[1].parameters().size()) {
+    throw std::invalid_argument("QCalibration::Fit: the critics differ from the ones it was built with");
+  }
+  nn::Mlp* critic[2] = {&q1, &q2};
+  nn::Adam adam[2] = {nn::Adam(nn::AdamSettings{settings_.lr}, q1.parameters().size()),
+                      nn::Adam(nn::AdamSettings{settings_.lr}, q2.parameters().size())};
+  const int in = obs_dim_ + act_dim_;
+  const float gamma = static_cast<float>(settings_.gamma), tau = static_cast<float>(settings_.tau);
+  std::vector<long> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  EarlyStop early_stop(settings_.patience, settings_.min_improvement);
+  FitReport report;
+  for (int epoch = 0; epoch < settings_.max_epochs; ++epoch) {
+    for (long i = n - 1; i > 0; --i) std::swap(order[i], order[rl::UniformIndex(rng_, i + 1)]);
+    double total = 0.0;
+    long batches = 0;
+    for (long start = 0; start < n; start += settings_.batch_size) {
+      const long b = std::min<long>(settings_.batch_size, n - start);
+      batch_in_.resize(b, in);
+      batch_next_.resize(b, in);
+      for (long r = 0; r < b; ++r) {
+        const long k = order[start + r];
+        std::copy_n(&inputs_[k * in], in, &batch_in_(r, 0));
+        std::copy_n(&next_inputs_[k * in], in, &batch_next_(r, 0));
+      }
+      // y = r + gamma * (1 - done) * min of the target critics at (s', f_hat(s', c'))
+      const nn::Matrix& t1 = target_[0].Forward(batch_next_, target_ws_[0]);
+      const nn::Matrix& t2 = target_[1].Forward(batch_next_, target_ws_[1]);
+      y_.resize(b, 1);
+      for (long r = 0; r < b; ++r) {
+        const long k = order[start + r];
+        y_(r, 0) = rewards_[k] + gamma * not_done_[k] * std::fmin(t1(r, 0), t2(r, 0));
+      }
+      for (int i = 0; i < 2; ++i) {
+        grad_ = critic[i]->Forward(batch_in_, ws_[i]) - y_;
+        total += 0.5 * grad_.squaredNorm() / static_cast<double>(b);  // mean over the two critics
+        grad_ *= 2.0f / static_cast<float>(b);
+        critic[i]->Backward(grad_, ws_[i], /*input_grad=*/false);
+        adam[i].Step(critic[i]->parameters(), critic[i]->gradients());
+        target_[i].parameters() += tau * (critic[i]->parameters() - target_[i].parameters());
+      }
+      ++batches;
+    }
+    report.epochs = epoch + 1;
+    report.loss = total / batches;
+    if (early_stop.Stop(report.loss)) break;
+  }
+  return report;
+}
+
+}  // namespace copac

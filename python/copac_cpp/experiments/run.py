@@ -1,0 +1,146 @@
+"""One online CopAC run (SPEC 10): 25 patient episodes on an injured brain, evaluated after each.
+
+    python -m copac_cpp.experiments.run --task Pendulum-v1 --method copac --lesion 0.5 \
+        --stim-dim 2 --episodes 25 --eval-episodes 10 --seed 0 --out runs/copac/pendulum
+
+Methods: ``copac`` (CopAC with Q calibration), ``copac-no-qupdate``, ``copac-random`` (random
+stimulation while collecting, argmax when evaluated) and ``inverse`` (the inverse brain model).
+Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per online episode) and
+``DIR/summary.json``. Episode 0 is the evaluation before any learning; every evaluation uses the
+same N episodes (seeds), for every method. The healthy line is the unlesioned brain without
+stimulation, the injured line the lesioned brain without stimulation, both on those episodes.
+The world critic and healthy brain are the packaged ones (``models/``); the README gives the
+commands that regenerate them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import copac_cpp
+from copac_cpp import _core, assets, brains
+from copac_cpp.coprocessor import make_coprocessor_mdp
+from copac_cpp.experiments.run_dir import RunDir, progress_bar
+from copac_cpp.tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS
+
+METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse")
+PROGRESS_FIELDS = ["episode", "train_return", "eval_mean", "eval_std", "env_steps", "wall_s",
+                   "envelope_events", "model_steps"]
+
+
+def eval_seed(seed: int) -> int:
+    """The first evaluation episode's seed: the same for every method at a run seed."""
+    return 1_000_000 + 1000 * seed
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--task", required=True, help="task id, see copac_cpp.task_ids()")
+    p.add_argument("--method", choices=METHODS, default="copac")
+    p.add_argument("--lesion", type=float, default=0.5, help="lesioned fraction p in [0, 1]")
+    p.add_argument("--stim-dim", type=int, default=2, help="stimulation channels d")
+    p.add_argument("--episodes", type=int, default=25, help="online (patient) episodes")
+    p.add_argument("--eval-episodes", type=int, default=10, help="evaluation episodes N after each")
+    p.add_argument("--seed", type=int, default=0, help="injury, stimulated-unit and learner seed")
+    p.add_argument("--search", choices=("gradient", "grid", "cem"), default="gradient",
+                   help="stimulation argmax (grid: the reference's, 100 per dimension; 50 for Q targets)")
+    p.add_argument("--brain", choices=("mlp", "mrnn"), default=None,
+                   help="default: mlp for the Gym tasks, mrnn for the MyoSuite tasks")
+    p.add_argument("--electrodes", choices=("icml", "bryan"), default="icml", help="mRNN electrode preset")
+    p.add_argument("--out", required=True, help="run directory")
+    return p.parse_args(argv)
+
+
+def check_args(args) -> None:
+    """Clear errors for what the C++ core would otherwise reject deep inside."""
+    if args.task not in copac_cpp.task_ids():
+        raise ValueError(f"unknown task {args.task!r}; tasks: {', '.join(copac_cpp.task_ids())}")
+    if args.task in PYTHON_TASK_IDS:
+        raise ValueError(f"{args.task} runs through Gymnasium's Box2D in Python; the online runner drives the "
+                         f"C++ tasks only for now")
+    if not 0.0 <= args.lesion <= 1.0:
+        raise ValueError(f"--lesion should be in [0, 1], got {args.lesion}")
+    if args.episodes < 1 or args.eval_episodes < 1:
+        raise ValueError("--episodes and --eval-episodes should be >= 1")
+    if args.stim_dim < 1:
+        raise ValueError(f"--stim-dim should be >= 1, got {args.stim_dim}")
+    if args.search == "grid" and args.stim_dim > 3:
+        raise ValueError(f"a grid over {args.stim_dim} channels is infeasible; use --search gradient or cem")
+
+
+def make_policy(args, q1, q2, envelope):
+    root = str(assets.model_root())
+    if args.method == "inverse":
+        return _core.InverseModelPolicy(args.task, root, args.stim_dim, envelope.amplitude,
+                                        brains.world_actor(args.task), args.seed)
+    settings = _core.CopacSettings(args.method, args.search)
+    return _core.CopacAgent(args.task, root, args.stim_dim, q1, q2, envelope, settings, args.seed)
+
+
+def run(args) -> dict:
+    """The whole run; returns the summary (also written to DIR/summary.json)."""
+    check_args(args)
+    brain = args.brain or ("mrnn" if args.task in MYOSUITE_TASK_IDS else "mlp")
+    q1, q2 = brains.world_critics(args.task)
+    envelope = _core.EnvelopeSettings()
+
+    def mdp(lesion: float):
+        return make_coprocessor_mdp(args.task, brain, lesion, args.stim_dim, args.seed, args.electrodes, envelope)
+
+    train_mdp, eval_mdp = mdp(args.lesion), mdp(args.lesion)
+    policy = make_policy(args, q1, q2, envelope)
+    zero = _core.ZeroStimulation(policy.obs_dim, args.stim_dim)
+    n, first = args.eval_episodes, eval_seed(args.seed)
+    healthy = _core.evaluate(mdp(0.0), zero, n, first)[0]
+    injured = _core.evaluate(eval_mdp, zero, n, first)[0]
+
+    config = dict(vars(args), brain=brain, eval_first_seed=first,
+                  settings=policy.settings.as_dict() if args.method != "inverse" else {})
+    run_dir = RunDir(args.out, config, PROGRESS_FIELDS)
+    start = time.perf_counter()
+    mean, std, _ = _core.evaluate(eval_mdp, policy, n, first)
+    eval_means, eval_stds, train_returns, env_steps, events = [mean], [std], [], 0, 0
+    run_dir.log(dict(episode=0, train_return="", eval_mean=mean, eval_std=std, env_steps=0, wall_s=0.0,
+                     envelope_events=0, model_steps=0))
+    with progress_bar(args.episodes, f"{args.method} {args.task}", unit="episode") as bar:
+        for episode in range(1, args.episodes + 1):
+            result = _core.run_episode(train_mdp, policy, 100_003 * args.seed + episode, True)
+            mean, std, _ = _core.evaluate(eval_mdp, policy, n, first)
+            env_steps += result["steps"]
+            events += result["envelope_events"]
+            train_returns.append(result["return"])
+            eval_means.append(mean)
+            eval_stds.append(std)
+            counters = getattr(policy, "counters", {})
+            run_dir.log(dict(episode=episode, train_return=result["return"], eval_mean=mean, eval_std=std,
+                             env_steps=env_steps, wall_s=round(time.perf_counter() - start, 3),
+                             envelope_events=result["envelope_events"],
+                             model_steps=counters.get("model_steps", 0)))
+            bar.set_postfix(eval=f"{mean:.1f}", train=f"{result['return']:.1f}")
+            bar.update(1)
+    policy.finish()
+    wall = time.perf_counter() - start
+    deficit = healthy - injured
+    summary = dict(task=args.task, method=args.method, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed,
+                   search=args.search, brain=brain, eval_episodes=n,
+                   eval_returns=eval_means, eval_stds=eval_stds, train_returns=train_returns,
+                   healthy_return=healthy, injured_return=injured,
+                   recovered_fraction=[(r - injured) / deficit if deficit != 0 else None for r in eval_means],
+                   env_steps=env_steps, envelope_events=events, wall_s=wall)
+    run_dir.finish(summary)
+    return summary
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    s = run(args)
+    print(f"{s['method']} on {s['task']} (lesion {s['lesion']}, d = {s['stim_dim']}, seed {s['seed']}): "
+          f"healthy {s['healthy_return']:.1f}, injured {s['injured_return']:.1f}")
+    for e in sorted({0, min(5, args.episodes), min(10, args.episodes), args.episodes}):
+        print(f"  episode {e:2d}: evaluation {s['eval_returns'][e]:9.1f}  recovered {s['recovered_fraction'][e]:.2f}")
+    print(f"  {s['env_steps']} patient steps in {s['wall_s']:.1f} s -> {args.out}")
+
+
+if __name__ == "__main__":
+    main()
