@@ -22,8 +22,12 @@ copac_add_test(brain_test
   brain/modular_rnn_test.cc)
 copac_add_test(copac_test
   copac/brain_model_test.cc
+  copac/copac_agent_test.cc
   copac/coprocessor_test.cc
+  copac/q_calibration_test.cc
   copac/stim_search_test.cc)
+# the agent's tests use the packaged world critics
+target_compile_definitions(copac_test PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 copac_add_test(safety_test
   safety/stim_envelope_test.cc)
 copac_add_test(rl_test

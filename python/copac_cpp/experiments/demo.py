@@ -1,64 +1,70 @@
-"""The README's main job, until the CopAC demo lands: SAC learns Pendulum-v1 in C++, then the
-packaged healthy brain is injured and rolled out without stimulation, next to a random policy
-on every task.
+"""The README's main job: CopAC on an injured Pendulum brain, next to its random-collection ablation.
 
-    python -m copac_cpp.experiments.demo [--steps 10000] [--episodes 5] [--seed 0]
+    python -m copac_cpp.experiments.demo [--seed 0] [--episodes 25] [--out runs/demo]
+
+Pendulum-v1, the packaged healthy MLP brain with half of its layer-2 weights lesioned, two
+stimulation channels. Both methods run 25 online episodes (evaluated over 10 episodes after
+each); the demo prints the evaluation returns per episode with the healthy and injured lines,
+and saves them as DIR/evaluation.png.
 """
 
 from __future__ import annotations
 
 import argparse
-import time
+from pathlib import Path
 
-import numpy as np
+from copac_cpp.experiments import run
 
-import copac_cpp
-from copac_cpp.experiments.injury_table import unstimulated_returns
-
-
-def random_returns(task_id: str, episodes: int, seed: int) -> tuple[list[float], float]:
-    """Returns of uniformly random actions, and environment steps per second."""
-    task = copac_cpp.make_task(task_id)
-    rng = np.random.default_rng(seed)
-    returns, steps, start = [], 0, time.perf_counter()
-    for episode in range(episodes):
-        task.reset(seed + episode)
-        total, done = 0.0, False
-        while not done:
-            _, reward, terminated, truncated, _ = task.step(rng.uniform(task.act_low, task.act_high))
-            total += reward
-            steps += 1
-            done = terminated or truncated
-        returns.append(total)
-    return returns, steps / (time.perf_counter() - start)
+METHODS = ("copac", "copac-random")
 
 
-def main() -> None:
+def plot(summaries: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    first = next(iter(summaries.values()))
+    for method, s in summaries.items():
+        ax.plot(range(len(s["eval_returns"])), s["eval_returns"], marker="o", markersize=3, label=method)
+    ax.axhline(first["healthy_return"], color="black", linestyle="--", label="healthy brain")
+    ax.axhline(first["injured_return"], color="gray", linestyle=":", label="injured, no stimulation")
+    ax.set_xlabel("online episode")
+    ax.set_ylabel(f"evaluation return (mean of {first['eval_episodes']})")
+    ax.set_title(f"{first['task']}, lesion {first['lesion']}, d = {first['stim_dim']}, seed {first['seed']}")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=10000)
-    parser.add_argument("--episodes", type=int, default=5)
     parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args()
-
-    settings = copac_cpp.SacSettings(hidden=[64, 64], batch_size=100, seed=args.seed)
-    trainer = copac_cpp.SacTrainer("Pendulum-v1", "", settings)
-    start = time.perf_counter()
-    trainer.run(args.steps)
-    wall = time.perf_counter() - start
-    returns = trainer.evaluate(copac_cpp.make_task("Pendulum-v1"), 10, args.seed + 1)
-    print(f"SAC on Pendulum-v1, {args.steps} steps in {wall:.2f} s: "
-          f"evaluation return {np.mean(returns):.1f} ± {np.std(returns):.1f}\n")
-
-    print("Pendulum-v1's packaged healthy MLP brain, lesioned, without stimulation:")
-    for lesion in (0.0, 0.25, 0.5, 0.75, 1.0):
-        mdp = copac_cpp.coprocessor.make_coprocessor_mdp("Pendulum-v1", "mlp", lesion, 2, args.seed)
-        r = unstimulated_returns(mdp, args.episodes)
-        print(f"  lesion {lesion:4.2f}: return {np.mean(r):8.1f} ± {np.std(r):6.1f}")
-
-    print(f"\n{'task':28s} {'random-policy return':>24s} {'steps/s':>10s}")
-    for task_id in copac_cpp.task_ids():
-        r, rate = random_returns(task_id, args.episodes, args.seed)
-        print(f"{task_id:28s} {np.mean(r):12.1f} ± {np.std(r):8.1f}  {rate:10.0f}")
+    parser.add_argument("--episodes", type=int, default=25)
+    parser.add_argument("--out", default="runs/demo")
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    summaries = {}
+    for method in METHODS:
+        summaries[method] = run.run(run.parse_args([
+            "--task", "Pendulum-v1", "--method", method, "--lesion", "0.5", "--stim-dim", "2",
+            "--episodes", str(args.episodes), "--eval-episodes", "10", "--seed", str(args.seed),
+            "--out", str(out / method)]))
+    first = summaries[METHODS[0]]
+    print(f"Pendulum-v1, lesion 0.5, d = 2, seed {args.seed}: evaluation return (mean of 10 episodes)")
+    print(f"{'episode':>7} " + " ".join(f"{m:>13}" for m in METHODS) + f" {'healthy':>9} {'injured':>9}")
+    for e in range(args.episodes + 1):
+        row = " ".join(f"{summaries[m]['eval_returns'][e]:13.1f}" for m in METHODS)
+        print(f"{e:7d} {row} {first['healthy_return']:9.1f} {first['injured_return']:9.1f}")
+    for m in METHODS:
+        s = summaries[m]
+        mean_train = sum(s["train_returns"]) / len(s["train_returns"])
+        print(f"{m}: recovered fraction {s['recovered_fraction'][-1]:.2f} at episode {args.episodes}, "
+              f"mean training return {mean_train:.1f}, {s['wall_s']:.1f} s")
+    plot(summaries, out / "evaluation.png")
+    print(f"plot: {out / 'evaluation.png'}")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,136 @@
+#include "copac/copac_agent.h"
+
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "brain/mlp_brain.h"
+#include "copac/inverse_model_policy.h"
+#include "copac/online_protocol.h"
+#include "sim/registry.h"
+
+namespace copac {
+namespace {
+
+// Pendulum's packaged world SAC agent (healthy brain and twin critic)
+struct World {
+  World()
+      : actor(nn::Mlp::Load(Path("actor.mlp"))), q1(nn::Mlp::Load(Path("critic0.mlp"))),
+        q2(nn::Mlp::Load(Path("critic1.mlp"))) {}
+  static std::string Path(const std::string& file) {
+    return std::string(COPAC_MODELS_DIR) + "/world/Pendulum-v1/" + file;
+  }
+  std::unique_ptr<CoprocessorMdp> Mdp(double lesion, uint64_t seed) const {
+    auto task = sim::MakeTask("Pendulum-v1", "");
+    auto b = std::make_unique<brain::MlpBrain>(actor, task->spec().act_low, task->spec().act_high,
+                                               brain::MlpBrainSettings{lesion, seed, 2, seed});
+    return std::make_unique<CoprocessorMdp>(std::move(task), std::move(b), safety::EnvelopeSettings{});
+  }
+  std::unique_ptr<CopacAgent> Agent(CopacSettings settings, uint64_t seed) const {
+    auto task = sim::MakeTask("Pendulum-v1", "");
+    auto model_task = settings.q_update ? sim::MakeTask("Pendulum-v1", "") : nullptr;
+    return std::make_unique<CopacAgent>(task->spec(), 2, q1, q2, std::move(model_task), safety::EnvelopeSettings{},
+                                        settings, seed);
+  }
+  nn::Mlp actor, q1, q2;
+};
+
+TEST(CopacAgent, RecoversMostOfTheLesionsDeficitWithinFiveEpisodes) {
+  World w;
+  auto train = w.Mdp(0.5, 0), test = w.Mdp(0.5, 0), healthy = w.Mdp(0.0, 0);
+  ZeroStimulation zero(3, 2);
+  const double r_healthy = Evaluate(*healthy, zero, 5, 1000).mean;
+  const double r_injured = Evaluate(*test, zero, 5, 1000).mean;
+  ASSERT_LT(r_injured, r_healthy - 300);  // the lesion hurts
+  CopacSettings s;
+  s.q_update = false;
+  auto agent = w.Agent(s, 0);
+  for (int e = 1; e <= 5; ++e) RunEpisode(*train, *agent, 10 + e, true);
+  const double r = Evaluate(*test, *agent, 5, 1000).mean;
+  EXPECT_GE((r - r_injured) / (r_healthy - r_injured), 0.8) << "healthy " << r_healthy << " injured " << r_injured
+                                                            << " CopAC " << r;
+  EXPECT_EQ(agent->counters().real_steps, 1000);
+  EXPECT_EQ(agent->counters().model_fits, 100);  // every 10th step of each 200-step episode
+}
+
+TEST(CopacAgent, CalibratesQOnModelRolloutsFromTheFourthEpisode) {
+  World w;
+  auto train = w.Mdp(0.5, 1);
+  CopacSettings s;  // CopAC with Q calibration
+  auto agent = w.Agent(s, 1);
+  for (int e = 1; e <= 3; ++e) RunEpisode(*train, *agent, e, true);
+  EXPECT_EQ(agent->counters().model_steps, 0);
+  RunEpisode(*train, *agent, 4, true);
+  // the one-time 500-step warm-up, then 5 Pendulum episodes of 200 steps, fitted every 50 steps
+  EXPECT_EQ(agent->counters().model_steps, 500 + 5 * 200);
+  EXPECT_EQ(agent->counters().calibration_fits, 20);
+  EXPECT_TRUE(std::isfinite(agent->counters().last_calibration_loss));
+  EXPECT_NE((agent->critic(0).parameters() - w.q1.parameters()).norm(), 0.0f);
+  RunEpisode(*train, *agent, 5, true);
+  EXPECT_EQ(agent->counters().model_steps, 500 + 10 * 200);  // no second warm-up
+}
+
+TEST(CopacAgent, IsDeterministicUnderASeed) {
+  World w;
+  CopacSettings s;
+  s.random_collection = true;
+  s.q_update = false;
+  double returns[2][3];
+  for (auto& run : returns) {
+    auto train = w.Mdp(0.5, 2);
+    auto agent = w.Agent(s, 7);
+    for (int e = 0; e < 3; ++e) run[e] = RunEpisode(*train, *agent, e, true).episode_return;
+  }
+  for (int e = 0; e < 3; ++e) EXPECT_EQ(returns[0][e], returns[1][e]);
+}
+
+TEST(CopacAgent, StimulatesInsideTheBox) {
+  World w;
+  CopacSettings s;
+  s.random_collection = true;
+  s.q_update = false;
+  auto agent = w.Agent(s, 3);
+  const double obs[3] = {0.1, 0.9, -2.0};
+  double c[2];
+  for (bool training : {true, false}) {
+    for (int i = 0; i < 200; ++i) {
+      agent->Act(obs, training, c);
+      ASSERT_LE(std::abs(c[0]), 5.0);
+      ASSERT_LE(std::abs(c[1]), 5.0);
+    }
+  }
+}
+
+TEST(CopacAgent, RejectsWhatDoesNotFit) {
+  World w;
+  auto spec = sim::MakeTask("Pendulum-v1", "")->spec();
+  CopacSettings no_q;
+  no_q.q_update = false;
+  safety::EnvelopeSettings env;
+  EXPECT_THROW(CopacAgent(spec, 0, w.q1, w.q2, nullptr, env, no_q, 0), std::invalid_argument);
+  nn::Mlp reacher_sized(nn::StackedMlp(12, {32, 32}, 1, nn::Activation::kRelu, nn::Activation::kIdentity));
+  EXPECT_THROW(CopacAgent(spec, 2, reacher_sized, w.q2, nullptr, env, no_q, 0), std::invalid_argument);
+  EXPECT_THROW(CopacAgent(spec, 2, w.q1, w.q2, nullptr, env, CopacSettings{}, 0), std::invalid_argument);
+  auto train = w.Mdp(0.5, 0);
+  CopacAgent three_channels(spec, 3, w.q1, w.q2, nullptr, env, no_q, 0);
+  EXPECT_THROW(RunEpisode(*train, three_channels, 0, true), std::invalid_argument);
+}
+
+TEST(InverseModelPolicy, LearnsFromRealTransitionsAndStaysInTheBox) {
+  World w;
+  auto train = w.Mdp(0.5, 0);
+  auto spec = train->task().spec();
+  InverseModelPolicy policy(spec, 2, 5.0, w.actor, BrainModelSettings{}, 0);
+  for (int e = 0; e < 2; ++e) RunEpisode(*train, policy, e, true);
+  EXPECT_EQ(policy.inverse_model().size(), 400u);
+  const double obs[3] = {1.0, 0.0, 0.5};
+  double c[2];
+  policy.Act(obs, false, c);
+  EXPECT_LE(std::abs(c[0]), 5.0);
+  EXPECT_LE(std::abs(c[1]), 5.0);
+  EXPECT_THROW(InverseModelPolicy(spec, 2, 5.0, w.q1, BrainModelSettings{}, 0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace copac

@@ -1,0 +1,96 @@
+"""The CopAC runner and demo end to end (small budgets), the searches from Python, and bad input."""
+
+import csv
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+import copac_cpp
+from copac_cpp import brains
+from copac_cpp.experiments import demo, run
+
+
+def run_args(tmp_path, *extra):
+    return run.parse_args(["--task", "Pendulum-v1", "--episodes", "3", "--eval-episodes", "2",
+                           "--out", str(tmp_path / "run"), *extra])
+
+
+@pytest.mark.parametrize("method", run.METHODS)
+def test_runner_writes_config_progress_and_summary(tmp_path, method):
+    summary = run.run(run_args(tmp_path, "--method", method))
+    out = tmp_path / "run"
+    assert (out / "config.yaml").exists()
+    rows = list(csv.DictReader(open(out / "progress.csv")))
+    assert [int(r["episode"]) for r in rows] == [0, 1, 2, 3]
+    assert int(rows[-1]["env_steps"]) == 600  # three 200-step Pendulum episodes
+    on_disk = json.loads((out / "summary.json").read_text())
+    assert on_disk == json.loads(json.dumps(summary))
+    assert len(summary["eval_returns"]) == 4 and len(summary["train_returns"]) == 3
+    assert summary["healthy_return"] > summary["injured_return"] + 300  # lesion 0.5 hurts
+    assert summary["wall_s"] > 0 and summary["envelope_events"] == 0
+    if method in ("copac", "copac-no-qupdate"):  # the argmax collects near-healthy returns from episode 2 on
+        assert summary["train_returns"][-1] > summary["injured_return"]
+
+
+def test_runner_is_deterministic_under_a_seed(tmp_path):
+    a = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1"))
+    b = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1"))
+    assert a["eval_returns"] == b["eval_returns"] and a["train_returns"] == b["train_returns"]
+
+
+def test_runner_on_a_mujoco_task(tmp_path):
+    args = run.parse_args(["--task", "Reacher-v4", "--method", "copac-no-qupdate", "--episodes", "2",
+                           "--eval-episodes", "2", "--out", str(tmp_path / "reacher")])
+    summary = run.run(args)
+    assert summary["env_steps"] == 100 and len(summary["eval_returns"]) == 3
+
+
+def test_runner_rejects_bad_input(tmp_path):
+    with pytest.raises(ValueError, match="units of hidden layer 2"):
+        run.run(run_args(tmp_path, "--stim-dim", "40"))  # the MLP brain has 32 units to stimulate
+    with pytest.raises(ValueError, match=r"lesion should be in \[0, 1\]"):
+        run.run(run_args(tmp_path, "--lesion", "1.5"))
+    with pytest.raises(ValueError, match="infeasible"):
+        run.run(run_args(tmp_path, "--search", "grid", "--stim-dim", "16"))
+    with pytest.raises(ValueError, match="unknown task"):
+        run.run(run.parse_args(["--task", "Hopper-v4", "--out", str(tmp_path / "x")]))
+
+
+def test_runner_names_a_missing_or_mismatched_critic(tmp_path, monkeypatch):
+    models = tmp_path / "models"
+    monkeypatch.setattr(brains, "MODELS", models)
+    with pytest.raises(FileNotFoundError, match="train_world_sac"):
+        run.run(run_args(tmp_path))
+    # Reacher's critics where Pendulum's belong: the agent refuses them
+    shutil.copytree(brains.Path(copac_cpp.__file__).parent / "models" / "world" / "Reacher-v4",
+                    models / "world" / "Pendulum-v1")
+    shutil.copy(brains.Path(copac_cpp.__file__).parent / "models" / "world" / "Pendulum-v1" / "actor.mlp",
+                models / "world" / "Pendulum-v1" / "actor.mlp")
+    with pytest.raises(ValueError, match="world critic"):
+        run.run(run_args(tmp_path))
+
+
+def test_demo_prints_a_table_and_saves_the_plot(tmp_path, capsys):
+    demo.main(["--episodes", "2", "--out", str(tmp_path / "demo")])
+    printed = capsys.readouterr().out
+    assert "copac-random" in printed and "healthy" in printed
+    assert (tmp_path / "demo" / "evaluation.png").stat().st_size > 10_000
+
+
+def test_searches_agree_with_the_grid_from_python():
+    f_hat = copac_cpp.Mlp([5, 16, 1], output="tanh", seed=1)
+    q1, q2 = copac_cpp.Mlp([4, 16, 1], seed=2), copac_cpp.Mlp([4, 16, 1], seed=3)
+    rng = np.random.default_rng(0)
+    grid = copac_cpp.GridSearch(3, 2)
+    for search in (copac_cpp.GradientSearch(3, 2), copac_cpp.CemSearch(3, 2)):
+        for _ in range(20):
+            obs = rng.uniform(-1, 1, 3)
+            _, best = grid.argmax(obs, f_hat, q1, q2)
+            stim, value = search.argmax(obs, f_hat, q1, q2)
+            assert np.all(np.abs(stim) <= 5.0) and value >= best - 1e-3
+    with pytest.raises(ValueError, match="obs.size should be 3"):
+        grid.argmax(np.zeros(4), f_hat, q1, q2)
+    with pytest.raises(ValueError, match="do not fit"):
+        grid.argmax(np.zeros(3), q1, q1, q2)
