@@ -93,6 +93,9 @@ def test_train_sac_command_writes_its_files(tmp_path, capsys):
                               "--batch-size", "32", "--seed", "3", "--eval-episodes", "1",
                               "--out", str(out), "--resume"])
     assert resumed["updates"] == 700
+    # ... and its progress rows follow the first run's
+    rows = list(csv.DictReader(open(out / "progress.csv")))
+    assert [int(r["step"]) for r in rows] == [200, 400, 600, 800]
 
 
 def test_train_sac_on_a_python_task(tmp_path):

@@ -14,14 +14,18 @@ import yaml
 class RunDir:
     """Creates ``out`` and writes the files every experiment leaves behind."""
 
-    def __init__(self, out: str | os.PathLike, config: dict, progress_fields: list[str]):
+    def __init__(self, out: str | os.PathLike, config: dict, progress_fields: list[str], resume: bool = False):
+        """resume: keep the rows an earlier run of this directory wrote and append to them."""
         self.path = Path(out)
         self.path.mkdir(parents=True, exist_ok=True)
         with open(self.path / "config.yaml", "w") as f:
             yaml.safe_dump(config, f, sort_keys=False)
-        self._csv_file = open(self.path / "progress.csv", "w", newline="")
+        progress = self.path / "progress.csv"
+        append = resume and progress.exists() and progress.stat().st_size > 0
+        self._csv_file = open(progress, "a" if append else "w", newline="")
         self._csv = csv.DictWriter(self._csv_file, fieldnames=progress_fields)
-        self._csv.writeheader()
+        if not append:
+            self._csv.writeheader()
 
     def log(self, row: dict) -> None:
         self._csv.writerow(row)

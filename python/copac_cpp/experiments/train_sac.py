@@ -154,7 +154,7 @@ def train_python_task(args, run: RunDir, settings):
 def main(argv=None) -> dict:
     args = parse_args(argv)
     settings = make_settings(args)
-    run = RunDir(args.out, {"algorithm": "sac", **vars(args)}, PROGRESS_FIELDS)
+    run = RunDir(args.out, {"algorithm": "sac", **vars(args)}, PROGRESS_FIELDS, resume=args.resume)
     train = train_python_task if args.task in PYTHON_TASK_IDS else train_cpp_task
     sac, evaluate, wall = train(args, run, settings)
     sac.actor_net().save(str(run.path / "actor.mlp"))
