@@ -1,11 +1,11 @@
 #include "copac/brain_model.h"
 
+#include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <stdexcept>
 #include <string>
 
-#include "copac/early_stop.h"
+#include "copac/minibatch_fit.h"
 
 namespace copac {
 
@@ -65,36 +65,22 @@ FitReport BrainModel::Fit() {
   if (n == 0) throw std::logic_error("BrainModel::Fit without data");
   const int in = obs_dim_ + stim_dim_;
   nn::Adam adam(nn::AdamSettings{settings_.lr}, net_.parameters().size());
-  std::vector<long> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  EarlyStop early_stop(settings_.patience, settings_.min_improvement);
-  FitReport report;
-  for (int epoch = 0; epoch < settings_.max_epochs; ++epoch) {
-    for (long i = n - 1; i > 0; --i) std::swap(order[i], order[rl::UniformIndex(rng_, i + 1)]);
-    double total = 0.0;
-    long batches = 0;
-    for (long start = 0; start < n; start += settings_.batch_size) {
-      const long b = std::min<long>(settings_.batch_size, n - start);
-      batch_in_.resize(b, in);
-      batch_target_.resize(b, act_dim_);
-      for (long r = 0; r < b; ++r) {
-        const long k = order[start + r];
-        for (int c = 0; c < in; ++c) batch_in_(r, c) = inputs_[k * in + c];
-        for (int c = 0; c < act_dim_; ++c) batch_target_(r, c) = targets_[k * act_dim_ + c];
-      }
-      const nn::Matrix& y = net_.Forward(batch_in_, ws_);
-      grad_ = y - batch_target_;
-      total += grad_.squaredNorm() / static_cast<double>(grad_.size());
-      grad_ *= 2.0f / static_cast<float>(grad_.size());
-      net_.Backward(grad_, ws_, /*input_grad=*/false);
-      adam.Step(net_.parameters(), net_.gradients());
-      ++batches;
+  const FitSchedule schedule{settings_.batch_size, settings_.max_epochs, settings_.patience, settings_.min_improvement};
+  return FitMinibatches(n, schedule, rng_, [&](const long* rows, long b) {
+    batch_in_.resize(b, in);
+    batch_target_.resize(b, act_dim_);
+    for (long r = 0; r < b; ++r) {
+      std::copy_n(&inputs_[rows[r] * in], in, &batch_in_(r, 0));
+      std::copy_n(&targets_[rows[r] * act_dim_], act_dim_, &batch_target_(r, 0));
     }
-    report.epochs = epoch + 1;
-    report.loss = total / batches;
-    if (early_stop.Stop(report.loss)) break;
-  }
-  return report;
+    const nn::Matrix& y = net_.Forward(batch_in_, ws_);
+    grad_ = y - batch_target_;
+    const double loss = grad_.squaredNorm() / static_cast<double>(grad_.size());
+    grad_ *= 2.0f / static_cast<float>(grad_.size());
+    net_.Backward(grad_, ws_, /*input_grad=*/false);
+    adam.Step(net_.parameters(), net_.gradients());
+    return loss;
+  });
 }
 
 bool BrainModel::FitDue(int step_in_episode) const {

@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "copac/minibatch_fit.h"
 #include "nn/adam.h"
 #include "nn/mlp.h"
 #include "rl/random.h"
@@ -20,11 +21,6 @@ struct BrainModelSettings {
   int fit_period = 10;                    // refit after every fit_period-th step of an episode
   int min_transitions = 5;                // ... once this many transitions are kept
   void Validate() const;
-};
-
-struct FitReport {
-  int epochs = 0;
-  double loss = 0.0;  // mean minibatch MSE of the last epoch
 };
 
 class BrainModel {

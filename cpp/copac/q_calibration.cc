@@ -2,11 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <stdexcept>
 #include <string>
 
-#include "copac/early_stop.h"
 #include "nn/adam.h"
 
 namespace copac {
@@ -85,46 +83,32 @@ FitReport QCalibration::Fit(nn::Mlp& q1, nn::Mlp& q2) {
                       nn::Adam(nn::AdamSettings{settings_.lr}, q2.parameters().size())};
   const int in = obs_dim_ + act_dim_;
   const float gamma = static_cast<float>(settings_.gamma), tau = static_cast<float>(settings_.tau);
-  std::vector<long> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  EarlyStop early_stop(settings_.patience, settings_.min_improvement);
-  FitReport report;
-  for (int epoch = 0; epoch < settings_.max_epochs; ++epoch) {
-    for (long i = n - 1; i > 0; --i) std::swap(order[i], order[rl::UniformIndex(rng_, i + 1)]);
-    double total = 0.0;
-    long batches = 0;
-    for (long start = 0; start < n; start += settings_.batch_size) {
-      const long b = std::min<long>(settings_.batch_size, n - start);
-      batch_in_.resize(b, in);
-      batch_next_.resize(b, in);
-      for (long r = 0; r < b; ++r) {
-        const long k = order[start + r];
-        std::copy_n(&inputs_[k * in], in, &batch_in_(r, 0));
-        std::copy_n(&next_inputs_[k * in], in, &batch_next_(r, 0));
-      }
-      // y = r + gamma * (1 - done) * min of the target critics at (s', f_hat(s', c'))
-      const nn::Matrix& t1 = target_[0].Forward(batch_next_, target_ws_[0]);
-      const nn::Matrix& t2 = target_[1].Forward(batch_next_, target_ws_[1]);
-      y_.resize(b, 1);
-      for (long r = 0; r < b; ++r) {
-        const long k = order[start + r];
-        y_(r, 0) = rewards_[k] + gamma * not_done_[k] * std::fmin(t1(r, 0), t2(r, 0));
-      }
-      for (int i = 0; i < 2; ++i) {
-        grad_ = critic[i]->Forward(batch_in_, ws_[i]) - y_;
-        total += 0.5 * grad_.squaredNorm() / static_cast<double>(b);  // mean over the two critics
-        grad_ *= 2.0f / static_cast<float>(b);
-        critic[i]->Backward(grad_, ws_[i], /*input_grad=*/false);
-        adam[i].Step(critic[i]->parameters(), critic[i]->gradients());
-        target_[i].parameters() += tau * (critic[i]->parameters() - target_[i].parameters());
-      }
-      ++batches;
+  const FitSchedule schedule{settings_.batch_size, settings_.max_epochs, settings_.patience, settings_.min_improvement};
+  return FitMinibatches(n, schedule, rng_, [&](const long* rows, long b) {
+    batch_in_.resize(b, in);
+    batch_next_.resize(b, in);
+    for (long r = 0; r < b; ++r) {
+      std::copy_n(&inputs_[rows[r] * in], in, &batch_in_(r, 0));
+      std::copy_n(&next_inputs_[rows[r] * in], in, &batch_next_(r, 0));
     }
-    report.epochs = epoch + 1;
-    report.loss = total / batches;
-    if (early_stop.Stop(report.loss)) break;
-  }
-  return report;
+    // y = r + gamma * (1 - done) * min of the target critics at (s', f_hat(s', c'))
+    const nn::Matrix& t1 = target_[0].Forward(batch_next_, target_ws_[0]);
+    const nn::Matrix& t2 = target_[1].Forward(batch_next_, target_ws_[1]);
+    y_.resize(b, 1);
+    for (long r = 0; r < b; ++r) {
+      y_(r, 0) = rewards_[rows[r]] + gamma * not_done_[rows[r]] * std::fmin(t1(r, 0), t2(r, 0));
+    }
+    double loss = 0.0;
+    for (int i = 0; i < 2; ++i) {
+      grad_ = critic[i]->Forward(batch_in_, ws_[i]) - y_;
+      loss += 0.5 * grad_.squaredNorm() / static_cast<double>(b);  // mean over the two critics
+      grad_ *= 2.0f / static_cast<float>(b);
+      critic[i]->Backward(grad_, ws_[i], /*input_grad=*/false);
+      adam[i].Step(critic[i]->parameters(), critic[i]->gradients());
+      target_[i].parameters() += tau * (critic[i]->parameters() - target_[i].parameters());
+    }
+    return loss;
+  });
 }
 
 }  // namespace copac

@@ -1,0 +1,49 @@
+// The fitting loop f_hat (SPEC 5) and Q calibration (SPEC 7) share: shuffled minibatch epochs
+// until the early stop, which comes when the mean epoch loss improved by less than
+// `min_improvement` over the last `patience` epochs.
+#pragma once
+
+#include <algorithm>
+#include <numeric>
+#include <vector>
+
+#include "rl/random.h"
+
+namespace copac {
+
+struct FitReport {
+  int epochs = 0;
+  double loss = 0.0;  // mean minibatch loss of the last epoch
+};
+
+struct FitSchedule {
+  int batch_size;
+  int max_epochs;
+  int patience;
+  double min_improvement;
+};
+
+// step(rows, count) trains on the `count` examples rows[0..count) and returns their loss.
+template <class Step>
+FitReport FitMinibatches(long examples, const FitSchedule& schedule, rl::Rng& rng, Step&& step) {
+  std::vector<long> order(examples);
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<double> losses;
+  FitReport report;
+  for (int epoch = 0; epoch < schedule.max_epochs; ++epoch) {
+    for (long i = examples - 1; i > 0; --i) std::swap(order[i], order[rl::UniformIndex(rng, i + 1)]);
+    double total = 0.0;
+    long batches = 0;
+    for (long start = 0; start < examples; start += schedule.batch_size, ++batches) {
+      total += step(&order[start], std::min<long>(schedule.batch_size, examples - start));
+    }
+    report.epochs = epoch + 1;
+    report.loss = total / batches;
+    losses.push_back(report.loss);
+    const size_t n = losses.size(), p = static_cast<size_t>(schedule.patience);
+    if (n > p && losses[n - 1 - p] - losses.back() < schedule.min_improvement) break;
+  }
+  return report;
+}
+
+}  // namespace copac
