@@ -88,6 +88,7 @@ const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& x, MlpWorkspace& ws) 
     ws.z.resize(layers);
     ws.a.resize(layers);
     ws.delta.resize(layers);
+    ws.weight_t.resize(layers);
   }
   ws.input = x;  // resizes only when the batch size changes
   for (int l = 0; l < layers; ++l) {
@@ -95,7 +96,16 @@ const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& x, MlpWorkspace& ws) 
     // a_l = f(b + in W^T), computed in place; z_l is kept only where f' needs it
     Matrix& a = ws.a[l];
     a.resize(in.rows(), settings_.sizes[l + 1]);
-    GemmTransB(in, weight(l), a);
+    // OpenBLAS runs in W^T on its small-matrix kernel only for narrow outputs. Between 32 rows
+    // (fewer do not repay copying W) and its small-matrix size limit, a transposed copy of W
+    // and the plain product are faster: SAC's 64-64 update by 13%.
+    const double size = double(in.rows()) * in.cols() * a.cols();
+    if (a.cols() % 16 == 0 && in.rows() >= 32 && size <= 1e6) {
+      ws.weight_t[l] = weight(l).transpose();
+      Gemm(in, ws.weight_t[l], a);
+    } else {
+      GemmTransB(in, weight(l), a);
+    }
     const Activation f = LayerActivation(l);
     if (f == Activation::kRelu) {
       a = (a.rowwise() + bias(l).transpose()).cwiseMax(0.0f);  // bias and ReLU in one pass

@@ -20,6 +20,7 @@ struct MlpWorkspace {
   std::vector<Matrix> a;     // activations per layer (a.back() is the output)
   std::vector<Matrix> delta; // backward scratch: dL/da_l, then dL/dz_l
   Matrix grad_input;         // dL/dx
+  std::vector<Matrix> weight_t;  // W^T per layer, for the products that run faster on it
 };
 
 struct MlpSettings {
