@@ -94,3 +94,11 @@ def test_searches_agree_with_the_grid_from_python():
         grid.argmax(np.zeros(4), f_hat, q1, q2)
     with pytest.raises(ValueError, match="do not fit"):
         grid.argmax(np.zeros(3), q1, q1, q2)
+
+
+def test_runner_warns_when_the_lesion_silences_every_electrode():
+    from copac_cpp.coprocessor import make_coprocessor_mdp
+
+    # injury seed 0 silences M1 units 33 and 67, the two units the icml electrodes drive
+    with pytest.warns(UserWarning, match=r"electrodes \[0, 1\] drive only silenced M1 units"):
+        run.warn_if_stimulation_cannot_act(make_coprocessor_mdp("myoElbowPose1D6MRandom-v0", "mrnn", 0.5, 2, 0))

@@ -17,6 +17,9 @@ from __future__ import annotations
 
 import argparse
 import time
+import warnings
+
+import numpy as np
 
 import copac_cpp
 from copac_cpp import _core, assets, brains
@@ -45,6 +48,10 @@ def parse_args(argv=None):
     p.add_argument("--seed", type=int, default=0, help="injury, stimulated-unit and learner seed")
     p.add_argument("--search", choices=("gradient", "grid", "cem"), default="gradient",
                    help="stimulation argmax (grid: the reference's, 100 per dimension; 50 for Q targets)")
+    p.add_argument("--calibration-fit-period", type=int, default=50,
+                   help="M-hat steps between Q calibration fits (SPEC 7: 50)")
+    p.add_argument("--calibration-episodes", type=int, default=5,
+                   help="M-hat episodes after each real episode (SPEC 7: 5)")
     p.add_argument("--brain", choices=("mlp", "mrnn"), default=None,
                    help="default: mlp for the Gym tasks, mrnn for the MyoSuite tasks")
     p.add_argument("--electrodes", choices=("icml", "bryan"), default="icml", help="mRNN electrode preset")
@@ -69,12 +76,28 @@ def check_args(args) -> None:
         raise ValueError(f"a grid over {args.stim_dim} channels is infeasible; use --search gradient or cem")
 
 
+def warn_if_stimulation_cannot_act(mdp) -> None:
+    """A lesion can silence every unit the electrodes drive (SPEC 3.2: the mask follows the
+    stimulation); then no stimulation changes the brain and the run only measures the injury."""
+    state = mdp.brain_state()
+    if state.get("kind") != "mrnn":
+        return
+    weights = np.asarray(state["electrode_weights"]).T  # electrodes x units
+    alive = np.asarray(state["unit_mask"])[: weights.shape[1]] > 0
+    dead = [k for k in range(weights.shape[0]) if weights[k, alive].sum() < 1e-6 * weights[k].sum()]
+    if dead:
+        warnings.warn(f"electrodes {dead} drive only silenced M1 units: their stimulation cannot reach the brain",
+                      stacklevel=2)
+
+
 def make_policy(args, q1, q2, envelope):
     root = str(assets.model_root())
     if args.method == "inverse":
         return _core.InverseModelPolicy(args.task, root, args.stim_dim, envelope.amplitude,
                                         brains.world_actor(args.task), args.seed)
     settings = _core.CopacSettings(args.method, args.search)
+    settings.calibration_fit_period = args.calibration_fit_period
+    settings.calibration_episodes = args.calibration_episodes
     return _core.CopacAgent(args.task, root, args.stim_dim, q1, q2, envelope, settings, args.seed)
 
 
@@ -89,6 +112,7 @@ def run(args) -> dict:
         return make_coprocessor_mdp(args.task, brain, lesion, args.stim_dim, args.seed, args.electrodes, envelope)
 
     train_mdp, eval_mdp = mdp(args.lesion), mdp(args.lesion)
+    warn_if_stimulation_cannot_act(train_mdp)
     policy = make_policy(args, q1, q2, envelope)
     zero = _core.ZeroStimulation(policy.obs_dim, args.stim_dim)
     n, first = args.eval_episodes, eval_seed(args.seed)
