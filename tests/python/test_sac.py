@@ -88,7 +88,10 @@ def test_train_sac_command_writes_its_files(tmp_path, capsys):
     # the saved networks load as standalone MLPs: actor 3 -> 16 -> 16 -> 2 (mean, log_std)
     assert copac_cpp.Mlp.load(str(out / "actor.mlp")).sizes == [3, 16, 16, 2]
     assert copac_cpp.Mlp.load(str(out / "critic1.mlp")).sizes == [4, 16, 16, 1]
-    # resuming to a larger budget continues the saved run
+    # resuming to a larger budget continues the saved run; rows logged after the checkpoint
+    # (a run stopped between checkpoints) are dropped, since the resumed run repeats them
+    with open(out / "progress.csv", "a") as f:
+        f.write(",".join(["700"] + ["0"] * (len(train_sac.PROGRESS_FIELDS) - 1)) + "\n")
     resumed = train_sac.main(["--task", "Pendulum-v1", "--steps", "800", "--hidden", "16", "16",
                               "--batch-size", "32", "--seed", "3", "--eval-episodes", "1",
                               "--out", str(out), "--resume"])

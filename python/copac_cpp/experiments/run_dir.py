@@ -27,6 +27,19 @@ class RunDir:
         if not append:
             self._csv.writeheader()
 
+    def keep_rows_up_to(self, field: str, value: float) -> None:
+        """Drops the progress rows past `value` in `field`: a resumed run repeats what came after
+        its checkpoint."""
+        self._csv_file.close()
+        progress = self.path / "progress.csv"
+        with open(progress, newline="") as f:
+            rows = [r for r in csv.DictReader(f) if float(r[field]) <= value]
+        self._csv_file = open(progress, "w", newline="")
+        self._csv = csv.DictWriter(self._csv_file, fieldnames=self._csv.fieldnames)
+        self._csv.writeheader()
+        self._csv.writerows(rows)
+        self._csv_file.flush()
+
     def log(self, row: dict) -> None:
         self._csv.writerow(row)
         self._csv_file.flush()

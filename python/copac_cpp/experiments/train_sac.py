@@ -27,6 +27,9 @@ PROGRESS_FIELDS = ["step", "episode", "episode_return", "episode_length", "criti
 EVAL_SEED_OFFSET = 1_000_003
 
 
+CHECKPOINT_EVERY_S = 600  # wall seconds between checkpoints of a C++-task run
+
+
 def parse_args(argv=None):
     p = argparse.ArgumentParser(description="Train SAC (SB3 defaults) on a task.")
     p.add_argument("--task", required=True, help="task id, see copac_cpp.task_ids()")
@@ -65,9 +68,10 @@ def train_cpp_task(args, run: RunDir, settings):
     ckpt = run.path / "sac.ckpt"
     if args.resume:
         trainer = copac_cpp.SacTrainer.load(str(ckpt), args.task, root)
+        run.keep_rows_up_to("step", trainer.env_steps)
     else:
         trainer = copac_cpp.SacTrainer(args.task, root, settings)
-    episode, wall = trainer.episodes, 0.0
+    episode, wall, saved = trainer.episodes, 0.0, time.perf_counter()
     with progress_bar(args.steps, args.task) as bar:
         bar.update(trainer.env_steps)
         while trainer.env_steps < args.steps:
@@ -85,6 +89,9 @@ def train_cpp_task(args, run: RunDir, settings):
                          "steps_per_s": n / elapsed})
             bar.update(n)
             bar.set_postfix(ret=f"{chunk['episode_returns'][-1]:.1f}" if chunk["episode_returns"] else "-")
+            if time.perf_counter() - saved > CHECKPOINT_EVERY_S:  # a long run survives being stopped
+                trainer.save(str(ckpt), with_buffer=True)
+                saved = time.perf_counter()
     trainer.save(str(ckpt), with_buffer=True)
     eval_task = copac_cpp.make_task(args.task)
 
