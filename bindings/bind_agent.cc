@@ -24,6 +24,21 @@ void CheckSize(const Eigen::Ref<const sim::Vec>& v, int size, const char* what) 
   }
 }
 
+// The dimensions and action box of a task that lives in Python.
+sim::TaskSpec PythonTaskSpec(int obs_dim, const DoubleArray& act_low, const DoubleArray& act_high) {
+  auto low = Vector1d(act_low, "act_low"), high = Vector1d(act_high, "act_high");
+  if (obs_dim < 1 || low.size() < 1 || low.size() != high.size() || !((high - low).array() > 0).all()) {
+    throw py::value_error("a task needs obs_dim >= 1 and an action box with act_low < act_high");
+  }
+  sim::TaskSpec spec;
+  spec.id = "python task";
+  spec.obs_dim = obs_dim;
+  spec.act_dim = static_cast<int>(low.size());
+  spec.act_low.assign(low.data(), low.data() + low.size());
+  spec.act_high.assign(high.data(), high.data() + high.size());
+  return spec;
+}
+
 const char* SearchName(StimSearchKind kind) {
   switch (kind) {
     case StimSearchKind::kGrid: return "grid";
@@ -139,6 +154,24 @@ void BindAgent(py::module_& m) {
             return stim;
           },
           py::arg("obs"), py::arg("training") = false, "the stimulation for obs")
+      .def(
+          "observe",
+          [](StimulationPolicy& self, const DoubleArray& obs, const DoubleArray& applied_stim,
+             const DoubleArray& world_action, int act_dim) {
+            auto o = Vector1d(obs, "obs"), c = Vector1d(applied_stim, "applied_stim");
+            auto a = Vector1d(world_action, "world_action");
+            CheckSize(o, self.obs_dim(), "obs");
+            CheckSize(c, self.stim_dim(), "applied_stim");
+            CheckSize(a, act_dim, "world_action");
+            py::gil_scoped_release release;
+            self.Observe(o.data(), c.data(), a.data());
+          },
+          py::arg("obs"), py::arg("applied_stim"), py::arg("world_action"), py::arg("act_dim"),
+          "one real step of an online episode (for episodes driven from Python)")
+      .def("end_episode", [](StimulationPolicy& self) {
+        py::gil_scoped_release release;
+        self.EndEpisode();
+      }, "after each online episode driven from Python")
       .def_property_readonly("obs_dim", &StimulationPolicy::obs_dim)
       .def_property_readonly("stim_dim", &StimulationPolicy::stim_dim);
   py::class_<ZeroStimulation, StimulationPolicy>(m, "ZeroStimulation", "no stimulation (the reference lines)")
@@ -154,6 +187,20 @@ void BindAgent(py::module_& m) {
            }),
            py::arg("task_id"), py::arg("model_root"), py::arg("stim_dim"), py::arg("q1"), py::arg("q2"),
            py::arg("envelope"), py::arg("settings"), py::arg("seed"))
+      .def_static(
+          "for_python_task",
+          [](int obs_dim, const DoubleArray& act_low, const DoubleArray& act_high, int stim_dim, const nn::Mlp& q1,
+             const nn::Mlp& q2, safety::EnvelopeSettings envelope, CopacSettings settings, uint64_t seed) {
+            if (settings.q_update) {
+              throw py::value_error("Q calibration runs M-hat on a C++ task; for a Python task use "
+                                    "CopacSettings('copac-no-qupdate') or 'copac-random'");
+            }
+            return std::make_unique<CopacAgent>(PythonTaskSpec(obs_dim, act_low, act_high), stim_dim, q1, q2, nullptr,
+                                                envelope, settings, seed);
+          },
+          py::arg("obs_dim"), py::arg("act_low"), py::arg("act_high"), py::arg("stim_dim"), py::arg("q1"),
+          py::arg("q2"), py::arg("envelope"), py::arg("settings"), py::arg("seed"),
+          "an agent without Q calibration for a task stepped from Python (LunarLander)")
       .def("finish", [](CopacAgent& self) {
         py::gil_scoped_release release;
         self.Finish();
@@ -187,6 +234,15 @@ void BindAgent(py::module_& m) {
            }),
            py::arg("task_id"), py::arg("model_root"), py::arg("stim_dim"), py::arg("amplitude"),
            py::arg("world_actor"), py::arg("seed"))
+      .def_static(
+          "for_python_task",
+          [](int obs_dim, const DoubleArray& act_low, const DoubleArray& act_high, int stim_dim, double amplitude,
+             const nn::Mlp& world_actor, uint64_t seed) {
+            return std::make_unique<InverseModelPolicy>(PythonTaskSpec(obs_dim, act_low, act_high), stim_dim,
+                                                        amplitude, world_actor, BrainModelSettings{}, seed);
+          },
+          py::arg("obs_dim"), py::arg("act_low"), py::arg("act_high"), py::arg("stim_dim"), py::arg("amplitude"),
+          py::arg("world_actor"), py::arg("seed"))
       .def("finish", [](InverseModelPolicy& self) {
         py::gil_scoped_release release;
         self.Finish();

@@ -102,3 +102,12 @@ def test_runner_warns_when_the_lesion_silences_every_electrode():
     # injury seed 0 silences M1 units 33 and 67, the two units the icml electrodes drive
     with pytest.warns(UserWarning, match=r"electrodes \[0, 1\] drive only silenced M1 units"):
         run.warn_if_stimulation_cannot_act(make_coprocessor_mdp("myoElbowPose1D6MRandom-v0", "mrnn", 0.5, 2, 0))
+
+
+def test_runner_on_lunarlander_steps_the_agent_from_python(tmp_path):
+    args = run.parse_args(["--task", "LunarLander-v2", "--method", "copac-no-qupdate", "--episodes", "2",
+                           "--eval-episodes", "1", "--out", str(tmp_path / "ll")])
+    summary = run.run(args)
+    assert len(summary["eval_returns"]) == 3 and summary["env_steps"] > 0
+    with pytest.raises(ValueError, match="Q calibration runs M-hat on a C\\+\\+ task"):
+        run.run(run.parse_args(["--task", "LunarLander-v2", "--method", "copac", "--out", str(tmp_path / "x")]))

@@ -63,9 +63,9 @@ def check_args(args) -> None:
     """Clear errors for what the C++ core would otherwise reject deep inside."""
     if args.task not in copac_cpp.task_ids():
         raise ValueError(f"unknown task {args.task!r}; tasks: {', '.join(copac_cpp.task_ids())}")
-    if args.task in PYTHON_TASK_IDS:
-        raise ValueError(f"{args.task} runs through Gymnasium's Box2D in Python; the online runner drives the "
-                         f"C++ tasks only for now")
+    if args.task in PYTHON_TASK_IDS and args.method == "copac":
+        raise ValueError(f"Q calibration runs M-hat on a C++ task; {args.task} (Gymnasium's Box2D) supports "
+                         f"--method copac-no-qupdate, copac-random and inverse")
     if not 0.0 <= args.lesion <= 1.0:
         raise ValueError(f"--lesion should be in [0, 1], got {args.lesion}")
     if args.episodes < 1 or args.eval_episodes < 1:
@@ -90,15 +90,47 @@ def warn_if_stimulation_cannot_act(mdp) -> None:
                       stacklevel=2)
 
 
-def make_policy(args, q1, q2, envelope):
+def make_policy(args, q1, q2, envelope, task):
+    """task: the Python task object for a Python task, else None."""
     root = str(assets.model_root())
     if args.method == "inverse":
-        return _core.InverseModelPolicy(args.task, root, args.stim_dim, envelope.amplitude,
-                                        brains.world_actor(args.task), args.seed)
+        actor = brains.world_actor(args.task)
+        if task is not None:
+            return _core.InverseModelPolicy.for_python_task(task.obs_dim, task.act_low, task.act_high, args.stim_dim,
+                                                            envelope.amplitude, actor, args.seed)
+        return _core.InverseModelPolicy(args.task, root, args.stim_dim, envelope.amplitude, actor, args.seed)
     settings = _core.CopacSettings(args.method, args.search)
     settings.calibration_fit_period = args.calibration_fit_period
     settings.calibration_episodes = args.calibration_episodes
+    if task is not None:
+        return _core.CopacAgent.for_python_task(task.obs_dim, task.act_low, task.act_high, args.stim_dim, q1, q2,
+                                                envelope, settings, args.seed)
     return _core.CopacAgent(args.task, root, args.stim_dim, q1, q2, envelope, settings, args.seed)
+
+
+def python_episode(mdp, policy, seed: int, training: bool) -> dict:
+    """run_episode for an M-bar whose task lives in Python: the same protocol, stepped here."""
+    obs, total, steps = mdp.reset(seed), 0.0, 0
+    act_dim = len(mdp.task.act_low)
+    while True:
+        stim = policy.act(obs, training)
+        next_obs, reward, terminated, truncated, info = mdp.step(stim)
+        total += reward
+        steps += 1
+        if training:
+            policy.observe(obs, info["applied_stimulation"], info["world_action"], act_dim)
+        if terminated or truncated:
+            break
+        obs = next_obs
+    if training:
+        policy.end_episode()
+    return {"return": total, "steps": steps, "envelope_events": mdp.envelope_events, "unstable": False}
+
+
+def python_evaluate(mdp, policy, episodes: int, first_seed: int):
+    """evaluate for an M-bar whose task lives in Python."""
+    returns = [python_episode(mdp, policy, first_seed + i, False)["return"] for i in range(episodes)]
+    return float(np.mean(returns)), float(np.std(returns)), returns
 
 
 def run(args) -> dict:
@@ -113,24 +145,27 @@ def run(args) -> dict:
 
     train_mdp, eval_mdp = mdp(args.lesion), mdp(args.lesion)
     warn_if_stimulation_cannot_act(train_mdp)
-    policy = make_policy(args, q1, q2, envelope)
+    python_task = args.task in PYTHON_TASK_IDS
+    run_episode = python_episode if python_task else _core.run_episode
+    evaluate = python_evaluate if python_task else _core.evaluate
+    policy = make_policy(args, q1, q2, envelope, train_mdp.task if python_task else None)
     zero = _core.ZeroStimulation(policy.obs_dim, args.stim_dim)
     n, first = args.eval_episodes, eval_seed(args.seed)
-    healthy = _core.evaluate(mdp(0.0), zero, n, first)[0]
-    injured = _core.evaluate(eval_mdp, zero, n, first)[0]
+    healthy = evaluate(mdp(0.0), zero, n, first)[0]
+    injured = evaluate(eval_mdp, zero, n, first)[0]
 
     config = dict(vars(args), brain=brain, eval_first_seed=first,
                   settings=policy.settings.as_dict() if args.method != "inverse" else {})
     run_dir = RunDir(args.out, config, PROGRESS_FIELDS)
     start = time.perf_counter()
-    mean, std, _ = _core.evaluate(eval_mdp, policy, n, first)
+    mean, std, _ = evaluate(eval_mdp, policy, n, first)
     eval_means, eval_stds, train_returns, env_steps, events = [mean], [std], [], 0, 0
     run_dir.log(dict(episode=0, train_return="", eval_mean=mean, eval_std=std, env_steps=0, wall_s=0.0,
                      envelope_events=0, model_steps=0))
     with progress_bar(args.episodes, f"{args.method} {args.task}", unit="episode") as bar:
         for episode in range(1, args.episodes + 1):
-            result = _core.run_episode(train_mdp, policy, 100_003 * args.seed + episode, True)
-            mean, std, _ = _core.evaluate(eval_mdp, policy, n, first)
+            result = run_episode(train_mdp, policy, 100_003 * args.seed + episode, True)
+            mean, std, _ = evaluate(eval_mdp, policy, n, first)
             env_steps += result["steps"]
             events += result["envelope_events"]
             train_returns.append(result["return"])
