@@ -111,3 +111,16 @@ def test_runner_on_lunarlander_steps_the_agent_from_python(tmp_path):
     assert len(summary["eval_returns"]) == 3 and summary["env_steps"] > 0
     with pytest.raises(ValueError, match="Q calibration runs M-hat on a C\\+\\+ task"):
         run.run(run.parse_args(["--task", "LunarLander-v2", "--method", "copac", "--out", str(tmp_path / "x")]))
+
+
+def test_results_table_summarises_run_directories(tmp_path, capsys):
+    from copac_cpp.experiments import results_table
+
+    for seed in (0, 1):
+        run.run(run.parse_args(["--task", "Pendulum-v1", "--method", "copac-no-qupdate", "--episodes", "2",
+                                "--eval-episodes", "1", "--seed", str(seed),
+                                "--out", str(tmp_path / "Pendulum-v1" / "copac-no-qupdate" / f"seed{seed}")]))
+    results_table.main([str(tmp_path), "--episodes", "0", "1", "2"])
+    printed = capsys.readouterr().out
+    assert "| copac-no-qupdate | 1 |" in printed and "| **copac-no-qupdate** | mean |" in printed
+    assert "recovered ep 2" in printed
