@@ -9,6 +9,7 @@
 #include "copac/inverse_model_policy.h"
 #include "copac/online_protocol.h"
 #include "sim/registry.h"
+#include "support/alloc_counter.h"
 
 namespace copac {
 namespace {
@@ -99,6 +100,25 @@ TEST(CopacAgent, StimulatesInsideTheBox) {
       ASSERT_LE(std::abs(c[0]), 5.0);
       ASSERT_LE(std::abs(c[1]), 5.0);
     }
+  }
+}
+
+TEST(CopacAgent, DecidesWithoutAllocating) {
+  // the stimulation decision is what a stimulator's control loop would run
+  World w;
+  auto train = w.Mdp(0.5, 0);
+  for (StimSearchKind kind : {StimSearchKind::kGradient, StimSearchKind::kCem, StimSearchKind::kGrid}) {
+    CopacSettings s;
+    s.q_update = false;
+    s.search = kind;
+    auto agent = w.Agent(s, 0);
+    RunEpisode(*train, *agent, 1, true);
+    const double obs[3] = {0.6, -0.8, 1.5};
+    double c[2];
+    agent->Act(obs, false, c);
+    testing::AllocationCounter counter;
+    for (int i = 0; i < 10; ++i) agent->Act(obs, false, c);
+    EXPECT_EQ(counter.count(), 0u) << "search " << static_cast<int>(kind);
   }
 }
 
