@@ -58,7 +58,8 @@ TEST(CopacAgent, RecoversMostOfTheLesionsDeficitWithinFiveEpisodes) {
 TEST(CopacAgent, CalibratesQOnModelRolloutsFromTheFourthEpisode) {
   World w;
   auto train = w.Mdp(0.5, 1);
-  CopacSettings s;  // CopAC with Q calibration
+  CopacSettings s;  // CopAC with Q calibration, on the reference's schedule
+  s.calibration.fit_period = 50;
   auto agent = w.Agent(s, 1);
   for (int e = 1; e <= 3; ++e) RunEpisode(*train, *agent, e, true);
   EXPECT_EQ(agent->counters().model_steps, 0);
