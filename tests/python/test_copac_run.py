@@ -61,6 +61,7 @@ def test_runner_rejects_bad_input(tmp_path):
 def test_runner_names_a_missing_or_mismatched_critic(tmp_path, monkeypatch):
     models = tmp_path / "models"
     monkeypatch.setattr(brains, "MODELS", models)
+    monkeypatch.setattr(brains, "TRAINED", tmp_path / "trained")
     with pytest.raises(FileNotFoundError, match="train_world_sac"):
         run.run(run_args(tmp_path))
     # Reacher's critics where Pendulum's belong: the agent refuses them
@@ -124,3 +125,14 @@ def test_results_table_summarises_run_directories(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "| copac-no-qupdate | 1 |" in printed and "| **copac-no-qupdate** | mean |" in printed
     assert "recovered ep 2" in printed
+
+
+def test_runner_trains_a_missing_world_agent_when_asked(tmp_path, monkeypatch):
+    from copac_cpp.experiments import train_world_sac
+
+    monkeypatch.setattr(brains, "MODELS", tmp_path / "models")
+    monkeypatch.setattr(brains, "TRAINED", tmp_path / "trained")
+    monkeypatch.setitem(train_world_sac.SUITES["gym"][1], "Pendulum-v1", 300)  # a short budget for the test
+    summary = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--train-missing"))
+    assert (tmp_path / "trained" / "world" / "Pendulum-v1" / "critic1.mlp").exists()
+    assert len(summary["eval_returns"]) == 4

@@ -9,8 +9,8 @@ Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per online episode) an
 ``DIR/summary.json``. Episode 0 is the evaluation before any learning; every evaluation uses the
 same N episodes (seeds), for every method. The healthy line is the unlesioned brain without
 stimulation, the injured line the lesioned brain without stimulation, both on those episodes.
-The world critic and healthy brain are the packaged ones (``models/``); the README gives the
-commands that regenerate them.
+The world critic and healthy brain are the packaged ones (``models/``; the README gives the
+commands that regenerate them); ``--train-missing`` trains a missing world SAC agent first.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ import numpy as np
 import copac_cpp
 from copac_cpp import _core, assets, brains
 from copac_cpp.coprocessor import make_coprocessor_mdp
+from copac_cpp.experiments import train_world_sac
 from copac_cpp.experiments.run_dir import RunDir, progress_bar
 from copac_cpp.tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS
 
@@ -55,6 +56,8 @@ def parse_args(argv=None):
     p.add_argument("--brain", choices=("mlp", "mrnn"), default=None,
                    help="default: mlp for the Gym tasks, mrnn for the MyoSuite tasks")
     p.add_argument("--electrodes", choices=("icml", "bryan"), default="icml", help="mRNN electrode preset")
+    p.add_argument("--train-missing", action="store_true",
+                   help="train the task's world SAC agent (train_world_sac's budget, seed 0) if none is saved")
     p.add_argument("--out", required=True, help="run directory")
     return p.parse_args(argv)
 
@@ -133,11 +136,24 @@ def python_evaluate(mdp, policy, episodes: int, first_seed: int):
     return float(np.mean(returns)), float(np.std(returns)), returns
 
 
+def world_critics(args):
+    """The task's world critic; with --train-missing, trains the world SAC agent when none is saved."""
+    try:
+        return brains.world_critics(args.task)
+    except FileNotFoundError:
+        if not args.train_missing:
+            raise
+    suite = "myo" if args.task in MYOSUITE_TASK_IDS else "gym"
+    train_world_sac.main(["--suite", suite, "--tasks", args.task, "--seeds", "0",
+                          "--out", str(brains.TRAINED / "runs"), "--install", str(brains.TRAINED / "world")])
+    return brains.world_critics(args.task)
+
+
 def run(args) -> dict:
     """The whole run; returns the summary (also written to DIR/summary.json)."""
     check_args(args)
     brain = args.brain or ("mrnn" if args.task in MYOSUITE_TASK_IDS else "mlp")
-    q1, q2 = brains.world_critics(args.task)
+    q1, q2 = world_critics(args)
     envelope = _core.EnvelopeSettings()
 
     def mdp(lesion: float):
