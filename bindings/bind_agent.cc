@@ -3,6 +3,9 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <cstdio>
+#include <cstdlib>
+
 #include "bind.h"
 #include "copac/cem_search.h"
 #include "copac/copac_agent.h"
@@ -37,6 +40,13 @@ sim::TaskSpec PythonTaskSpec(int obs_dim, const DoubleArray& act_low, const Doub
   spec.act_low.assign(low.data(), low.data() + low.size());
   spec.act_high.assign(high.data(), high.data() + high.size());
   return spec;
+}
+
+// A float32 setting as the decimal it was written as (5e-3, not 0.004999999888), for config files.
+double Decimal(float value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.7g", value);
+  return std::strtod(text, nullptr);
 }
 
 const char* SearchName(StimSearchKind kind) {
@@ -127,7 +137,7 @@ void BindAgent(py::module_& m) {
         d["target_grid_points"] = s.target_grid_points;
         d["q_update"] = s.q_update;
         d["random_collection"] = s.random_collection;
-        d["model"] = py::dict(py::arg("hidden") = s.model.hidden, py::arg("lr") = s.model.lr,
+        d["model"] = py::dict(py::arg("hidden") = s.model.hidden, py::arg("lr") = Decimal(s.model.lr),
                               py::arg("batch_size") = s.model.batch_size, py::arg("max_epochs") = s.model.max_epochs,
                               py::arg("patience") = s.model.patience,
                               py::arg("min_improvement") = s.model.min_improvement,
@@ -137,7 +147,7 @@ void BindAgent(py::module_& m) {
         d["calibration"] = py::dict(
             py::arg("warmup_steps") = c.warmup_steps, py::arg("episodes_per_phase") = c.episodes_per_phase,
             py::arg("fit_period") = c.fit_period, py::arg("first_episode") = c.first_episode,
-            py::arg("gamma") = c.gamma, py::arg("lr") = c.lr, py::arg("batch_size") = c.batch_size,
+            py::arg("gamma") = c.gamma, py::arg("lr") = Decimal(c.lr), py::arg("batch_size") = c.batch_size,
             py::arg("max_epochs") = c.max_epochs, py::arg("patience") = c.patience,
             py::arg("min_improvement") = c.min_improvement, py::arg("tau") = c.tau);
         return d;
