@@ -96,6 +96,11 @@ def test_train_sac_command_writes_its_files(tmp_path, capsys):
                               "--batch-size", "32", "--seed", "3", "--eval-episodes", "1",
                               "--out", str(out), "--resume"])
     assert resumed["updates"] == 700
+    # resuming at the budget already reached only evaluates and saves
+    again = train_sac.main(["--task", "Pendulum-v1", "--steps", "800", "--hidden", "16", "16",
+                            "--batch-size", "32", "--seed", "3", "--eval-episodes", "1",
+                            "--out", str(out), "--resume"])
+    assert again["updates"] == 700 and again["updates_per_s"] is None
     # ... and its progress rows follow the first run's
     rows = list(csv.DictReader(open(out / "progress.csv")))
     assert [int(r["step"]) for r in rows] == [200, 400, 600, 800]

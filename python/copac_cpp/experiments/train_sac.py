@@ -182,9 +182,10 @@ def main(argv=None) -> dict:
         "updates_per_s": sac.updates / wall if wall > 0 else None,
     }
     run.finish(summary)
-    print(f"{args.task} seed {args.seed}: eval return {summary['eval_return_mean']:.1f} ± "
-          f"{summary['eval_return_std']:.1f} over {len(returns)} episodes; "
-          f"{args.steps} steps in {wall:.2f} s ({summary['updates_per_s']:.0f} updates/s)")
+    rate = f" ({summary['updates_per_s']:.0f} updates/s)" if summary["updates_per_s"] else ""
+    evaluation = (f"eval return {summary['eval_return_mean']:.1f} ± {summary['eval_return_std']:.1f} over "
+                  f"{len(returns)} episodes" if returns else "no evaluation")
+    print(f"{args.task} seed {args.seed}: {evaluation}; {args.steps} steps in {wall:.2f} s{rate}")
     return summary
 
 
