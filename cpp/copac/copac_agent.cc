@@ -87,14 +87,18 @@ void CopacAgent::CalibrationPhase() {
   calibration_->Clear();
   const QCalibrationSettings& cal = settings_.calibration;
   if (!warmed_up_) {
-    while (counters_.model_steps < cal.warmup_steps) ModelEpisode(false, cal.warmup_steps - counters_.model_steps);
+    // an episode that yields no transition (MuJoCo unstable at once) would never finish the warm-up
+    while (counters_.model_steps < cal.warmup_steps) {
+      if (ModelEpisode(false, cal.warmup_steps - counters_.model_steps) == 0) break;
+    }
     warmed_up_ = true;
   }
   for (int e = 0; e < cal.episodes_per_phase; ++e) ModelEpisode(true, spec_.max_episode_steps);
 }
 
-void CopacAgent::ModelEpisode(bool fit, long max_steps) {
+long CopacAgent::ModelEpisode(bool fit, long max_steps) {
   model_mdp_->Reset(rng_(), obs_);
+  long kept = 0;
   for (long t = 0; t < max_steps; ++t) {
     search_->Argmax(obs_.data(), model_.net(), q_[0], q_[1], stim_.data());
     const CoprocessorStep step = model_mdp_->Step(stim_, next_obs_, action_, applied_);
@@ -105,6 +109,7 @@ void CopacAgent::ModelEpisode(bool fit, long max_steps) {
     model_.PredictUnit(next_obs_.data(), next_stim_.data(), next_unit_.data());
     calibration_->Add(obs_.data(), unit_.data(), step.result.reward, next_obs_.data(), next_unit_.data(),
                       step.result.terminated);
+    ++kept;
     ++counters_.model_steps;
     if (fit && counters_.model_steps % settings_.calibration.fit_period == 0) {
       counters_.last_calibration_loss = calibration_->Fit(q_[0], q_[1]).loss;
@@ -113,6 +118,7 @@ void CopacAgent::ModelEpisode(bool fit, long max_steps) {
     if (step.result.terminated || step.result.truncated) break;
     obs_ = next_obs_;
   }
+  return kept;
 }
 
 }  // namespace copac

@@ -64,7 +64,8 @@ class CopacAgent : public StimulationPolicy {
  private:
   void CalibrationPhase();
   // One M-hat episode of at most max_steps steps; fits Q every fit_period M-hat steps if `fit`.
-  void ModelEpisode(bool fit, long max_steps);
+  // Returns the transitions it kept.
+  long ModelEpisode(bool fit, long max_steps);
   void ToUnit(const double* world_action, double* unit) const;
 
   sim::TaskSpec spec_;

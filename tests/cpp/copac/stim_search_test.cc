@@ -62,7 +62,6 @@ TEST(StimObjective, GradientMatchesFiniteDifferences) {
   c << 0.5, -1.0, 2.0, 3.0, -4.0, 0.1, 1.5, 1.5, -2.5, -0.7;
   objective.Evaluate(c, p.model.net(), p.critic[0], p.critic[1], true);
   const nn::Matrix grad = objective.gradient();
-  const nn::Vector value = objective.value();
   const float h = 1e-2f;
   for (int k = 0; k < 2; ++k) {
     nn::Matrix plus = c, minus = c;
@@ -76,7 +75,6 @@ TEST(StimObjective, GradientMatchesFiniteDifferences) {
           << "row " << i << " channel " << k;
     }
   }
-  (void)value;
 }
 
 TEST(GridSearch, FindsTheBestCandidateAndRejectsWrongNetworks) {
