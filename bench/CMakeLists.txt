@@ -12,3 +12,8 @@ target_link_libraries(sac_update_bench PRIVATE copac::core)
 add_executable(stim_search_bench stim_search_bench.cc ${PROJECT_SOURCE_DIR}/tests/cpp/support/alloc_counter.cc)
 target_include_directories(stim_search_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)
 target_link_libraries(stim_search_bench PRIVATE copac::core)
+
+# what Q calibration does to the world critic (reads the packaged Pendulum world agent)
+add_executable(calibration_probe calibration_probe.cc)
+target_link_libraries(calibration_probe PRIVATE copac::core)
+target_compile_definitions(calibration_probe PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

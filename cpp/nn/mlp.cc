@@ -98,7 +98,7 @@ const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& x, MlpWorkspace& ws) 
     a.resize(in.rows(), settings_.sizes[l + 1]);
     // OpenBLAS runs in W^T on its small-matrix kernel only for narrow outputs. Between 32 rows
     // (fewer do not repay copying W) and its small-matrix size limit, a transposed copy of W
-    // and the plain product are faster: SAC's 64-64 update by 13%.
+    // and the plain product are faster: SAC's 64-64 update by about 12%.
     const double size = double(in.rows()) * in.cols() * a.cols();
     if (a.cols() % 16 == 0 && in.rows() >= 32 && size <= 1e6) {
       ws.weight_t[l] = weight(l).transpose();
