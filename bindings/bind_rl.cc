@@ -59,7 +59,7 @@ void BindRl(py::module_& m) {
   py::class_<rl::SacSettings>(m, "SacSettings", "SAC hyperparameters (Stable-Baselines3 defaults).")
       .def(py::init([](std::vector<int> hidden, float lr, long buffer_size, long learning_starts,
                        int batch_size, float tau, float gamma, float init_alpha, bool auto_alpha,
-                       py::object target_entropy, int gradient_steps, uint64_t seed) {
+                       py::object target_entropy, int gradient_steps, uint64_t seed, int threads) {
              rl::SacSettings s;
              s.hidden = std::move(hidden);
              s.lr = lr;
@@ -76,6 +76,7 @@ void BindRl(py::module_& m) {
              }
              s.gradient_steps = gradient_steps;
              s.seed = seed;
+             s.threads = threads;
              s.Validate();
              return s;
            }),
@@ -83,7 +84,7 @@ void BindRl(py::module_& m) {
            py::arg("buffer_size") = 1000000, py::arg("learning_starts") = 100, py::arg("batch_size") = 256,
            py::arg("tau") = 0.005f, py::arg("gamma") = 0.99f, py::arg("init_alpha") = 1.0f,
            py::arg("auto_alpha") = true, py::arg("target_entropy") = py::none(),
-           py::arg("gradient_steps") = 1, py::arg("seed") = 0)
+           py::arg("gradient_steps") = 1, py::arg("seed") = 0, py::arg("threads") = 1)
       .def_readonly("hidden", &rl::SacSettings::hidden)
       .def_readonly("lr", &rl::SacSettings::lr)
       .def_readonly("buffer_size", &rl::SacSettings::buffer_size)
@@ -94,7 +95,9 @@ void BindRl(py::module_& m) {
       .def_readonly("init_alpha", &rl::SacSettings::init_alpha)
       .def_readonly("auto_alpha", &rl::SacSettings::auto_alpha)
       .def_readonly("gradient_steps", &rl::SacSettings::gradient_steps)
-      .def_readonly("seed", &rl::SacSettings::seed);
+      .def_readonly("seed", &rl::SacSettings::seed)
+      .def_readonly("threads", &rl::SacSettings::threads,
+                    "2 runs the twin critics on two cores with bitwise the same results; not saved");
 
   py::class_<rl::Sac>(m, "Sac", "SAC learner in [-1, 1] action units, for loops driven from Python.")
       .def(py::init<int, int, rl::SacSettings>(), py::arg("obs_dim"), py::arg("act_dim"), py::arg("settings"))
@@ -167,10 +170,14 @@ void BindRl(py::module_& m) {
            py::arg("task"), py::arg("episodes"), py::arg("seed"), "returns of deterministic episodes")
       .def("save", &rl::SacTrainer::Save, py::arg("path"), py::arg("with_buffer") = true)
       .def_static("load",
-                  [](const std::string& path, const std::string& task_id, const std::string& model_root) {
-                    return rl::SacTrainer::Load(path, sim::MakeTask(task_id, model_root));
+                  [](const std::string& path, const std::string& task_id, const std::string& model_root,
+                     int threads, long buffer_size) {
+                    return rl::SacTrainer::Load(path, sim::MakeTask(task_id, model_root),
+                                                rl::ResumeOptions{threads, buffer_size});
                   },
-                  py::arg("path"), py::arg("task_id"), py::arg("model_root"))
+                  py::arg("path"), py::arg("task_id"), py::arg("model_root"), py::arg("threads") = 1,
+                  py::arg("buffer_size") = 0,
+                  "resumes a saved run, on `threads` cores, its replay buffer grown to buffer_size if larger")
       .def_property_readonly("env_steps", &rl::SacTrainer::env_steps)
       .def_property_readonly("episodes", &rl::SacTrainer::episodes)
       .def_property_readonly("sac", [](rl::SacTrainer& t) -> rl::Sac& { return t.sac(); },

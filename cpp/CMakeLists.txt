@@ -27,6 +27,7 @@ add_library(copac_core STATIC
   rl/gaussian_policy.cc
   rl/sac.cc
   rl/sac_trainer.cc
+  rl/twin_worker.cc
   safety/stim_envelope.cc
   sim/task.cc
   sim/mujoco_guard.cc
@@ -42,7 +43,7 @@ add_library(copac_core STATIC
 )
 add_library(copac::core ALIAS copac_core)
 target_include_directories(copac_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(copac_core PUBLIC Eigen3::Eigen mujoco::mujoco)
+target_link_libraries(copac_core PUBLIC Eigen3::Eigen mujoco::mujoco Threads::Threads)
 target_compile_options(copac_core PRIVATE -Wall -Wextra)
 # Eigen's matrix product takes its packing buffers (up to ~kc x 512 floats at our widths) from
 # the stack below this limit and from the heap above it; 2 MiB keeps every product at the

@@ -1,5 +1,6 @@
 #include "rl/replay_buffer.h"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -73,9 +74,11 @@ void ReplayBuffer::Deserialize(nn::BinaryReader& in) {
                              std::to_string(obs_dim_) + ", " + std::to_string(act_dim_));
   }
   const long size = static_cast<long>(in.ReadU64()), next = static_cast<long>(in.ReadU64());
-  if (size > capacity_ || next >= capacity_ || (size < capacity_ && next != size % capacity_)) {
+  // next == size unless the saved buffer was full, when next is its oldest row
+  if (next > size || size > capacity_) {
     throw std::runtime_error(in.context() + ": replay buffer of " + std::to_string(size) +
-                             " transitions does not fit capacity " + std::to_string(capacity_));
+                             " transitions (next slot " + std::to_string(next) +
+                             ") does not fit capacity " + std::to_string(capacity_));
   }
   in.ReadFloats(obs_.data(), size * obs_dim_);
   in.ReadFloats(next_obs_.data(), size * obs_dim_);
@@ -83,7 +86,20 @@ void ReplayBuffer::Deserialize(nn::BinaryReader& in) {
   in.ReadFloats(reward_.data(), size);
   in.ReadFloats(not_done_.data(), size);
   size_ = size;
-  next_ = next;
+  next_ = next % capacity_;
+  if (size < capacity_ && next != size) {
+    // a full buffer grown on resume: its oldest row, at `next`, moves to row 0, so that writing
+    // continues after the newest row and overwrites the oldest first once full again
+    auto rotate = [&](float* data, int width) {
+      std::rotate(data, data + next * width, data + size * width);
+    };
+    rotate(obs_.data(), obs_dim_);
+    rotate(next_obs_.data(), obs_dim_);
+    rotate(action_.data(), act_dim_);
+    rotate(reward_.data(), 1);
+    rotate(not_done_.data(), 1);
+    next_ = size;
+  }
 }
 
 }  // namespace copac::rl

@@ -35,7 +35,8 @@ class ReplayBuffer {
   int act_dim() const { return act_dim_; }
 
   void Serialize(nn::BinaryWriter& out) const;
-  // Restores contents saved from a buffer of the same dimensions (capacity may be larger).
+  // Restores contents saved from a buffer of the same dimensions and at most this capacity. A
+  // larger capacity grows the buffer: the saved transitions are kept, oldest first.
   void Deserialize(nn::BinaryReader& in);
 
  private:

@@ -36,6 +36,7 @@ void SacSettings::Validate() const {
   if (!(init_alpha > 0) || !std::isfinite(init_alpha)) fail("init_alpha", "positive", std::to_string(init_alpha));
   if (target_entropy_set && !std::isfinite(target_entropy)) fail("target_entropy", "finite", std::to_string(target_entropy));
   if (gradient_steps < 0) fail("gradient_steps", ">= 0", std::to_string(gradient_steps));
+  if (threads != 1 && threads != 2) fail("threads", "1 or 2", std::to_string(threads));
 }
 
 Sac::Sac(int obs_dim, int act_dim, SacSettings settings)
@@ -53,7 +54,8 @@ Sac::Sac(int obs_dim, int act_dim, SacSettings settings)
                    nn::Adam(nn::AdamSettings{settings_.lr}, critic_[1].parameters().size())},
       log_alpha_(Vector::Constant(1, std::log(settings_.init_alpha))),
       alpha_adam_(nn::AdamSettings{settings_.lr}, 1),
-      buffer_(settings_.buffer_size, obs_dim, act_dim) {
+      buffer_(settings_.buffer_size, obs_dim, act_dim),
+      twin_(std::make_unique<TwinWorker>(settings_.threads == 2)) {
   std::mt19937_64 engine(rng_());
   actor_.net().InitUniform(engine);
 }
@@ -108,34 +110,42 @@ SacUpdateStats Sac::Update() {
   const float alpha = std::exp(log_alpha_[0]);
   SacUpdateStats stats;
   stats.alpha = alpha;
+  // Work on index c touches only critic c, its target, Adam and workspaces (or one of the two
+  // actor samples), so twin_ may run both indices at once; everything else stays serial.
 
-  // target y = r + gamma * not_done * (min Q'(s', a') - alpha log pi(a'|s')), a' ~ pi(s')
+  // a' ~ pi(s') for the target, and a_pi ~ pi(s) with the actor as it is now (its workspace is
+  // kept for the actor's backward). Both noises are drawn first, in this order.
   next_sample_.noise.resize(b, act_dim_);
   FillStandardNormal(rng_, next_sample_.noise.data(), next_sample_.noise.size());
-  actor_.Sample(batch_.next_obs, next_sample_);
+  pi_sample_.noise.resize(b, act_dim_);
+  FillStandardNormal(rng_, pi_sample_.noise.data(), pi_sample_.noise.size());
+  twin_->Run([&](int i) {
+    if (i == 0) actor_.Sample(batch_.next_obs, next_sample_);
+    else actor_.Sample(batch_.obs, pi_sample_);
+  });
+  stats.entropy = -pi_sample_.log_prob.mean();
+
+  // target y = r + gamma * not_done * (min Q'(s', a') - alpha log pi(a'|s')), and Q_c(s, a)
   FillCriticInput(batch_.next_obs, next_sample_.action, sa_next_);
-  const Matrix& q1_next = target_[0].Forward(sa_next_, target_ws_[0]);
-  const Matrix& q2_next = target_[1].Forward(sa_next_, target_ws_[1]);
+  FillCriticInput(batch_.obs, batch_.action, sa_);
+  const Matrix* q_next[2];
+  const Matrix* q[2];
+  twin_->Run([&](int c) {
+    q_next[c] = &target_[c].Forward(sa_next_, target_ws_[c]);
+    q[c] = &critic_[c].Forward(sa_, ws_[c]);
+  });
   target_y_.resize(b);
   for (int i = 0; i < b; ++i) {
-    const float soft_q = std::fmin(q1_next(i, 0), q2_next(i, 0)) - alpha * next_sample_.log_prob[i];
+    const float soft_q = std::fmin((*q_next[0])(i, 0), (*q_next[1])(i, 0)) - alpha * next_sample_.log_prob[i];
     target_y_[i] = batch_.reward[i] + settings_.gamma * batch_.not_done[i] * soft_q;
   }
 
-  // a_pi ~ pi(s) with the actor as it is now (its workspace is kept for the actor's backward)
-  pi_sample_.noise.resize(b, act_dim_);
-  FillStandardNormal(rng_, pi_sample_.noise.data(), pi_sample_.noise.size());
-  actor_.Sample(batch_.obs, pi_sample_);
-  stats.entropy = -pi_sample_.log_prob.mean();
-
   // critic losses and gradients, checked before any parameter moves
-  FillCriticInput(batch_.obs, batch_.action, sa_);
   double critic_loss = 0.0;
   for (int c = 0; c < 2; ++c) {
-    const Matrix& q = critic_[c].Forward(sa_, ws_[c]);
     grad_q_[c].resize(b, 1);
     for (int i = 0; i < b; ++i) {
-      const float err = q(i, 0) - target_y_[i];
+      const float err = (*q[c])(i, 0) - target_y_[i];
       critic_loss += 0.5 * err * err * inv_b;
       grad_q_[c](i, 0) = err * inv_b;  // d/dQ of 0.5 * mean(err^2)
     }
@@ -153,15 +163,18 @@ SacUpdateStats Sac::Update() {
     alpha_adam_.Step(log_alpha_, alpha_grad_);
   }
 
-  for (int c = 0; c < 2; ++c) {
+  // critic steps, then Q_c(s, a_pi) with the updated critics for the actor
+  FillCriticInput(batch_.obs, pi_sample_.action, sa_pi_);
+  const Matrix* q_pi[2];
+  twin_->Run([&](int c) {
     critic_[c].Backward(grad_q_[c], ws_[c], /*input_grad=*/false);
     critic_adam_[c].Step(critic_[c].parameters(), critic_[c].gradients());
-  }
+    q_pi[c] = &critic_[c].Forward(sa_pi_, pi_ws_[c]);
+  });
 
-  // actor: mean(alpha * log_prob - min(Q1, Q2)(s, a_pi)) with the updated critics
-  FillCriticInput(batch_.obs, pi_sample_.action, sa_pi_);
-  const Matrix& q1 = critic_[0].Forward(sa_pi_, pi_ws_[0]);
-  const Matrix& q2 = critic_[1].Forward(sa_pi_, pi_ws_[1]);
+  // actor: mean(alpha * log_prob - min(Q1, Q2)(s, a_pi))
+  const Matrix& q1 = *q_pi[0];
+  const Matrix& q2 = *q_pi[1];
   double actor_loss = 0.0;
   for (int i = 0; i < b; ++i) {
     const bool first = q1(i, 0) <= q2(i, 0);
@@ -170,19 +183,19 @@ SacUpdateStats Sac::Update() {
     grad_q_[1](i, 0) = first ? 0.0f : -inv_b;
   }
   stats.actor_loss = actor_loss;
-  const Matrix& dsa1 = critic_[0].InputGradient(grad_q_[0], pi_ws_[0]);
-  grad_action_ = dsa1.rightCols(act_dim_);
-  const Matrix& dsa2 = critic_[1].InputGradient(grad_q_[1], pi_ws_[1]);
-  grad_action_ += dsa2.rightCols(act_dim_);
+  const Matrix* dsa[2];
+  twin_->Run([&](int c) { dsa[c] = &critic_[c].InputGradient(grad_q_[c], pi_ws_[c]); });
+  grad_action_ = dsa[0]->rightCols(act_dim_);
+  grad_action_ += dsa[1]->rightCols(act_dim_);
   grad_log_prob_.setConstant(b, alpha * inv_b);
   actor_.Backward(grad_action_, grad_log_prob_, pi_sample_);
   actor_adam_.Step(actor_.net().parameters(), actor_.net().gradients());
 
   // Polyak averaging of the targets
   const float tau = settings_.tau;
-  for (int c = 0; c < 2; ++c) {
+  twin_->Run([&](int c) {
     target_[c].parameters() = (1.0f - tau) * target_[c].parameters() + tau * critic_[c].parameters();
-  }
+  });
   ++updates_;
   return stats;
 }

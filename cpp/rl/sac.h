@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <vector>
 
 #include "nn/adam.h"
@@ -11,6 +12,7 @@
 #include "rl/gaussian_policy.h"
 #include "rl/random.h"
 #include "rl/replay_buffer.h"
+#include "rl/twin_worker.h"
 
 namespace copac::rl {
 
@@ -28,6 +30,9 @@ struct SacSettings {
   bool target_entropy_set = false;
   int gradient_steps = 1;                // gradient steps per env step
   uint64_t seed = 0;                     // seeds network init, exploration and minibatches
+  // 2 runs the twin critics and the two actor passes of an update on two cores, with bitwise the
+  // results of 1. A property of the run, not of the learner: checkpoints do not store it.
+  int threads = 1;
   void Validate() const;
 };
 
@@ -99,6 +104,7 @@ class Sac {
   nn::Adam alpha_adam_;
   ReplayBuffer buffer_;
   long updates_ = 0;
+  std::unique_ptr<TwinWorker> twin_;  // behind a pointer so that Sac stays movable
 
   // scratch, sized on first use
   Batch batch_;

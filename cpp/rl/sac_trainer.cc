@@ -1,5 +1,6 @@
 #include "rl/sac_trainer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -126,7 +127,8 @@ void SacTrainer::Save(const std::string& path, bool with_buffer) const {
   nn::WriteChecksummedFile(path, kMagic, kVersion, out.bytes());
 }
 
-std::unique_ptr<SacTrainer> SacTrainer::Load(const std::string& path, std::unique_ptr<sim::Task> task) {
+std::unique_ptr<SacTrainer> SacTrainer::Load(const std::string& path, std::unique_ptr<sim::Task> task,
+                                             const ResumeOptions& options) {
   uint32_t version = 0;
   nn::BinaryReader in(nn::ReadChecksummedFile(path, kMagic, kVersion, &version),
                       "SAC checkpoint '" + path + "'");
@@ -134,7 +136,10 @@ std::unique_ptr<SacTrainer> SacTrainer::Load(const std::string& path, std::uniqu
   if (id != task->spec().id) {
     throw std::runtime_error(in.context() + " is for task '" + id + "', not '" + task->spec().id + "'");
   }
-  const SacSettings settings = ReadSacSettings(in);
+  SacSettings settings = ReadSacSettings(in);
+  settings.threads = options.threads;
+  settings.buffer_size = std::max(settings.buffer_size, options.buffer_size);
+  settings.Validate();
   auto trainer = std::make_unique<SacTrainer>(std::move(task), settings);
   trainer->sac_.Deserialize(in);
   trainer->episode_rng_ = LoadRng(in.ReadString(), in.context());

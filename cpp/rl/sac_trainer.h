@@ -20,6 +20,12 @@ struct TrainerChunk {
   double critic_loss = 0, actor_loss = 0, alpha = 0, entropy = 0;  // means over the chunk's updates
 };
 
+// What a resumed run may change; neither alters what was learned.
+struct ResumeOptions {
+  int threads = 1;       // SacSettings::threads (checkpoints do not store it)
+  long buffer_size = 0;  // grows the replay buffer to this capacity if larger; it never shrinks
+};
+
 class SacTrainer {
  public:
   // Takes ownership of the task; the learner's dimensions follow the task's.
@@ -41,7 +47,8 @@ class SacTrainer {
   // restarts from an empty buffer). Versioned, checksummed, written atomically.
   void Save(const std::string& path, bool with_buffer) const;
   // Restores a run saved by Save; `task` must be a fresh task of the same id.
-  static std::unique_ptr<SacTrainer> Load(const std::string& path, std::unique_ptr<sim::Task> task);
+  static std::unique_ptr<SacTrainer> Load(const std::string& path, std::unique_ptr<sim::Task> task,
+                                          const ResumeOptions& options = {});
 
   Sac& sac() { return sac_; }
   const sim::Task& task() const { return *task_; }

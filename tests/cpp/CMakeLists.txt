@@ -33,7 +33,8 @@ copac_add_test(safety_test
 copac_add_test(rl_test
   rl/gaussian_policy_test.cc
   rl/replay_buffer_test.cc
-  rl/sac_trainer_test.cc)
+  rl/sac_trainer_test.cc
+  rl/twin_worker_test.cc)
 copac_add_test(sim_test
   sim/pendulum_test.cc
   sim/mujoco_task_test.cc

@@ -69,6 +69,33 @@ def test_trainer_checkpoint_round_trip_and_corruption(tmp_path):
         copac_cpp.SacTrainer.load(str(path), "Reacher-v4", str(copac_cpp.assets.model_root()))
 
 
+def test_two_threads_resume_a_one_thread_run_with_the_same_results(tmp_path):
+    trainer = copac_cpp.SacTrainer("Pendulum-v1", "", small_settings(seed=4))
+    trainer.run(300)
+    path = tmp_path / "run.ckpt"
+    trainer.save(str(path))
+    resumed = copac_cpp.SacTrainer.load(str(path), "Pendulum-v1", "", threads=2)
+    assert resumed.sac.settings.threads == 2
+    a, b = trainer.run(200), resumed.run(200)
+    assert a["critic_loss"] == b["critic_loss"] and a["actor_loss"] == b["actor_loss"]
+    with pytest.raises(ValueError, match="threads should be 1 or 2"):
+        copac_cpp.SacTrainer.load(str(path), "Pendulum-v1", "", threads=4)
+
+
+def test_resuming_with_a_larger_buffer_keeps_the_saved_transitions(tmp_path):
+    settings = copac_cpp.SacSettings(hidden=[16, 16], batch_size=32, buffer_size=200, seed=1)
+    trainer = copac_cpp.SacTrainer("Pendulum-v1", "", settings)
+    trainer.run(300)  # the 200-slot buffer has wrapped
+    path = tmp_path / "run.ckpt"
+    trainer.save(str(path))
+    grown = copac_cpp.SacTrainer.load(str(path), "Pendulum-v1", "", buffer_size=1000)
+    assert grown.sac.settings.buffer_size == 1000 and grown.sac.buffer_size == 200
+    grown.run(300)
+    assert grown.sac.buffer_size == 500
+    kept = copac_cpp.SacTrainer.load(str(path), "Pendulum-v1", "", buffer_size=50)  # never shrinks
+    assert kept.sac.settings.buffer_size == 200
+
+
 def test_train_sac_command_writes_its_files(tmp_path, capsys):
     out = tmp_path / "run"
     summary = train_sac.main(["--task", "Pendulum-v1", "--steps", "600", "--hidden", "16", "16",

@@ -46,6 +46,8 @@ def parse_args(argv=None):
     p.add_argument("--chunk", type=int, default=1000, help="env steps per C++ call (progress granularity)")
     p.add_argument("--out", required=True, help="run directory")
     p.add_argument("--resume", action="store_true", help="continue DIR/sac.ckpt to --steps in total")
+    p.add_argument("--threads", type=int, choices=[1, 2], default=1,
+                   help="2 runs the twin critics on two cores (same results; pays off at 256-256)")
     args = p.parse_args(argv)
     if args.task not in copac_cpp.task_ids():
         p.error(f"unknown task {args.task!r}; known: {', '.join(copac_cpp.task_ids())}")
@@ -58,7 +60,7 @@ def make_settings(args) -> copac_cpp.SacSettings:
     return copac_cpp.SacSettings(
         hidden=args.hidden, lr=args.lr, buffer_size=min(args.buffer_size, args.steps),
         learning_starts=args.learning_starts, batch_size=args.batch_size, tau=args.tau,
-        gamma=args.gamma, seed=args.seed,
+        gamma=args.gamma, seed=args.seed, threads=args.threads,
     )
 
 
@@ -67,7 +69,9 @@ def train_cpp_task(args, run: RunDir, settings):
     root = str(assets.model_root())
     ckpt = run.path / "sac.ckpt"
     if args.resume:
-        trainer = copac_cpp.SacTrainer.load(str(ckpt), args.task, root)
+        # a budget raised on resume may let the buffer grow (its cap was min(buffer, steps))
+        trainer = copac_cpp.SacTrainer.load(str(ckpt), args.task, root, threads=args.threads,
+                                            buffer_size=settings.buffer_size)
         run.keep_rows_up_to("step", trainer.env_steps)
     else:
         trainer = copac_cpp.SacTrainer(args.task, root, settings)

@@ -1,5 +1,7 @@
 #include "rl/replay_buffer.h"
 
+#include <set>
+
 #include <gtest/gtest.h>
 
 namespace copac::rl {
@@ -41,6 +43,37 @@ TEST(ReplayBuffer, SerializeRoundTripAndMismatch) {
   Batch batch;
   Rng rng(1);
   EXPECT_THROW(ReplayBuffer(2, 1, 1).Sample(4, rng, batch), std::logic_error);
+}
+
+// A full, wrapped buffer resumed with a larger capacity keeps its transitions and, once full
+// again, overwrites them oldest first; a smaller capacity is refused.
+TEST(ReplayBuffer, GrowsOnRestoreKeepingTheOldestFirst) {
+  auto add = [](ReplayBuffer& buffer, int i) {
+    const double obs[1] = {double(i)}, act[1] = {0.0};
+    buffer.Add(obs, act, 10.0 * i, obs, false);
+  };
+  ReplayBuffer small(3, 1, 1);
+  for (int i = 0; i < 5; ++i) add(small, i);  // holds 2, 3, 4; the next write goes to 2's slot
+  nn::BinaryWriter out;
+  small.Serialize(out);
+  ReplayBuffer grown(5, 1, 1);
+  nn::BinaryReader in(out.bytes(), "buffer");
+  grown.Deserialize(in);
+  EXPECT_EQ(grown.size(), 3);
+  for (int i = 5; i < 8; ++i) add(grown, i);  // 5 and 6 fill it; 7 replaces 2, the oldest
+  EXPECT_EQ(grown.size(), 5);
+  std::set<float> seen;
+  Rng rng(0);
+  Batch batch;
+  grown.Sample(500, rng, batch);
+  for (int k = 0; k < 500; ++k) {
+    seen.insert(batch.obs(k, 0));
+    EXPECT_FLOAT_EQ(batch.reward[k], 10.0f * batch.obs(k, 0));
+  }
+  EXPECT_EQ(seen, (std::set<float>{3, 4, 5, 6, 7}));
+  ReplayBuffer shrunk(2, 1, 1);
+  nn::BinaryReader again(out.bytes(), "buffer");
+  EXPECT_THROW(shrunk.Deserialize(again), std::runtime_error);
 }
 
 }  // namespace

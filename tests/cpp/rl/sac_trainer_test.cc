@@ -66,6 +66,33 @@ TEST(SacTrainer, ResumedRunEqualsUninterruptedRun) {
   }
 }
 
+// Two threads split only independent work (critic 1 versus critic 2, next versus current
+// actor pass), so a run on two cores is bitwise the run on one, and resumable by either.
+TEST(SacTrainer, TwoThreadsGiveBitwiseTheOneThreadRun) {
+  SacSettings two = Small(5);
+  two.threads = 2;
+  SacTrainer serial(sim::MakeTask("Reacher-v4", sim::DefaultModelRoot()), Small(5));
+  SacTrainer parallel(sim::MakeTask("Reacher-v4", sim::DefaultModelRoot()), two);
+  const TrainerChunk a = serial.Run(600);
+  const TrainerChunk b = parallel.Run(600);
+  EXPECT_TRUE(serial.sac().actor().net().parameters() == parallel.sac().actor().net().parameters());
+  for (int c = 0; c < 2; ++c) {
+    EXPECT_TRUE(serial.sac().critic(c).parameters() == parallel.sac().critic(c).parameters());
+    EXPECT_TRUE(serial.sac().target_critic(c).parameters() == parallel.sac().target_critic(c).parameters());
+  }
+  EXPECT_EQ(serial.sac().alpha(), parallel.sac().alpha());
+  EXPECT_EQ(a.episode_returns, b.episode_returns);
+  EXPECT_EQ(a.critic_loss, b.critic_loss);
+}
+
+TEST(SacSettings, ThreadsMustBeOneOrTwo) {
+  SacSettings s = Small(0);
+  s.threads = 3;
+  EXPECT_THROW(s.Validate(), std::invalid_argument);
+  s.threads = 0;
+  EXPECT_THROW(s.Validate(), std::invalid_argument);
+}
+
 TEST(SacTrainer, CorruptTruncatedOrMismatchedCheckpointsAreRejected) {
   SacTrainer trainer(sim::MakeTask("Pendulum-v1", ""), Small(1));
   trainer.Run(150);
@@ -134,7 +161,11 @@ TEST(SacTrainer, NonFiniteRewardStopsTrainingBeforePoisoningTheNetworks) {
 }
 
 TEST(Sac, ActingAndUpdatingDoNotAllocate) {
-  Sac sac(3, 1, Small(0));
+  for (int threads : {1, 2}) {
+  SCOPED_TRACE(threads);
+  SacSettings settings = Small(0);
+  settings.threads = threads;
+  Sac sac(3, 1, settings);
   double obs[3] = {0.1, 0.2, 0.3}, action[1];
   for (int i = 0; i < 64; ++i) sac.Observe(obs, obs, 1.0, obs, false);
   sac.Act(obs, false, action);
@@ -145,6 +176,7 @@ TEST(Sac, ActingAndUpdatingDoNotAllocate) {
   sac.Act(obs, true, action);
   sac.Update();
   EXPECT_EQ(counter.count(), 0u);
+  }
 }
 
 // Learning test with a small budget: Pendulum from about -1200 (random) to clearly better
