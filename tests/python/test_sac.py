@@ -133,6 +133,24 @@ def test_train_sac_command_writes_its_files(tmp_path, capsys):
     assert [int(r["step"]) for r in rows] == [200, 400, 600, 800]
 
 
+def test_train_sac_learning_curve_does_not_perturb_training(tmp_path):
+    common = ["--task", "Pendulum-v1", "--steps", "600", "--hidden", "16", "16", "--batch-size", "32",
+              "--seed", "2", "--eval-episodes", "2", "--chunk", "100"]
+    plain = train_sac.main(common + ["--out", str(tmp_path / "plain")])
+    curved = train_sac.main(common + ["--out", str(tmp_path / "curve"), "--eval-every", "250"])
+    rows = list(csv.DictReader(open(tmp_path / "curve" / "evaluations.csv")))
+    assert [int(r["step"]) for r in rows] == [300, 500]  # the first chunk ends past each multiple
+    assert plain["eval_returns"] == curved["eval_returns"]
+
+    def returns(name):
+        return [r["episode_return"] for r in csv.DictReader(open(tmp_path / name / "progress.csv"))]
+
+    assert returns("plain") == returns("curve")
+    with pytest.raises(SystemExit):
+        train_sac.main(["--task", "LunarLander-v2", "--steps", "10", "--eval-every", "5",
+                        "--out", str(tmp_path / "lander")])
+
+
 def test_train_sac_on_a_python_task(tmp_path):
     summary = train_sac.main(["--task", "LunarLander-v2", "--steps", "300", "--hidden", "16", "16",
                               "--batch-size", "32", "--eval-episodes", "1", "--out", str(tmp_path)])

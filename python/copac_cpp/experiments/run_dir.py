@@ -11,6 +11,38 @@ from pathlib import Path
 import yaml
 
 
+class CsvLog:
+    """A CSV file written row by row, flushed after each; resume appends to an earlier one."""
+
+    def __init__(self, path: Path, fields: list[str], resume: bool):
+        self.path, self.fields = path, fields
+        append = resume and path.exists() and path.stat().st_size > 0
+        self._open("a" if append else "w", header=not append)
+
+    def _open(self, mode: str, header: bool) -> None:
+        self._file = open(self.path, mode, newline="")
+        self._csv = csv.DictWriter(self._file, fieldnames=self.fields)
+        if header:
+            self._csv.writeheader()
+
+    def keep_rows_up_to(self, field: str, value: float) -> None:
+        """Drops the rows past `value` in `field`: a resumed run repeats what came after its
+        checkpoint."""
+        self._file.close()
+        with open(self.path, newline="") as f:
+            rows = [r for r in csv.DictReader(f) if float(r[field]) <= value]
+        self._open("w", header=True)
+        self._csv.writerows(rows)
+        self._file.flush()
+
+    def log(self, row: dict) -> None:
+        self._csv.writerow(row)
+        self._file.flush()
+
+    def close(self) -> None:
+        self._file.close()
+
+
 class RunDir:
     """Creates ``out`` and writes the files every experiment leaves behind."""
 
@@ -18,34 +50,29 @@ class RunDir:
         """resume: keep the rows an earlier run of this directory wrote and append to them."""
         self.path = Path(out)
         self.path.mkdir(parents=True, exist_ok=True)
+        self.resume = resume
         with open(self.path / "config.yaml", "w") as f:
             yaml.safe_dump(config, f, sort_keys=False)
-        progress = self.path / "progress.csv"
-        append = resume and progress.exists() and progress.stat().st_size > 0
-        self._csv_file = open(progress, "a" if append else "w", newline="")
-        self._csv = csv.DictWriter(self._csv_file, fieldnames=progress_fields)
-        if not append:
-            self._csv.writeheader()
+        self.progress = CsvLog(self.path / "progress.csv", progress_fields, resume)
+        self._logs = [self.progress]
+
+    def csv(self, name: str, fields: list[str]) -> CsvLog:
+        """Another CSV file of this run, with progress.csv's resume behaviour."""
+        log = CsvLog(self.path / name, fields, self.resume)
+        self._logs.append(log)
+        return log
 
     def keep_rows_up_to(self, field: str, value: float) -> None:
-        """Drops the progress rows past `value` in `field`: a resumed run repeats what came after
-        its checkpoint."""
-        self._csv_file.close()
-        progress = self.path / "progress.csv"
-        with open(progress, newline="") as f:
-            rows = [r for r in csv.DictReader(f) if float(r[field]) <= value]
-        self._csv_file = open(progress, "w", newline="")
-        self._csv = csv.DictWriter(self._csv_file, fieldnames=self._csv.fieldnames)
-        self._csv.writeheader()
-        self._csv.writerows(rows)
-        self._csv_file.flush()
+        """Drops every CSV file's rows past `value` in `field` (see CsvLog.keep_rows_up_to)."""
+        for log in self._logs:
+            log.keep_rows_up_to(field, value)
 
     def log(self, row: dict) -> None:
-        self._csv.writerow(row)
-        self._csv_file.flush()
+        self.progress.log(row)
 
     def finish(self, summary: dict) -> None:
-        self._csv_file.close()
+        for log in self._logs:
+            log.close()
         tmp = self.path / "summary.json.tmp"
         tmp.write_text(json.dumps(summary, indent=2) + "\n")
         tmp.replace(self.path / "summary.json")

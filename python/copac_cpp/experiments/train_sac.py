@@ -5,7 +5,8 @@
 
 Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per training episode), the learner
 ``DIR/sac.ckpt`` (C++ tasks: the whole run, resumable with ``--resume``), the actor and twin
-critic as standalone MLP files, and ``DIR/summary.json``. C++ tasks train inside C++ in
+critic as standalone MLP files, and ``DIR/summary.json``. With ``--eval-every N`` (C++ tasks)
+``DIR/evaluations.csv`` holds the learning curve: the deterministic evaluation every N steps. C++ tasks train inside C++ in
 chunks with the GIL released; Python tasks (LunarLander) step the same learner from Python.
 """
 
@@ -25,6 +26,7 @@ from copac_cpp.tasks import PYTHON_TASK_IDS
 PROGRESS_FIELDS = ["step", "episode", "episode_return", "episode_length", "critic_loss",
                    "actor_loss", "alpha", "steps_per_s"]
 EVAL_SEED_OFFSET = 1_000_003
+EVALUATION_FIELDS = ["step", "eval_return_mean", "eval_return_std", "eval_wall_s"]
 
 
 CHECKPOINT_EVERY_S = 600  # wall seconds between checkpoints of a C++-task run
@@ -46,13 +48,17 @@ def parse_args(argv=None):
     p.add_argument("--chunk", type=int, default=1000, help="env steps per C++ call (progress granularity)")
     p.add_argument("--out", required=True, help="run directory")
     p.add_argument("--resume", action="store_true", help="continue DIR/sac.ckpt to --steps in total")
+    p.add_argument("--eval-every", type=int, default=0,
+                   help="C++ tasks: also evaluate every N env steps into DIR/evaluations.csv (0: only at the end)")
     p.add_argument("--threads", type=int, choices=[1, 2], default=1,
                    help="2 runs the twin critics on two cores (same results; pays off at 256-256)")
     args = p.parse_args(argv)
     if args.task not in copac_cpp.task_ids():
         p.error(f"unknown task {args.task!r}; known: {', '.join(copac_cpp.task_ids())}")
-    if args.steps <= 0 or args.eval_episodes < 0 or args.chunk <= 0:
-        p.error("--steps and --chunk should be positive, --eval-episodes >= 0")
+    if args.steps <= 0 or args.eval_episodes < 0 or args.chunk <= 0 or args.eval_every < 0:
+        p.error("--steps and --chunk should be positive, --eval-episodes and --eval-every >= 0")
+    if args.eval_every and (args.task in PYTHON_TASK_IDS or args.eval_episodes == 0):
+        p.error("--eval-every needs a C++ task and --eval-episodes > 0")
     return args
 
 
@@ -68,6 +74,12 @@ def train_cpp_task(args, run: RunDir, settings):
     """Chunks of the C++ trainer; returns (sac, evaluate(episodes) -> returns, train wall s)."""
     root = str(assets.model_root())
     ckpt = run.path / "sac.ckpt"
+    curve = run.csv("evaluations.csv", EVALUATION_FIELDS) if args.eval_every else None
+    eval_task = copac_cpp.make_task(args.task)
+
+    def evaluate(episodes):
+        return trainer.evaluate(eval_task, episodes, args.seed + EVAL_SEED_OFFSET)
+
     if args.resume:
         # a budget raised on resume may let the buffer grow (its cap was min(buffer, steps))
         trainer = copac_cpp.SacTrainer.load(str(ckpt), args.task, root, threads=args.threads,
@@ -93,15 +105,16 @@ def train_cpp_task(args, run: RunDir, settings):
                          "steps_per_s": n / elapsed})
             bar.update(n)
             bar.set_postfix(ret=f"{chunk['episode_returns'][-1]:.1f}" if chunk["episode_returns"] else "-")
+            if curve and trainer.env_steps // args.eval_every > (trainer.env_steps - n) // args.eval_every:
+                start = time.perf_counter()
+                returns = evaluate(args.eval_episodes)
+                curve.log({"step": trainer.env_steps, "eval_return_mean": float(np.mean(returns)),
+                           "eval_return_std": float(np.std(returns)),
+                           "eval_wall_s": time.perf_counter() - start})
             if time.perf_counter() - saved > CHECKPOINT_EVERY_S:  # a long run survives being stopped
                 trainer.save(str(ckpt), with_buffer=True)
                 saved = time.perf_counter()
     trainer.save(str(ckpt), with_buffer=True)
-    eval_task = copac_cpp.make_task(args.task)
-
-    def evaluate(episodes):
-        return trainer.evaluate(eval_task, episodes, args.seed + EVAL_SEED_OFFSET)
-
     return trainer.sac, evaluate, wall
 
 
