@@ -7,7 +7,8 @@ table of deterministic evaluation returns next to published SB3 SAC results.
   healthy brain there is the modular RNN).
 
     python -m copac_cpp.experiments.train_world_sac --suite gym --out runs/world-gym
-    python -m copac_cpp.experiments.train_world_sac --suite myo --out runs/world-myo --seeds 0
+    python -m copac_cpp.experiments.train_world_sac --suite myo --out runs/world-myo --seeds 0 \
+        --threads 2 --eval-every 10000
 
 Each run is ``train_sac`` into ``OUT/<task>/seed<k>`` (finished runs are read, not redone);
 ``--install models/world`` copies the first seed's actor and critics to ``models/world/<task>/``
@@ -60,6 +61,8 @@ def main(argv=None) -> None:
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     p.add_argument("--tasks", nargs="+", help="a subset of the suite's tasks")
     p.add_argument("--install", metavar="DIR", help="copy the first seed's networks to DIR/<task>/")
+    p.add_argument("--threads", type=int, choices=[1, 2], default=1, help="passed to train_sac")
+    p.add_argument("--eval-every", type=int, default=0, help="passed to train_sac: a learning curve")
     args = p.parse_args(argv)
     hidden, budgets = SUITES[args.suite]
     unknown = set(args.tasks or []) - set(budgets)
@@ -77,7 +80,8 @@ def main(argv=None) -> None:
             else:
                 summary = train_sac.main([
                     "--task", task, "--steps", str(budgets[task]), "--hidden", *map(str, hidden),
-                    "--seed", str(seed), "--out", str(run),
+                    "--seed", str(seed), "--out", str(run), "--threads", str(args.threads),
+                    "--eval-every", str(args.eval_every),
                 ])
             means.append(summary["eval_return_mean"])
             rows.append((task, seed, summary["eval_return_mean"], summary["eval_return_std"],
