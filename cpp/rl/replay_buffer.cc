@@ -75,7 +75,7 @@ void ReplayBuffer::Deserialize(nn::BinaryReader& in) {
   }
   const long size = static_cast<long>(in.ReadU64()), next = static_cast<long>(in.ReadU64());
   // next == size unless the saved buffer was full, when next is its oldest row
-  if (next > size || size > capacity_) {
+  if (size < 0 || next < 0 || next > size || size > capacity_) {
     throw std::runtime_error(in.context() + ": replay buffer of " + std::to_string(size) +
                              " transitions (next slot " + std::to_string(next) +
                              ") does not fit capacity " + std::to_string(capacity_));
