@@ -146,9 +146,25 @@ def test_train_sac_learning_curve_does_not_perturb_training(tmp_path):
         return [r["episode_return"] for r in csv.DictReader(open(tmp_path / name / "progress.csv"))]
 
     assert returns("plain") == returns("curve")
+    # --keep-best: the best-evaluated networks, which evaluate to the curve's best
+    best_run = tmp_path / "best"
+    kept = train_sac.main(common + ["--out", str(best_run), "--eval-every", "100", "--keep-best"])
+    curve = {int(r["step"]): float(r["eval_return_mean"])
+             for r in csv.DictReader(open(best_run / "evaluations.csv"))}
+    assert kept["best"]["eval_return_mean"] == max(curve.values())
+    assert curve[kept["best"]["step"]] == max(curve.values())
+    assert copac_cpp.Mlp.load(str(best_run / "best" / "critic0.mlp")).sizes == [4, 16, 16, 1]
+    assert not (tmp_path / "best" / "best.new").exists()
     with pytest.raises(SystemExit):
         train_sac.main(["--task", "LunarLander-v2", "--steps", "10", "--eval-every", "5",
                         "--out", str(tmp_path / "lander")])
+
+
+def test_a_resumed_run_keeps_only_a_best_from_before_its_checkpoint(tmp_path):
+    assert train_sac.best_so_far(tmp_path, 1000) == float("-inf")  # none kept yet
+    (tmp_path / "best.json").write_text('{"step": 500, "eval_return_mean": 12.5}')
+    assert train_sac.best_so_far(tmp_path, 600) == 12.5
+    assert train_sac.best_so_far(tmp_path, 400) == float("-inf")
 
 
 def test_train_sac_on_a_python_task(tmp_path):

@@ -6,14 +6,17 @@
 Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per training episode), the learner
 ``DIR/sac.ckpt`` (C++ tasks: the whole run, resumable with ``--resume``), the actor and twin
 critic as standalone MLP files, and ``DIR/summary.json``. With ``--eval-every N`` (C++ tasks)
-``DIR/evaluations.csv`` holds the learning curve: the deterministic evaluation every N steps. C++ tasks train inside C++ in
+``DIR/evaluations.csv`` holds the learning curve: the deterministic evaluation every N steps;
+``--keep-best`` also keeps the networks of the best of those evaluations in ``DIR/best/``. C++ tasks train inside C++ in
 chunks with the GIL released; Python tasks (LunarLander) step the same learner from Python.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
+import shutil
 import time
 
 import numpy as np
@@ -50,6 +53,8 @@ def parse_args(argv=None):
     p.add_argument("--resume", action="store_true", help="continue DIR/sac.ckpt to --steps in total")
     p.add_argument("--eval-every", type=int, default=0,
                    help="C++ tasks: also evaluate every N env steps into DIR/evaluations.csv (0: only at the end)")
+    p.add_argument("--keep-best", action="store_true",
+                   help="with --eval-every: keep the best-evaluated networks in DIR/best/")
     p.add_argument("--threads", type=int, choices=[1, 2], default=1,
                    help="2 runs the twin critics on two cores (same results; pays off at 256-256)")
     args = p.parse_args(argv)
@@ -59,6 +64,8 @@ def parse_args(argv=None):
         p.error("--steps and --chunk should be positive, --eval-episodes and --eval-every >= 0")
     if args.eval_every and (args.task in PYTHON_TASK_IDS or args.eval_episodes == 0):
         p.error("--eval-every needs a C++ task and --eval-episodes > 0")
+    if args.keep_best and not args.eval_every:
+        p.error("--keep-best needs --eval-every")
     return args
 
 
@@ -68,6 +75,37 @@ def make_settings(args) -> copac_cpp.SacSettings:
         learning_starts=args.learning_starts, batch_size=args.batch_size, tau=args.tau,
         gamma=args.gamma, seed=args.seed, threads=args.threads,
     )
+
+
+def save_networks(sac, directory) -> None:
+    """The actor and twin critic as standalone MLP files."""
+    directory.mkdir(parents=True, exist_ok=True)
+    sac.actor_net().save(str(directory / "actor.mlp"))
+    for i in range(2):
+        sac.critic_net(i).save(str(directory / f"critic{i}.mlp"))
+
+
+def replace_best(sac, best_dir, record: dict) -> None:
+    """Writes the networks and best.json beside best_dir, then swaps the directories, so that a
+    run stopped at any moment leaves one consistent best."""
+    new, old = best_dir.with_name("best.new"), best_dir.with_name("best.old")
+    shutil.rmtree(new, ignore_errors=True)
+    save_networks(sac, new)
+    (new / "best.json").write_text(json.dumps(record) + "\n")
+    if best_dir.exists():
+        best_dir.rename(old)
+    new.rename(best_dir)
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def best_so_far(best_dir, env_steps: int) -> float:
+    """The best evaluation a resumed run has kept. A best saved after its checkpoint does not
+    count: the resumed run repeats those steps and finds it again."""
+    try:
+        best = json.loads((best_dir / "best.json").read_text())
+    except FileNotFoundError:
+        return -math.inf
+    return best["eval_return_mean"] if best["step"] <= env_steps else -math.inf
 
 
 def train_cpp_task(args, run: RunDir, settings):
@@ -87,6 +125,8 @@ def train_cpp_task(args, run: RunDir, settings):
         run.keep_rows_up_to("step", trainer.env_steps)
     else:
         trainer = copac_cpp.SacTrainer(args.task, root, settings)
+    best_dir = run.path / "best"
+    best = best_so_far(best_dir, trainer.env_steps) if args.resume else -math.inf
     episode, wall, saved = trainer.episodes, 0.0, time.perf_counter()
     with progress_bar(args.steps, args.task) as bar:
         bar.update(trainer.env_steps)
@@ -108,9 +148,13 @@ def train_cpp_task(args, run: RunDir, settings):
             if curve and trainer.env_steps // args.eval_every > (trainer.env_steps - n) // args.eval_every:
                 start = time.perf_counter()
                 returns = evaluate(args.eval_episodes)
-                curve.log({"step": trainer.env_steps, "eval_return_mean": float(np.mean(returns)),
+                mean = float(np.mean(returns))
+                curve.log({"step": trainer.env_steps, "eval_return_mean": mean,
                            "eval_return_std": float(np.std(returns)),
                            "eval_wall_s": time.perf_counter() - start})
+                if args.keep_best and mean > best:
+                    best = mean
+                    replace_best(trainer.sac, best_dir, {"step": trainer.env_steps, "eval_return_mean": mean})
             if time.perf_counter() - saved > CHECKPOINT_EVERY_S:  # a long run survives being stopped
                 trainer.save(str(ckpt), with_buffer=True)
                 saved = time.perf_counter()
@@ -181,9 +225,7 @@ def main(argv=None) -> dict:
     run = RunDir(args.out, {"algorithm": "sac", **vars(args)}, PROGRESS_FIELDS, resume=args.resume)
     train = train_python_task if args.task in PYTHON_TASK_IDS else train_cpp_task
     sac, evaluate, wall = train(args, run, settings)
-    sac.actor_net().save(str(run.path / "actor.mlp"))
-    for i in range(2):
-        sac.critic_net(i).save(str(run.path / f"critic{i}.mlp"))
+    save_networks(sac, run.path)
     start = time.perf_counter()
     returns = evaluate(args.eval_episodes) if args.eval_episodes else []
     summary = {
@@ -196,6 +238,7 @@ def main(argv=None) -> dict:
         "eval_wall_s": time.perf_counter() - start,
         "env_steps": args.steps,
         "updates": int(sac.updates),
+        "best": json.loads((run.path / "best" / "best.json").read_text()) if args.keep_best else None,
         "updates_per_s": sac.updates / wall if wall > 0 else None,
     }
     run.finish(summary)
