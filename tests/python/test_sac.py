@@ -176,3 +176,21 @@ def test_train_sac_on_a_python_task(tmp_path):
 def test_train_sac_rejects_unknown_task(tmp_path):
     with pytest.raises(SystemExit):
         train_sac.main(["--task", "Nope-v0", "--steps", "10", "--out", str(tmp_path)])
+
+
+def test_train_world_sac_resumes_short_runs_and_installs_the_best(tmp_path, monkeypatch):
+    from copac_cpp.experiments import train_world_sac
+
+    monkeypatch.setitem(train_world_sac.SUITES["gym"][1], "Pendulum-v1", 300)
+    command = ["--suite", "gym", "--tasks", "Pendulum-v1", "--seeds", "0", "--out", str(tmp_path / "runs"),
+               "--eval-every", "100", "--keep-best", "--install", str(tmp_path / "models")]
+    train_world_sac.main(command)
+    run = tmp_path / "runs" / "Pendulum-v1" / "seed0"
+    installed = tmp_path / "models" / "Pendulum-v1" / "actor.mlp"
+    assert installed.read_bytes() == (run / "best" / "actor.mlp").read_bytes()
+    monkeypatch.setitem(train_world_sac.SUITES["gym"][1], "Pendulum-v1", 400)  # a larger budget
+    train_world_sac.main(command)
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["env_steps"] == 400 and summary["updates"] == 300  # resumed, not restarted
+    steps = [int(r["step"]) for r in csv.DictReader(open(run / "evaluations.csv"))]
+    assert steps == [300, 400]  # one per chunk that crossed a multiple of 100

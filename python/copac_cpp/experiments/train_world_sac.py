@@ -8,10 +8,12 @@ table of deterministic evaluation returns next to published SB3 SAC results.
 
     python -m copac_cpp.experiments.train_world_sac --suite gym --out runs/world-gym
     python -m copac_cpp.experiments.train_world_sac --suite myo --out runs/world-myo --seeds 0 \
-        --threads 2 --eval-every 10000
+        --threads 2 --eval-every 10000 --keep-best
 
-Each run is ``train_sac`` into ``OUT/<task>/seed<k>`` (finished runs are read, not redone);
-``--install models/world`` copies the first seed's actor and critics to ``models/world/<task>/``
+Each run is ``train_sac`` into ``OUT/<task>/seed<k>`` (finished runs are read, not redone, and
+a C++ task's run stopped short of its budget resumes from its checkpoint);
+``--install models/world`` copies the first seed's actor and critics (its best-evaluated ones
+with ``--keep-best``) to ``models/world/<task>/``
 in the repository, from where the package build ships them (reinstall to use them).
 """
 
@@ -25,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from copac_cpp.experiments import train_sac
+from copac_cpp.tasks import PYTHON_TASK_IDS
 
 # (hidden sizes, env steps per task): budgets where SAC had levelled off in this machine's runs
 SUITES = {
@@ -37,7 +40,9 @@ SUITES = {
     }),
     "myo": ([256, 256], {
         "myoElbowPose1D6MRandom-v0": 200_000,
-        "myoHandReachFixed-v0": 100_000,
+        # the reference's budget: on this machine the hand was still improving at 1.3M steps
+        # (README); train it with --threads 2 --eval-every 10000 --keep-best
+        "myoHandReachFixed-v0": 5_000_000,
     }),
 }
 # SB3 SAC (256-256) in the RL Baselines3 Zoo's benchmark.md (one trained agent each, other
@@ -63,6 +68,8 @@ def main(argv=None) -> None:
     p.add_argument("--install", metavar="DIR", help="copy the first seed's networks to DIR/<task>/")
     p.add_argument("--threads", type=int, choices=[1, 2], default=1, help="passed to train_sac")
     p.add_argument("--eval-every", type=int, default=0, help="passed to train_sac: a learning curve")
+    p.add_argument("--keep-best", action="store_true",
+                   help="passed to train_sac; --install then copies the best-evaluated networks")
     args = p.parse_args(argv)
     hidden, budgets = SUITES[args.suite]
     unknown = set(args.tasks or []) - set(budgets)
@@ -75,22 +82,28 @@ def main(argv=None) -> None:
         for seed in args.seeds:
             run = out / task / f"seed{seed}"
             summary_path = run / "summary.json"
-            if summary_path.exists():
-                summary = json.loads(summary_path.read_text())
-            else:
-                summary = train_sac.main([
-                    "--task", task, "--steps", str(budgets[task]), "--hidden", *map(str, hidden),
-                    "--seed", str(seed), "--out", str(run), "--threads", str(args.threads),
-                    "--eval-every", str(args.eval_every),
-                ])
+            summary = json.loads(summary_path.read_text()) if summary_path.exists() else None
+            if summary is None or summary["env_steps"] < budgets[task]:
+                command = ["--task", task, "--steps", str(budgets[task]), "--hidden", *map(str, hidden),
+                           "--seed", str(seed), "--out", str(run), "--threads", str(args.threads)]
+                if task not in PYTHON_TASK_IDS:  # learning curves and resuming need a C++ task
+                    if args.eval_every:
+                        command += ["--eval-every", str(args.eval_every)]
+                        command += ["--keep-best"] if args.keep_best else []
+                    if (run / "sac.ckpt").exists():  # a run stopped short of its budget
+                        command.append("--resume")
+                summary = train_sac.main(command)
             means.append(summary["eval_return_mean"])
             rows.append((task, seed, summary["eval_return_mean"], summary["eval_return_std"],
                          summary["wall_s"]))
         if args.install:
             target = Path(args.install) / task
             target.mkdir(parents=True, exist_ok=True)
+            source = out / task / f"seed{args.seeds[0]}"
+            if (source / "best" / "actor.mlp").exists():
+                source = source / "best"
             for name in ("actor.mlp", "critic0.mlp", "critic1.mlp"):
-                shutil.copyfile(out / task / f"seed{args.seeds[0]}" / name, target / name)
+                shutil.copyfile(source / name, target / name)
         rows.append((task, "all", float(np.mean(means)), float(np.std(means)), None))
     lines = ["| task | seed | eval return (10 episodes) | train wall s | published SB3 SAC |",
              "|---|---|---|---|---|"]
