@@ -194,3 +194,12 @@ def test_train_world_sac_resumes_short_runs_and_installs_the_best(tmp_path, monk
     assert summary["env_steps"] == 400 and summary["updates"] == 300  # resumed, not restarted
     steps = [int(r["step"]) for r in csv.DictReader(open(run / "evaluations.csv"))]
     assert steps == [300, 400]  # one per chunk that crossed a multiple of 100
+
+
+def test_learning_curve_table_groups_steps_into_windows(tmp_path):
+    from copac_cpp.experiments import learning_curve
+
+    (tmp_path / "progress.csv").write_text("step,episode_return\n500,1.0\n1000,3.0\n1500,10.0\n")
+    (tmp_path / "evaluations.csv").write_text("step,eval_return_mean\n1000,5.0\n2000,7.0\n")
+    rows = learning_curve.main([str(tmp_path), "--window", "1000"]).splitlines()[2:]
+    assert rows == ["| 0k-1k | 2 | 2.0 | 1 | 5.0 | 5.0 |", "| 1k-2k | 1 | 10.0 | 1 | 7.0 | 7.0 |"]
