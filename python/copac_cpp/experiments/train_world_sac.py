@@ -40,9 +40,9 @@ SUITES = {
     }),
     "myo": ([256, 256], {
         "myoElbowPose1D6MRandom-v0": 200_000,
-        # the reference's budget: on this machine the hand was still improving at 1.3M steps
-        # (README); train it with --threads 2 --eval-every 10000 --keep-best
-        "myoHandReachFixed-v0": 5_000_000,
+        # the reference trained 5M steps; here training returns levelled off near the task's
+        # ceiling by 1.2M (README). Train it with --threads 2 --eval-every 10000 --keep-best.
+        "myoHandReachFixed-v0": 1_300_000,
     }),
 }
 # SB3 SAC (256-256) in the RL Baselines3 Zoo's benchmark.md (one trained agent each, other
