@@ -7,8 +7,9 @@ Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per training episode),
 ``DIR/sac.ckpt`` (C++ tasks: the whole run, resumable with ``--resume``), the actor and twin
 critic as standalone MLP files, and ``DIR/summary.json``. With ``--eval-every N`` (C++ tasks)
 ``DIR/evaluations.csv`` holds the learning curve: the deterministic evaluation every N steps;
-``--keep-best`` also keeps the networks of the best of those evaluations in ``DIR/best/``. C++ tasks train inside C++ in
-chunks with the GIL released; Python tasks (LunarLander) step the same learner from Python.
+``--keep-best`` also keeps the networks of the best of those evaluations in ``DIR/best/``.
+C++ tasks train inside C++ in chunks with the GIL released; Python tasks (LunarLander) step
+the same learner from Python.
 """
 
 from __future__ import annotations
@@ -98,14 +99,19 @@ def replace_best(sac, best_dir, record: dict) -> None:
     shutil.rmtree(old, ignore_errors=True)
 
 
+def read_best(best_dir) -> dict | None:
+    """best.json of a --keep-best run ({step, eval_return_mean}), or None."""
+    try:
+        return json.loads((best_dir / "best.json").read_text())
+    except FileNotFoundError:
+        return None
+
+
 def best_so_far(best_dir, env_steps: int) -> float:
     """The best evaluation a resumed run has kept. A best saved after its checkpoint does not
     count: the resumed run repeats those steps and finds it again."""
-    try:
-        best = json.loads((best_dir / "best.json").read_text())
-    except FileNotFoundError:
-        return -math.inf
-    return best["eval_return_mean"] if best["step"] <= env_steps else -math.inf
+    best = read_best(best_dir)
+    return best["eval_return_mean"] if best and best["step"] <= env_steps else -math.inf
 
 
 def train_cpp_task(args, run: RunDir, settings):
@@ -238,7 +244,7 @@ def main(argv=None) -> dict:
         "eval_wall_s": time.perf_counter() - start,
         "env_steps": args.steps,
         "updates": int(sac.updates),
-        "best": json.loads((run.path / "best" / "best.json").read_text()) if args.keep_best else None,
+        "best": read_best(run.path / "best"),
         "updates_per_s": sac.updates / wall if wall > 0 else None,
     }
     run.finish(summary)
