@@ -143,9 +143,13 @@ def world_critics(args):
     except FileNotFoundError:
         if not args.train_missing:
             raise
-    suite = "myo" if args.task in MYOSUITE_TASK_IDS else "gym"
-    train_world_sac.main(["--suite", suite, "--tasks", args.task, "--seeds", "0",
-                          "--out", str(brains.TRAINED / "runs"), "--install", str(brains.TRAINED / "world")])
+    command = ["--tasks", args.task, "--seeds", "0", "--out", str(brains.TRAINED / "runs"),
+               "--install", str(brains.TRAINED / "world")]
+    if args.task in MYOSUITE_TASK_IDS:  # 256-256 networks: two cores, and keep the best-evaluated agent
+        command += ["--suite", "myo", "--threads", "2", "--eval-every", "10000", "--keep-best"]
+    else:
+        command += ["--suite", "gym"]
+    train_world_sac.main(command)
     return brains.world_critics(args.task)
 
 
