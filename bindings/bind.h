@@ -22,5 +22,6 @@ void BindSim(pybind11::module_& m);
 void BindRl(pybind11::module_& m);
 void BindCopac(pybind11::module_& m);
 void BindAgent(pybind11::module_& m);
+void BindOracle(pybind11::module_& m);
 
 }  // namespace copac::bindings

@@ -13,4 +13,5 @@ PYBIND11_MODULE(_core, m) {
   copac::bindings::BindRl(m);
   copac::bindings::BindCopac(m);
   copac::bindings::BindAgent(m);
+  copac::bindings::BindOracle(m);
 }

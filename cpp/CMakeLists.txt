@@ -8,6 +8,7 @@ add_library(copac_core STATIC
   copac/grid_search.cc
   copac/inverse_model_policy.cc
   copac/online_protocol.cc
+  copac/oracle_policy.cc
   copac/q_calibration.cc
   copac/stim_objective.cc
   copac/stim_search.cc

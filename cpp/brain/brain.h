@@ -4,7 +4,10 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
+
+#include "nn/mlp.h"
 
 namespace copac::brain {
 
@@ -20,6 +23,12 @@ class Brain {
   virtual void Reset(uint64_t seed) = 0;
   // action (act_dim) in [act_low, act_high] from obs (obs_dim) and stim (stim_dim). No allocation.
   virtual void Act(const double* obs, const double* stim, double* action) = 0;
+
+  // f(s, c) as one network on [obs, stim] with the world action in [-1, 1] units as output
+  // (tanh output, like the brain model f-hat), exact up to float rounding, for a memoryless
+  // brain whose response is feed-forward; nullptr for a brain with internal state. The oracle
+  // bound searches it with the same searches CopAC runs on f-hat.
+  virtual std::unique_ptr<nn::Mlp> ResponseNetwork() const { return nullptr; }
 
   const std::vector<double>& act_low() const { return act_low_; }
   const std::vector<double>& act_high() const { return act_high_; }

@@ -58,4 +58,29 @@ void MlpBrain::Act(const double* obs, const double* stim, double* action) {
   for (int j = 0; j < act_dim_; ++j) action[j] = Rescale(j, std::tanh(static_cast<double>(out_[j])));
 }
 
+std::unique_ptr<nn::Mlp> MlpBrain::ResponseNetwork() const {
+  // h2 + E c feeds the heads; c = relu(c) - relu(-c) passes both ReLU layers unchanged
+  const std::vector<int>& sizes = net_.settings().sizes;
+  const int n_obs = sizes[0], hidden1 = sizes[1], hidden2 = sizes[2], d = stim_dim();
+  auto net = std::make_unique<nn::Mlp>(nn::MlpSettings{
+      {n_obs + d, hidden1 + 2 * d, hidden2 + 2 * d, act_dim_}, nn::Activation::kRelu, nn::Activation::kTanh});
+  net->parameters().setZero();
+  auto w0 = net->weight(0), w1 = net->weight(1), w2 = net->weight(2);
+  w0.topLeftCorner(hidden1, n_obs) = net_.weight(0);
+  net->bias(0).head(hidden1) = net_.bias(0);
+  w1.topLeftCorner(hidden2, hidden1) = net_.weight(1);
+  net->bias(1).head(hidden2) = net_.bias(1);
+  w2.leftCols(hidden2) = net_.weight(2).topRows(act_dim_);
+  net->bias(2) = net_.bias(2).head(act_dim_);
+  for (int k = 0; k < d; ++k) {
+    w0(hidden1 + k, n_obs + k) = 1.0f;
+    w0(hidden1 + d + k, n_obs + k) = -1.0f;
+    w1(hidden2 + k, hidden1 + k) = 1.0f;
+    w1(hidden2 + d + k, hidden1 + d + k) = 1.0f;
+    w2.col(hidden2 + k) = net_.weight(2).topRows(act_dim_).col(stim_units_[k]);
+    w2.col(hidden2 + d + k) = -net_.weight(2).topRows(act_dim_).col(stim_units_[k]);
+  }
+  return net;
+}
+
 }  // namespace copac::brain

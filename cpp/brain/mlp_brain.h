@@ -29,6 +29,9 @@ class MlpBrain : public Brain {
   int stim_dim() const override { return static_cast<int>(stim_units_.size()); }
   void Reset(uint64_t) override {}
   void Act(const double* obs, const double* stim, double* action) override;
+  // [obs, stim] -> obs_dim + 2d ReLU -> ... -> tanh(mean): the stimulation enters as the pair
+  // (relu(c), relu(-c)) carried through both hidden layers to the output weights.
+  std::unique_ptr<nn::Mlp> ResponseNetwork() const override;
 
   // The hidden-2 units that receive stimulation, sorted.
   const std::vector<int>& stim_units() const { return stim_units_; }

@@ -24,14 +24,14 @@ class _PythonCoprocessorMdp:
     """M-bar for a Gymnasium-backed task: the same reset/step as the C++ CoprocessorMdp."""
 
     def __init__(self, task, stimulated_brain):
-        self.task, self._brain = task, stimulated_brain
+        self.task, self.stimulated_brain = task, stimulated_brain
         self.stim_dim = stimulated_brain.stim_dim
         self.envelope_events = 0
         self._obs = None
 
     def reset(self, seed):
         self._obs = self.task.reset(seed)
-        self._brain.reset(seed)
+        self.stimulated_brain.reset(seed)
         self.envelope_events = 0
         return self._obs
 
@@ -39,7 +39,7 @@ class _PythonCoprocessorMdp:
         stimulation = np.asarray(stimulation, dtype=np.float64)
         if stimulation.shape != (self.stim_dim,):
             raise ValueError(f"stimulation.size should be {self.stim_dim}, got shape {stimulation.shape}")
-        action, applied, changed = self._brain.act(self._obs, stimulation)
+        action, applied, changed = self.stimulated_brain.act(self._obs, stimulation)
         self.envelope_events += int(changed)
         obs, reward, terminated, truncated, info = self.task.step(action)
         self._obs = obs
@@ -48,7 +48,7 @@ class _PythonCoprocessorMdp:
         return obs, reward, terminated, truncated, info
 
     def brain_state(self):
-        return self._brain.brain_state()
+        return self.stimulated_brain.brain_state()
 
 
 def make_coprocessor_mdp(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_dim: int = 2,

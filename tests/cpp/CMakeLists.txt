@@ -23,6 +23,7 @@ copac_add_test(brain_test
 copac_add_test(copac_test
   copac/brain_model_test.cc
   copac/copac_agent_test.cc
+  copac/oracle_policy_test.cc
   copac/coprocessor_test.cc
   copac/q_calibration_test.cc
   copac/stim_search_test.cc)

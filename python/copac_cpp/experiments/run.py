@@ -62,11 +62,12 @@ def parse_args(argv=None):
     return p.parse_args(argv)
 
 
-def check_args(args) -> None:
-    """Clear errors for what the C++ core would otherwise reject deep inside."""
+def check_args(args, method_rules: bool = True) -> None:
+    """Clear errors for what the C++ core would otherwise reject deep inside. method_rules=False
+    checks only the injury and the episodes (for the oracle bound, which has no learner)."""
     if args.task not in copac_cpp.task_ids():
         raise ValueError(f"unknown task {args.task!r}; tasks: {', '.join(copac_cpp.task_ids())}")
-    if args.task in PYTHON_TASK_IDS and args.method == "copac":
+    if method_rules and args.task in PYTHON_TASK_IDS and args.method == "copac":
         raise ValueError(f"Q calibration runs M-hat on a C++ task; {args.task} (Gymnasium's Box2D) supports "
                          f"--method copac-no-qupdate, copac-random and inverse")
     if not 0.0 <= args.lesion <= 1.0:
@@ -75,7 +76,7 @@ def check_args(args) -> None:
         raise ValueError("--episodes and --eval-episodes should be >= 1")
     if args.stim_dim < 1:
         raise ValueError(f"--stim-dim should be >= 1, got {args.stim_dim}")
-    if args.search == "grid" and args.stim_dim > 3:
+    if method_rules and args.search == "grid" and args.stim_dim > 3:
         raise ValueError(f"a grid over {args.stim_dim} channels is infeasible; use --search gradient or cem")
 
 
@@ -153,26 +154,47 @@ def world_critics(args):
     return brains.world_critics(args.task)
 
 
+def default_brain(args) -> str:
+    """--brain, else the task's kind: the modular RNN for the MyoSuite tasks, the MLP otherwise."""
+    return args.brain or ("mrnn" if args.task in MYOSUITE_TASK_IDS else "mlp")
+
+
+def coprocessor_mdp(args, brain: str, lesion: float, envelope):
+    """An M-bar of this run's injury (at `lesion`; 0 gives the healthy brain)."""
+    return make_coprocessor_mdp(args.task, brain, lesion, args.stim_dim, args.seed, args.electrodes, envelope)
+
+
+def evaluator(task_id: str):
+    """evaluate(mdp, policy, episodes, first_seed) for the task: in C++, or stepped from Python."""
+    return python_evaluate if task_id in PYTHON_TASK_IDS else _core.evaluate
+
+
+def reference_lines(args, brain: str, envelope, evaluate) -> tuple[float, float]:
+    """The healthy and injured lines: no stimulation, unlesioned and lesioned brain, on the run's
+    evaluation episodes."""
+    n, first = args.eval_episodes, eval_seed(args.seed)
+    lines = []
+    for lesion in (0.0, args.lesion):
+        mdp = coprocessor_mdp(args, brain, lesion, envelope)
+        lines.append(evaluate(mdp, _core.ZeroStimulation(mdp.task.obs_dim, args.stim_dim), n, first)[0])
+    return lines[0], lines[1]
+
+
 def run(args) -> dict:
     """The whole run; returns the summary (also written to DIR/summary.json)."""
     check_args(args)
-    brain = args.brain or ("mrnn" if args.task in MYOSUITE_TASK_IDS else "mlp")
+    brain = default_brain(args)
     q1, q2 = world_critics(args)
     envelope = _core.EnvelopeSettings()
-
-    def mdp(lesion: float):
-        return make_coprocessor_mdp(args.task, brain, lesion, args.stim_dim, args.seed, args.electrodes, envelope)
-
-    train_mdp, eval_mdp = mdp(args.lesion), mdp(args.lesion)
+    train_mdp, eval_mdp = coprocessor_mdp(args, brain, args.lesion, envelope), coprocessor_mdp(
+        args, brain, args.lesion, envelope)
     warn_if_stimulation_cannot_act(train_mdp)
     python_task = args.task in PYTHON_TASK_IDS
     run_episode = python_episode if python_task else _core.run_episode
-    evaluate = python_evaluate if python_task else _core.evaluate
+    evaluate = evaluator(args.task)
     policy = make_policy(args, q1, q2, envelope, train_mdp.task if python_task else None)
-    zero = _core.ZeroStimulation(policy.obs_dim, args.stim_dim)
     n, first = args.eval_episodes, eval_seed(args.seed)
-    healthy = evaluate(mdp(0.0), zero, n, first)[0]
-    injured = evaluate(eval_mdp, zero, n, first)[0]
+    healthy, injured = reference_lines(args, brain, envelope, evaluate)
 
     config = dict(vars(args), brain=brain, eval_first_seed=first,
                   settings=policy.settings.as_dict() if args.method != "inverse" else {})

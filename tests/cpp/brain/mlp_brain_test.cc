@@ -78,5 +78,26 @@ TEST(MlpBrain, StimulationAddsToChosenUnits) {
   EXPECT_THROW(MlpBrain(actor, {-1.0, -1.0}, {1.0, 1.0}, MlpBrainSettings{}), std::invalid_argument);
 }
 
+TEST(MlpBrain, ResponseNetworkIsTheLesionedStimulatedBrain) {
+  const nn::Mlp actor = Actor(3);
+  MlpBrain brain(actor, {-2.0}, {2.0}, MlpBrainSettings{0.5, 7, 3, 9});
+  std::unique_ptr<nn::Mlp> response = brain.ResponseNetwork();
+  ASSERT_NE(response, nullptr);
+  ASSERT_EQ(response->input_size(), 3 + 3);
+  ASSERT_EQ(response->output_size(), 1);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> o(-2, 2), c(-5, 5);
+  for (int trial = 0; trial < 200; ++trial) {
+    const double obs[3] = {o(rng), o(rng), o(rng)}, stim[3] = {c(rng), c(rng), c(rng)};
+    double action;
+    brain.Act(obs, stim, &action);
+    nn::Matrix x(1, 6);
+    for (int i = 0; i < 3; ++i) x(0, i) = static_cast<float>(obs[i]);
+    for (int k = 0; k < 3; ++k) x(0, 3 + k) = static_cast<float>(stim[k]);
+    // the brain reports task units (box [-2, 2]); the response network [-1, 1] units
+    EXPECT_NEAR(action / 2.0, response->Forward(x)(0, 0), 2e-5) << "trial " << trial;
+  }
+}
+
 }  // namespace
 }  // namespace copac::brain

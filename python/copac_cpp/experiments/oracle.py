@@ -1,0 +1,71 @@
+"""The oracle bound of an injury: how much of the deficit a greedy coprocessor could recover
+with a perfect brain model.
+
+    python -m copac_cpp.experiments.oracle --task Pendulum-v1 --lesion 0.5 --stim-dim 2 \
+        --eval-episodes 10 --seed 2 --out runs/oracle/pendulum-seed2
+
+Same options as ``copac_cpp.experiments.run`` (``--method`` and the learner's options are
+ignored). The bound stimulates with argmax_c min(Q1, Q2)(s, f(s, c)), f the true injured brain
+in place of f-hat (the reference's 100-per-dimension grid up to d = 2, above that a gradient
+search that matches the grid on the true brain), on the same N evaluation episodes a run uses.
+A run at this line has no brain-model deficit left; an injury whose bound stays near the
+injured line cannot be helped much through these stimulation channels. Writes
+``DIR/config.yaml`` and ``DIR/summary.json`` (``oracle_return`` and its std and returns, next to
+``healthy_return`` and ``injured_return``, and ``oracle_recovered_fraction``).
+"""
+
+from __future__ import annotations
+
+import time
+
+from copac_cpp import _core
+from copac_cpp.experiments import run as run_module
+from copac_cpp.experiments.run_dir import RunDir
+
+
+def parse_args(argv=None):
+    return run_module.parse_args(argv)
+
+
+def oracle_policy(mdp, q1, q2, amplitude: float):
+    """The greedy oracle of the brain behind an M-bar (C++ or Python task)."""
+    if isinstance(mdp, _core.CoprocessorMdp):
+        return _core.GreedyOraclePolicy.for_mdp(mdp, q1, q2, amplitude)
+    return _core.GreedyOraclePolicy.for_brain(mdp.stimulated_brain, q1, q2, amplitude)
+
+
+def run(args) -> dict:
+    """Computes the bound and writes DIR/summary.json; returns the summary."""
+    run_module.check_args(args, method_rules=False)
+    brain = run_module.default_brain(args)
+    q1, q2 = run_module.world_critics(args)
+    envelope = _core.EnvelopeSettings()
+    mdp = run_module.coprocessor_mdp(args, brain, args.lesion, envelope)
+    evaluate = run_module.evaluator(args.task)
+    n, first = args.eval_episodes, run_module.eval_seed(args.seed)
+    healthy, injured = run_module.reference_lines(args, brain, envelope, evaluate)
+    run_dir = RunDir(args.out, dict(vars(args), brain=brain, eval_first_seed=first), ["episode", "return"])
+    start = time.perf_counter()
+    mean, std, returns = evaluate(mdp, oracle_policy(mdp, q1, q2, envelope.amplitude), n, first)
+    for i, r in enumerate(returns):
+        run_dir.log(dict(episode=i, **{"return": r}))
+    deficit = healthy - injured
+    summary = dict(task=args.task, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed, brain=brain,
+                   electrodes=args.electrodes, eval_episodes=n, eval_first_seed=first,
+                   healthy_return=healthy, injured_return=injured,
+                   oracle_return=mean, oracle_std=std, oracle_returns=list(returns),
+                   oracle_recovered_fraction=(mean - injured) / deficit if deficit != 0 else None,
+                   planning_return=None, wall_s=time.perf_counter() - start)
+    run_dir.finish(summary)
+    return summary
+
+
+def main(argv=None) -> None:
+    s = run(parse_args(argv))
+    print(f"oracle bound on {s['task']} (lesion {s['lesion']}, d = {s['stim_dim']}, seed {s['seed']}): "
+          f"healthy {s['healthy_return']:.1f}, injured {s['injured_return']:.1f}, "
+          f"bound {s['oracle_return']:.1f} (recovers {s['oracle_recovered_fraction']:.2f}) in {s['wall_s']:.1f} s")
+
+
+if __name__ == "__main__":
+    main()
