@@ -51,3 +51,16 @@ def test_oracle_refuses_a_recurrent_brain_and_bad_input(tmp_path):
     mdp = make_coprocessor_mdp("Pendulum-v1", "mlp", lesion=0.5, stim_dim=2, seed=0)
     with pytest.raises(ValueError, match="do not fit"):
         oracle.oracle_policy(mdp, q1, q2, 5.0).act(np.zeros(3))
+
+
+def test_planning_bound_plans_with_the_true_brain_and_simulator(tmp_path):
+    args = oracle.parse_args(["--task", "Pendulum-v1", "--eval-episodes", "2", "--planning", "--planning-horizon", "20",
+                              "--planning-population", "32", "--planning-iterations", "3", "--out", str(tmp_path / "p")])
+    s = oracle.run(args)
+    assert s["planning_return"] > s["injured_return"] + 0.8 * (s["healthy_return"] - s["injured_return"])
+    with pytest.raises(ValueError, match="horizon should be >= 1, got 0"):
+        oracle.run(oracle.parse_args(["--task", "Pendulum-v1", "--eval-episodes", "1", "--planning",
+                                      "--planning-horizon", "0", "--out", str(tmp_path / "bad")]))
+    with pytest.raises(ValueError, match="stepped from Python"):
+        oracle.run(oracle.parse_args(["--task", "LunarLander-v2", "--eval-episodes", "1", "--planning",
+                                      "--out", str(tmp_path / "lunar")]))

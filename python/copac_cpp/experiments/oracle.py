@@ -9,22 +9,34 @@ ignored). The bound stimulates with argmax_c min(Q1, Q2)(s, f(s, c)), f the true
 in place of f-hat (the reference's 100-per-dimension grid up to d = 2, above that a gradient
 search that matches the grid on the true brain), on the same N evaluation episodes a run uses.
 A run at this line has no brain-model deficit left; an injury whose bound stays near the
-injured line cannot be helped much through these stimulation channels. Writes
+injured line cannot be helped much through these stimulation channels by a greedy coprocessor.
+``--planning`` adds the planning bound: model-predictive control by the cross-entropy method
+over stimulation sequences of ``--planning-horizon`` steps, with the true brain and a copy of
+the simulator in the world's exact state at every decision (C++ tasks; about 40 s for ten
+Pendulum episodes, far longer on the 1000-step tasks). Writes
 ``DIR/config.yaml`` and ``DIR/summary.json`` (``oracle_return`` and its std and returns, next to
-``healthy_return`` and ``injured_return``, and ``oracle_recovered_fraction``).
+``healthy_return`` and ``injured_return``, ``oracle_recovered_fraction``, and
+``planning_return``, null without ``--planning``).
 """
 
 from __future__ import annotations
 
 import time
 
-from copac_cpp import _core
+from copac_cpp import _core, assets
 from copac_cpp.experiments import run as run_module
 from copac_cpp.experiments.run_dir import RunDir
+from copac_cpp.tasks import PYTHON_TASK_IDS
 
 
 def parse_args(argv=None):
-    return run_module.parse_args(argv)
+    p = run_module.build_parser()
+    p.description = __doc__.splitlines()[0]
+    p.add_argument("--planning", action="store_true", help="also the planning bound (C++ tasks)")
+    p.add_argument("--planning-horizon", type=int, default=40, help="stimulation steps planned ahead")
+    p.add_argument("--planning-population", type=int, default=64, help="sequences per CEM iteration")
+    p.add_argument("--planning-iterations", type=int, default=4, help="CEM iterations per decision")
+    return p.parse_args(argv)
 
 
 def oracle_policy(mdp, q1, q2, amplitude: float):
@@ -37,6 +49,8 @@ def oracle_policy(mdp, q1, q2, amplitude: float):
 def run(args) -> dict:
     """Computes the bound and writes DIR/summary.json; returns the summary."""
     run_module.check_args(args, method_rules=False)
+    if getattr(args, "planning", False) and args.task in PYTHON_TASK_IDS:
+        raise ValueError(f"the planning bound copies the simulator's state; {args.task} is stepped from Python")
     brain = run_module.default_brain(args)
     q1, q2 = run_module.world_critics(args)
     envelope = _core.EnvelopeSettings()
@@ -49,13 +63,20 @@ def run(args) -> dict:
     mean, std, returns = evaluate(mdp, oracle_policy(mdp, q1, q2, envelope.amplitude), n, first)
     for i, r in enumerate(returns):
         run_dir.log(dict(episode=i, **{"return": r}))
+    planning = None
+    if getattr(args, "planning", False):
+        planner = _core.PlanningOraclePolicy(mdp, str(assets.model_root()), horizon=args.planning_horizon,
+                                             population=args.planning_population,
+                                             iterations=args.planning_iterations, seed=args.seed,
+                                             amplitude=envelope.amplitude)
+        planning = evaluate(mdp, planner, n, first)[0]
     deficit = healthy - injured
     summary = dict(task=args.task, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed, brain=brain,
                    electrodes=args.electrodes, eval_episodes=n, eval_first_seed=first,
                    healthy_return=healthy, injured_return=injured,
                    oracle_return=mean, oracle_std=std, oracle_returns=list(returns),
                    oracle_recovered_fraction=(mean - injured) / deficit if deficit != 0 else None,
-                   planning_return=None, wall_s=time.perf_counter() - start)
+                   planning_return=planning, wall_s=time.perf_counter() - start)
     run_dir.finish(summary)
     return summary
 
@@ -64,7 +85,9 @@ def main(argv=None) -> None:
     s = run(parse_args(argv))
     print(f"oracle bound on {s['task']} (lesion {s['lesion']}, d = {s['stim_dim']}, seed {s['seed']}): "
           f"healthy {s['healthy_return']:.1f}, injured {s['injured_return']:.1f}, "
-          f"bound {s['oracle_return']:.1f} (recovers {s['oracle_recovered_fraction']:.2f}) in {s['wall_s']:.1f} s")
+          f"bound {s['oracle_return']:.1f} (recovers {s['oracle_recovered_fraction']:.2f})"
+          + (f", planning bound {s['planning_return']:.1f}" if s["planning_return"] is not None else "")
+          + f" in {s['wall_s']:.1f} s")
 
 
 if __name__ == "__main__":

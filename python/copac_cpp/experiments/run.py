@@ -38,7 +38,8 @@ def eval_seed(seed: int) -> int:
     return 1_000_000 + 1000 * seed
 
 
-def parse_args(argv=None):
+def build_parser() -> argparse.ArgumentParser:
+    """The run's options (the oracle and the sweep take the same ones)."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--task", required=True, help="task id, see copac_cpp.task_ids()")
     p.add_argument("--method", choices=METHODS, default="copac")
@@ -59,7 +60,11 @@ def parse_args(argv=None):
     p.add_argument("--train-missing", action="store_true",
                    help="train the task's world SAC agent (train_world_sac's budget, seed 0) if none is saved")
     p.add_argument("--out", required=True, help="run directory")
-    return p.parse_args(argv)
+    return p
+
+
+def parse_args(argv=None):
+    return build_parser().parse_args(argv)
 
 
 def check_args(args, method_rules: bool = True) -> None:
