@@ -79,7 +79,17 @@ void BindSim(py::module_& m) {
              t.SetState(AsVector(qpos, "qpos"), AsVector(qvel, "qvel"), obs);
              return obs;
            },
-           py::arg("qpos"), py::arg("qvel"), "puts the task in a state; returns its observation");
+           py::arg("qpos"), py::arg("qvel"), "puts the task in a state; returns its observation")
+      .def("set_perturbation",
+           [](sim::Task& t, double gravity_scale, double obs_scale) {
+             t.SetPerturbation(sim::Perturbation{gravity_scale, obs_scale});
+           },
+           py::arg("gravity_scale") = 1.0, py::arg("obs_scale") = 1.0,
+           "a sim-to-real perturbation from the next step on: gravity and every observation scaled")
+      .def_property_readonly("perturbation", [](const sim::Task& t) {
+        return py::dict(py::arg("gravity_scale") = t.perturbation().gravity_scale,
+                        py::arg("obs_scale") = t.perturbation().obs_scale);
+      });
 
   py::class_<sim::MyoTask, sim::Task>(m, "MyoTask", "A MyoSuite muscle task: also target and activation.")
       .def_property_readonly("na", &sim::MyoTask::na)

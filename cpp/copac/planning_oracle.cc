@@ -38,6 +38,7 @@ PlanningOraclePolicy::PlanningOraclePolicy(CoprocessorMdp& world, std::unique_pt
                                 std::to_string(spec.obs_dim + stim_dim_) + " and " + std::to_string(spec.act_dim));
   }
   if (!(amplitude > 0)) throw std::invalid_argument("PlanningOraclePolicy needs amplitude > 0");
+  planner_->SetPerturbation(world_.task().perturbation());  // plan in the world the policy acts in
   const int length = settings_.horizon * stim_dim_;
   samples_.resize(settings_.population, length);
   noise_.resize(settings_.population, length);

@@ -32,10 +32,15 @@ MujocoTask::MujocoTask(TaskSpec spec, mjModel* model, int frame_skip)
     : Task(WithDt(std::move(spec), model, frame_skip)), model_(model), frame_skip_(frame_skip) {
   data_.reset(mj_makeData(model_.get()));
   if (!data_) throw MujocoError("mj_makeData failed for task " + this->spec().id);
+  for (int i = 0; i < 3; ++i) nominal_gravity_[i] = model_->opt.gravity[i];
   if (model_->nu != this->spec().act_dim) {
     throw MujocoError(this->spec().id + ": model has " + std::to_string(model_->nu) +
                       " actuators, the task expects " + std::to_string(this->spec().act_dim));
   }
+}
+
+void MujocoTask::ScaleGravity(double scale) {
+  for (int i = 0; i < 3; ++i) model_->opt.gravity[i] = nominal_gravity_[i] * scale;
 }
 
 void MujocoTask::GetState(Eigen::Ref<Vec> qpos, Eigen::Ref<Vec> qvel) const {

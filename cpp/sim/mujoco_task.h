@@ -35,6 +35,8 @@ class MujocoTask : public Task {
   // stale-by-one-substep quantities included.
   void SerializeState(nn::BinaryWriter& out) const override;
   void DeserializeState(nn::BinaryReader& in) override;
+  // opt.gravity = the model file's gravity x scale
+  void ScaleGravity(double scale) override;
 
   // Gymnasium's set_state: copy qpos and qvel, then mj_forward.
   void SetQposQvel(const double* qpos, const double* qvel);
@@ -59,6 +61,7 @@ class MujocoTask : public Task {
   std::unique_ptr<mjModel, ModelDeleter> model_;
   std::unique_ptr<mjData, DataDeleter> data_;
   int frame_skip_;
+  mjtNum nominal_gravity_[3];
 };
 
 }  // namespace copac::sim

@@ -19,6 +19,30 @@ void Task::CheckVector(const Eigen::Ref<const Vec>& v, int size, const char* wha
   }
 }
 
+void Perturbation::Validate() const {
+  auto check = [](double value, const char* field) {
+    if (!std::isfinite(value) || value <= 0) {
+      throw std::invalid_argument(std::string("Perturbation.") + field + " should be finite and > 0, got " +
+                                  std::to_string(value));
+    }
+  };
+  check(gravity_scale, "gravity_scale");
+  check(obs_scale, "obs_scale");
+}
+
+void Task::SetPerturbation(const Perturbation& perturbation) {
+  perturbation.Validate();
+  ScaleGravity(perturbation.gravity_scale);
+  perturbation_ = perturbation;
+}
+
+void Task::ScaleGravity(double scale) {
+  if (scale != 1.0) {
+    throw std::invalid_argument("task " + spec_.id + " has no gravity to scale (gravity_scale " +
+                                std::to_string(scale) + ")");
+  }
+}
+
 void Task::Reset(uint64_t seed, Eigen::Ref<Vec> obs) {
   if (obs.size() != spec_.obs_dim) {
     throw std::invalid_argument("obs.size should be " + std::to_string(spec_.obs_dim) + ", got " +
@@ -26,6 +50,7 @@ void Task::Reset(uint64_t seed, Eigen::Ref<Vec> obs) {
   }
   rng_.seed(seed);
   DoReset(rng_, obs.data());
+  if (perturbation_.obs_scale != 1.0) obs *= perturbation_.obs_scale;
   elapsed_steps_ = 0;
   active_ = true;
 }
@@ -40,6 +65,7 @@ StepResult Task::Step(const Eigen::Ref<const Vec>& action, Eigen::Ref<Vec> obs) 
                                 std::to_string(obs.size()));
   }
   StepResult result = DoStep(action.data(), obs.data());
+  if (perturbation_.obs_scale != 1.0) obs *= perturbation_.obs_scale;
   ++elapsed_steps_;
   if (elapsed_steps_ >= spec_.max_episode_steps || result.unstable) result.truncated = true;
   if (result.terminated || result.truncated) active_ = false;
@@ -55,6 +81,7 @@ void Task::SetState(const Eigen::Ref<const Vec>& qpos, const Eigen::Ref<const Ve
                                 std::to_string(obs.size()));
   }
   DoSetState(qpos.data(), qvel.data(), obs.data());
+  if (perturbation_.obs_scale != 1.0) obs *= perturbation_.obs_scale;
   active_ = true;
 }
 

@@ -35,6 +35,15 @@ struct StepResult {
   bool unstable = false;    // MuJoCo hit a bad qpos/qvel/qacc and reset itself: the step is void
 };
 
+// A sim-to-real perturbation of the world: the online phase runs on a perturbed world while the
+// world critic and M-hat keep the nominal one.
+struct Perturbation {
+  double gravity_scale = 1.0;  // gravity multiplied by this (Pendulum and the MuJoCo tasks)
+  double obs_scale = 1.0;      // every observation the task reports multiplied by this
+  // Throws std::invalid_argument naming the field unless both are finite and positive.
+  void Validate() const;
+};
+
 // Lifecycle: construct, Reset(seed), Step until terminated or truncated, Reset again.
 // Reset and Step validate their arguments and throw std::invalid_argument or
 // std::logic_error naming the problem; the subclasses implement DoReset and DoStep.
@@ -70,6 +79,11 @@ class Task {
   void SaveState(nn::BinaryWriter& out) const;
   void LoadState(nn::BinaryReader& in);
 
+  // Applies a perturbation from the next step on (SetPerturbation({}) restores the nominal
+  // world). Throws std::invalid_argument if it is invalid or the task has no gravity to scale.
+  void SetPerturbation(const Perturbation& perturbation);
+  const Perturbation& perturbation() const { return perturbation_; }
+
   int elapsed_steps() const { return elapsed_steps_; }
   bool episode_active() const { return active_; }
 
@@ -80,6 +94,8 @@ class Task {
   virtual void DoSetState(const double* qpos, const double* qvel, double* obs) = 0;
   virtual void SerializeState(nn::BinaryWriter& out) const = 0;
   virtual void DeserializeState(nn::BinaryReader& in) = 0;
+  // Gravity = nominal gravity x scale; the default is a task without gravity (throws unless 1).
+  virtual void ScaleGravity(double scale);
 
   // Throws std::invalid_argument unless `v` has `size` finite entries.
   static void CheckVector(const Eigen::Ref<const Vec>& v, int size, const char* what);
@@ -89,6 +105,7 @@ class Task {
   std::mt19937_64 rng_;
   int elapsed_steps_ = 0;
   bool active_ = false;
+  Perturbation perturbation_;
 };
 
 }  // namespace copac::sim

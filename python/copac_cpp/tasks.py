@@ -39,12 +39,22 @@ class GymnasiumTask:
         self.obs_float32 = True
         self.elapsed_steps = 0
         self._active = False
+        self.perturbation = dict(gravity_scale=1.0, obs_scale=1.0)
+
+    def set_perturbation(self, gravity_scale: float = 1.0, obs_scale: float = 1.0) -> None:
+        """A sim-to-real perturbation from the next step on, like the C++ tasks': the Box2D world's
+        gravity (Gymnasium's -10) and every observation scaled."""
+        for name, value in (("gravity_scale", gravity_scale), ("obs_scale", obs_scale)):
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"Perturbation.{name} should be finite and > 0, got {value}")
+        self._env.unwrapped.world.gravity = (0.0, self._env.unwrapped.gravity * gravity_scale)
+        self.perturbation = dict(gravity_scale=float(gravity_scale), obs_scale=float(obs_scale))
 
     def reset(self, seed: int) -> np.ndarray:
         obs, _ = self._env.reset(seed=int(seed) % (2**32))
         self.elapsed_steps = 0
         self._active = True
-        return obs.astype(np.float64)
+        return obs.astype(np.float64) * self.perturbation["obs_scale"]
 
     def step(self, action):
         if not self._active:
@@ -61,7 +71,8 @@ class GymnasiumTask:
         self.elapsed_steps += 1
         if terminated or truncated:
             self._active = False
-        return obs.astype(np.float64), float(reward), bool(terminated), bool(truncated), dict(info)
+        obs = obs.astype(np.float64) * self.perturbation["obs_scale"]
+        return obs, float(reward), bool(terminated), bool(truncated), dict(info)
 
 
 def make_task(task_id: str):

@@ -34,7 +34,9 @@ double AngleNormalize(double x) {
 
 }  // namespace
 
-Pendulum::Pendulum() : Task(PendulumSpec()) {}
+Pendulum::Pendulum() : Task(PendulumSpec()), gravity_(kGravity) {}
+
+void Pendulum::ScaleGravity(double scale) { gravity_ = kGravity * scale; }
 
 void Pendulum::GetState(Eigen::Ref<Vec> qpos, Eigen::Ref<Vec> qvel) const {
   qpos[0] = theta_;
@@ -57,7 +59,7 @@ StepResult Pendulum::DoStep(const double* action, double* obs) {
   const double u = std::clamp(action[0], -kMaxTorque, kMaxTorque);
   const double th = theta_, thdot = theta_dot_;
   const double cost = std::pow(AngleNormalize(th), 2) + 0.1 * thdot * thdot + 0.001 * u * u;
-  double new_thdot = thdot + (3.0 * kGravity / (2.0 * kLength) * std::sin(th) +
+  double new_thdot = thdot + (3.0 * gravity_ / (2.0 * kLength) * std::sin(th) +
                               3.0 / (kMass * kLength * kLength) * u) * kDt;
   new_thdot = std::clamp(new_thdot, -kMaxSpeed, kMaxSpeed);
   theta_ = th + new_thdot * kDt;

@@ -19,9 +19,11 @@ class Pendulum : public Task {
   void SerializeState(nn::BinaryWriter& out) const override;
   void DeserializeState(nn::BinaryReader& in) override;
   void Observe(double* obs) const;
+  void ScaleGravity(double scale) override;
 
   double theta_ = 0.0;
   double theta_dot_ = 0.0;
+  double gravity_;
 };
 
 }  // namespace copac::sim

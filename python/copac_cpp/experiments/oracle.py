@@ -72,7 +72,7 @@ def run(args) -> dict:
         planning = evaluate(mdp, planner, n, first)[0]
     deficit = healthy - injured
     summary = dict(task=args.task, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed, brain=brain,
-                   electrodes=args.electrodes, eval_episodes=n, eval_first_seed=first,
+                   electrodes=args.electrodes, perturbation=run_module.perturbation(args), eval_episodes=n, eval_first_seed=first,
                    healthy_return=healthy, injured_return=injured,
                    oracle_return=mean, oracle_std=std, oracle_returns=list(returns),
                    oracle_recovered_fraction=(mean - injured) / deficit if deficit != 0 else None,

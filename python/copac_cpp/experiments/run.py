@@ -59,6 +59,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--electrodes", choices=("icml", "bryan"), default="icml", help="mRNN electrode preset")
     p.add_argument("--train-missing", action="store_true",
                    help="train the task's world SAC agent (train_world_sac's budget, seed 0) if none is saved")
+    p.add_argument("--perturb", nargs="*", default=[], metavar="NAME=SCALE",
+                   help="sim-to-real: gravity=SCALE and/or obs_scale=SCALE change the world of the online phase "
+                        "(M-bar and the reference lines); the world critic and M-hat keep the nominal one")
     p.add_argument("--out", required=True, help="run directory")
     return p
 
@@ -75,6 +78,7 @@ def check_args(args, method_rules: bool = True) -> None:
     if method_rules and args.task in PYTHON_TASK_IDS and args.method == "copac":
         raise ValueError(f"Q calibration runs M-hat on a C++ task; {args.task} (Gymnasium's Box2D) supports "
                          f"--method copac-no-qupdate, copac-random and inverse")
+    perturbation(args)  # a malformed --perturb fails before anything runs
     if not 0.0 <= args.lesion <= 1.0:
         raise ValueError(f"--lesion should be in [0, 1], got {args.lesion}")
     if args.episodes < 1 or args.eval_episodes < 1:
@@ -159,14 +163,34 @@ def world_critics(args):
     return brains.world_critics(args.task)
 
 
+PERTURBATIONS = {"gravity": "gravity_scale", "obs_scale": "obs_scale"}
+
+
+def perturbation(args) -> dict:
+    """--perturb NAME=SCALE ... as Task.set_perturbation's keyword arguments."""
+    out = {}
+    for item in getattr(args, "perturb", None) or []:
+        name, _, value = item.partition("=")
+        if name not in PERTURBATIONS or not value:
+            raise ValueError(f"--perturb takes NAME=SCALE with NAME in {', '.join(PERTURBATIONS)}, got {item!r}")
+        try:
+            out[PERTURBATIONS[name]] = float(value)
+        except ValueError:
+            raise ValueError(f"--perturb {name}: {value!r} is not a number") from None
+    return out
+
+
 def default_brain(args) -> str:
     """--brain, else the task's kind: the modular RNN for the MyoSuite tasks, the MLP otherwise."""
     return args.brain or ("mrnn" if args.task in MYOSUITE_TASK_IDS else "mlp")
 
 
 def coprocessor_mdp(args, brain: str, lesion: float, envelope):
-    """An M-bar of this run's injury (at `lesion`; 0 gives the healthy brain)."""
-    return make_coprocessor_mdp(args.task, brain, lesion, args.stim_dim, args.seed, args.electrodes, envelope)
+    """An M-bar of this run's injury (at `lesion`; 0 gives the healthy brain) in the run's world
+    (perturbed with --perturb)."""
+    mdp = make_coprocessor_mdp(args.task, brain, lesion, args.stim_dim, args.seed, args.electrodes, envelope)
+    mdp.task.set_perturbation(**perturbation(args))
+    return mdp
 
 
 def evaluator(task_id: str):
@@ -229,7 +253,7 @@ def run(args) -> dict:
     wall = time.perf_counter() - start
     deficit = healthy - injured
     summary = dict(task=args.task, method=args.method, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed,
-                   search=args.search, brain=brain, eval_episodes=n,
+                   search=args.search, brain=brain, eval_episodes=n, perturbation=perturbation(args),
                    eval_returns=eval_means, eval_stds=eval_stds, train_returns=train_returns,
                    healthy_return=healthy, injured_return=injured,
                    recovered_fraction=[(r - injured) / deficit if deficit != 0 else None for r in eval_means],

@@ -51,5 +51,28 @@ TEST(Pendulum, ResetIsUniformInTheGymnasiumBox) {
   }
 }
 
+TEST(Pendulum, PerturbationScalesGravityAndObservations) {
+  Pendulum nominal, heavy, scaled;
+  heavy.SetPerturbation(Perturbation{1.4, 1.0});
+  scaled.SetPerturbation(Perturbation{1.0, 0.7});
+  Vec a(3), b(3), c(3), act(1);
+  act << 0.3;
+  nominal.Reset(4, a);
+  heavy.Reset(4, b);
+  scaled.Reset(4, c);
+  EXPECT_EQ(a, b);  // gravity acts from the first step on
+  EXPECT_EQ(c, 0.7 * a);
+  nominal.Step(act, a);
+  heavy.Step(act, b);
+  scaled.Step(act, c);
+  // angular acceleration 3 g / (2 l) sin(theta) + ...: only the gravity term differs
+  EXPECT_NE(a[2], b[2]);
+  EXPECT_EQ(c, 0.7 * a);
+  heavy.SetPerturbation({});
+  EXPECT_EQ(heavy.perturbation().gravity_scale, 1.0);
+  EXPECT_THROW(heavy.SetPerturbation(Perturbation{0.0, 1.0}), std::invalid_argument);
+  EXPECT_THROW(heavy.SetPerturbation(Perturbation{1.0, std::nan("")}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace copac::sim
