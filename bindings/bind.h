@@ -1,6 +1,8 @@
 // Declarations shared by the binding files.
 #pragma once
 
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include <Eigen/Core>
@@ -15,6 +17,13 @@ using DoubleArray = pybind11::array_t<double, pybind11::array::c_style | pybind1
 inline Eigen::Map<const Eigen::VectorXd> Vector1d(const DoubleArray& a, const char* what) {
   if (a.ndim() != 1) throw pybind11::value_error(std::string(what) + " should be a 1-D array");
   return {a.data(), a.shape(0)};
+}
+
+// A float32 setting as the decimal it was written as (5e-3, not 0.004999999888), for config files.
+inline double Decimal(float value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.7g", value);
+  return std::strtod(text, nullptr);
 }
 
 void BindNn(pybind11::module_& m);

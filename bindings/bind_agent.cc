@@ -3,9 +3,6 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
-#include <cstdio>
-#include <cstdlib>
-
 #include "bind.h"
 #include "copac/cem_search.h"
 #include "copac/copac_agent.h"
@@ -13,6 +10,7 @@
 #include "copac/grid_search.h"
 #include "copac/inverse_model_policy.h"
 #include "copac/online_protocol.h"
+#include "copac/sac_stimulation_policy.h"
 #include "sim/registry.h"
 
 namespace py = pybind11;
@@ -40,13 +38,6 @@ sim::TaskSpec PythonTaskSpec(int obs_dim, const DoubleArray& act_low, const Doub
   spec.act_low.assign(low.data(), low.data() + low.size());
   spec.act_high.assign(high.data(), high.data() + high.size());
   return spec;
-}
-
-// A float32 setting as the decimal it was written as (5e-3, not 0.004999999888), for config files.
-double Decimal(float value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.7g", value);
-  return std::strtod(text, nullptr);
 }
 
 const char* SearchName(StimSearchKind kind) {
@@ -167,17 +158,21 @@ void BindAgent(py::module_& m) {
       .def(
           "observe",
           [](StimulationPolicy& self, const DoubleArray& obs, const DoubleArray& applied_stim,
-             const DoubleArray& world_action, int act_dim) {
+             const DoubleArray& world_action, double reward, const DoubleArray& next_obs, bool terminated,
+             bool truncated, int act_dim) {
             auto o = Vector1d(obs, "obs"), c = Vector1d(applied_stim, "applied_stim");
-            auto a = Vector1d(world_action, "world_action");
+            auto a = Vector1d(world_action, "world_action"), o2 = Vector1d(next_obs, "next_obs");
             CheckSize(o, self.obs_dim(), "obs");
             CheckSize(c, self.stim_dim(), "applied_stim");
             CheckSize(a, act_dim, "world_action");
+            CheckSize(o2, self.obs_dim(), "next_obs");
             py::gil_scoped_release release;
-            self.Observe(o.data(), c.data(), a.data());
+            self.Observe(Transition{o.data(), c.data(), a.data(), reward, o2.data(), terminated, truncated});
           },
-          py::arg("obs"), py::arg("applied_stim"), py::arg("world_action"), py::arg("act_dim"),
-          "one real step of an online episode (for episodes driven from Python)")
+          py::arg("obs"), py::arg("applied_stim"), py::arg("world_action"), py::arg("reward"), py::arg("next_obs"),
+          py::arg("terminated"), py::arg("truncated"), py::arg("act_dim"),
+          "one real step of an online episode (for episodes driven from Python); terminated: a true end of "
+          "the MDP, truncated: a time limit")
       .def("end_episode", [](StimulationPolicy& self) {
         py::gil_scoped_release release;
         self.EndEpisode();
@@ -257,6 +252,29 @@ void BindAgent(py::module_& m) {
         py::gil_scoped_release release;
         self.Finish();
       });
+
+  py::class_<SacStimulationPolicy, StimulationPolicy>(
+      m, "SacStimulationPolicy",
+      "the SAC coprocessor baseline: SAC acting on the stimulation box, learning from every real step")
+      .def(py::init([](int obs_dim, int stim_dim, safety::EnvelopeSettings envelope, rl::SacSettings settings) {
+             return std::make_unique<SacStimulationPolicy>(obs_dim, stim_dim, envelope, std::move(settings));
+           }),
+           py::arg("obs_dim"), py::arg("stim_dim"), py::arg("envelope"), py::arg("settings"))
+      .def("finish", [](SacStimulationPolicy&) {}, "nothing to do: SAC learns at every real step")
+      .def_property_readonly("settings", [](SacStimulationPolicy& self) { return self.sac().settings(); })
+      .def_property_readonly("amplitude", &SacStimulationPolicy::amplitude)
+      .def_property_readonly("counters", [](const SacStimulationPolicy& self) {
+        const SacStimulationCounters& c = self.counters();
+        py::dict d;
+        d["real_steps"] = c.real_steps;
+        d["updates"] = c.updates;
+        d["episodes"] = c.episodes;
+        d["critic_loss"] = c.last_update.critic_loss;
+        d["actor_loss"] = c.last_update.actor_loss;
+        d["alpha"] = c.last_update.alpha;
+        d["entropy"] = c.last_update.entropy;
+        return d;
+      }, "counts, and the last gradient step's losses, temperature and entropy");
 
   m.def(
       "run_episode",

@@ -9,6 +9,7 @@ add_library(copac_core STATIC
   copac/inverse_model_policy.cc
   copac/online_protocol.cc
   copac/q_calibration.cc
+  copac/sac_stimulation_policy.cc
   copac/stim_objective.cc
   copac/stim_search.cc
   copac/stimulated_brain.cc

@@ -53,8 +53,8 @@ void CopacAgent::Act(const double* obs, bool training, double* stim) {
   search_->Argmax(obs, model_.net(), q_[0], q_[1], stim);
 }
 
-void CopacAgent::Observe(const double* obs, const double* applied_stim, const double* world_action) {
-  model_.Add(obs, applied_stim, world_action);
+void CopacAgent::Observe(const Transition& step) {
+  model_.Add(step.obs, step.applied_stim, step.world_action);
   ++counters_.real_steps;
   if (model_.FitDue(++step_in_episode_)) {
     counters_.last_model_loss = model_.Fit().loss;

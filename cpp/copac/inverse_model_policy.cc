@@ -35,11 +35,11 @@ void InverseModelPolicy::Act(const double* obs, bool /*training*/, double* stim)
   for (int k = 0; k < stim_dim_; ++k) stim[k] = amplitude_ * stim_unit_[k];
 }
 
-void InverseModelPolicy::Observe(const double* obs, const double* applied_stim, const double* world_action) {
+void InverseModelPolicy::Observe(const Transition& step) {
   for (int j = 0; j < spec_.act_dim; ++j) {
-    unit_[j] = 2.0 * (world_action[j] - spec_.act_low[j]) / (spec_.act_high[j] - spec_.act_low[j]) - 1.0;
+    unit_[j] = 2.0 * (step.world_action[j] - spec_.act_low[j]) / (spec_.act_high[j] - spec_.act_low[j]) - 1.0;
   }
-  inverse_.Add(obs, unit_.data(), applied_stim);
+  inverse_.Add(step.obs, unit_.data(), step.applied_stim);
   if (inverse_.FitDue(++step_in_episode_)) inverse_.Fit();
 }
 

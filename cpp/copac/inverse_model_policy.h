@@ -18,7 +18,7 @@ class InverseModelPolicy : public StimulationPolicy {
                      BrainModelSettings settings, uint64_t seed);
 
   void Act(const double* obs, bool training, double* stim) override;
-  void Observe(const double* obs, const double* applied_stim, const double* world_action) override;
+  void Observe(const Transition& step) override;
   void EndEpisode() override { step_in_episode_ = 0; }
   int obs_dim() const override { return spec_.obs_dim; }
   int stim_dim() const override { return stim_dim_; }

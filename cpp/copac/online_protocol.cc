@@ -25,7 +25,10 @@ EpisodeResult RunEpisode(CoprocessorMdp& mdp, StimulationPolicy& policy, uint64_
     }
     result.episode_return += step.result.reward;
     ++result.steps;
-    if (training) policy.Observe(obs.data(), applied.data(), action.data());
+    if (training) {
+      policy.Observe(Transition{obs.data(), applied.data(), action.data(), step.result.reward, next.data(),
+                                step.result.terminated, step.result.truncated});
+    }
     if (step.result.terminated || step.result.truncated) break;
     obs.swap(next);
   }

@@ -4,15 +4,27 @@
 
 namespace copac {
 
+// One real step of an online episode, as a learner sees it. The pointers are valid only during
+// the Observe call that receives them.
+struct Transition {
+  const double* obs = nullptr;           // obs_dim: the observation the step started from
+  const double* applied_stim = nullptr;  // stim_dim: what the brain received (after the envelope)
+  const double* world_action = nullptr;  // act_dim, task units: what the brain produced
+  double reward = 0.0;
+  const double* next_obs = nullptr;      // obs_dim: the observation the step led to
+  // A true end of the MDP: no value is bootstrapped past it. A time limit is `truncated`.
+  bool terminated = false;
+  bool truncated = false;
+};
+
 class StimulationPolicy {
  public:
   virtual ~StimulationPolicy() = default;
   // Writes the stimulation for observation `obs`. `training`: a real online episode (a
   // collection policy may explore); otherwise an evaluation episode (deterministic).
   virtual void Act(const double* obs, bool training, double* stim) = 0;
-  // One real step of an online episode: the observation it started from, the stimulation the
-  // brain received (after the safety envelope) and the world action the brain produced.
-  virtual void Observe(const double* obs, const double* applied_stim, const double* world_action) = 0;
+  // After each real step of an online episode (an unstable MuJoCo step is not one).
+  virtual void Observe(const Transition& step) = 0;
   // After each online episode.
   virtual void EndEpisode() = 0;
   virtual int obs_dim() const = 0;
@@ -26,7 +38,7 @@ class ZeroStimulation : public StimulationPolicy {
   void Act(const double*, bool, double* stim) override {
     for (int k = 0; k < stim_dim_; ++k) stim[k] = 0.0;
   }
-  void Observe(const double*, const double*, const double*) override {}
+  void Observe(const Transition&) override {}
   void EndEpisode() override {}
   int obs_dim() const override { return obs_dim_; }
   int stim_dim() const override { return stim_dim_; }

@@ -25,6 +25,7 @@ copac_add_test(copac_test
   copac/copac_agent_test.cc
   copac/coprocessor_test.cc
   copac/q_calibration_test.cc
+  copac/sac_stimulation_policy_test.cc
   copac/stim_search_test.cc)
 # the agent's tests use the packaged world critics
 target_compile_definitions(copac_test PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

@@ -4,7 +4,8 @@
         --stim-dim 2 --episodes 25 --eval-episodes 10 --seed 0 --out runs/copac/pendulum
 
 Methods: ``copac`` (CopAC with Q calibration), ``copac-no-qupdate``, ``copac-random`` (random
-stimulation while collecting, argmax when evaluated) and ``inverse`` (the inverse brain model).
+stimulation while collecting, argmax when evaluated), ``inverse`` (the inverse brain model) and
+``sac`` (SAC acting directly on the stimulation, learning from every patient step).
 Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per online episode) and
 ``DIR/summary.json``. Episode 0 is the evaluation before any learning; every evaluation uses the
 same N episodes (seeds), for every method. The healthy line is the unlesioned brain without
@@ -26,9 +27,9 @@ from copac_cpp import _core, assets, brains
 from copac_cpp.coprocessor import make_coprocessor_mdp
 from copac_cpp.experiments import train_world_sac
 from copac_cpp.experiments.run_dir import RunDir, progress_bar
-from copac_cpp.tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS
+from copac_cpp.tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS, make_task
 
-METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse")
+METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse", "sac")
 PROGRESS_FIELDS = ["episode", "train_return", "eval_mean", "eval_std", "env_steps", "wall_s",
                    "envelope_events", "model_steps"]
 
@@ -68,7 +69,7 @@ def check_args(args) -> None:
         raise ValueError(f"unknown task {args.task!r}; tasks: {', '.join(copac_cpp.task_ids())}")
     if args.task in PYTHON_TASK_IDS and args.method == "copac":
         raise ValueError(f"Q calibration runs M-hat on a C++ task; {args.task} (Gymnasium's Box2D) supports "
-                         f"--method copac-no-qupdate, copac-random and inverse")
+                         f"--method copac-no-qupdate, copac-random, inverse and sac")
     if not 0.0 <= args.lesion <= 1.0:
         raise ValueError(f"--lesion should be in [0, 1], got {args.lesion}")
     if args.episodes < 1 or args.eval_episodes < 1:
@@ -96,6 +97,12 @@ def warn_if_stimulation_cannot_act(mdp) -> None:
 def make_policy(args, q1, q2, envelope, task):
     """task: the Python task object for a Python task, else None."""
     root = str(assets.model_root())
+    if args.method == "sac":
+        # SPEC 9: SB3's defaults; the replay buffer holds the whole budget when that is below 1e6
+        spec = task if task is not None else make_task(args.task)
+        settings = _core.SacSettings(buffer_size=min(1_000_000, args.episodes * spec.max_episode_steps),
+                                     seed=args.seed)
+        return _core.SacStimulationPolicy(spec.obs_dim, args.stim_dim, envelope, settings)
     if args.method == "inverse":
         actor = brains.world_actor(args.task)
         if task is not None:
@@ -121,7 +128,8 @@ def python_episode(mdp, policy, seed: int, training: bool) -> dict:
         total += reward
         steps += 1
         if training:
-            policy.observe(obs, info["applied_stimulation"], info["world_action"], act_dim)
+            policy.observe(obs, info["applied_stimulation"], info["world_action"], reward, next_obs, terminated,
+                           truncated, act_dim)
         if terminated or truncated:
             break
         obs = next_obs
