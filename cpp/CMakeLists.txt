@@ -11,6 +11,7 @@ add_library(copac_core STATIC
   copac/oracle_policy.cc
   copac/planning_oracle.cc
   copac/q_calibration.cc
+  copac/sac_stimulation_policy.cc
   copac/stim_objective.cc
   copac/stim_search.cc
   copac/stimulated_brain.cc

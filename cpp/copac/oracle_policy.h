@@ -29,7 +29,7 @@ class GreedyOraclePolicy : public StimulationPolicy {
 
   void Act(const double* obs, bool training, double* stim) override;
   // The oracle knows the brain: it learns nothing from transitions.
-  void Observe(const double*, const double*, const double*) override {}
+  void Observe(const Transition&) override {}
   void EndEpisode() override {}
   int obs_dim() const override { return search_->obs_dim(); }
   int stim_dim() const override { return search_->stim_dim(); }

@@ -35,7 +35,7 @@ class PlanningOraclePolicy : public StimulationPolicy {
                        double amplitude, PlanningOracleSettings settings);
 
   void Act(const double* obs, bool training, double* stim) override;
-  void Observe(const double*, const double*, const double*) override {}
+  void Observe(const Transition&) override {}
   void EndEpisode() override {}
   int obs_dim() const override { return planner_->spec().obs_dim; }
   int stim_dim() const override { return stim_dim_; }
