@@ -25,8 +25,115 @@ std::unique_ptr<brain::Brain> MakeMlpBrain(const sim::TaskSpec& spec, const nn::
 }
 
 std::unique_ptr<brain::Brain> MakeMrnnBrain(const sim::TaskSpec& spec, const brain::ModularRnn& rnn,
-                                            const brain::ElectrodeSettings& electrodes) {
-  return std::make_unique<brain::MrnnBrain>(rnn, spec.act_low, spec.act_high, electrodes);
+                                            brain::ElectrodeLayout electrodes) {
+  return std::make_unique<brain::MrnnBrain>(rnn, spec.act_low, spec.act_high, std::move(electrodes));
+}
+
+// --- the brain's state and one-step look-ahead, shared by CoprocessorMdp and StimulatedBrain ---
+
+sim::Vec GetBrainState(const StimulatedBrain& sb) {
+  sim::Vec state(sb.brain().state_size());
+  sb.brain().SaveState(state.data());
+  return state;
+}
+
+std::string StateLayout(const brain::Brain& b) {
+  if (auto* rnn = dynamic_cast<const brain::MrnnBrain*>(&b)) {
+    return " (x: " + std::to_string(rnn->rnn().units()) + ", r: " + std::to_string(rnn->rnn().units()) +
+           ", electrode buffer: " + std::to_string(rnn->electrodes().units()) + ")";
+  }
+  return b.state_size() == 0 ? " (the brain is stateless)" : "";
+}
+
+// a 1-D float64 array of brain state, its size checked; the brain checks the values
+Eigen::Map<const Eigen::VectorXd> BrainStateArg(const StimulatedBrain& sb, const DoubleArray& state) {
+  auto v = Vector1d(state, "brain state");
+  if (v.size() != sb.brain().state_size()) {
+    throw py::value_error("brain state should have " + std::to_string(sb.brain().state_size()) + " entries" +
+                          StateLayout(sb.brain()) + ", got " + std::to_string(v.size()));
+  }
+  return v;
+}
+
+void SetBrainState(StimulatedBrain& sb, const DoubleArray& state) {
+  sb.brain().RestoreState(BrainStateArg(sb, state).data());  // std::invalid_argument -> ValueError
+}
+
+sim::Vec BrainActFrom(StimulatedBrain& sb, const DoubleArray& state, const DoubleArray& obs, const DoubleArray& stim) {
+  auto s = BrainStateArg(sb, state);
+  sb.brain().CheckState(s.data());
+  auto o = Vector1d(obs, "obs");
+  auto c = Vector1d(stim, "stimulation");
+  if (o.size() != sb.brain().obs_dim()) {
+    throw py::value_error("obs.size should be " + std::to_string(sb.brain().obs_dim()) + ", got " +
+                          std::to_string(o.size()));
+  }
+  if (!o.allFinite()) throw py::value_error("obs should be finite");
+  if (c.size() != sb.stim_dim()) {
+    throw py::value_error("stimulation.size should be " + std::to_string(sb.stim_dim()) + ", got " +
+                          std::to_string(c.size()));
+  }
+  sim::Vec applied(sb.stim_dim()), action(sb.brain().act_dim());
+  sb.ActFrom(s.data(), o.data(), c.data(), applied.data(), action.data());
+  return action;
+}
+
+sim::Vec GetEnvelopeState(const StimulatedBrain& sb) {
+  sim::Vec state(sb.envelope().state_size());
+  sb.envelope().SaveState(state.data());
+  return state;
+}
+
+void SetEnvelopeState(StimulatedBrain& sb, const DoubleArray& state) {
+  auto v = Vector1d(state, "envelope state");
+  if (v.size() != sb.envelope().state_size()) {
+    throw py::value_error("envelope state should have " + std::to_string(sb.envelope().state_size()) +
+                          " entries (previous stimulation: " + std::to_string(sb.stim_dim()) +
+                          ", charge used: 1), got " + std::to_string(v.size()));
+  }
+  sb.envelope().RestoreState(v.data());
+}
+
+sim::Vec RecordedActivity(const StimulatedBrain& sb) {
+  auto* rnn = dynamic_cast<const brain::MrnnBrain*>(&sb.brain());
+  if (rnn == nullptr) throw py::value_error("recorded activity needs a modular RNN brain (electrodes on M1)");
+  sim::Vec out(rnn->stim_dim());
+  rnn->RecordedActivity(out.data());
+  return out;
+}
+
+constexpr const char* kGetBrainStateDoc =
+    "the brain's state as float64 (state_size entries): for a modular RNN [x (300), r (300), the "
+    "electrodes' carried-over current (100)]; empty for a stateless MLP brain. The safety "
+    "envelope's state is separate (get_envelope_state).";
+constexpr const char* kSetBrainStateDoc =
+    "makes `state` (from get_brain_state) the brain's state; ValueError for a wrong size, a non-finite "
+    "entry, a rate outside [0, 1] or activity on a silenced unit (the brain is then unchanged)";
+constexpr const char* kActFromDoc =
+    "-> the world action f(obs, stimulation) from brain `state`, without changing the brain or the "
+    "envelope; the stimulation passes the envelope as it stands now (its preview, not advanced)";
+constexpr const char* kEnvelopeStateDoc = "[previous stimulation (stim_dim), charge used this episode]";
+constexpr const char* kRecordedDoc =
+    "what each electrode records: the electrode-weighted M1 rates sum_i W[i, k] r[i] (stim_dim values); "
+    "modular RNN brains only";
+
+template <typename Class, typename Get>
+void BindBrainStateApi(Class& cls, Get get) {
+  cls.def_property_readonly("brain_state_size", [get](typename Class::type& self) { return get(self).brain().state_size(); })
+      .def("get_brain_state", [get](typename Class::type& self) { return GetBrainState(get(self)); }, kGetBrainStateDoc)
+      .def("set_brain_state", [get](typename Class::type& self, const DoubleArray& state) { SetBrainState(get(self), state); },
+           py::arg("state"), kSetBrainStateDoc)
+      .def("brain_act_from",
+           [get](typename Class::type& self, const DoubleArray& state, const DoubleArray& obs, const DoubleArray& stim) {
+             return BrainActFrom(get(self), state, obs, stim);
+           },
+           py::arg("state"), py::arg("obs"), py::arg("stimulation"), kActFromDoc)
+      .def("get_envelope_state", [get](typename Class::type& self) { return GetEnvelopeState(get(self)); },
+           kEnvelopeStateDoc)
+      .def("set_envelope_state",
+           [get](typename Class::type& self, const DoubleArray& state) { SetEnvelopeState(get(self), state); },
+           py::arg("state"), kEnvelopeStateDoc)
+      .def("recorded_activity", [get](typename Class::type& self) { return RecordedActivity(get(self)); }, kRecordedDoc);
 }
 
 py::tuple StepTuple(const CoprocessorStep& s, sim::Vec obs, sim::Vec action, sim::Vec applied, long events) {
@@ -55,6 +162,12 @@ py::dict BrainState(const brain::Brain& b) {
     d["state"] = Eigen::VectorXf(rnn->state());
     d["rates"] = Eigen::VectorXf(rnn->rates());
     d["current"] = Eigen::VectorXf(rnn->current());
+    d["electrode_buffer"] = Eigen::VectorXf(rnn->electrodes().buffer());
+    d["electrode_gain"] = rnn->electrodes().layout().gain;
+    d["electrode_decay"] = rnn->electrodes().layout().decay;
+    sim::Vec recorded(rnn->stim_dim());
+    rnn->RecordedActivity(recorded.data());
+    d["recorded_activity"] = recorded;
   }
   return d;
 }
@@ -84,6 +197,39 @@ void BindCopac(py::module_& m) {
       .def_readonly("count", &brain::ElectrodeSettings::count)
       .def_readonly("sigma", &brain::ElectrodeSettings::sigma)
       .def_readonly("decay", &brain::ElectrodeSettings::decay);
+
+  py::class_<brain::ElectrodeLayout>(
+      m, "ElectrodeLayout",
+      "K electrodes on the M1 line as data: weights (units x K, each column summing to 1) and the "
+      "temporal kernel buffer += gain * W c; s = buffer; buffer *= (1 - decay).")
+      .def(py::init([](const FloatArray& weights, double gain, double decay) {
+             if (weights.ndim() != 2) throw py::value_error("electrode weights should be a 2-D (units, K) array");
+             nn::Matrix w = Eigen::Map<const nn::Matrix>(weights.data(), weights.shape(0), weights.shape(1));
+             return brain::WeightLayout(std::move(w), gain, decay);
+           }),
+           py::arg("weights"), py::arg("gain") = 1.0, py::arg("decay") = 1.0,
+           "weights (units, K), non-negative; each column is scaled to sum 1")
+      .def_static("gaussian", &brain::GaussianLayout, py::arg("n_units"), py::arg("centres"), py::arg("sigma"),
+                  py::arg("gain") = 1.0, py::arg("decay") = 1.0,
+                  "Gaussian electrodes at `centres` (unit coordinates) of width sigma, normalised")
+      .def_static("from_units", &brain::UnitListLayout, py::arg("n_units"), py::arg("units"), py::arg("gain") = 1.0,
+                  py::arg("decay") = 1.0, "electrode k drives the units units[k] with equal weight")
+      .def_static("even", &brain::EvenLayout, py::arg("n_units"), py::arg("settings"),
+                  "the evenly spaced layout of ElectrodeSettings (centres k n / (K + 1))")
+      .def_static("preset",
+                  [](const std::string& name, int stim_dim, int n_units) {
+                    return brain::EvenLayout(n_units, brain::ElectrodePreset(name, stim_dim));
+                  },
+                  py::arg("name"), py::arg("stim_dim"), py::arg("n_units") = 100, "'icml' or 'bryan' (SPEC 3.2)")
+      .def_property_readonly("weights", [](const brain::ElectrodeLayout& l) { return nn::Matrix(l.weights); })
+      .def_readonly("gain", &brain::ElectrodeLayout::gain)
+      .def_readonly("decay", &brain::ElectrodeLayout::decay)
+      .def_property_readonly("count", &brain::ElectrodeLayout::count)
+      .def_property_readonly("units", &brain::ElectrodeLayout::units)
+      .def("__repr__", [](const brain::ElectrodeLayout& l) {
+        return "ElectrodeLayout(" + std::to_string(l.count()) + " electrodes on " + std::to_string(l.units()) +
+               " units, gain " + std::to_string(l.gain) + ", decay " + std::to_string(l.decay) + ")";
+      });
 
   py::class_<brain::ModularRnn>(m, "ModularRnn", "The modular RNN of Michaels et al. 2020 (M1, F5, AIP).")
       .def(py::init([](int obs_dim, int act_dim, int units_per_module, std::vector<int> head_hidden,
@@ -134,7 +280,10 @@ void BindCopac(py::module_& m) {
       .def("save", &brain::ModularRnn::Save, py::arg("path"))
       .def_static("load", &brain::ModularRnn::Load, py::arg("path"));
 
-  py::class_<CoprocessorMdp>(m, "CoprocessorMdp", "M-bar: a C++ task driven through a brain by stimulation.")
+  // dynamic_attr: Python keeps what it knows about the M-bar on it (the electrode placement)
+  py::class_<CoprocessorMdp> mdp(m, "CoprocessorMdp", py::dynamic_attr(),
+                                 "M-bar: a C++ task driven through a brain by stimulation.");
+  mdp
       .def_static("with_mlp_brain",
                   [](const std::string& task_id, const std::string& model_root, const nn::Mlp& actor, double lesion,
                      uint64_t injury_seed, int stim_dim, uint64_t stim_seed, safety::EnvelopeSettings envelope) {
@@ -146,9 +295,18 @@ void BindCopac(py::module_& m) {
                   py::arg("injury_seed"), py::arg("stim_dim"), py::arg("stim_seed"), py::arg("envelope"))
       .def_static("with_mrnn_brain",
                   [](const std::string& task_id, const std::string& model_root, const brain::ModularRnn& rnn,
+                     brain::ElectrodeLayout electrodes, safety::EnvelopeSettings envelope) {
+                    auto task = sim::MakeTask(task_id, model_root);
+                    auto b = MakeMrnnBrain(task->spec(), rnn, std::move(electrodes));
+                    return std::make_unique<CoprocessorMdp>(std::move(task), std::move(b), envelope);
+                  },
+                  py::arg("task_id"), py::arg("model_root"), py::arg("rnn"), py::arg("electrodes"),
+                  py::arg("envelope"))
+      .def_static("with_mrnn_brain",
+                  [](const std::string& task_id, const std::string& model_root, const brain::ModularRnn& rnn,
                      brain::ElectrodeSettings electrodes, safety::EnvelopeSettings envelope) {
                     auto task = sim::MakeTask(task_id, model_root);
-                    auto b = MakeMrnnBrain(task->spec(), rnn, electrodes);
+                    auto b = MakeMrnnBrain(task->spec(), rnn, brain::EvenLayout(rnn.units_per_module(), electrodes));
                     return std::make_unique<CoprocessorMdp>(std::move(task), std::move(b), envelope);
                   },
                   py::arg("task_id"), py::arg("model_root"), py::arg("rnn"), py::arg("electrodes"),
@@ -173,8 +331,11 @@ void BindCopac(py::module_& m) {
       .def_property_readonly("envelope_events", &CoprocessorMdp::envelope_events)
       .def("brain_state", [](CoprocessorMdp& self) { return BrainState(self.brain().brain()); },
            "the brain's inspection arrays (lesion mask, stimulated units or electrodes, RNN state and rates)");
+  BindBrainStateApi(mdp, [](CoprocessorMdp& self) -> StimulatedBrain& { return self.brain(); });
 
-  py::class_<StimulatedBrain>(m, "StimulatedBrain", "A brain behind its envelope, for Python tasks (LunarLander).")
+  py::class_<StimulatedBrain> stimulated(m, "StimulatedBrain",
+                                         "A brain behind its envelope, for Python tasks (LunarLander).");
+  stimulated
       .def_static("with_mlp_brain",
                   [](const nn::Mlp& actor, const DoubleArray& low, const DoubleArray& high, double lesion,
                      uint64_t injury_seed, int stim_dim, uint64_t stim_seed, safety::EnvelopeSettings envelope) {
@@ -187,6 +348,17 @@ void BindCopac(py::module_& m) {
                   },
                   py::arg("actor"), py::arg("act_low"), py::arg("act_high"), py::arg("lesion"), py::arg("injury_seed"),
                   py::arg("stim_dim"), py::arg("stim_seed"), py::arg("envelope"))
+      .def_static("with_mrnn_brain",
+                  [](const brain::ModularRnn& rnn, const DoubleArray& low, const DoubleArray& high,
+                     brain::ElectrodeLayout electrodes, safety::EnvelopeSettings envelope) {
+                    auto l = Vector1d(low, "act_low"), h = Vector1d(high, "act_high");
+                    auto b = std::make_unique<brain::MrnnBrain>(
+                        rnn, std::vector<double>(l.data(), l.data() + l.size()),
+                        std::vector<double>(h.data(), h.data() + h.size()), std::move(electrodes));
+                    return std::make_unique<StimulatedBrain>(std::move(b), envelope);
+                  },
+                  py::arg("rnn"), py::arg("act_low"), py::arg("act_high"), py::arg("electrodes"), py::arg("envelope"),
+                  "a modular RNN brain without a task (for oracles and tests): act(obs, stimulation) steps it")
       .def("reset", &StimulatedBrain::Reset, py::arg("seed"))
       .def("act",
            [](StimulatedBrain& self, const DoubleArray& obs, const DoubleArray& stim) {
@@ -201,6 +373,7 @@ void BindCopac(py::module_& m) {
            py::arg("obs"), py::arg("stimulation"), "-> (world action, applied stimulation, envelope changed it)")
       .def_property_readonly("stim_dim", &StimulatedBrain::stim_dim)
       .def("brain_state", [](StimulatedBrain& self) { return BrainState(self.brain()); });
+  BindBrainStateApi(stimulated, [](StimulatedBrain& self) -> StimulatedBrain& { return self; });
 
   py::class_<BrainModel>(m, "BrainModel", "f-hat: (obs, stim) -> world action in [-1, 1], fitted as SPEC 5 says.")
       .def(py::init([](int obs_dim, int stim_dim, const DoubleArray& low, const DoubleArray& high, uint64_t seed) {

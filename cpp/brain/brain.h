@@ -21,6 +21,23 @@ class Brain {
   // action (act_dim) in [act_low, act_high] from obs (obs_dim) and stim (stim_dim). No allocation.
   virtual void Act(const double* obs, const double* stim, double* action) = 0;
 
+  // --- the brain's state, for clones and one-step look-ahead (oracles, tests) ---------------
+  // Everything besides obs and stim that the next Act depends on (a recurrent brain's activity,
+  // its electrodes' carried-over current), as state_size() doubles; 0 for a stateless brain.
+  // The safety envelope's state (slew, charge) is not the brain's: StimEnvelope keeps its own.
+  virtual int state_size() const = 0;
+  // Writes the state to `state` (state_size() doubles). No allocation.
+  virtual void SaveState(double* state) const = 0;
+  // Makes `state` (from SaveState, or edited) the brain's state. Throws std::invalid_argument,
+  // leaving the brain as it was, if an entry is one the brain cannot be in (not finite, activity
+  // on a silenced unit). No allocation unless it throws.
+  virtual void RestoreState(const double* state) = 0;
+  // Throws std::invalid_argument naming the entry if RestoreState would reject `state`.
+  virtual void CheckState(const double* state) const = 0;
+  // Writes the action Act(obs, stim) would write after RestoreState(state), without changing the
+  // brain's state; `state` is not validated (use RestoreState for untrusted input). No allocation.
+  virtual void ActFrom(const double* state, const double* obs, const double* stim, double* action) = 0;
+
   const std::vector<double>& act_low() const { return act_low_; }
   const std::vector<double>& act_high() const { return act_high_; }
 

@@ -4,6 +4,23 @@
 #include <stdexcept>
 
 namespace copac::brain {
+namespace {
+
+void CheckKernel(double gain, double decay) {
+  if (!(gain > 0) || !std::isfinite(gain)) {
+    throw std::invalid_argument("ElectrodeLayout.gain should be positive and finite, got " + std::to_string(gain));
+  }
+  if (!(decay > 0 && decay <= 1)) {
+    throw std::invalid_argument("ElectrodeLayout.decay should be in (0, 1], got " + std::to_string(decay));
+  }
+}
+
+void CheckShape(int n_units, int count) {
+  if (n_units < 1) throw std::invalid_argument("an electrode layout needs n_units >= 1, got " + std::to_string(n_units));
+  if (count < 1) throw std::invalid_argument("an electrode layout needs >= 1 electrode, got " + std::to_string(count));
+}
+
+}  // namespace
 
 void ElectrodeSettings::Validate() const {
   if (count < 1) throw std::invalid_argument("ElectrodeSettings.count should be >= 1, got " + std::to_string(count));
@@ -27,43 +44,138 @@ ElectrodeSettings ElectrodePreset(const std::string& name, int stim_dim) {
   throw std::invalid_argument("unknown electrode preset '" + name + "' (expected icml or bryan)");
 }
 
-Electrodes::Electrodes(int n_units, ElectrodeSettings settings) : settings_(settings) {
-  settings_.Validate();
-  const int k_count = settings_.count;
-  if (n_units < k_count) {
-    throw std::invalid_argument("cannot place " + std::to_string(k_count) + " electrodes on " +
-                                std::to_string(n_units) + " units");
+void ElectrodeLayout::Validate() const {
+  CheckShape(units(), count());
+  CheckKernel(gain, decay);
+  for (int k = 0; k < count(); ++k) {
+    for (int i = 0; i < units(); ++i) {
+      const float w = weights(i, k);
+      if (!std::isfinite(w) || w < 0) {
+        throw std::invalid_argument("ElectrodeLayout.weights[unit " + std::to_string(i) + ", electrode " +
+                                    std::to_string(k) + "] should be finite and >= 0, got " + std::to_string(w));
+      }
+    }
+    const double total = weights.col(k).cast<double>().sum();
+    if (std::abs(total - 1.0) > 1e-4) {
+      throw std::invalid_argument("ElectrodeLayout.weights of electrode " + std::to_string(k) +
+                                  " should sum to 1, got " + std::to_string(total));
+    }
   }
-  weights_.resize(n_units, k_count);
+}
+
+ElectrodeLayout GaussianLayout(int n_units, const std::vector<double>& centres, double sigma, double gain,
+                               double decay) {
+  const int k_count = static_cast<int>(centres.size());
+  CheckShape(n_units, k_count);
+  CheckKernel(gain, decay);
+  if (!(sigma > 0) || !std::isfinite(sigma)) {
+    throw std::invalid_argument("the electrodes' width sigma should be positive and finite, got " +
+                                std::to_string(sigma));
+  }
+  ElectrodeLayout layout;
+  layout.gain = gain;
+  layout.decay = decay;
+  layout.weights.resize(n_units, k_count);
   for (int k = 0; k < k_count; ++k) {
-    // centres c_k = k * n / (K + 1), k = 1..K; weights phi((i - c_k) / sigma), normalised
-    const double centre = (k + 1) * static_cast<double>(n_units) / (k_count + 1);
+    const double centre = centres[k];
+    if (!(centre >= 0 && centre <= n_units - 1)) {
+      throw std::invalid_argument("electrode " + std::to_string(k) + "'s centre should be in [0, " +
+                                  std::to_string(n_units - 1) + "], got " + std::to_string(centre));
+    }
     double total = 0.0;
     for (int i = 0; i < n_units; ++i) {
-      const double z = (i - centre) / settings_.sigma;
+      const double z = (i - centre) / sigma;
       const double w = std::exp(-0.5 * z * z);
-      weights_(i, k) = static_cast<float>(w);
+      layout.weights(i, k) = static_cast<float>(w);
       total += w;
     }
     if (!(total > 0)) {
       // so narrow that every weight underflowed: the electrode drives its nearest unit
-      weights_.col(k).setZero();
-      weights_(static_cast<int>(std::lround(centre)), k) = 1.0f;
+      layout.weights.col(k).setZero();
+      layout.weights(static_cast<int>(std::lround(centre)), k) = 1.0f;
     } else {
-      weights_.col(k) /= static_cast<float>(total);
+      layout.weights.col(k) /= static_cast<float>(total);
     }
   }
-  buffer_ = Eigen::VectorXf::Zero(n_units);
-  stim_ = Eigen::VectorXf::Zero(k_count);
+  return layout;
+}
+
+ElectrodeLayout EvenLayout(int n_units, const ElectrodeSettings& settings) {
+  settings.Validate();
+  const int k_count = settings.count;
+  if (n_units < k_count) {
+    throw std::invalid_argument("cannot place " + std::to_string(k_count) + " electrodes on " +
+                                std::to_string(n_units) + " units");
+  }
+  std::vector<double> centres(k_count);
+  for (int k = 0; k < k_count; ++k) centres[k] = (k + 1) * static_cast<double>(n_units) / (k_count + 1);
+  return GaussianLayout(n_units, centres, settings.sigma, 1.0, settings.decay);
+}
+
+ElectrodeLayout UnitListLayout(int n_units, const std::vector<std::vector<int>>& units, double gain, double decay) {
+  const int k_count = static_cast<int>(units.size());
+  CheckShape(n_units, k_count);
+  CheckKernel(gain, decay);
+  ElectrodeLayout layout;
+  layout.gain = gain;
+  layout.decay = decay;
+  layout.weights = nn::Matrix::Zero(n_units, k_count);
+  for (int k = 0; k < k_count; ++k) {
+    if (units[k].empty()) throw std::invalid_argument("electrode " + std::to_string(k) + " has no units");
+    for (int i : units[k]) {
+      if (i < 0 || i >= n_units) {
+        throw std::invalid_argument("electrode " + std::to_string(k) + "'s unit should be in [0, " +
+                                    std::to_string(n_units) + "), got " + std::to_string(i));
+      }
+      if (layout.weights(i, k) != 0.0f) {
+        throw std::invalid_argument("electrode " + std::to_string(k) + " lists unit " + std::to_string(i) + " twice");
+      }
+      layout.weights(i, k) = 1.0f / static_cast<float>(units[k].size());
+    }
+  }
+  return layout;
+}
+
+ElectrodeLayout WeightLayout(nn::Matrix weights, double gain, double decay) {
+  CheckShape(static_cast<int>(weights.rows()), static_cast<int>(weights.cols()));
+  ElectrodeLayout layout;
+  layout.gain = gain;
+  layout.decay = decay;
+  for (int k = 0; k < weights.cols(); ++k) {
+    double total = 0.0;
+    for (int i = 0; i < weights.rows(); ++i) {
+      const float w = weights(i, k);
+      if (!std::isfinite(w) || w < 0) {
+        throw std::invalid_argument("electrode weights[unit " + std::to_string(i) + ", electrode " +
+                                    std::to_string(k) + "] should be finite and >= 0, got " + std::to_string(w));
+      }
+      total += w;
+    }
+    if (!(total > 0)) throw std::invalid_argument("electrode " + std::to_string(k) + " has no weight on any unit");
+    weights.col(k) /= static_cast<float>(total);
+  }
+  layout.weights = std::move(weights);
+  layout.Validate();
+  return layout;
+}
+
+Electrodes::Electrodes(int n_units, ElectrodeSettings settings) : Electrodes(EvenLayout(n_units, settings)) {}
+
+Electrodes::Electrodes(ElectrodeLayout layout) : layout_(std::move(layout)) {
+  layout_.Validate();
+  buffer_ = Eigen::VectorXf::Zero(layout_.units());
+  stim_ = Eigen::VectorXf::Zero(layout_.count());
 }
 
 void Electrodes::Reset() { buffer_.setZero(); }
 
-void Electrodes::Step(const double* stim, Eigen::Ref<Eigen::VectorXf> current) {
-  for (int k = 0; k < settings_.count; ++k) stim_[k] = static_cast<float>(stim[k]);
-  buffer_.noalias() += weights_ * stim_;
-  current = buffer_;
-  buffer_ *= static_cast<float>(1.0 - settings_.decay);
+void Electrodes::Step(const double* stim, Eigen::Ref<Eigen::VectorXf> current) { StepOn(stim, buffer_, current); }
+
+void Electrodes::StepOn(const double* stim, Eigen::Ref<Eigen::VectorXf> buffer, Eigen::Ref<Eigen::VectorXf> current) {
+  for (int k = 0; k < layout_.count(); ++k) stim_[k] = static_cast<float>(layout_.gain * stim[k]);
+  buffer.noalias() += layout_.weights * stim_;
+  current = buffer;
+  buffer *= static_cast<float>(1.0 - layout_.decay);
 }
 
 }  // namespace copac::brain

@@ -29,6 +29,14 @@ class MlpBrain : public Brain {
   int stim_dim() const override { return static_cast<int>(stim_units_.size()); }
   void Reset(uint64_t) override {}
   void Act(const double* obs, const double* stim, double* action) override;
+  // stateless: an action depends on obs and stim only
+  int state_size() const override { return 0; }
+  void SaveState(double*) const override {}
+  void RestoreState(const double*) override {}
+  void CheckState(const double*) const override {}
+  void ActFrom(const double*, const double* obs, const double* stim, double* action) override {
+    Act(obs, stim, action);
+  }
 
   // The hidden-2 units that receive stimulation, sorted.
   const std::vector<int>& stim_units() const { return stim_units_; }

@@ -1,5 +1,7 @@
 // The modular RNN brain of the MyoSuite tasks: a (possibly lesioned) ModularRnn stimulated
-// through electrodes on its M1 units, acting once per environment step.
+// through electrodes on its M1 units, acting once per environment step. The same electrodes
+// record: RecordedActivity is the electrode-weighted M1 rates (an extension of the paper, which
+// only stimulates).
 #pragma once
 
 #include "brain/brain.h"
@@ -10,7 +12,10 @@ namespace copac::brain {
 
 class MrnnBrain : public Brain {
  public:
-  // Copies `rnn` (lesion it before or through rnn()); electrodes lie on its M1 units.
+  // Copies `rnn` (lesion it before or through rnn()); electrodes lie on its M1 units (the
+  // layout's units must equal rnn.units_per_module()).
+  MrnnBrain(const ModularRnn& rnn, std::vector<double> act_low, std::vector<double> act_high,
+            ElectrodeLayout electrodes);
   MrnnBrain(const ModularRnn& rnn, std::vector<double> act_low, std::vector<double> act_high,
             ElectrodeSettings electrodes);
 
@@ -20,6 +25,18 @@ class MrnnBrain : public Brain {
   void Reset(uint64_t seed) override;
   void Act(const double* obs, const double* stim, double* action) override;
 
+  // State: [x (units), r (units), the electrodes' buffer (units_per_module)]. The last current
+  // (current()) is inspection only: the next step does not read it.
+  int state_size() const override { return 2 * rnn_.units() + electrodes_.units(); }
+  void SaveState(double* state) const override;
+  void RestoreState(const double* state) override;
+  // Rejects non-finite entries, rates outside [0, 1] and activity on silenced units.
+  void CheckState(const double* state) const override;
+  void ActFrom(const double* state, const double* obs, const double* stim, double* action) override;
+
+  // What electrode k records: sum_i W(i, k) r_M1(i), the weighted M1 rates at its site (K values).
+  void RecordedActivity(double* out) const;
+
   ModularRnn& rnn() { return rnn_; }
   const ModularRnn& rnn() const { return rnn_; }
   const Electrodes& electrodes() const { return electrodes_; }
@@ -28,10 +45,15 @@ class MrnnBrain : public Brain {
   const Eigen::VectorXf& current() const { return s_; } // the last stimulation current into M1
 
  private:
+  void ActOn(Eigen::Ref<Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> r, Eigen::Ref<Eigen::VectorXf> buffer,
+             Eigen::Ref<Eigen::VectorXf> current, const double* obs, const double* stim, double* action);
+
   ModularRnn rnn_;
   Electrodes electrodes_;
   Eigen::VectorXf x_, r_, s_;
   std::vector<double> unit_action_;
+  // ActFrom's copies of a state
+  Eigen::VectorXf x_from_, r_from_, buffer_from_, s_from_;
 };
 
 }  // namespace copac::brain

@@ -31,39 +31,73 @@ void StimEnvelope::Reset() {
   charge_used_ = 0.0;
 }
 
-EnvelopeReport StimEnvelope::Apply(const double* in, double* out) {
+EnvelopeReport StimEnvelope::Compute(const double* in, double* out, double* charge_spent) const {
   EnvelopeReport report;
+  *charge_spent = 0.0;
   for (int k = 0; k < dim_; ++k) report.non_finite |= !std::isfinite(in[k]);
   if (report.non_finite) {
     // the whole vector is untrustworthy: stimulate nothing this step
     for (int k = 0; k < dim_; ++k) out[k] = 0.0;
     report.changed = true;
-  } else {
-    const double amp = settings_.amplitude, slew = settings_.max_slew;
-    for (int k = 0; k < dim_; ++k) {
-      double c = std::clamp(in[k], -amp, amp);
-      if (slew > 0) c = std::clamp(c, previous_[k] - slew, previous_[k] + slew);
-      report.changed |= c != in[k];
-      out[k] = c;
-    }
-    if (settings_.charge_budget > 0) {
-      double charge = 0.0;
-      for (int k = 0; k < dim_; ++k) charge += std::abs(out[k]);
-      const double left = std::max(0.0, settings_.charge_budget - charge_used_);
-      if (charge > left) {
-        // scale down to what the budget has left (zero once it is spent)
-        const double scale = charge > 0 ? left / charge : 0.0;
-        for (int k = 0; k < dim_; ++k) out[k] *= scale;
-        charge = left;
-        report.changed = true;
-      }
-      charge_used_ += charge;
-    }
+    return report;
   }
+  const double amp = settings_.amplitude, slew = settings_.max_slew;
+  for (int k = 0; k < dim_; ++k) {
+    double c = std::clamp(in[k], -amp, amp);
+    if (slew > 0) c = std::clamp(c, previous_[k] - slew, previous_[k] + slew);
+    report.changed |= c != in[k];
+    out[k] = c;
+  }
+  if (settings_.charge_budget > 0) {
+    double charge = 0.0;
+    for (int k = 0; k < dim_; ++k) charge += std::abs(out[k]);
+    const double left = std::max(0.0, settings_.charge_budget - charge_used_);
+    if (charge > left) {
+      // scale down to what the budget has left (zero once it is spent)
+      const double scale = charge > 0 ? left / charge : 0.0;
+      for (int k = 0; k < dim_; ++k) out[k] *= scale;
+      charge = left;
+      report.changed = true;
+    }
+    *charge_spent = charge;
+  }
+  return report;
+}
+
+EnvelopeReport StimEnvelope::Apply(const double* in, double* out) {
+  double charge = 0.0;
+  const EnvelopeReport report = Compute(in, out, &charge);
+  charge_used_ += charge;
   for (int k = 0; k < dim_; ++k) previous_[k] = out[k];
   if (report.changed) ++events_;
   if (report.non_finite) ++non_finite_events_;
   return report;
+}
+
+EnvelopeReport StimEnvelope::Preview(const double* in, double* out) const {
+  double charge = 0.0;
+  return Compute(in, out, &charge);
+}
+
+void StimEnvelope::SaveState(double* state) const {
+  for (int k = 0; k < dim_; ++k) state[k] = previous_[k];
+  state[dim_] = charge_used_;
+}
+
+void StimEnvelope::RestoreState(const double* state) {
+  for (int k = 0; k < dim_; ++k) {
+    if (!(std::abs(state[k]) <= settings_.amplitude)) {
+      throw std::invalid_argument("envelope state: previous stimulation[" + std::to_string(k) +
+                                  "] should be finite with |c| <= " + std::to_string(settings_.amplitude) +
+                                  ", got " + std::to_string(state[k]));
+    }
+  }
+  if (!(std::isfinite(state[dim_]) && state[dim_] >= 0)) {
+    throw std::invalid_argument("envelope state: charge used should be finite and >= 0, got " +
+                                std::to_string(state[dim_]));
+  }
+  for (int k = 0; k < dim_; ++k) previous_[k] = state[k];
+  charge_used_ = state[dim_];
 }
 
 }  // namespace copac::safety

@@ -31,6 +31,16 @@ class StimEnvelope {
   void Reset();
   // Writes the safe version of `in` (dim entries) to `out` (may alias `in`). No allocation.
   EnvelopeReport Apply(const double* in, double* out);
+  // What Apply(in, out) would write now, without advancing the envelope (its previous
+  // stimulation, charge used and counters stay as they are). No allocation.
+  EnvelopeReport Preview(const double* in, double* out) const;
+
+  // The state Apply depends on: [previous stimulation (dim), charge used this episode].
+  int state_size() const { return dim_ + 1; }
+  void SaveState(double* state) const;
+  // Throws std::invalid_argument (leaving the envelope as it was) for a non-finite entry, a
+  // previous stimulation outside the amplitude box or a negative charge.
+  void RestoreState(const double* state);
 
   int dim() const { return dim_; }
   const EnvelopeSettings& settings() const { return settings_; }
@@ -40,6 +50,9 @@ class StimEnvelope {
   double charge_used() const { return charge_used_; }
 
  private:
+  // out = the safe stimulation; *charge = the charge it spends. Changes nothing.
+  EnvelopeReport Compute(const double* in, double* out, double* charge) const;
+
   int dim_;
   EnvelopeSettings settings_;
   std::vector<double> previous_;

@@ -6,10 +6,11 @@ live in the extension ``copac_cpp._core``.
 """
 
 from . import _core
-from ._core import (Adam, BrainModel, CemSearch, CopacAgent, CopacSettings, CoprocessorMdp, ElectrodeSettings,
-                    EnvelopeSettings, GradientSearch, GridSearch, InverseModelPolicy, Mlp, ModelFileNotFound, ModelMdp,
-                    ModularRnn, MujocoError, Sac, SacSettings, SacTrainer, StimSearch, StimulatedBrain,
-                    StimulationPolicy, Task, ZeroStimulation, evaluate, run_episode)
+from . import electrodes
+from ._core import (Adam, BrainModel, CemSearch, CopacAgent, CopacSettings, CoprocessorMdp, ElectrodeLayout,
+                    ElectrodeSettings, EnvelopeSettings, GradientSearch, GridSearch, InverseModelPolicy, Mlp,
+                    ModelFileNotFound, ModelMdp, ModularRnn, MujocoError, Sac, SacSettings, SacTrainer, StimSearch,
+                    StimulatedBrain, StimulationPolicy, Task, ZeroStimulation, evaluate, run_episode)
 from .coprocessor import CoprocessorEnv, coprocessor_env, model_env
 from .envs import TaskEnv, register_envs
 from .tasks import GymnasiumTask, make_task, task_ids
@@ -18,8 +19,8 @@ register_envs()
 
 __all__ = [
     "Adam", "BrainModel", "CemSearch", "CopacAgent", "CopacSettings", "CoprocessorEnv", "CoprocessorMdp",
-    "ElectrodeSettings", "EnvelopeSettings", "GradientSearch", "GridSearch", "GymnasiumTask", "InverseModelPolicy",
-    "Mlp", "ModelFileNotFound", "ModelMdp", "ModularRnn", "MujocoError", "Sac", "SacSettings", "SacTrainer",
+    "ElectrodeLayout", "ElectrodeSettings", "EnvelopeSettings", "GradientSearch", "GridSearch", "GymnasiumTask",
+    "InverseModelPolicy", "Mlp", "ModelFileNotFound", "ModelMdp", "ModularRnn", "MujocoError", "Sac", "SacSettings", "SacTrainer",
     "StimSearch", "StimulatedBrain", "StimulationPolicy", "Task", "TaskEnv", "ZeroStimulation", "coprocessor_env",
-    "evaluate", "make_task", "model_env", "register_envs", "run_episode", "task_ids", "_core",
+    "evaluate", "make_task", "model_env", "register_envs", "run_episode", "task_ids", "_core", "electrodes",
 ]

@@ -16,6 +16,7 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _core, assets, brains
+from . import electrodes as electrode_placements
 from .envs import SteppedEnv, task_observation_space
 from .tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS, make_task
 
@@ -50,15 +51,89 @@ class _PythonCoprocessorMdp:
     def brain_state(self):
         return self._brain.brain_state()
 
+    # the brain's state (see make_coprocessor_mdp); the task's state is the task's own
+    @property
+    def brain_state_size(self):
+        return self._brain.brain_state_size
+
+    def get_brain_state(self):
+        return self._brain.get_brain_state()
+
+    def set_brain_state(self, state):
+        self._brain.set_brain_state(state)
+
+    def brain_act_from(self, state, obs, stimulation):
+        return self._brain.brain_act_from(state, obs, stimulation)
+
+    def get_envelope_state(self):
+        return self._brain.get_envelope_state()
+
+    def set_envelope_state(self, state):
+        self._brain.set_envelope_state(state)
+
+    def recorded_activity(self):
+        return self._brain.recorded_activity()
+
+
+def probe_first_seed(seed: int) -> int:
+    """The first episode seed of the probe placement's protocol at a run seed (apart from the
+    runner's training and evaluation seeds)."""
+    return 3_000_000 + 1000 * seed
+
+
+def injured_mrnn(task_id: str, lesion: float, seed: int) -> _core.ModularRnn:
+    """The task's healthy modular RNN with a fraction ``lesion`` of its M1 units silenced (injury seed ``seed``)."""
+    if task_id not in MYOSUITE_TASK_IDS:
+        raise ValueError(f"the modular RNN brain is for the MyoSuite tasks, not {task_id}")
+    if not 0.0 <= lesion <= 1.0:
+        raise ValueError(f"lesion should be in [0, 1], got {lesion}")
+    rnn = brains.healthy_mrnn(task_id)
+    rnn.silence_fraction("M1", lesion, seed)
+    return rnn
+
+
+def place_electrodes(task_id: str, placement: str, lesion: float, stim_dim: int, seed: int, envelope=None,
+                     **options) -> electrode_placements.Placement:
+    """Electrodes for the modular RNN brain of ``task_id`` injured with (lesion, seed); see
+    ``copac_cpp.electrodes`` for the placements. K = stim_dim. ``perilesional`` and ``probe`` are
+    chosen on the injured brain with placement seed ``seed``; ``probe`` steps the patient's M-bar
+    (behind ``envelope``, pulses of its amplitude) from episode seed ``probe_first_seed(seed)`` on
+    and reports those steps as ``probe_steps``. ``options`` go to perilesional_layout or
+    probe_layout (e.g. candidates, repeats, sigma)."""
+    electrode_placements.check_placement(placement)
+    envelope = envelope or _core.EnvelopeSettings()
+    if placement in ("icml", "bryan"):
+        if options:
+            raise ValueError(f"the {placement} preset takes no options, got {sorted(options)}")
+        return electrode_placements.Placement(placement, electrode_placements.preset_layout(placement, stim_dim), seed)
+    rnn = injured_mrnn(task_id, lesion, seed)
+    if placement == "perilesional":
+        layout = electrode_placements.perilesional_layout(rnn.unit_mask, stim_dim, seed, **options)
+        return electrode_placements.Placement(placement, layout, seed)
+    make_task(task_id)  # validates the id and installs the model files
+    root = str(assets.model_root())
+    options.setdefault("first_episode_seed", probe_first_seed(seed))
+    return electrode_placements.probe_layout(
+        lambda layout: _core.CoprocessorMdp.with_mrnn_brain(task_id, root, rnn, layout, envelope),
+        stim_dim, seed, envelope.amplitude, **options)
+
 
 def make_coprocessor_mdp(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_dim: int = 2,
-                         seed: int = 0, electrodes: str = "icml", envelope=None):
+                         seed: int = 0, electrodes="icml", envelope=None):
     """The M-bar object behind ``coprocessor_env`` (C++ for C++ tasks).
 
     brain="mlp": the task's healthy SAC actor with a fraction ``lesion`` of its layer-2
     weights zeroed (injury seed = stimulated-unit seed = ``seed``). brain="mrnn": the task's
     healthy modular RNN with a fraction ``lesion`` of its M1 units silenced (injury seed
-    ``seed``), stimulated through the ``electrodes`` preset ("icml" or "bryan").
+    ``seed``), stimulated through ``electrodes``: a placement name (``icml``, ``bryan``,
+    ``perilesional``, ``probe``; see ``copac_cpp.electrodes`` and ``place_electrodes``), a
+    ``Placement`` or an ``ElectrodeLayout``. The M-bar's ``placement`` attribute holds the
+    Placement; for ``probe``, ``placement.probe_steps`` patient steps were spent choosing the
+    sites (on a separate M-bar of the same patient), which a runner should count.
+
+    The M-bar exposes the brain's state: ``get_brain_state()``, ``set_brain_state(state)``,
+    ``brain_act_from(state, obs, stimulation)`` (one step of f without advancing anything), and
+    the envelope's own state separately (``get_envelope_state``, ``set_envelope_state``).
     """
     envelope = envelope or _core.EnvelopeSettings()
     if not 0.0 <= lesion <= 1.0:
@@ -74,13 +149,22 @@ def make_coprocessor_mdp(task_id: str, brain: str = "mlp", lesion: float = 0.0, 
         return _core.CoprocessorMdp.with_mlp_brain(task_id, str(assets.model_root()), actor, lesion, seed,
                                                    stim_dim, seed, envelope)
     if brain == "mrnn":
-        if task_id not in MYOSUITE_TASK_IDS:
-            raise ValueError(f"the modular RNN brain is for the MyoSuite tasks, not {task_id}")
-        rnn = brains.healthy_mrnn(task_id)
-        rnn.silence_fraction("M1", lesion, seed)
+        rnn = injured_mrnn(task_id, lesion, seed)
+        if isinstance(electrodes, str):
+            placement = place_electrodes(task_id, electrodes, lesion, stim_dim, seed, envelope)
+        elif isinstance(electrodes, electrode_placements.Placement):
+            placement = electrodes
+        elif isinstance(electrodes, _core.ElectrodeLayout):
+            placement = electrode_placements.Placement("layout", electrodes, seed)
+        else:
+            raise ValueError(f"electrodes should be a placement name ({', '.join(electrode_placements.PLACEMENTS)}), "
+                             f"a Placement or an ElectrodeLayout, got {electrodes!r}")
+        if placement.layout.count != stim_dim:
+            raise ValueError(f"the electrode layout has {placement.layout.count} electrodes; stim_dim is {stim_dim}")
         make_task(task_id)
-        return _core.CoprocessorMdp.with_mrnn_brain(task_id, str(assets.model_root()), rnn,
-                                                    _core.ElectrodeSettings.preset(electrodes, stim_dim), envelope)
+        mdp = _core.CoprocessorMdp.with_mrnn_brain(task_id, str(assets.model_root()), rnn, placement.layout, envelope)
+        mdp.placement = placement
+        return mdp
     raise ValueError(f"brain should be 'mlp' or 'mrnn', got {brain!r}")
 
 
@@ -95,9 +179,24 @@ class CoprocessorEnv(SteppedEnv):
     def brain_state(self) -> dict:
         return self.mdp.brain_state()
 
+    def get_brain_state(self) -> np.ndarray:
+        """The brain's full state (see make_coprocessor_mdp); set it back with set_brain_state."""
+        return self.mdp.get_brain_state()
+
+    def set_brain_state(self, state) -> None:
+        self.mdp.set_brain_state(state)
+
+    def brain_act_from(self, state, obs, stimulation) -> np.ndarray:
+        """The world action f(obs, stimulation) from brain ``state``, advancing nothing."""
+        return self.mdp.brain_act_from(state, obs, stimulation)
+
+    def recorded_activity(self) -> np.ndarray:
+        """The electrode-weighted M1 rates (modular RNN brains)."""
+        return self.mdp.recorded_activity()
+
 
 def coprocessor_env(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_dim: int = 2, seed: int = 0,
-                    electrodes: str = "icml", envelope=None) -> CoprocessorEnv:
+                    electrodes="icml", envelope=None) -> CoprocessorEnv:
     """M-bar as a ``gymnasium.Env`` over stimulations in [-5, 5]^stim_dim (see make_coprocessor_mdp)."""
     envelope = envelope or _core.EnvelopeSettings()
     mdp = make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, envelope)

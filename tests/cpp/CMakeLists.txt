@@ -19,7 +19,8 @@ copac_add_test(nn_test
 copac_add_test(brain_test
   brain/electrodes_test.cc
   brain/mlp_brain_test.cc
-  brain/modular_rnn_test.cc)
+  brain/modular_rnn_test.cc
+  brain/mrnn_brain_test.cc)
 copac_add_test(copac_test
   copac/brain_model_test.cc
   copac/copac_agent_test.cc

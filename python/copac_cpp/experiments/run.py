@@ -23,7 +23,8 @@ import numpy as np
 
 import copac_cpp
 from copac_cpp import _core, assets, brains
-from copac_cpp.coprocessor import make_coprocessor_mdp
+from copac_cpp.coprocessor import make_coprocessor_mdp, place_electrodes
+from copac_cpp.electrodes import PLACEMENTS, silenced_electrodes
 from copac_cpp.experiments import train_world_sac
 from copac_cpp.experiments.run_dir import RunDir, progress_bar
 from copac_cpp.tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS
@@ -55,7 +56,10 @@ def parse_args(argv=None):
                    help="M-hat episodes after each real episode (SPEC 7: 5)")
     p.add_argument("--brain", choices=("mlp", "mrnn"), default=None,
                    help="default: mlp for the Gym tasks, mrnn for the MyoSuite tasks")
-    p.add_argument("--electrodes", choices=("icml", "bryan"), default="icml", help="mRNN electrode preset")
+    p.add_argument("--electrodes", choices=PLACEMENTS, default="icml",
+                   help="mRNN electrode placement (copac_cpp.electrodes): presets icml, bryan; chosen after the "
+                        "injury: perilesional (on surviving M1), probe (most responsive sites; its patient steps "
+                        "count as env_steps)")
     p.add_argument("--train-missing", action="store_true",
                    help="train the task's world SAC agent (train_world_sac's budget, seed 0) if none is saved")
     p.add_argument("--out", required=True, help="run directory")
@@ -79,18 +83,20 @@ def check_args(args) -> None:
         raise ValueError(f"a grid over {args.stim_dim} channels is infeasible; use --search gradient or cem")
 
 
-def warn_if_stimulation_cannot_act(mdp) -> None:
-    """A lesion can silence every unit the electrodes drive (SPEC 3.2: the mask follows the
-    stimulation); then no stimulation changes the brain and the run only measures the injury."""
+def warn_if_stimulation_cannot_act(mdp) -> list[int]:
+    """A lesion can silence every unit an electrode drives (SPEC 3.2: the mask follows the
+    stimulation); then that electrode's stimulation cannot change the brain. Warns listing exactly
+    those electrodes (copac_cpp.electrodes.silenced_electrodes) and returns them."""
     state = mdp.brain_state()
     if state.get("kind") != "mrnn":
-        return
-    weights = np.asarray(state["electrode_weights"]).T  # electrodes x units
-    alive = np.asarray(state["unit_mask"])[: weights.shape[1]] > 0
-    dead = [k for k in range(weights.shape[0]) if weights[k, alive].sum() < 1e-6 * weights[k].sum()]
+        return []
+    weights = np.asarray(state["electrode_weights"])  # units x electrodes
+    dead = silenced_electrodes(weights, state["unit_mask"])
     if dead:
-        warnings.warn(f"electrodes {dead} drive only silenced M1 units: their stimulation cannot reach the brain",
-                      stacklevel=2)
+        sites = ", ".join(f"{k}: unit {int(np.argmax(weights[:, k]))}" for k in dead)
+        warnings.warn(f"electrodes {dead} drive only silenced M1 units: their stimulation cannot reach the brain "
+                      f"({len(dead)} of {weights.shape[1]}; strongest unit of each: {sites})", stacklevel=2)
+    return dead
 
 
 def make_policy(args, q1, q2, envelope, task):
@@ -160,8 +166,14 @@ def run(args) -> dict:
     q1, q2 = world_critics(args)
     envelope = _core.EnvelopeSettings()
 
+    # electrodes are placed once, on the injured brain; a probe's steps are patient steps
+    placement = (place_electrodes(args.task, args.electrodes, args.lesion, args.stim_dim, args.seed, envelope)
+                 if brain == "mrnn" else None)
+    probe_steps = placement.probe_steps if placement else 0
+
     def mdp(lesion: float):
-        return make_coprocessor_mdp(args.task, brain, lesion, args.stim_dim, args.seed, args.electrodes, envelope)
+        return make_coprocessor_mdp(args.task, brain, lesion, args.stim_dim, args.seed,
+                                    placement if placement else args.electrodes, envelope)
 
     train_mdp, eval_mdp = mdp(args.lesion), mdp(args.lesion)
     warn_if_stimulation_cannot_act(train_mdp)
@@ -179,8 +191,8 @@ def run(args) -> dict:
     run_dir = RunDir(args.out, config, PROGRESS_FIELDS)
     start = time.perf_counter()
     mean, std, _ = evaluate(eval_mdp, policy, n, first)
-    eval_means, eval_stds, train_returns, env_steps, events = [mean], [std], [], 0, 0
-    run_dir.log(dict(episode=0, train_return="", eval_mean=mean, eval_std=std, env_steps=0, wall_s=0.0,
+    eval_means, eval_stds, train_returns, env_steps, events = [mean], [std], [], probe_steps, 0
+    run_dir.log(dict(episode=0, train_return="", eval_mean=mean, eval_std=std, env_steps=env_steps, wall_s=0.0,
                      envelope_events=0, model_steps=0))
     with progress_bar(args.episodes, f"{args.method} {args.task}", unit="episode") as bar:
         for episode in range(1, args.episodes + 1):
@@ -206,7 +218,7 @@ def run(args) -> dict:
                    eval_returns=eval_means, eval_stds=eval_stds, train_returns=train_returns,
                    healthy_return=healthy, injured_return=injured,
                    recovered_fraction=[(r - injured) / deficit if deficit != 0 else None for r in eval_means],
-                   env_steps=env_steps, envelope_events=events, wall_s=wall)
+                   env_steps=env_steps, probe_steps=probe_steps, envelope_events=events, wall_s=wall)
     run_dir.finish(summary)
     return summary
 
@@ -218,7 +230,8 @@ def main(argv=None) -> None:
           f"healthy {s['healthy_return']:.1f}, injured {s['injured_return']:.1f}")
     for e in sorted({0, min(5, args.episodes), min(10, args.episodes), args.episodes}):
         print(f"  episode {e:2d}: evaluation {s['eval_returns'][e]:9.1f}  recovered {s['recovered_fraction'][e]:.2f}")
-    print(f"  {s['env_steps']} patient steps in {s['wall_s']:.1f} s -> {args.out}")
+    probe = f" ({s['probe_steps']} of them probing electrode sites)" if s["probe_steps"] else ""
+    print(f"  {s['env_steps']} patient steps{probe} in {s['wall_s']:.1f} s -> {args.out}")
 
 
 if __name__ == "__main__":

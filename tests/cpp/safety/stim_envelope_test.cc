@@ -1,8 +1,10 @@
 #include "safety/stim_envelope.h"
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -100,6 +102,55 @@ TEST(StimEnvelope, FuzzedInputsNeverLeaveTheEnvelope) {
     episode_charge += charge;
     ASSERT_LE(episode_charge, 400.0 + 1e-9) << "step " << step;
   }
+}
+
+// Preview answers what Apply would do now and leaves the envelope where it was; SaveState and
+// RestoreState carry everything Apply depends on (slew and charge), so a restored envelope
+// continues exactly like the original.
+TEST(StimEnvelope, PreviewAndStateRoundTrip) {
+  StimEnvelope env(2, EnvelopeSettings{5.0, 1.0, 30.0});
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-8, 8);
+  double in[2], out[2], seen[2];
+  for (int t = 0; t < 5; ++t) {
+    in[0] = u(rng);
+    in[1] = u(rng);
+    env.Apply(in, out);
+  }
+  std::vector<double> state(env.state_size());
+  env.SaveState(state.data());
+  EXPECT_EQ(state[2], env.charge_used());
+  std::vector<std::array<double, 2>> ins, outs;
+  for (int t = 0; t < 40; ++t) {  // long enough to spend the budget
+    in[0] = u(rng);
+    in[1] = u(rng);
+    const uint64_t before = env.events();
+    const double charge_before = env.charge_used();
+    env.Preview(in, seen);
+    EXPECT_EQ(env.events(), before);  // Preview counts nothing and spends nothing
+    EXPECT_EQ(env.charge_used(), charge_before);
+    env.Apply(in, out);
+    EXPECT_EQ(seen[0], out[0]);
+    EXPECT_EQ(seen[1], out[1]);
+    ins.push_back({in[0], in[1]});
+    outs.push_back({out[0], out[1]});
+  }
+  EXPECT_NEAR(env.charge_used(), 30.0, 1e-9);
+  StimEnvelope copy(2, EnvelopeSettings{5.0, 1.0, 30.0});
+  copy.RestoreState(state.data());
+  for (size_t t = 0; t < ins.size(); ++t) {
+    copy.Apply(ins[t].data(), out);
+    EXPECT_EQ(out[0], outs[t][0]) << t;
+    EXPECT_EQ(out[1], outs[t][1]) << t;
+  }
+  std::vector<double> bad = state;
+  bad[0] = 6.0;  // outside the amplitude box
+  EXPECT_THROW(copy.RestoreState(bad.data()), std::invalid_argument);
+  bad = state;
+  bad[2] = -1.0;
+  EXPECT_THROW(copy.RestoreState(bad.data()), std::invalid_argument);
+  bad[2] = std::nan("");
+  EXPECT_THROW(copy.RestoreState(bad.data()), std::invalid_argument);
 }
 
 }  // namespace
