@@ -124,9 +124,9 @@ def probe_layout(make_mdp: Callable[[_core.ElectrodeLayout], object], k: int, se
     A pulse's effect is the jump it makes in the world action against the trend of the two
     steps before it: the second difference a_t - 2 a_{t-1} + a_{t-2} (a pulse at t acts at t;
     the brain's own drift and the after-effects of earlier pulses are smooth, so they mostly
-    cancel; on the elbow its per-pulse correlation with the true one-step effect is 0.95). A
-    site's response is the mean absolute second difference per unit of stimulation, averaged
-    over its pulses and the action's entries. The electrodes are the K sites with the largest
+    cancel; over 100 pulses on the elbow at injury seed 1 it correlates 0.95 with the true
+    one-step effect). A site's response is the mean absolute second difference per unit of
+    stimulation, averaged over its pulses and the action's entries. The electrodes are the K sites with the largest
     responses, in line order, with the candidates' weights and kernel; ``min_separation`` > 0
     chooses them greedily at least that many units apart while enough remain (neighbouring
     candidates overlap; by default the probe keeps them, as neighbours of a responsive site tend

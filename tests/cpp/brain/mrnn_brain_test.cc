@@ -211,7 +211,11 @@ TEST(StimulatedBrainState, ActFromPreviewsTheEnvelopeWithoutAdvancingIt) {
   sb.envelope().SaveState(envelope.data());
   const double stim[3] = {5.0, -5.0, 0.5};
   double from_applied[3], from_action[kAct];
-  sb.ActFrom(state.data(), in[0].obs.data(), stim, from_applied, from_action);
+  {
+    testing::AllocationCounter counter;
+    sb.ActFrom(state.data(), in[0].obs.data(), stim, from_applied, from_action);
+    EXPECT_EQ(counter.count(), 0u);
+  }
   std::vector<double> envelope_after(sb.envelope().state_size());
   sb.envelope().SaveState(envelope_after.data());
   EXPECT_EQ(envelope_after, envelope);
