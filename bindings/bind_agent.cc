@@ -13,6 +13,7 @@
 #include "copac/grid_search.h"
 #include "copac/inverse_model_policy.h"
 #include "copac/online_protocol.h"
+#include "python_task.h"
 #include "sim/registry.h"
 
 namespace py = pybind11;
@@ -40,6 +41,21 @@ sim::TaskSpec PythonTaskSpec(int obs_dim, const DoubleArray& act_low, const Doub
   spec.act_low.assign(low.data(), low.data() + low.size());
   spec.act_high.assign(high.data(), high.data() + high.size());
   return spec;
+}
+
+// The Python task M-hat steps should be the task the agent acts on.
+void CheckSameTask(const sim::TaskSpec& given, const sim::TaskSpec& model) {
+  auto describe = [](const sim::TaskSpec& spec) {
+    std::string text = "obs_dim " + std::to_string(spec.obs_dim) + ", action box";
+    for (int j = 0; j < spec.act_dim; ++j) {
+      text += " [" + std::to_string(spec.act_low[j]) + ", " + std::to_string(spec.act_high[j]) + "]";
+    }
+    return text;
+  };
+  if (given.obs_dim != model.obs_dim || given.act_low != model.act_low || given.act_high != model.act_high) {
+    throw py::value_error("model_task " + model.id + " (" + describe(model) + ") is not the agent's task (" +
+                          describe(given) + ")");
+  }
 }
 
 // A float32 setting as the decimal it was written as (5e-3, not 0.004999999888), for config files.
@@ -130,6 +146,21 @@ void BindAgent(py::module_& m) {
       .def_property(
           "calibration_fit_period", [](const CopacSettings& s) { return s.calibration.fit_period; },
           [](CopacSettings& s, int v) { s.calibration.fit_period = v; })
+      .def_property(
+          "calibration_gamma", [](const CopacSettings& s) { return s.calibration.gamma; },
+          [](CopacSettings& s, double v) { s.calibration.gamma = v; })
+      .def_property(
+          "calibration_lr", [](const CopacSettings& s) { return Decimal(s.calibration.lr); },
+          [](CopacSettings& s, float v) { s.calibration.lr = v; })
+      .def_property(
+          "calibration_max_epochs", [](const CopacSettings& s) { return s.calibration.max_epochs; },
+          [](CopacSettings& s, int v) { s.calibration.max_epochs = v; })
+      .def_property(
+          "calibration_patience", [](const CopacSettings& s) { return s.calibration.patience; },
+          [](CopacSettings& s, int v) { s.calibration.patience = v; })
+      .def_property(
+          "calibration_min_improvement", [](const CopacSettings& s) { return s.calibration.min_improvement; },
+          [](CopacSettings& s, double v) { s.calibration.min_improvement = v; })
       .def("as_dict", [](const CopacSettings& s) {
         py::dict d;
         d["search"] = SearchName(s.search);
@@ -179,6 +210,7 @@ void BindAgent(py::module_& m) {
           py::arg("obs"), py::arg("applied_stim"), py::arg("world_action"), py::arg("act_dim"),
           "one real step of an online episode (for episodes driven from Python)")
       .def("end_episode", [](StimulationPolicy& self) {
+        // a calibration phase on a Python task (PythonTask) takes the GIL back for each call into Python
         py::gil_scoped_release release;
         self.EndEpisode();
       }, "after each online episode driven from Python")
@@ -187,7 +219,7 @@ void BindAgent(py::module_& m) {
   py::class_<ZeroStimulation, StimulationPolicy>(m, "ZeroStimulation", "no stimulation (the reference lines)")
       .def(py::init<int, int>(), py::arg("obs_dim"), py::arg("stim_dim"));
 
-  py::class_<CopacAgent, StimulationPolicy>(m, "CopacAgent", "CopAC (Algorithm 1) and its ablations, on a C++ task.")
+  py::class_<CopacAgent, StimulationPolicy>(m, "CopacAgent", "CopAC (Algorithm 1) and its ablations.")
       .def(py::init([](const std::string& task_id, const std::string& model_root, int stim_dim, const nn::Mlp& q1,
                        const nn::Mlp& q2, safety::EnvelopeSettings envelope, CopacSettings settings, uint64_t seed) {
              auto task = sim::MakeTask(task_id, model_root);
@@ -200,17 +232,27 @@ void BindAgent(py::module_& m) {
       .def_static(
           "for_python_task",
           [](int obs_dim, const DoubleArray& act_low, const DoubleArray& act_high, int stim_dim, const nn::Mlp& q1,
-             const nn::Mlp& q2, safety::EnvelopeSettings envelope, CopacSettings settings, uint64_t seed) {
-            if (settings.q_update) {
-              throw py::value_error("Q calibration runs M-hat on a C++ task; for a Python task use "
-                                    "CopacSettings('copac-no-qupdate') or 'copac-random'");
+             const nn::Mlp& q2, safety::EnvelopeSettings envelope, CopacSettings settings, uint64_t seed,
+             py::object model_task) {
+            sim::TaskSpec spec = PythonTaskSpec(obs_dim, act_low, act_high);
+            std::unique_ptr<sim::Task> mhat_task;
+            if (!model_task.is_none()) {
+              mhat_task = std::make_unique<PythonTask>(model_task);
+              CheckSameTask(spec, mhat_task->spec());
+              spec = mhat_task->spec();  // the id and time limit M-hat episodes need
             }
-            return std::make_unique<CopacAgent>(PythonTaskSpec(obs_dim, act_low, act_high), stim_dim, q1, q2, nullptr,
-                                                envelope, settings, seed);
+            if (settings.q_update && !mhat_task) {
+              throw py::value_error("Q calibration steps M-hat: pass model_task, a separate instance of the Python "
+                                    "task (copac_cpp.make_task(task_id)), or use CopacSettings('copac-no-qupdate')");
+            }
+            if (!settings.q_update) mhat_task.reset();
+            return std::make_unique<CopacAgent>(spec, stim_dim, q1, q2, std::move(mhat_task), envelope, settings,
+                                                seed);
           },
           py::arg("obs_dim"), py::arg("act_low"), py::arg("act_high"), py::arg("stim_dim"), py::arg("q1"),
-          py::arg("q2"), py::arg("envelope"), py::arg("settings"), py::arg("seed"),
-          "an agent without Q calibration for a task stepped from Python (LunarLander)")
+          py::arg("q2"), py::arg("envelope"), py::arg("settings"), py::arg("seed"), py::arg("model_task") = py::none(),
+          "an agent for a task stepped from Python (LunarLander). Q calibration steps M-hat on model_task, a "
+          "separate instance of that task (not the one real episodes run on) called back from C++")
       .def("finish", [](CopacAgent& self) {
         py::gil_scoped_release release;
         self.Finish();

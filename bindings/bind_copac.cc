@@ -9,6 +9,7 @@
 #include "brain/mrnn_brain.h"
 #include "copac/brain_model.h"
 #include "copac/coprocessor.h"
+#include "python_task.h"
 #include "sim/registry.h"
 
 namespace py = pybind11;
@@ -233,12 +234,19 @@ void BindCopac(py::module_& m) {
       .def("__len__", &BrainModel::size)
       .def_property_readonly("net", [](const BrainModel& self) { return self.net(); }, "a copy of the MLP");
 
-  py::class_<ModelMdp>(m, "ModelMdp", "M-hat: a C++ task driven through a brain model f-hat.")
+  py::class_<ModelMdp>(m, "ModelMdp", "M-hat: a task driven through a brain model f-hat.")
       .def(py::init([](const std::string& task_id, const std::string& model_root, const nn::Mlp& brain_model,
                        safety::EnvelopeSettings envelope) {
              return std::make_unique<ModelMdp>(sim::MakeTask(task_id, model_root), brain_model, envelope);
            }),
            py::arg("task_id"), py::arg("model_root"), py::arg("brain_model"), py::arg("envelope"))
+      .def_static("for_python_task",
+                  [](py::object task, const nn::Mlp& brain_model, safety::EnvelopeSettings envelope) {
+                    return std::make_unique<ModelMdp>(std::make_unique<PythonTask>(std::move(task)), brain_model,
+                                                      envelope);
+                  },
+                  py::arg("task"), py::arg("brain_model"), py::arg("envelope"),
+                  "M-hat on a task object that lives in Python (LunarLander's GymnasiumTask), stepped from C++")
       .def("reset",
            [](ModelMdp& self, uint64_t seed) {
              sim::Vec obs(self.task().spec().obs_dim);

@@ -107,6 +107,9 @@ def coprocessor_env(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_
 def model_env(task_id: str, brain_model: _core.Mlp, envelope=None) -> CoprocessorEnv:
     """M-hat as a ``gymnasium.Env``: the task stepped with f-hat(obs, stimulation) rescaled to its box."""
     envelope = envelope or _core.EnvelopeSettings()
-    make_task(task_id)
-    mdp = _core.ModelMdp(task_id, str(assets.model_root()), brain_model, envelope)
+    task = make_task(task_id)
+    if task_id in PYTHON_TASK_IDS:  # the Gymnasium-backed task, stepped from C++
+        mdp = _core.ModelMdp.for_python_task(task, brain_model, envelope)
+    else:
+        mdp = _core.ModelMdp(task_id, str(assets.model_root()), brain_model, envelope)
     return CoprocessorEnv(mdp, task_id, envelope.amplitude)

@@ -110,8 +110,17 @@ def test_runner_on_lunarlander_steps_the_agent_from_python(tmp_path):
                            "--eval-episodes", "1", "--out", str(tmp_path / "ll")])
     summary = run.run(args)
     assert len(summary["eval_returns"]) == 3 and summary["env_steps"] > 0
-    with pytest.raises(ValueError, match="Q calibration runs M-hat on a C\\+\\+ task"):
-        run.run(run.parse_args(["--task", "LunarLander-v2", "--method", "copac", "--out", str(tmp_path / "x")]))
+
+
+def test_runner_calibrates_q_on_lunarlander(tmp_path):
+    # M-hat on a second Gymnasium LunarLander, stepped from C++: phases after episodes 4 and 5
+    args = run.parse_args(["--task", "LunarLander-v2", "--method", "copac", "--episodes", "5", "--eval-episodes", "1",
+                           "--calibration-episodes", "1", "--out", str(tmp_path / "ll")])
+    summary = run.run(args)
+    rows = list(csv.DictReader(open(tmp_path / "ll" / "progress.csv")))
+    model_steps = [int(r["model_steps"]) for r in rows]
+    assert model_steps[:4] == [0, 0, 0, 0] and 500 < model_steps[4] < model_steps[5]  # warm-up once, then an episode
+    assert len(summary["eval_returns"]) == 6 and all(np.isfinite(summary["eval_returns"]))
 
 
 def test_results_table_summarises_run_directories(tmp_path, capsys):

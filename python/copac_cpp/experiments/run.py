@@ -26,7 +26,7 @@ from copac_cpp import _core, assets, brains
 from copac_cpp.coprocessor import make_coprocessor_mdp
 from copac_cpp.experiments import train_world_sac
 from copac_cpp.experiments.run_dir import RunDir, progress_bar
-from copac_cpp.tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS
+from copac_cpp.tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS, make_task
 
 METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse")
 PROGRESS_FIELDS = ["episode", "train_return", "eval_mean", "eval_std", "env_steps", "wall_s",
@@ -66,9 +66,6 @@ def check_args(args) -> None:
     """Clear errors for what the C++ core would otherwise reject deep inside."""
     if args.task not in copac_cpp.task_ids():
         raise ValueError(f"unknown task {args.task!r}; tasks: {', '.join(copac_cpp.task_ids())}")
-    if args.task in PYTHON_TASK_IDS and args.method == "copac":
-        raise ValueError(f"Q calibration runs M-hat on a C++ task; {args.task} (Gymnasium's Box2D) supports "
-                         f"--method copac-no-qupdate, copac-random and inverse")
     if not 0.0 <= args.lesion <= 1.0:
         raise ValueError(f"--lesion should be in [0, 1], got {args.lesion}")
     if args.episodes < 1 or args.eval_episodes < 1:
@@ -106,8 +103,9 @@ def make_policy(args, q1, q2, envelope, task):
     settings.calibration_fit_period = args.calibration_fit_period
     settings.calibration_episodes = args.calibration_episodes
     if task is not None:
+        model_task = make_task(args.task) if settings.q_update else None  # M-hat's own instance, stepped from C++
         return _core.CopacAgent.for_python_task(task.obs_dim, task.act_low, task.act_high, args.stim_dim, q1, q2,
-                                                envelope, settings, args.seed)
+                                                envelope, settings, args.seed, model_task=model_task)
     return _core.CopacAgent(args.task, root, args.stim_dim, q1, q2, envelope, settings, args.seed)
 
 
