@@ -7,10 +7,13 @@ For each task, a CopAC agent (lesion 0.5, d = 2, the gradient search) learns f-h
 real episodes of the injured MLP brain; then its Q calibration phases after real episodes 4, 5
 and 6 run `--episodes` M-hat episodes each (no warm-up, and no Q fit, so the time is M-hat's
 rollout: the stimulation argmax, the M-hat step, the argmax at s' and the stored transition).
-Prints the time per M-hat episode and per M-hat step (median over the phases and repeats), and
+Prints the time per M-hat episode and per M-hat step (median over the phases and repeats; the
+tasks take turns, so a shared machine's load falls on all of them), and
 the bare task step from a Python loop; LunarLander's also through the C++ adapter M-hat steps
 (bindings/python_task.h), which is the adapter's whole overhead. Swimmer-v4 is the C++ task of
 LunarLander's size (8 observations, 2 actions, the same 32-32 critic, so the same searches).
+Times are the process's CPU time (time.process_time), which a machine shared with other jobs
+disturbs far less than wall time; everything measured runs on this one thread.
 """
 
 from __future__ import annotations
@@ -64,9 +67,9 @@ def calibration_rollouts(task_id: str, episodes: int, seed: int) -> list[tuple[f
     for e in range(1, 7):
         real_episode(mdp, agent, 100 * seed + e)
         before = agent.counters["model_steps"]
-        start = time.perf_counter()
+        start = time.process_time()
         agent.end_episode()
-        seconds = time.perf_counter() - start
+        seconds = time.process_time() - start
         if e >= 4:
             phases.append((seconds, agent.counters["model_steps"] - before))
     return phases
@@ -88,11 +91,11 @@ def timed_steps(task, actions, reset_seeds) -> float:
     """Microseconds per step of `task` over `actions`, resetting with the next seed at each episode's end."""
     seeds = iter(reset_seeds)
     task.reset(next(seeds))
-    start = time.perf_counter()
+    start = time.process_time()
     for a in actions:
         if any(task.step(a)[2:4]):
             task.reset(next(seeds))
-    return 1e6 * (time.perf_counter() - start) / len(actions)
+    return 1e6 * (time.process_time() - start) / len(actions)
 
 
 def task_step_us(task_id: str, steps: int, repeats: int) -> tuple[float, float]:
@@ -121,28 +124,35 @@ def main(argv=None) -> None:
     p.add_argument("--repeats", type=int, default=3, help="agents per task (seeds 0..repeats-1)")
     p.add_argument("--steps", type=int, default=5000, help="task steps per timing of the bare task step")
     args = p.parse_args(argv)
-    per_step, rows = {}, []
+    # the tasks take turns within each repeat, so that the load of a shared machine falls on all of them
+    phases = {task_id: [] for task_id in TASKS}
+    for seed in range(args.repeats):
+        for task_id in TASKS:
+            phases[task_id] += calibration_rollouts(task_id, args.episodes, seed)
+    per_step, best, rows = {}, {}, []
     for task_id in TASKS:
-        phases = [ph for seed in range(args.repeats) for ph in calibration_rollouts(task_id, args.episodes, seed)]
-        step_us = statistics.median(1e6 * s / n for s, n in phases)
-        episode_ms = statistics.median(1e3 * s / args.episodes for s, _ in phases)
-        steps_per_episode = statistics.median(n / args.episodes for _, n in phases)
-        per_step[task_id] = step_us
-        rows.append((task_id, episode_ms, steps_per_episode, step_us) + task_step_us(task_id, args.steps, args.repeats))
+        step_us = [1e6 * s / n for s, n in phases[task_id]]
+        per_step[task_id], best[task_id] = statistics.median(step_us), min(step_us)
+        episode_ms = statistics.median(1e3 * s / args.episodes for s, _ in phases[task_id])
+        steps_per_episode = statistics.median(n / args.episodes for _, n in phases[task_id])
+        rows.append((task_id, episode_ms, steps_per_episode, per_step[task_id], best[task_id]) +
+                    task_step_us(task_id, args.steps, args.repeats))
     print(f"M-hat rollouts in Q calibration phases: {args.episodes} episodes per phase, 3 phases x {args.repeats} "
-          "agents per task, medians, no Q fit; bare task steps from a Python loop, random actions")
-    print(f"{'task':16s} {'critic':>10s} {'ms/episode':>11s} {'steps/ep':>9s} {'us/M-hat step':>14s} "
+          "agents per task, medians, no Q fit; bare task steps from a Python loop, random actions; CPU time")
+    print(f"{'task':16s} {'critic':>7s} {'ms/episode':>11s} {'steps/ep':>9s} {'us/M-hat step':>14s} {'(min)':>7s} "
           f"{'task.step us':>13s} {'via C++ us':>11s}")
-    for task_id, episode_ms, steps, step_us, direct_us, adapted_us in rows:
+    for task_id, episode_ms, steps, step_us, min_us, direct_us, adapted_us in rows:
         critic = "-".join(str(n) for n in brains.world_critics(task_id)[0].sizes[1:-1])
         via = f"{adapted_us:11.1f}" if adapted_us is not None else f"{'':11s}"
-        print(f"{task_id:16s} {critic:>10s} {episode_ms:11.2f} {steps:9.0f} {step_us:14.1f} {direct_us:13.1f} {via}")
+        print(f"{task_id:16s} {critic:>7s} {episode_ms:11.2f} {steps:9.0f} {step_us:14.1f} {min_us:7.1f} "
+              f"{direct_us:13.1f} {via}")
     lunar = rows[0]
-    print(f"LunarLander's step through the C++ adapter costs {lunar[5] - lunar[4]:.1f} us more than called directly "
-          f"({lunar[5] / lunar[4]:.2f}x); the Python task is {lunar[5] / lunar[3]:.0%} of its M-hat step")
+    print(f"LunarLander's step through the C++ adapter costs {lunar[6] - lunar[5]:.1f} us more than called directly "
+          f"({lunar[6] / lunar[5]:.2f}x); the Python task is {lunar[6] / lunar[3]:.0%} of its M-hat step")
     for task_id in TASKS[1:]:
         print(f"per M-hat step, LunarLander-v2 (Python) / {task_id} (C++): "
-              f"{per_step['LunarLander-v2'] / per_step[task_id]:.2f}x")
+              f"{per_step['LunarLander-v2'] / per_step[task_id]:.2f}x (median), "
+              f"{best['LunarLander-v2'] / best[task_id]:.2f}x (min)")
 
 
 if __name__ == "__main__":
