@@ -80,9 +80,6 @@ def check_args(args, method_rules: bool = True) -> None:
     checks only the injury and the episodes (for the oracle bound, which has no learner)."""
     if args.task not in copac_cpp.task_ids():
         raise ValueError(f"unknown task {args.task!r}; tasks: {', '.join(copac_cpp.task_ids())}")
-    if method_rules and args.task in PYTHON_TASK_IDS and args.method == "copac":
-        raise ValueError(f"Q calibration runs M-hat on a C++ task; {args.task} (Gymnasium's Box2D) supports "
-                         f"--method copac-no-qupdate, copac-random, inverse and sac")
     perturbation(args)  # a malformed --perturb fails before anything runs
     if not 0.0 <= args.lesion <= 1.0:
         raise ValueError(f"--lesion should be in [0, 1], got {args.lesion}")
@@ -129,8 +126,9 @@ def make_policy(args, q1, q2, envelope, task):
     settings.calibration_fit_period = args.calibration_fit_period
     settings.calibration_episodes = args.calibration_episodes
     if task is not None:
+        model_task = make_task(args.task) if settings.q_update else None  # M-hat's own instance, stepped from C++
         return _core.CopacAgent.for_python_task(task.obs_dim, task.act_low, task.act_high, args.stim_dim, q1, q2,
-                                                envelope, settings, args.seed)
+                                                envelope, settings, args.seed, model_task=model_task)
     return _core.CopacAgent(args.task, root, args.stim_dim, q1, q2, envelope, settings, args.seed)
 
 
