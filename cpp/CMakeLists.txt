@@ -10,6 +10,7 @@ add_library(copac_core STATIC
   copac/online_protocol.cc
   copac/oracle_policy.cc
   copac/planning_oracle.cc
+  copac/recurrent_oracle.cc
   copac/q_calibration.cc
   copac/sac_stimulation_policy.cc
   copac/stim_objective.cc

@@ -34,18 +34,21 @@ class Brain {
   // Everything besides obs and stim that the next Act depends on (a recurrent brain's activity,
   // its electrodes' carried-over current), as state_size() doubles; 0 for a stateless brain.
   // The safety envelope's state (slew, charge) is not the brain's: StimEnvelope keeps its own.
-  virtual int state_size() const = 0;
+  // The defaults are a memoryless brain's: no state, and ActFrom is Act.
+  virtual int state_size() const { return 0; }
   // Writes the state to `state` (state_size() doubles). No allocation.
-  virtual void SaveState(double* state) const = 0;
+  virtual void SaveState(double*) const {}
   // Makes `state` (from SaveState, or edited) the brain's state. Throws std::invalid_argument,
   // leaving the brain as it was, if an entry is one the brain cannot be in (not finite, activity
   // on a silenced unit). No allocation unless it throws.
-  virtual void RestoreState(const double* state) = 0;
+  virtual void RestoreState(const double*) {}
   // Throws std::invalid_argument naming the entry if RestoreState would reject `state`.
-  virtual void CheckState(const double* state) const = 0;
+  virtual void CheckState(const double*) const {}
   // Writes the action Act(obs, stim) would write after RestoreState(state), without changing the
   // brain's state; `state` is not validated (use RestoreState for untrusted input). No allocation.
-  virtual void ActFrom(const double* state, const double* obs, const double* stim, double* action) = 0;
+  virtual void ActFrom(const double*, const double* obs, const double* stim, double* action) {
+    Act(obs, stim, action);
+  }
 
   const std::vector<double>& act_low() const { return act_low_; }
   const std::vector<double>& act_high() const { return act_high_; }

@@ -33,15 +33,6 @@ class MlpBrain : public Brain {
   // (relu(c), relu(-c)) carried through both hidden layers to the output weights.
   std::unique_ptr<nn::Mlp> ResponseNetwork() const override;
 
-  // stateless: an action depends on obs and stim only
-  int state_size() const override { return 0; }
-  void SaveState(double*) const override {}
-  void RestoreState(const double*) override {}
-  void CheckState(const double*) const override {}
-  void ActFrom(const double*, const double* obs, const double* stim, double* action) override {
-    Act(obs, stim, action);
-  }
-
   // The hidden-2 units that receive stimulation, sorted.
   const std::vector<int>& stim_units() const { return stim_units_; }
   // 1 where a layer-2 weight survives, 0 where the lesion removed it (rows: hidden 2).

@@ -41,9 +41,9 @@ def test_oracle_on_a_python_task(tmp_path):
     assert summary["oracle_return"] > summary["injured_return"]
 
 
-def test_oracle_refuses_a_recurrent_brain_and_bad_input(tmp_path):
-    with pytest.raises(ValueError, match="internal state"):
-        oracle.run(oracle.parse_args(["--task", "myoElbowPose1D6MRandom-v0", "--eval-episodes", "1",
+def test_oracle_refuses_bad_input(tmp_path):
+    with pytest.raises(ValueError, match="memoryless brain"):
+        oracle.run(oracle.parse_args(["--task", "myoElbowPose1D6MRandom-v0", "--eval-episodes", "1", "--planning",
                                       "--out", str(tmp_path / "rnn")]))
     with pytest.raises(ValueError, match=r"lesion should be in \[0, 1\]"):
         oracle.run(oracle.parse_args(["--task", "Pendulum-v1", "--lesion", "2", "--out", str(tmp_path / "x")]))
@@ -64,3 +64,28 @@ def test_planning_bound_plans_with_the_true_brain_and_simulator(tmp_path):
     with pytest.raises(ValueError, match="stepped from Python"):
         oracle.run(oracle.parse_args(["--task", "LunarLander-v2", "--eval-episodes", "1", "--planning",
                                       "--out", str(tmp_path / "lunar")]))
+
+
+def test_recurrent_oracle_searches_f_from_the_cloned_brain_state():
+    """The modular RNN's oracle: CEM on min(Q1, Q2)(s, f(s, c)) with f evaluated from a clone of the
+    brain's state reaches a 41 x 41 grid's objective, and deciding leaves the brain as it was."""
+    task = "myoElbowPose1D6MRandom-v0"
+    q1, q2 = brains.world_critics(task)
+    mdp = make_coprocessor_mdp(task, "mrnn", lesion=0.5, stim_dim=2, seed=1)
+    policy = _core.greedy_oracle(mdp, q1, q2)
+    assert isinstance(policy, _core.RecurrentOraclePolicy)
+    axis = np.linspace(-5, 5, 41)
+    grid = np.array([(a, b) for a in axis for b in axis])
+    rng, obs = np.random.default_rng(0), mdp.reset(7)
+    matched, states = 0, 40
+    for _ in range(states):
+        before = mdp.get_brain_state()
+        stim = policy.act(obs)
+        np.testing.assert_array_equal(mdp.get_brain_state(), before)
+        actions = np.array([mdp.brain_act_from(before, obs, c) for c in grid])  # elbow box [-1, 1]
+        x = np.hstack([np.tile(obs, (len(grid), 1)), actions]).astype(np.float32)
+        best = np.minimum(q1.forward(x), q2.forward(x)).max()
+        matched += policy.last_value >= best - 1e-3
+        assert np.all(np.abs(stim) <= 5.0)
+        obs, *_ = mdp.step(rng.uniform(-5, 5, 2))
+    assert matched >= states - 1

@@ -42,8 +42,8 @@ def parse_args(argv=None):
 def oracle_policy(mdp, q1, q2, amplitude: float):
     """The greedy oracle of the brain behind an M-bar (C++ or Python task)."""
     if isinstance(mdp, _core.CoprocessorMdp):
-        return _core.GreedyOraclePolicy.for_mdp(mdp, q1, q2, amplitude)
-    return _core.GreedyOraclePolicy.for_brain(mdp.stimulated_brain, q1, q2, amplitude)
+        return _core.greedy_oracle(mdp, q1, q2, amplitude)
+    return _core.greedy_oracle_of_brain(mdp.stimulated_brain, q1, q2, amplitude)
 
 
 def run(args) -> dict:

@@ -28,13 +28,6 @@ class SpyBrain : public brain::Brain {
     }
     action[0] = 0.5 * stim[0];
   }
-  int state_size() const override { return 0; }
-  void SaveState(double*) const override {}
-  void RestoreState(const double*) override {}
-  void CheckState(const double*) const override {}
-  void ActFrom(const double*, const double* obs, const double* stim, double* action) override {
-    Act(obs, stim, action);
-  }
   double largest = 0.0;
   bool all_finite = true;
 };
