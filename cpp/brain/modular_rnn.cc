@@ -291,8 +291,28 @@ ModularRnn ModularRnn::Deserialize(nn::BinaryReader& in) {
   s.head_hidden.clear();
   for (uint32_t i = 0; i < layers; ++i) s.head_hidden.push_back(in.ReadI32());
   s.seed = in.ReadU64();
-  if (obs_dim < 1 || act_dim < 1 || s.units_per_module < 1 || s.units_per_module > 100000) {
-    throw std::runtime_error(in.context() + ": implausible modular RNN sizes");
+  // every size is bounded and the arrays they imply checked against the bytes present before
+  // anything is allocated
+  auto check = [&in](bool ok, const char* field, const std::string& bound, double value) {
+    if (!ok) {
+      throw std::runtime_error(in.context() + ": " + field + " should be " + bound + ", got " +
+                               std::to_string(value));
+    }
+  };
+  check(obs_dim >= 1 && obs_dim <= 4096, "obs_dim", "in [1, 4096]", obs_dim);
+  check(act_dim >= 1 && act_dim <= 4096, "act_dim", "in [1, 4096]", act_dim);
+  check(s.units_per_module >= 1 && s.units_per_module <= 1024, "units_per_module", "in [1, 1024]",
+        s.units_per_module);
+  check(s.alpha > 0 && s.alpha <= 1, "alpha", "in (0, 1]", s.alpha);
+  check(s.inter_density >= 0 && s.inter_density <= 1, "inter_density", "in [0, 1]", s.inter_density);
+  check(layers >= 1, "the head's hidden layer count", ">= 1", layers);
+  for (int h : s.head_hidden) check(h >= 1 && h <= 4096, "a head hidden width", "in [1, 4096]", h);
+  const long long units = 3LL * s.units_per_module;
+  const long long floats = 2 * units * units + (units * units + units * obs_dim + units) + 2 * units;
+  if (static_cast<unsigned long long>(floats) * sizeof(float) > in.remaining()) {
+    throw std::runtime_error(in.context() + ": truncated: a modular RNN of " + std::to_string(units) +
+                             " units needs " + std::to_string(floats * sizeof(float)) + " bytes of weights, " +
+                             std::to_string(in.remaining()) + " remain");
   }
   ModularRnn rnn(obs_dim, act_dim, s);
   in.ReadFloats(rnn.topology_.data(), rnn.topology_.size());
@@ -300,6 +320,16 @@ ModularRnn ModularRnn::Deserialize(nn::BinaryReader& in) {
   in.ReadFloats(rnn.theta_.data(), rnn.theta_.size());
   in.ReadFloats(rnn.x0_.data(), rnn.x0_.size());
   in.ReadFloats(rnn.unit_mask_.data(), rnn.unit_mask_.size());
+  auto binary = [](const auto& m) { return ((m.array() == 0.0f) || (m.array() == 1.0f)).all(); };
+  if (!binary(rnn.topology_) || !binary(rnn.mask_) || !binary(rnn.unit_mask_)) {
+    throw std::runtime_error(in.context() + ": a connection or unit mask holds a value other than 0 or 1");
+  }
+  if (!(rnn.mask_.array() <= rnn.topology_.array()).all()) {
+    throw std::runtime_error(in.context() + ": the connection mask allows connections the topology does not have");
+  }
+  if (!rnn.theta_.allFinite() || !rnn.x0_.allFinite()) {
+    throw std::runtime_error(in.context() + ": the recurrent weights or the initial state are not finite");
+  }
   nn::Mlp head = nn::Mlp::Deserialize(in);
   if (head.settings().sizes != rnn.head_.settings().sizes) {
     throw std::runtime_error(in.context() + ": head sizes differ from the settings");

@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
@@ -114,6 +115,10 @@ void WriteChecksummedFile(const std::string& path, const char (&magic)[9], uint3
 
 std::string ReadChecksummedFile(const std::string& path, const char (&magic)[9],
                                 uint32_t max_version, uint32_t* version) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw std::runtime_error("cannot read '" + path + "': it is a directory, not a file");
+  }
   std::ifstream file(path, std::ios::binary);
   if (!file) throw std::runtime_error("cannot open '" + path + "': no such file or unreadable");
   std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());

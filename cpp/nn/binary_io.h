@@ -44,6 +44,8 @@ class BinaryReader {
   void ReadDoubles(double* data, size_t count);
   void ReadRaw(void* data, size_t size);
   bool AtEnd() const { return pos_ == bytes_.size(); }
+  // Bytes not read yet: what a size read from the data may be checked against before allocating.
+  size_t remaining() const { return bytes_.size() - pos_; }
   // Throws unless every byte was consumed (trailing garbage means a format mismatch).
   void ExpectEnd() const;
   const std::string& context() const { return context_; }

@@ -14,11 +14,21 @@ void MlpSettings::Validate() const {
                                 std::to_string(sizes.size()) + " entries");
   }
   for (size_t i = 0; i < sizes.size(); ++i) {
-    if (sizes[i] <= 0) {
-      throw std::invalid_argument("MlpSettings.sizes[" + std::to_string(i) +
-                                  "] should be positive, got " + std::to_string(sizes[i]));
+    if (sizes[i] <= 0 || sizes[i] > kMaxMlpWidth) {
+      throw std::invalid_argument("MlpSettings.sizes[" + std::to_string(i) + "] should be in [1, " +
+                                  std::to_string(kMaxMlpWidth) + "], got " + std::to_string(sizes[i]));
     }
   }
+  if (ParameterCount() > kMaxMlpParameters) {
+    throw std::invalid_argument("MlpSettings.sizes describe " + std::to_string(ParameterCount()) +
+                                " parameters, more than the " + std::to_string(kMaxMlpParameters) + " allowed");
+  }
+}
+
+long long MlpSettings::ParameterCount() const {
+  long long count = 0;
+  for (size_t l = 0; l + 1 < sizes.size(); ++l) count += (1LL * sizes[l] + 1) * sizes[l + 1];
+  return count;
 }
 
 MlpSettings StackedMlp(int in, const std::vector<int>& hidden, int out, Activation hidden_activation,
@@ -35,7 +45,7 @@ MlpSettings StackedMlp(int in, const std::vector<int>& hidden, int out, Activati
 Mlp::Mlp(MlpSettings settings) : settings_(std::move(settings)) {
   settings_.Validate();
   const int layers = num_layers();
-  int offset = 0;
+  int offset = 0;  // fits: Validate bounds the count by kMaxMlpParameters
   for (int l = 0; l < layers; ++l) {
     weight_offset_.push_back(offset);
     offset += settings_.sizes[l] * settings_.sizes[l + 1];
@@ -185,12 +195,19 @@ Mlp Mlp::Deserialize(BinaryReader& in) {
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(in.context() + ": " + e.what());
   }
-  Mlp mlp(settings);
+  // check the stored count against the architecture and the bytes present before allocating
   const uint64_t n = in.ReadU64();
-  if (n != static_cast<uint64_t>(mlp.params_.size())) {
+  const long long needed = settings.ParameterCount();
+  if (n != static_cast<uint64_t>(needed)) {
     throw std::runtime_error(in.context() + ": MLP stores " + std::to_string(n) +
-                             " parameters, its architecture needs " + std::to_string(mlp.params_.size()));
+                             " parameters, its architecture needs " + std::to_string(needed));
   }
+  if (n * sizeof(float) > in.remaining()) {
+    throw std::runtime_error(in.context() + ": truncated: " + std::to_string(n) + " MLP parameters need " +
+                             std::to_string(n * sizeof(float)) + " bytes, " + std::to_string(in.remaining()) +
+                             " remain");
+  }
+  Mlp mlp(settings);
   in.ReadFloats(mlp.params_.data(), n);
   return mlp;
 }

@@ -23,12 +23,19 @@ struct MlpWorkspace {
   std::vector<Matrix> weight_t;  // W^T per layer, for the products that run faster on it
 };
 
+// Bounds on what a network may be, so that sizes from a file or a caller cannot overflow a
+// parameter count or exhaust memory: widths up to 65536, at most 2^27 parameters (512 MiB).
+constexpr int kMaxMlpWidth = 1 << 16;
+constexpr long long kMaxMlpParameters = 1LL << 27;
+
 struct MlpSettings {
   std::vector<int> sizes;                  // widths from input to output, e.g. {3, 64, 64, 1}
   Activation hidden = Activation::kRelu;   // after every layer but the last
   Activation output = Activation::kIdentity;  // after the last layer
-  // Throws std::invalid_argument naming the offending field.
+  // Throws std::invalid_argument naming the offending field, its bound and its value.
   void Validate() const;
+  // Weights and biases of the network these settings describe (valid settings only).
+  long long ParameterCount() const;
 };
 
 // in -> hidden[0] -> ... -> out, the usual shape of every network in this project.

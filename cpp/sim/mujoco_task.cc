@@ -95,12 +95,33 @@ void MujocoTask::DeserializeState(nn::BinaryReader& in) {
   }
   std::string bytes(header, '\0');
   in.ReadRaw(bytes.data(), header);
-  const mjData* saved = reinterpret_cast<const mjData*>(bytes.data());
+  mjData saved_header;
+  std::memcpy(&saved_header, bytes.data(), header);
+  const mjData* saved = &saved_header;
   if (saved->nstack != data_->nstack || saved->nbuffer != data_->nbuffer) {
     throw std::runtime_error(in.context() + ": MuJoCo state sizes differ from this model's");
   }
+  // the counters index the buffer's arrays on the next step: a crafted value would let MuJoCo
+  // write outside them, so each must lie in the range this model allows
+  auto check = [&in](bool ok, const char* field, long value) {
+    if (!ok) {
+      throw std::runtime_error(in.context() + ": MuJoCo state field " + field + " is out of range (" +
+                               std::to_string(value) + ")");
+    }
+  };
+  check(saved->pstack >= 0 && saved->pstack <= saved->nstack, "pstack", saved->pstack);
+  check(saved->maxuse_stack >= 0 && saved->maxuse_stack <= saved->nstack, "maxuse_stack", saved->maxuse_stack);
+  check(saved->maxuse_con >= 0 && saved->maxuse_con <= model_->nconmax, "maxuse_con", saved->maxuse_con);
+  check(saved->maxuse_efc >= 0 && saved->maxuse_efc <= model_->njmax, "maxuse_efc", saved->maxuse_efc);
+  check(saved->solver_iter >= 0 && saved->solver_iter <= mjNSOLVER, "solver_iter", saved->solver_iter);
+  check(saved->solver_nnz >= 0, "solver_nnz", saved->solver_nnz);
+  check(saved->ncon >= 0 && saved->ncon <= model_->nconmax, "ncon", saved->ncon);
+  check(saved->nefc >= 0 && saved->nefc <= model_->njmax, "nefc", saved->nefc);
+  check(saved->ne >= 0 && saved->nf >= 0 && 1L * saved->ne + saved->nf <= saved->nefc, "ne + nf",
+        1L * saved->ne + saved->nf);
+  check(std::isfinite(saved->time), "time", static_cast<long>(saved->time));
   in.ReadRaw(data_->buffer, data_->nbuffer);
-  std::memcpy(data_.get(), bytes.data(), header);
+  std::memcpy(data_.get(), &saved_header, header);
 }
 
 namespace {

@@ -1,6 +1,8 @@
 #include "sim/mujoco_task.h"
 
+#include <cstddef>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -109,6 +111,41 @@ TEST_F(MujocoTaskTest, RejectsBadActions) {
   EXPECT_THROW(task.Step(wrong.setZero(), obs), std::invalid_argument);
   act << 0.0;
   EXPECT_NO_THROW(task.Step(act, obs));
+}
+
+}  // namespace
+}  // namespace copac::sim
+
+namespace copac::sim {
+namespace {
+
+// A checkpoint is untrusted: a saved MuJoCo header whose stack pointer or contact count lies
+// outside the model's arrays is refused, never restored.
+TEST_F(MujocoTaskTest, RefusesASavedStateWithOutOfRangeCounters) {
+  TinyTask task(path_), restored(path_);
+  Vec obs(2), act(1);
+  task.Reset(0, obs);
+  task.Step(act.setZero(), obs);
+  nn::BinaryWriter out;
+  task.SaveState(out);
+  const std::string bytes = out.bytes();
+  // the saved header sits just before the saved buffer, which ends the record
+  const size_t header = bytes.size() - task.data()->nbuffer - offsetof(mjData, buffer);
+  for (auto [field, offset] : {std::pair{"pstack", offsetof(mjData, pstack)}, {"ncon", offsetof(mjData, ncon)}}) {
+    std::string crafted = bytes;
+    const int bad = -5;
+    std::memcpy(crafted.data() + header + offset, &bad, sizeof bad);
+    nn::BinaryReader in(crafted, "crafted checkpoint");
+    try {
+      restored.LoadState(in);
+      ADD_FAILURE() << "a negative " << field << " was restored";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+  nn::BinaryReader good(bytes, "checkpoint");
+  restored.LoadState(good);  // the untouched record still loads
+  EXPECT_EQ(restored.elapsed_steps(), 1);
 }
 
 }  // namespace
