@@ -1,4 +1,4 @@
-// MLP forward and forward+backward at the SPEC's sizes: widths 32, 64, 256 (two hidden layers),
+// MLP forward and forward+backward at the sizes of docs/spec.md: widths 32, 64, 256 (two hidden layers),
 // batches 1, 64, 256; input 12 (a critic's obs + action), output 1.
 //   build/cpp/bench/mlp_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>

@@ -1,4 +1,4 @@
-// Latency of one stimulation decision at the SPEC's network sizes: f_hat 64-32-8 and the
+// Latency of one stimulation decision at the network sizes of docs/spec.md: f_hat 64-32-8 and the
 // world critics, Pendulum's 32-32 twin at d = 2 (grid 100 per dimension = 10 000 candidates,
 // the gradient search and CEM), and the elbow's 256-256 twin at d = 16 (the `bryan` preset, where
 // no grid fits). Prints median and p99 over 1000 decisions at varying states, and the heap

@@ -102,7 +102,7 @@ void BindAgent(py::module_& m) {
            py::arg("elites") = 6, py::arg("iterations") = 6, py::arg("seed") = 0);
 
   py::class_<CopacSettings>(m, "CopacSettings",
-                            "CopAC's settings (SPEC 5-7 defaults); method = copac, copac-no-qupdate or copac-random.")
+                            "CopAC's settings (docs/spec.md §5-7 defaults); method = copac, copac-no-qupdate or copac-random.")
       .def(py::init([](const std::string& method, const std::string& search) {
              CopacSettings s;
              s.search = ParseStimSearchKind(search);

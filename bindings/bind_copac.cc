@@ -221,7 +221,7 @@ void BindCopac(py::module_& m) {
                   [](const std::string& name, int stim_dim, int n_units) {
                     return brain::EvenLayout(n_units, brain::ElectrodePreset(name, stim_dim));
                   },
-                  py::arg("name"), py::arg("stim_dim"), py::arg("n_units") = 100, "'icml' or 'bryan' (SPEC 3.2)")
+                  py::arg("name"), py::arg("stim_dim"), py::arg("n_units") = 100, "'icml' or 'bryan' (docs/spec.md §3.2)")
       .def_property_readonly("weights", [](const brain::ElectrodeLayout& l) { return nn::Matrix(l.weights); })
       .def_readonly("gain", &brain::ElectrodeLayout::gain)
       .def_readonly("decay", &brain::ElectrodeLayout::decay)
@@ -376,7 +376,7 @@ void BindCopac(py::module_& m) {
       .def("brain_state", [](StimulatedBrain& self) { return BrainState(self.brain()); });
   BindBrainStateApi(stimulated, [](StimulatedBrain& self) -> StimulatedBrain& { return self; });
 
-  py::class_<BrainModel>(m, "BrainModel", "f-hat: (obs, stim) -> world action in [-1, 1], fitted as SPEC 5 says.")
+  py::class_<BrainModel>(m, "BrainModel", "f-hat: (obs, stim) -> world action in [-1, 1], fitted as docs/spec.md §5 says.")
       .def(py::init([](int obs_dim, int stim_dim, const DoubleArray& low, const DoubleArray& high, uint64_t seed) {
              auto l = Vector1d(low, "act_low"), h = Vector1d(high, "act_high");
              return BrainModel(obs_dim, stim_dim, std::vector<double>(l.data(), l.data() + l.size()),

@@ -51,7 +51,7 @@ target_link_libraries(copac_core PUBLIC Eigen3::Eigen mujoco::mujoco Threads::Th
 target_compile_options(copac_core PRIVATE -Wall -Wextra)
 # Eigen's matrix product takes its packing buffers (up to ~kc x 512 floats at our widths) from
 # the stack below this limit and from the heap above it; 2 MiB keeps every product at the
-# SPEC's sizes off the heap, so forward and backward passes do not allocate.
+# the sizes of docs/spec.md off the heap, so forward and backward passes do not allocate.
 target_compile_definitions(copac_core PUBLIC EIGEN_STACK_ALLOCATION_LIMIT=2097152)
 if(COPAC_USE_OPENBLAS)
   target_compile_definitions(copac_core PRIVATE COPAC_USE_OPENBLAS)

@@ -2,7 +2,7 @@
 // layout is data: each electrode's weights over the units (which units its current reaches,
 // and how much) and a temporal kernel that spreads each pulse over the following steps:
 //   buffer += gain * W c;  s = buffer;  buffer *= (1 - decay).
-// Layouts come from Gaussian centres and a width (the presets of SPEC 3.2), from explicit unit
+// Layouts come from Gaussian centres and a width (the presets of docs/spec.md §3.2), from explicit unit
 // lists, or from any non-negative weight matrix; placements chosen after an injury (on
 // surviving units, or where a probe found the largest response) are built in Python on top.
 #pragma once
@@ -22,7 +22,7 @@ struct ElectrodeSettings {
   void Validate() const;
 };
 
-// Presets of SPEC 3.2: "icml" (K = stim_dim, sigma 0.1, decay 1: each electrode drives one
+// Presets of docs/spec.md §3.2: "icml" (K = stim_dim, sigma 0.1, decay 1: each electrode drives one
 // unit, units 33 and 67 for K = 2) and "bryan" (K = 16, sigma 2.175, decay 0.3).
 ElectrodeSettings ElectrodePreset(const std::string& name, int stim_dim);
 

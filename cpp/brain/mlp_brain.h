@@ -1,4 +1,4 @@
-// The MLP brain of the Gym tasks (SPEC 3.1): a healthy SAC actor obs -> 32 -> 32 -> [mean,
+// The MLP brain of the Gym tasks (docs/spec.md §3.1): a healthy SAC actor obs -> 32 -> 32 -> [mean,
 // log_std], acting with tanh(mean) rescaled to the task's box; lesioned by zeroing a fraction
 // of the hidden-1 -> hidden-2 weights and stimulated by adding c_k to chosen hidden-2 units
 // after their ReLU.

@@ -1,4 +1,4 @@
-// The modular RNN of Michaels et al. 2020 (SPEC 3.2): modules M1, F5, AIP of n units each
+// The modular RNN of Michaels et al. 2020 (docs/spec.md §3.2): modules M1, F5, AIP of n units each
 // (index order M1 [0, n), F5 [n, 2n), AIP [2n, 3n)), dense within modules, sparse AIP<->F5 and
 // F5<->M1 connections and none between AIP and M1. Rectified tanh rates, Euler step alpha:
 //   x <- x + alpha (-x + (J .* mask) r + I u + b + s);  x <- m .* x;  r = max(0, tanh x)
@@ -48,7 +48,7 @@ class ModularRnn {
   void Step(Eigen::Ref<Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> r, const double* u,
             const Eigen::Ref<const Eigen::VectorXf>& s_m1, double* action);
 
-  // --- lesions (SPEC 3.2) -------------------------------------------------------------------
+  // --- lesions (docs/spec.md §3.2) -------------------------------------------------------------------
   // Silences floor(p * n) units of `module`, chosen with `seed` (nested across p for a seed).
   void SilenceFraction(Module module, double p, uint64_t seed);
   // Silences units [begin, end) of `module` (module-relative indices).

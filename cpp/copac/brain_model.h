@@ -1,4 +1,4 @@
-// The brain model f-hat of SPEC 5: an MLP (obs, stim) -> 64 -> 32 -> 8 -> act with tanh
+// The brain model f-hat of docs/spec.md §5: an MLP (obs, stim) -> 64 -> 32 -> 8 -> act with tanh
 // output, fitted to every real transition (world action scaled to [-1, 1] by the task's box).
 #pragma once
 
@@ -32,10 +32,10 @@ class BrainModel {
   // world action it produced (task units). Throws std::invalid_argument on non-finite values.
   void Add(const double* obs, const double* stim, const double* world_action);
   size_t size() const { return targets_.size() / act_dim_; }
-  // Fits on everything kept so far (SPEC 5's schedule: fresh Adam, shuffled minibatches,
+  // Fits on everything kept so far (docs/spec.md §5's schedule: fresh Adam, shuffled minibatches,
   // early stop). Throws std::logic_error with no data.
   FitReport Fit();
-  // SPEC 5's schedule: whether to fit after step `step_in_episode` (counted from 1) of a real
+  // docs/spec.md §5's schedule: whether to fit after step `step_in_episode` (counted from 1) of a real
   // episode; a fit after the last episode is the caller's.
   bool FitDue(int step_in_episode) const;
 

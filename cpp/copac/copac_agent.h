@@ -1,4 +1,4 @@
-// The CopAC agent (the paper's Algorithm 1, online phase) and its ablations (SPEC 5-8):
+// The CopAC agent (the paper's Algorithm 1, online phase) and its ablations (docs/spec.md §5-8):
 // acts by the stimulation argmax of min(Q1, Q2)(s, f_hat(s, c)), fits f_hat on every real
 // transition, and after each real episode (from the fourth on) calibrates Q on M-hat rollouts.
 //   CopAC:                    q_update = true
@@ -53,7 +53,7 @@ class CopacAgent : public StimulationPolicy {
   int obs_dim() const override { return spec_.obs_dim; }
   int stim_dim() const override { return stim_dim_; }
 
-  // The fit after the last episode (SPEC 5).
+  // The fit after the last episode (docs/spec.md §5).
   void Finish();
 
   BrainModel& brain_model() { return model_; }

@@ -1,4 +1,4 @@
-// The coprocessor MDPs of SPEC 1: M-bar, the world driven through an (injured) brain by
+// The coprocessor MDPs of docs/spec.md §1: M-bar, the world driven through an (injured) brain by
 // stimulation, and M-hat, the world driven through a brain model f-hat. Both take a
 // stimulation c in the envelope's box as their action and report the world action used.
 #pragma once

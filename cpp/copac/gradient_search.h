@@ -1,4 +1,4 @@
-// Stimulation argmax by multi-start projected gradient ascent (SPEC 6's alternative to the grid
+// Stimulation argmax by multi-start projected gradient ascent (docs/spec.md §6's alternative to the grid
 // for stim_dim > 3). A fixed set of screening points (c = 0 and quasi-random points over the box)
 // is evaluated as one batch; the best few become the starts, which then climb together as one
 // small batch, differentiating through the critics and f_hat. Each start has its own step length,

@@ -1,4 +1,4 @@
-// The reference's stimulation argmax (SPEC 6): every point of a regular grid over
+// The reference's stimulation argmax (docs/spec.md §6): every point of a regular grid over
 // [-amplitude, amplitude]^d, c* = the best of them. Evaluated in equal chunks that stay in cache.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The inverse-brain-model baseline (SPEC 8): f_hat^-1(s, a) -> c, an MLP 64-32-8 with tanh
+// The inverse-brain-model baseline (docs/spec.md §8): f_hat^-1(s, a) -> c, an MLP 64-32-8 with tanh
 // output scaled to the whole stimulation box (the reference capped it at [-1, 1]), fitted on the
 // real transitions (observation, world action in [-1, 1] units) -> the stimulation received, on
 // f_hat's schedule. It stimulates with c = f_hat^-1(s, pi(s)), pi the healthy world policy's

@@ -1,4 +1,4 @@
-// The fitting loop f_hat (SPEC 5) and Q calibration (SPEC 7) share: shuffled minibatch epochs
+// The fitting loop f_hat (docs/spec.md §5) and Q calibration (docs/spec.md §7) share: shuffled minibatch epochs
 // until the early stop, which comes when the mean epoch loss improved by less than
 // `min_improvement` over the last `patience` epochs.
 #pragma once

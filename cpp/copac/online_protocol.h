@@ -1,4 +1,4 @@
-// SPEC 10's online protocol on M-bar: real episodes in which a stimulation policy acts and
+// The online protocol of docs/spec.md §10 on M-bar: real episodes in which a stimulation policy acts and
 // learns, and evaluation episodes (deterministic, on a separate M-bar with the same brain).
 #pragma once
 

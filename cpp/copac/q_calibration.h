@@ -1,4 +1,4 @@
-// Q calibration (SPEC 7, the paper's eq. 3): regress both world critics on transitions of M-hat
+// Q calibration (docs/spec.md §7, the paper's eq. 3): regress both world critics on transitions of M-hat
 // towards y = r + gamma * (1 - terminated) * min(Q1', Q2')(s', f_hat(s', c')), c' the argmax at s',
 // so that Q values the world actions stimulation can actually realise. Target critics start as
 // the world critics and follow them by Polyak averaging after every gradient step.
@@ -15,7 +15,7 @@ namespace copac {
 struct QCalibrationSettings {
   int warmup_steps = 500;      // M-hat steps collected once, before the first fit
   int episodes_per_phase = 5;  // M-hat episodes after each real episode
-  // M-hat steps between fits. SPEC 7 and the reference say 50; that many fits over-train the
+  // M-hat steps between fits. docs/spec.md §7 and the reference say 50; that many fits over-train the
   // critics (Pendulum: worse than no calibration; Swimmer: the policy collapses after episode
   // 15), while 1000 is no worse than no calibration on Pendulum and better on Swimmer.
   int fit_period = 1000;

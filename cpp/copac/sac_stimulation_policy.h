@@ -1,4 +1,4 @@
-// The SAC coprocessor baseline (SPEC 9): Soft Actor-Critic acting directly on M-bar, its action
+// The SAC coprocessor baseline (docs/spec.md §9): Soft Actor-Critic acting directly on M-bar, its action
 // the stimulation. The learner works in [-1, 1]^stim_dim; the policy maps that to the
 // envelope's box [-amplitude, amplitude]^stim_dim and learns from the stimulation the brain
 // received, mapped back. Stable-Baselines3's schedule: uniformly random stimulation for the

@@ -1,4 +1,4 @@
-// CopAC's objective for a batch of candidate stimulations at one state (SPEC 6):
+// CopAC's objective for a batch of candidate stimulations at one state (docs/spec.md §6):
 // J(c) = min(Q1, Q2)(s, f_hat(s, c)), and optionally dJ/dc through the smaller critic and f_hat.
 // Every stimulation search is built on it.
 #pragma once

@@ -1,4 +1,4 @@
-// The stimulation argmax of SPEC 6: c* = argmax over c in [-amplitude, amplitude]^d of
+// The stimulation argmax of docs/spec.md §6: c* = argmax over c in [-amplitude, amplitude]^d of
 // min(Q1, Q2)(s, f_hat(s, c)). Three ways to search: the reference's exhaustive grid, multi-start
 // gradient ascent and the cross-entropy method; the last two also work where no grid fits (d = 16).
 #pragma once

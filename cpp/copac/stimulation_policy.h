@@ -1,4 +1,4 @@
-// What the online protocol (SPEC 10) drives: a coprocessor that chooses stimulation from the
+// What the online protocol (docs/spec.md §10) drives: a coprocessor that chooses stimulation from the
 // world state and learns from the real episodes it takes part in.
 #pragma once
 

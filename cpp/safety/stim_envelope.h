@@ -1,4 +1,4 @@
-// The stimulation safety envelope (SPEC 11): every stimulation passes it before any brain
+// The stimulation safety envelope (docs/spec.md §11): every stimulation passes it before any brain
 // sees it. Hard amplitude box, optional per-step slew limit, optional per-episode charge
 // budget, and zero stimulation in place of any vector with a non-finite entry. The slew limit
 // bounds what the policy asks for; the envelope's own moves towards zero (the non-finite

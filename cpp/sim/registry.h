@@ -16,7 +16,7 @@ namespace copac::sim {
 // ModelFileNotFound / MujocoError if the model cannot be loaded.
 std::unique_ptr<Task> MakeTask(const std::string& id, const std::string& model_root);
 
-// The ids MakeTask knows, in the order of SPEC section 2.
+// The ids MakeTask knows, in the order of docs/spec.md §2.
 std::vector<std::string> TaskIds();
 
 // COPAC_MODEL_ROOT if set and not empty, else $HOME/.cache/copac/models (where `python -m copac_cpp.assets`

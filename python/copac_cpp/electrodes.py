@@ -7,9 +7,9 @@ electrode-weighted M1 rates, an extension of the paper (which only stimulates).
 
 Placements (``PLACEMENTS``):
 
-- ``icml``: SPEC 3.2's preset, K = stim_dim electrodes of width 0.1 (one unit each; units 33 and
+- ``icml``: the preset of docs/spec.md §3.2, K = stim_dim electrodes of width 0.1 (one unit each; units 33 and
   67 for K = 2), decay 1. Fixed before the injury.
-- ``bryan``: SPEC 3.2's preset, K = 16 evenly spaced electrodes of width 2.175, decay 0.3.
+- ``bryan``: the preset of docs/spec.md §3.2, K = 16 evenly spaced electrodes of width 2.175, decay 0.3.
   Fixed before the injury.
 - ``perilesional``: chosen after the injury, as a clinician who can see which cortex survived
   would: K of bryan's electrodes (width 2.175, decay 0.3) centred on surviving M1 units, spread
@@ -55,7 +55,7 @@ def check_placement(name: str) -> None:
 
 
 def preset_layout(name: str, stim_dim: int, n_units: int = 100) -> _core.ElectrodeLayout:
-    """The ``icml`` or ``bryan`` preset as a layout (bit for bit the electrodes of SPEC 3.2)."""
+    """The ``icml`` or ``bryan`` preset as a layout (bit for bit the electrodes of docs/spec.md §3.2)."""
     if name not in ("icml", "bryan"):
         raise ValueError(f"unknown electrode preset {name!r}; presets: icml, bryan")
     return _core.ElectrodeLayout.preset(name, stim_dim, n_units)

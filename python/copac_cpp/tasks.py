@@ -12,7 +12,7 @@ MYOSUITE_TASK_IDS = ("myoElbowPose1D6MRandom-v0", "myoHandReachFixed-v0")
 
 
 def task_ids() -> list[str]:
-    """Every task id, in the order of SPEC section 2."""
+    """Every task id, in the order of docs/spec.md §2."""
     cpp = list(_core.cpp_task_ids())
     return cpp[:1] + list(PYTHON_TASK_IDS) + cpp[1:]
 

@@ -1,4 +1,4 @@
-"""The SAC coprocessor baseline (SPEC 9): SAC acting directly on M-bar's stimulation box."""
+"""The SAC coprocessor baseline (docs/spec.md §9): SAC acting directly on M-bar's stimulation box."""
 
 import json
 

@@ -1,4 +1,4 @@
-"""One online CopAC run (SPEC 10): 25 patient episodes on an injured brain, evaluated after each.
+"""One online CopAC run (docs/spec.md §10): 25 patient episodes on an injured brain, evaluated after each.
 
     python -m copac_cpp.experiments.run --task Pendulum-v1 --method copac --lesion 0.5 \
         --stim-dim 2 --episodes 25 --eval-episodes 10 --seed 0 --out runs/copac/pendulum
@@ -53,9 +53,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--search", choices=("gradient", "grid", "cem"), default="gradient",
                    help="stimulation argmax (grid: the reference's, 100 per dimension; 50 for Q targets)")
     p.add_argument("--calibration-fit-period", type=int, default=1000,
-                   help="M-hat steps between Q calibration fits (SPEC 7 and the reference: 50, which over-trains)")
+                   help="M-hat steps between Q calibration fits (docs/spec.md §7 and the reference: 50, which over-trains)")
     p.add_argument("--calibration-episodes", type=int, default=5,
-                   help="M-hat episodes after each real episode (SPEC 7: 5)")
+                   help="M-hat episodes after each real episode (docs/spec.md §7: 5)")
     p.add_argument("--brain", choices=("mlp", "mrnn"), default=None,
                    help="default: mlp for the Gym tasks, mrnn for the MyoSuite tasks")
     p.add_argument("--electrodes", choices=PLACEMENTS, default="icml",
@@ -92,7 +92,7 @@ def check_args(args, method_rules: bool = True) -> None:
 
 
 def warn_if_stimulation_cannot_act(mdp) -> list[int]:
-    """A lesion can silence every unit an electrode drives (SPEC 3.2: the mask follows the
+    """A lesion can silence every unit an electrode drives (docs/spec.md §3.2: the mask follows the
     stimulation); then that electrode's stimulation cannot change the brain. Warns listing exactly
     those electrodes (copac_cpp.electrodes.silenced_electrodes) and returns them."""
     state = mdp.brain_state()
@@ -111,7 +111,7 @@ def make_policy(args, q1, q2, envelope, task):
     """task: the Python task object for a Python task, else None."""
     root = str(assets.model_root())
     if args.method == "sac":
-        # SPEC 9: SB3's defaults; the replay buffer holds the whole budget when that is below 1e6
+        # docs/spec.md §9: SB3's defaults; the replay buffer holds the whole budget when that is below 1e6
         spec = task if task is not None else make_task(args.task)
         settings = _core.SacSettings(buffer_size=min(1_000_000, args.episodes * spec.max_episode_steps),
                                      seed=args.seed)

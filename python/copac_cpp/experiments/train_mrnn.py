@@ -1,4 +1,4 @@
-"""Healthy modular RNN brains for the MyoSuite tasks (SPEC 3.2) by imitation of the task's
+"""Healthy modular RNN brains for the MyoSuite tasks (docs/spec.md §3.2) by imitation of the task's
 world SAC policy: behaviour cloning on expert episodes, then DAgger rounds (the RNN drives,
 the expert labels what it sees), each fitted by backpropagation through time.
 

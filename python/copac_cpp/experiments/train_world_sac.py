@@ -1,4 +1,4 @@
-"""The world SAC agents of SPEC 3.1 and 4, with the budgets below, several seeds; then a
+"""The world SAC agents of docs/spec.md §3.1 and 4, with the budgets below, several seeds; then a
 table of deterministic evaluation returns next to published SB3 SAC results.
 
 - ``--suite gym``: the five Gym tasks with 32-32 actor and twin critics. The actor is the
