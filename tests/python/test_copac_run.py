@@ -145,3 +145,11 @@ def test_runner_trains_a_missing_world_agent_when_asked(tmp_path, monkeypatch):
     summary = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--train-missing"))
     assert (tmp_path / "trained" / "world" / "Pendulum-v1" / "critic1.mlp").exists()
     assert len(summary["eval_returns"]) == 4
+
+
+@pytest.mark.parametrize("flags, message", [(["--seed", "-1"], r"--seed should be in \[0, 2\^40\), got -1"),
+                                            (["--seed", str(2**64)], "--seed should be in"),
+                                            (["--stim-dim", "0"], r"--stim-dim \(stimulation channels\)")])
+def test_runner_cli_names_out_of_range_seeds_and_zero_channels(tmp_path, flags, message):
+    with pytest.raises(SystemExit, match=message):
+        run.main(["--task", "Pendulum-v1", "--out", str(tmp_path / "x"), *flags])

@@ -83,7 +83,10 @@ def run(args) -> dict:
 
 
 def main(argv=None) -> None:
-    s = run(parse_args(argv))
+    try:
+        s = run(parse_args(argv))
+    except (ValueError, FileNotFoundError) as e:  # bad input: the message, not a traceback
+        raise SystemExit(f"oracle: error: {e}") from None
     print(f"oracle bound on {s['task']} (lesion {s['lesion']}, d = {s['stim_dim']}, seed {s['seed']}): "
           f"healthy {s['healthy_return']:.1f}, injured {s['injured_return']:.1f}, "
           f"bound {s['oracle_return']:.1f} (recovers {s['oracle_recovered_fraction']:.2f})"

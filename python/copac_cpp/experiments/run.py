@@ -86,7 +86,10 @@ def check_args(args, method_rules: bool = True) -> None:
     if args.episodes < 1 or args.eval_episodes < 1:
         raise ValueError("--episodes and --eval-episodes should be >= 1")
     if args.stim_dim < 1:
-        raise ValueError(f"--stim-dim should be >= 1, got {args.stim_dim}")
+        raise ValueError(f"--stim-dim (stimulation channels) should be >= 1, got {args.stim_dim}")
+    # every seed is derived from --seed (eval episodes at 1e6 + 1000 seed, training at 100003 seed + e)
+    if not 0 <= args.seed < 2**40:
+        raise ValueError(f"--seed should be in [0, 2^40), got {args.seed}")
     if method_rules and args.search == "grid" and args.stim_dim > 3:
         raise ValueError(f"a grid over {args.stim_dim} channels is infeasible; use --search gradient or cem")
 
@@ -286,7 +289,10 @@ def run(args) -> dict:
 
 def main(argv=None) -> None:
     args = parse_args(argv)
-    s = run(args)
+    try:
+        s = run(args)
+    except (ValueError, FileNotFoundError) as e:  # bad input: the message, not a traceback
+        raise SystemExit(f"run: error: {e}") from None
     print(f"{s['method']} on {s['task']} (lesion {s['lesion']}, d = {s['stim_dim']}, seed {s['seed']}): "
           f"healthy {s['healthy_return']:.1f}, injured {s['injured_return']:.1f}")
     for e in sorted({0, min(5, args.episodes), min(10, args.episodes), args.episodes}):
