@@ -131,6 +131,10 @@ def test_train_sac_command_writes_its_files(tmp_path, capsys):
     # ... and its progress rows follow the first run's
     rows = list(csv.DictReader(open(out / "progress.csv")))
     assert [int(r["step"]) for r in rows] == [200, 400, 600, 800]
+    # a resume with other network sizes than the checkpoint's refuses and says which
+    with pytest.raises(SystemExit, match=r"config.yaml holds networks with hidden sizes \[16, 16\], --hidden asks"):
+        train_sac.main(["--task", "Pendulum-v1", "--steps", "900", "--hidden", "32", "32", "--seed", "3",
+                        "--out", str(out), "--resume"])
 
 
 def test_train_sac_learning_curve_does_not_perturb_training(tmp_path):

@@ -19,8 +19,10 @@ import json
 import math
 import shutil
 import time
+from pathlib import Path
 
 import numpy as np
+import yaml
 
 import copac_cpp
 from copac_cpp import assets
@@ -33,7 +35,6 @@ EVAL_SEED_OFFSET = 1_000_003
 EVALUATION_FIELDS = ["step", "eval_return_mean", "eval_return_std", "eval_wall_s"]
 
 
-CHECKPOINT_EVERY_S = 600  # wall seconds between checkpoints of a C++-task run
 
 
 def parse_args(argv=None):
@@ -52,6 +53,8 @@ def parse_args(argv=None):
     p.add_argument("--chunk", type=int, default=1000, help="env steps per C++ call (progress granularity)")
     p.add_argument("--out", required=True, help="run directory")
     p.add_argument("--resume", action="store_true", help="continue DIR/sac.ckpt to --steps in total")
+    p.add_argument("--checkpoint-every", type=float, default=600.0, metavar="SECONDS",
+                   help="wall seconds between checkpoints of a C++-task run (and one at the end)")
     p.add_argument("--eval-every", type=int, default=0,
                    help="C++ tasks: also evaluate every N env steps into DIR/evaluations.csv (0: only at the end)")
     p.add_argument("--keep-best", action="store_true",
@@ -67,6 +70,8 @@ def parse_args(argv=None):
         p.error("--eval-every needs a C++ task and --eval-episodes > 0")
     if args.keep_best and not args.eval_every:
         p.error("--keep-best needs --eval-every")
+    if not args.checkpoint_every > 0:
+        p.error(f"--checkpoint-every should be > 0 seconds, got {args.checkpoint_every}")
     return args
 
 
@@ -128,6 +133,7 @@ def train_cpp_task(args, run: RunDir, settings):
         # a budget raised on resume may let the buffer grow (its cap was min(buffer, steps))
         trainer = copac_cpp.SacTrainer.load(str(ckpt), args.task, root, threads=args.threads,
                                             buffer_size=settings.buffer_size)
+        refuse_other_sizes(args, list(trainer.sac.settings.hidden), ckpt)
         run.keep_rows_up_to("step", trainer.env_steps)
     else:
         trainer = copac_cpp.SacTrainer(args.task, root, settings)
@@ -161,7 +167,7 @@ def train_cpp_task(args, run: RunDir, settings):
                 if args.keep_best and mean > best:
                     best = mean
                     replace_best(trainer.sac, best_dir, {"step": trainer.env_steps, "eval_return_mean": mean})
-            if time.perf_counter() - saved > CHECKPOINT_EVERY_S:  # a long run survives being stopped
+            if time.perf_counter() - saved > args.checkpoint_every:  # a long run survives being stopped
                 trainer.save(str(ckpt), with_buffer=True)
                 saved = time.perf_counter()
     trainer.save(str(ckpt), with_buffer=True)
@@ -225,9 +231,18 @@ def train_python_task(args, run: RunDir, settings):
     return sac, evaluate, wall
 
 
+def refuse_other_sizes(args, saved_hidden: list, source) -> None:
+    if saved_hidden != list(args.hidden):
+        raise SystemExit(f"train_sac: error: {source} holds networks with hidden sizes {saved_hidden}, "
+                         f"--hidden asks for {list(args.hidden)}; resume with the checkpoint's sizes")
+
+
 def main(argv=None) -> dict:
     args = parse_args(argv)
     settings = make_settings(args)
+    config = Path(args.out) / "config.yaml"
+    if args.resume and config.exists():  # refuse before the run directory is rewritten
+        refuse_other_sizes(args, list(yaml.safe_load(config.read_text()).get("hidden", args.hidden)), config)
     run = RunDir(args.out, {"algorithm": "sac", **vars(args)}, PROGRESS_FIELDS, resume=args.resume)
     train = train_python_task if args.task in PYTHON_TASK_IDS else train_cpp_task
     sac, evaluate, wall = train(args, run, settings)
