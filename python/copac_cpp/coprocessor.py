@@ -93,20 +93,20 @@ def injured_mrnn(task_id: str, lesion: float, seed: int) -> _core.ModularRnn:
 
 
 def place_electrodes(task_id: str, placement: str, lesion: float, stim_dim: int, seed: int, envelope=None,
-                     **options) -> electrode_placements.Placement:
-    """Electrodes for the modular RNN brain of ``task_id`` injured with (lesion, seed); see
-    ``copac_cpp.electrodes`` for the placements. K = stim_dim. ``perilesional`` and ``probe`` are
-    chosen on the injured brain with placement seed ``seed``; ``probe`` steps the patient's M-bar
-    (behind ``envelope``, pulses of its amplitude) from episode seed ``probe_first_seed(seed)`` on
-    and reports those steps as ``probe_steps``. ``options`` go to perilesional_layout or
-    probe_layout (e.g. candidates, repeats, sigma)."""
+                     injury_seed: int | None = None, **options) -> electrode_placements.Placement:
+    """Electrodes for the modular RNN brain of ``task_id`` injured with (lesion, injury_seed, which
+    defaults to ``seed``); see ``copac_cpp.electrodes`` for the placements. K = stim_dim.
+    ``perilesional`` and ``probe`` are chosen on the injured brain with placement seed ``seed``;
+    ``probe`` steps the patient's M-bar (behind ``envelope``, pulses of its amplitude) from episode
+    seed ``probe_first_seed(seed)`` on and reports those steps as ``probe_steps``. ``options`` go to
+    perilesional_layout or probe_layout (e.g. candidates, repeats, sigma)."""
     electrode_placements.check_placement(placement)
     envelope = envelope or _core.EnvelopeSettings()
     if placement in ("icml", "bryan"):
         if options:
             raise ValueError(f"the {placement} preset takes no options, got {sorted(options)}")
         return electrode_placements.Placement(placement, electrode_placements.preset_layout(placement, stim_dim), seed)
-    rnn = injured_mrnn(task_id, lesion, seed)
+    rnn = injured_mrnn(task_id, lesion, seed if injury_seed is None else injury_seed)
     if placement == "perilesional":
         layout = electrode_placements.perilesional_layout(rnn.unit_mask, stim_dim, seed, **options)
         return electrode_placements.Placement(placement, layout, seed)
@@ -119,13 +119,18 @@ def place_electrodes(task_id: str, placement: str, lesion: float, stim_dim: int,
 
 
 def make_coprocessor_mdp(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_dim: int = 2,
-                         seed: int = 0, electrodes="icml", envelope=None):
+                         seed: int = 0, electrodes="icml", envelope=None, *, injury_seed: int | None = None,
+                         stim_seed: int | None = None):
     """The M-bar object behind ``coprocessor_env`` (C++ for C++ tasks).
 
+    Two seeds, each ``seed`` unless given, so that they can vary alone: ``injury_seed`` picks what
+    the lesion takes, ``stim_seed`` what is stimulated (an MLP brain's layer-2 units; a modular
+    RNN's placement seed, which the fixed presets ignore).
+
     brain="mlp": the task's healthy SAC actor with a fraction ``lesion`` of its layer-2
-    weights zeroed (injury seed = stimulated-unit seed = ``seed``). brain="mrnn": the task's
-    healthy modular RNN with a fraction ``lesion`` of its M1 units silenced (injury seed
-    ``seed``), stimulated through ``electrodes``: a placement name (``icml``, ``bryan``,
+    weights zeroed and ``stim_dim`` layer-2 units stimulated. brain="mrnn": the task's
+    healthy modular RNN with a fraction ``lesion`` of its M1 units silenced, stimulated through
+    ``electrodes``: a placement name (``icml``, ``bryan``,
     ``perilesional``, ``probe``; see ``copac_cpp.electrodes`` and ``place_electrodes``), a
     ``Placement`` or an ``ElectrodeLayout``. The M-bar's ``placement`` attribute holds the
     Placement; for ``probe``, ``placement.probe_steps`` patient steps were spent choosing the
@@ -138,24 +143,27 @@ def make_coprocessor_mdp(task_id: str, brain: str = "mlp", lesion: float = 0.0, 
     envelope = envelope or _core.EnvelopeSettings()
     if not 0.0 <= lesion <= 1.0:
         raise ValueError(f"lesion should be in [0, 1], got {lesion}")
+    injury_seed = seed if injury_seed is None else injury_seed
+    stim_seed = seed if stim_seed is None else stim_seed
     if brain == "mlp":
         actor = brains.world_actor(task_id)
         if task_id in PYTHON_TASK_IDS:
             task = make_task(task_id)
             stimulated = _core.StimulatedBrain.with_mlp_brain(
-                actor, task.act_low, task.act_high, lesion, seed, stim_dim, seed, envelope)
+                actor, task.act_low, task.act_high, lesion, injury_seed, stim_dim, stim_seed, envelope)
             return _PythonCoprocessorMdp(task, stimulated)
         make_task(task_id)  # validates the id and installs the model files
-        return _core.CoprocessorMdp.with_mlp_brain(task_id, str(assets.model_root()), actor, lesion, seed,
-                                                   stim_dim, seed, envelope)
+        return _core.CoprocessorMdp.with_mlp_brain(task_id, str(assets.model_root()), actor, lesion,
+                                                   injury_seed, stim_dim, stim_seed, envelope)
     if brain == "mrnn":
-        rnn = injured_mrnn(task_id, lesion, seed)
+        rnn = injured_mrnn(task_id, lesion, injury_seed)
         if isinstance(electrodes, str):
-            placement = place_electrodes(task_id, electrodes, lesion, stim_dim, seed, envelope)
+            placement = place_electrodes(task_id, electrodes, lesion, stim_dim, stim_seed, envelope,
+                                         injury_seed=injury_seed)
         elif isinstance(electrodes, electrode_placements.Placement):
             placement = electrodes
         elif isinstance(electrodes, _core.ElectrodeLayout):
-            placement = electrode_placements.Placement("layout", electrodes, seed)
+            placement = electrode_placements.Placement("layout", electrodes, stim_seed)
         else:
             raise ValueError(f"electrodes should be a placement name ({', '.join(electrode_placements.PLACEMENTS)}), "
                              f"a Placement or an ElectrodeLayout, got {electrodes!r}")
@@ -196,10 +204,12 @@ class CoprocessorEnv(SteppedEnv):
 
 
 def coprocessor_env(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_dim: int = 2, seed: int = 0,
-                    electrodes="icml", envelope=None) -> CoprocessorEnv:
+                    electrodes="icml", envelope=None, *, injury_seed: int | None = None,
+                    stim_seed: int | None = None) -> CoprocessorEnv:
     """M-bar as a ``gymnasium.Env`` over stimulations in [-5, 5]^stim_dim (see make_coprocessor_mdp)."""
     envelope = envelope or _core.EnvelopeSettings()
-    mdp = make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, envelope)
+    mdp = make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, envelope,
+                               injury_seed=injury_seed, stim_seed=stim_seed)
     return CoprocessorEnv(mdp, task_id, envelope.amplitude)
 
 

@@ -5,6 +5,7 @@ import json
 import shutil
 
 import numpy as np
+import yaml
 import pytest
 
 import copac_cpp
@@ -145,3 +146,29 @@ def test_runner_trains_a_missing_world_agent_when_asked(tmp_path, monkeypatch):
     summary = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--train-missing"))
     assert (tmp_path / "trained" / "world" / "Pendulum-v1" / "critic1.mlp").exists()
     assert len(summary["eval_returns"]) == 4
+
+
+def test_injury_stimulation_and_learner_seeds_vary_alone(tmp_path):
+    from copac_cpp.coprocessor import make_coprocessor_mdp
+
+    def brain(**seeds):
+        state = make_coprocessor_mdp("Pendulum-v1", "mlp", 0.5, 2, 1, **seeds).brain_state()
+        return np.asarray(state["lesion_mask"]), list(state["stim_units"])
+
+    mask, units = brain()
+    assert np.array_equal(brain(injury_seed=1, stim_seed=1)[0], mask)  # the defaults are --seed
+    other_mask, same_units = brain(injury_seed=7)
+    assert not np.array_equal(other_mask, mask) and same_units == units
+    same_mask, other_units = brain(stim_seed=7)
+    assert np.array_equal(same_mask, mask) and other_units != units
+
+    base = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1"))
+    assert (base["injury_seed"], base["stim_seed"], base["learner_seed"]) == (1, 1, 1)
+    learner = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1", "--learner-seed", "7"))
+    assert learner["learner_seed"] == 7 and learner["injury_seed"] == 1
+    assert learner["injured_return"] == base["injured_return"]  # the same patient, the same episodes
+    assert learner["eval_returns"] != base["eval_returns"]      # another f-hat
+    injury = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1", "--injury-seed", "7"))
+    assert injury["healthy_return"] == base["healthy_return"] and injury["injured_return"] != base["injured_return"]
+    config = yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())
+    assert (config["injury_seed"], config["stim_seed"], config["learner_seed"]) == (7, 1, 1)

@@ -72,7 +72,9 @@ def run(args) -> dict:
                                              amplitude=envelope.amplitude)
         planning = evaluate(mdp, planner, n, first)[0]
     deficit = healthy - injured
-    summary = dict(task=args.task, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed, brain=brain,
+    patient_seeds = {k: v for k, v in run_module.seeds(args).items() if k != "learner_seed"}
+    summary = dict(task=args.task, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed, **patient_seeds,
+                   brain=brain,
                    electrodes=args.electrodes, perturbation=run_module.perturbation(args), eval_episodes=n, eval_first_seed=first,
                    healthy_return=healthy, injured_return=injured,
                    oracle_return=mean, oracle_std=std, oracle_returns=list(returns),

@@ -10,6 +10,9 @@ Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per online episode) an
 ``DIR/summary.json``. Episode 0 is the evaluation before any learning; every evaluation uses the
 same N episodes (seeds), for every method. The healthy line is the unlesioned brain without
 stimulation, the injured line the lesioned brain without stimulation, both on those episodes.
+``--seed`` fixes the episodes' start states (training and evaluation); the injury
+(``--injury-seed``), what is stimulated (``--stim-seed``) and the learner (``--learner-seed``:
+f-hat, the search, the agent) each default to it and can vary alone.
 The world critic and healthy brain are the packaged ones (``models/``; the README gives the
 commands that regenerate them); ``--train-missing`` trains a missing world SAC agent first.
 """
@@ -31,6 +34,11 @@ from copac_cpp.experiments.run_dir import RunDir, progress_bar
 from copac_cpp.tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS, make_task
 
 METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse", "sac")
+# Options that change only the learner (or how the run is set up), not the patient and its
+# evaluation episodes: the oracle bound of an injury ignores them. An option left out of here
+# only costs the sweep extra oracle runs; one wrongly put here would share a bound between injuries.
+LEARNER_ONLY_OPTIONS = ("method", "episodes", "learner_seed", "search", "calibration_fit_period",
+                        "calibration_episodes", "train_missing", "out")
 PROGRESS_FIELDS = ["episode", "train_return", "eval_mean", "eval_std", "env_steps", "wall_s",
                    "envelope_events", "model_steps"]
 
@@ -49,7 +57,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--stim-dim", type=int, default=2, help="stimulation channels d")
     p.add_argument("--episodes", type=int, default=25, help="online (patient) episodes")
     p.add_argument("--eval-episodes", type=int, default=10, help="evaluation episodes N after each")
-    p.add_argument("--seed", type=int, default=0, help="injury, stimulated-unit and learner seed")
+    p.add_argument("--seed", type=int, default=0,
+                   help="the run's seed: the episodes' start states, and each of the three below left unset")
+    p.add_argument("--injury-seed", type=int, default=None, help="which weights or units the lesion takes (default: --seed)")
+    p.add_argument("--stim-seed", type=int, default=None,
+                   help="what is stimulated: an MLP brain's layer-2 units, a modular RNN's electrode placement "
+                        "(the icml and bryan presets are fixed) (default: --seed)")
+    p.add_argument("--learner-seed", type=int, default=None,
+                   help="f-hat's initialisation, the search and the agent, SAC's networks (default: --seed)")
     p.add_argument("--search", choices=("gradient", "grid", "cem"), default="gradient",
                    help="stimulation argmax (grid: the reference's, 100 per dimension; 50 for Q targets)")
     p.add_argument("--calibration-fit-period", type=int, default=1000,
@@ -73,6 +88,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def parse_args(argv=None):
     return build_parser().parse_args(argv)
+
+
+def seeds(args) -> dict:
+    """The injury, stimulation and learner seeds: each --seed unless set."""
+    def pick(value):
+        return args.seed if value is None else value
+
+    return dict(injury_seed=pick(args.injury_seed), stim_seed=pick(args.stim_seed), learner_seed=pick(args.learner_seed))
 
 
 def check_args(args, method_rules: bool = True) -> None:
@@ -110,26 +133,27 @@ def warn_if_stimulation_cannot_act(mdp) -> list[int]:
 def make_policy(args, q1, q2, envelope, task):
     """task: the Python task object for a Python task, else None."""
     root = str(assets.model_root())
+    learner_seed = seeds(args)["learner_seed"]
     if args.method == "sac":
         # SPEC 9: SB3's defaults; the replay buffer holds the whole budget when that is below 1e6
         spec = task if task is not None else make_task(args.task)
         settings = _core.SacSettings(buffer_size=min(1_000_000, args.episodes * spec.max_episode_steps),
-                                     seed=args.seed)
+                                     seed=learner_seed)
         return _core.SacStimulationPolicy(spec.obs_dim, args.stim_dim, envelope, settings)
     if args.method == "inverse":
         actor = brains.world_actor(args.task)
         if task is not None:
             return _core.InverseModelPolicy.for_python_task(task.obs_dim, task.act_low, task.act_high, args.stim_dim,
-                                                            envelope.amplitude, actor, args.seed)
-        return _core.InverseModelPolicy(args.task, root, args.stim_dim, envelope.amplitude, actor, args.seed)
+                                                            envelope.amplitude, actor, learner_seed)
+        return _core.InverseModelPolicy(args.task, root, args.stim_dim, envelope.amplitude, actor, learner_seed)
     settings = _core.CopacSettings(args.method, args.search)
     settings.calibration_fit_period = args.calibration_fit_period
     settings.calibration_episodes = args.calibration_episodes
     if task is not None:
         model_task = make_task(args.task) if settings.q_update else None  # M-hat's own instance, stepped from C++
         return _core.CopacAgent.for_python_task(task.obs_dim, task.act_low, task.act_high, args.stim_dim, q1, q2,
-                                                envelope, settings, args.seed, model_task=model_task)
-    return _core.CopacAgent(args.task, root, args.stim_dim, q1, q2, envelope, settings, args.seed)
+                                                envelope, settings, learner_seed, model_task=model_task)
+    return _core.CopacAgent(args.task, root, args.stim_dim, q1, q2, envelope, settings, learner_seed)
 
 
 def python_episode(mdp, policy, seed: int, training: bool) -> dict:
@@ -202,14 +226,18 @@ def electrode_placement(args, brain: str, envelope):
     steps); None for the MLP brain."""
     if brain != "mrnn":
         return None
-    return place_electrodes(args.task, args.electrodes, args.lesion, args.stim_dim, args.seed, envelope)
+    s = seeds(args)
+    return place_electrodes(args.task, args.electrodes, args.lesion, args.stim_dim, s["stim_seed"], envelope,
+                            injury_seed=s["injury_seed"])
 
 
 def coprocessor_mdp(args, brain: str, lesion: float, envelope, placement=None):
     """An M-bar of this run's injury (at `lesion`; 0 gives the healthy brain) in the run's world
     (perturbed with --perturb), with the electrodes of `placement` (else the --electrodes preset)."""
-    mdp = make_coprocessor_mdp(args.task, brain, lesion, args.stim_dim, args.seed, placement if placement is not None else args.electrodes,
-                               envelope)
+    s = seeds(args)
+    mdp = make_coprocessor_mdp(args.task, brain, lesion, args.stim_dim, args.seed,
+                               placement if placement is not None else args.electrodes, envelope,
+                               injury_seed=s["injury_seed"], stim_seed=s["stim_seed"])
     mdp.task.set_perturbation(**perturbation(args))
     return mdp
 
@@ -247,7 +275,7 @@ def run(args) -> dict:
     n, first = args.eval_episodes, eval_seed(args.seed)
     healthy, injured = reference_lines(args, brain, envelope, evaluate, placement)
 
-    config = dict(vars(args), brain=brain, eval_first_seed=first,
+    config = dict(vars(args), brain=brain, **seeds(args), eval_first_seed=first,
                   settings=policy.settings.as_dict() if args.method != "inverse" else {})
     run_dir = RunDir(args.out, config, PROGRESS_FIELDS)
     start = time.perf_counter()
@@ -275,7 +303,7 @@ def run(args) -> dict:
     wall = time.perf_counter() - start
     deficit = healthy - injured
     summary = dict(task=args.task, method=args.method, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed,
-                   search=args.search, brain=brain, eval_episodes=n, perturbation=perturbation(args),
+                   **seeds(args), search=args.search, brain=brain, eval_episodes=n, perturbation=perturbation(args),
                    eval_returns=eval_means, eval_stds=eval_stds, train_returns=train_returns,
                    healthy_return=healthy, injured_return=injured,
                    recovered_fraction=[(r - injured) / deficit if deficit != 0 else None for r in eval_means],
