@@ -1,0 +1,45 @@
+"""One sweep job inside a worker (this process, a pool process or a Ray task).
+
+The job runs in a private temporary directory; its files come back to the sweep's driver as bytes,
+and only the driver writes the sweep directory. A worker therefore needs no shared filesystem
+(a Ray cluster's nodes may not have one) and a killed job leaves nothing behind.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import io
+import tempfile
+import time
+import traceback
+import warnings
+from pathlib import Path
+
+import copac_cpp  # noqa: F401  (a fresh worker process loads the extension before its first job)
+from copac_cpp.experiments.sweep_plan import KIND_MODULES
+
+
+def execute(kind: str, argv: list[str], scratch: str | None = None) -> dict:
+    """Runs `KIND_MODULES[kind]`.run on argv; returns {"ok", "files": {relative path: bytes}, "log",
+    "error", "wall_s"}. Whatever the job prints (warnings included) goes to "log".
+
+    scratch: where the job's temporary directory goes (a folder the driver clears when it starts,
+    so that a killed job's files do not pile up); default the system's temporary folder."""
+    start = time.perf_counter()
+    log = io.StringIO()
+    if scratch is not None:
+        Path(scratch).mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="job-", dir=scratch) as tmp:
+        out = Path(tmp) / "out"
+        try:
+            module = importlib.import_module(KIND_MODULES[kind])
+            args = module.parse_args([*argv, "--out", str(out)])
+            with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log), warnings.catch_warnings():
+                warnings.simplefilter("always")  # a long-lived worker would otherwise warn only for its first job
+                module.run(args)
+            files = {p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
+            return dict(ok=True, files=files, log=log.getvalue(), error=None, wall_s=time.perf_counter() - start)
+        except Exception:  # the sweep records the failure and goes on with the other jobs
+            return dict(ok=False, files={}, log=log.getvalue(), error=traceback.format_exc(),
+                        wall_s=time.perf_counter() - start)
