@@ -5,6 +5,14 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 
+# The report test opens a generated report in headless Chromium (only the tests need a browser).
+if ! command -v chromium >/dev/null 2>&1; then
+  SUDO=""; [ "$(id -u)" = 0 ] || SUDO=sudo
+  echo "== installing chromium for the report test"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q chromium
+fi
+
 echo "== building C++ tests and benchmarks"
 cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DCOPAC_BUILD_TESTS=ON \
       -DCOPAC_BUILD_BENCH=ON -DPython_EXECUTABLE="$PWD/.venv/bin/python" >/dev/null

@@ -1,0 +1,191 @@
+"""The sweep: resumable after SIGKILL, finished runs skipped, the same results on every backend,
+run options taken from run.py's parser, and one oracle job per injury."""
+
+import importlib.machinery
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import types
+from pathlib import Path
+
+import pytest
+
+from copac_cpp.experiments import run, sweep, sweep_plan
+
+GRID = dict(tasks=["Pendulum-v1"], methods=["copac-no-qupdate", "copac-random"], lesions=[0.5, 1.0], seeds=[0],
+            episodes=2, eval_episodes=2)
+
+
+def summaries(root: Path) -> dict:
+    """path -> summary without wall_s, for every finished run."""
+    out = {}
+    for path in sorted(root.glob("runs/**/summary.json")):
+        s = json.loads(path.read_text())
+        s.pop("wall_s")
+        out[str(path.parent.relative_to(root))] = s
+    return out
+
+
+def run_dirs(root: Path) -> list[str]:
+    return sorted(str(p.relative_to(root)) for p in root.glob("runs/*/*/*/*"))
+
+
+def test_a_sweep_killed_mid_way_continues_to_the_uninterrupted_result(tmp_path):
+    grid = dict(GRID, seeds=[0, 1])  # 8 runs of about 0.2 s each
+    reference = tmp_path / "reference"
+    assert sweep.run_sweep(dict(grid, out=str(reference)), quiet=True)["ran"] == 8
+
+    killed = tmp_path / "killed"
+    argv = [sys.executable, "-m", "copac_cpp.experiments.sweep", "--tasks", "Pendulum-v1",
+            "--methods", "copac-no-qupdate", "copac-random", "--lesions", "0.5", "1", "--seeds", "0", "1",
+            "--episodes", "2", "--eval-episodes", "2", "--out", str(killed)]
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not list(killed.glob("runs/**/summary.json")):
+            assert proc.poll() is None and time.monotonic() < deadline, "the sweep ended before its first run"
+            time.sleep(0.01)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    finished = summaries(killed)
+    assert 1 <= len(finished) < 8, "the kill should land mid-way"
+    # nothing half-written is visible: every run directory is a finished one
+    assert all((killed / d / "summary.json").exists() for d in run_dirs(killed))
+
+    result = sweep.run_sweep(dict(grid, out=str(killed)), quiet=True)
+    assert result["finished_before"] == len(finished) and result["ran"] == 8 - len(finished)
+    assert run_dirs(killed) == run_dirs(reference)
+    assert summaries(killed) == summaries(reference)
+    assert not (killed / sweep.SCRATCH).exists()
+
+
+def test_finished_runs_are_skipped_and_a_changed_request_runs_again(tmp_path):
+    out = tmp_path / "sweep"
+    first = sweep.run_sweep(dict(GRID, out=str(out)), quiet=True)
+    assert (first["jobs"], first["ran"]) == (4, 4)
+    again = sweep.run_sweep(dict(GRID, out=str(out)), quiet=True)
+    assert (again["finished_before"], again["ran"]) == (4, 0)
+
+    one = out / run_dirs(out)[0]
+    request = json.loads((one / "request.json").read_text())
+    request["args"]["calibration_episodes"] = 99  # as if run.py's default had changed since
+    (one / "request.json").write_text(json.dumps(request))
+    (out / run_dirs(out)[1] / "summary.json").unlink()  # a directory without a summary is not finished
+    third = sweep.run_sweep(dict(GRID, out=str(out)), quiet=True)
+    assert (third["finished_before"], third["ran"]) == (2, 2)
+    assert len(list((out / sweep.REPLACED).iterdir())) == 2  # both moved aside, not deleted
+    assert json.loads((one / "request.json").read_text())["args"]["calibration_episodes"] == 5
+
+    provenance = json.loads((one / "provenance.json").read_text())
+    assert provenance["command"].startswith("python -m copac_cpp.experiments.sweep --tasks Pendulum-v1")
+    assert provenance["commit"]
+    config = (one / "config.yaml").read_text()
+    assert f"out: {one}" in config  # where the run is, not the scratch directory it ran in
+
+
+def test_paths_name_the_grid_point_and_hash_the_other_options(tmp_path):
+    jobs, _ = sweep_plan.plan(sweep.complete(dict(GRID, out=str(tmp_path))))
+    paths = [j.path for j in jobs]
+    assert paths[0].startswith("runs/Pendulum-v1/copac-no-qupdate/lesion0.5/seed0-")
+    assert paths[1].startswith("runs/Pendulum-v1/copac-no-qupdate/lesion1/seed0-")
+    plain, _ = sweep_plan.plan(sweep.complete(dict(GRID, episodes=25, eval_episodes=10, out=str(tmp_path))))
+    assert plain[0].path == "runs/Pendulum-v1/copac-no-qupdate/lesion0.5/seed0"  # run.py's defaults: no hash
+    other, _ = sweep_plan.plan(sweep.complete(dict(GRID, learner_seed=3, out=str(tmp_path))))
+    assert len({j.path for j in jobs} | {j.path for j in other}) == 8
+
+
+def test_every_run_option_passes_through_from_runs_parser(tmp_path, monkeypatch):
+    sweep_dests = {a.dest for a in sweep.build_parser()._actions}
+    run_dests = {a.dest for a in run.build_parser()._actions} - {"help", "task", "method", "lesion", "seed", "out"}
+    assert run_dests <= sweep_dests
+
+    # an option added to run.py reaches the sweep and each run's argv without a change to the sweep
+    original = run.build_parser
+
+    def with_a_new_option(add_help=True):
+        p = original(add_help)
+        p.add_argument("--new-knob", type=float, default=1.0)
+        return p
+
+    monkeypatch.setattr(run, "build_parser", with_a_new_option)
+    args = sweep.build_parser().parse_args(["--tasks", "Pendulum-v1", "--out", str(tmp_path), "--new-knob", "2.5",
+                                            "--train-missing"])
+    assert args.new_knob == 2.5 and args.train_missing
+    jobs, _ = sweep_plan.plan(sweep.complete(args))
+    assert " --train-missing --new-knob 2.5" in " ".join(jobs[0].argv)
+    assert jobs[0].request["args"]["new_knob"] == 2.5
+    with pytest.raises(SystemExit):  # --seed is a run's seed, not an abbreviation of --seeds
+        sweep.build_parser().parse_args(["--tasks", "Pendulum-v1", "--out", str(tmp_path), "--seed", "1"])
+
+
+def test_invalid_grid_points_are_refused_or_left_out(tmp_path):
+    grid = dict(tasks=["LunarLander-v2"], methods=["copac", "copac-random"], lesions=[0.5], seeds=[0],
+                out=str(tmp_path))
+    with pytest.raises(ValueError, match="(?s)1 runs of the grid are invalid.*Q calibration runs M-hat"):
+        sweep.run_sweep(grid, quiet=True)
+    jobs, invalid = sweep_plan.plan(sweep.complete(dict(grid, skip_invalid=True)))
+    assert [j.argv[3] for j in jobs] == ["copac-random"] and len(invalid) == 1
+    with pytest.raises(ValueError, match="unknown sweep options"):
+        sweep.run_sweep(dict(grid, episods=3))
+    with pytest.raises(ValueError, match="--workers should be >= 1"):
+        sweep.run_sweep(dict(grid, workers=0))
+
+
+@pytest.fixture
+def stand_in_oracle(monkeypatch):
+    """An oracle module with the agreed contract (parse_args like run.py's; run writes summary.json),
+    returning the injured line as its bound: enough to test the sweep's wiring, nothing else."""
+    calls = []
+    module = types.ModuleType("copac_cpp.experiments.oracle")
+    module.__spec__ = importlib.machinery.ModuleSpec(module.__name__, None)
+    module.parse_args = lambda argv: run.build_parser().parse_args(argv)
+
+    def oracle_run(args):
+        calls.append(args)
+        seeds = run.seeds(args)
+        summary = dict(task=args.task, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed,
+                       injury_seed=seeds["injury_seed"], stim_seed=seeds["stim_seed"],
+                       eval_episodes=args.eval_episodes, eval_first_seed=run.eval_seed(args.seed),
+                       healthy_return=-100.0, injured_return=-1000.0, oracle_return=-200.0, oracle_std=1.0,
+                       oracle_returns=[-200.0] * args.eval_episodes, planning_return=None, wall_s=0.0)
+        Path(args.out).mkdir(parents=True)
+        (Path(args.out) / "summary.json").write_text(json.dumps(summary))
+        return summary
+
+    module.run = oracle_run
+    monkeypatch.setitem(sys.modules, module.__name__, module)
+    return calls
+
+
+def test_one_oracle_job_per_distinct_injury(tmp_path, stand_in_oracle):
+    out = tmp_path / "sweep"
+    grid = dict(GRID, seeds=[0, 1], oracle=True, out=str(out))
+    result = sweep.run_sweep(grid, quiet=True)
+    assert result["jobs"] == 8 + 4  # two methods share each (lesion, seed) injury
+    oracles = sorted(str(p.relative_to(out)).rsplit("-", 1)[0] for p in out.glob("oracle/*/*/*"))
+    assert oracles == [f"oracle/Pendulum-v1/lesion{p}/seed{s}" for p in ("0.5", "1") for s in (0, 1)]
+    assert len(stand_in_oracle) == 4
+    first = stand_in_oracle[0]
+    assert (first.task, first.lesion, first.seed, first.injury_seed, first.stim_seed, first.eval_episodes) == \
+           ("Pendulum-v1", 0.5, 0, 0, 0, 2)
+    # learner options do not change the injury: a learner-seed sweep reuses every bound
+    again = sweep.run_sweep(dict(grid, learner_seed=7), quiet=True)
+    assert again["jobs"] == 12 and again["finished_before"] == 4 and len(stand_in_oracle) == 4
+    # another injury seed is another injury
+    sweep.run_sweep(dict(grid, injury_seed=5, seeds=[0], lesions=[0.5]), quiet=True)
+    assert len(stand_in_oracle) == 5 and stand_in_oracle[-1].injury_seed == 5
+    run_args = run.parse_args(["--task", "Pendulum-v1", "--lesion", "0.5", "--seed", "0", "--out", "-",
+                               "--episodes", "2", "--eval-episodes", "2"])
+    assert (out / sweep_plan.oracle_path(run_args) / "summary.json").exists()
+
+
+def test_the_ray_backend_gives_the_local_pools_results(tmp_path):
+    pytest.importorskip("ray", reason="ray is not installed (the test extra installs it)")
+    pool = sweep.run_sweep(dict(GRID, workers=2, out=str(tmp_path / "pool")), quiet=True)
+    ray = sweep.run_sweep(dict(GRID, workers=2, backend="ray", out=str(tmp_path / "ray")), quiet=True)
+    assert pool["ran"] == ray["ran"] == 4 and not pool["failed"] and not ray["failed"]
+    assert summaries(tmp_path / "ray") == summaries(tmp_path / "pool")
