@@ -1,14 +1,12 @@
 """The sweep: resumable after SIGKILL, finished runs skipped, the same results on every backend,
 run options taken from run.py's parser, and one oracle job per injury."""
 
-import importlib.machinery
 import json
 import os
 import signal
 import subprocess
 import sys
 import time
-import types
 from pathlib import Path
 
 import pytest
@@ -133,32 +131,6 @@ def test_invalid_grid_points_are_refused_or_left_out(tmp_path):
         sweep.run_sweep(dict(grid, episods=3))
     with pytest.raises(ValueError, match="--workers should be >= 1"):
         sweep.run_sweep(dict(grid, workers=0))
-
-
-@pytest.fixture
-def stand_in_oracle(monkeypatch):
-    """An oracle module with the agreed contract (parse_args like run.py's; run writes summary.json),
-    returning the injured line as its bound: enough to test the sweep's wiring, nothing else."""
-    calls = []
-    module = types.ModuleType("copac_cpp.experiments.oracle")
-    module.__spec__ = importlib.machinery.ModuleSpec(module.__name__, None)
-    module.parse_args = lambda argv: run.build_parser().parse_args(argv)
-
-    def oracle_run(args):
-        calls.append(args)
-        seeds = run.seeds(args)
-        summary = dict(task=args.task, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed,
-                       injury_seed=seeds["injury_seed"], stim_seed=seeds["stim_seed"],
-                       eval_episodes=args.eval_episodes, eval_first_seed=run.eval_seed(args.seed),
-                       healthy_return=-100.0, injured_return=-1000.0, oracle_return=-200.0, oracle_std=1.0,
-                       oracle_returns=[-200.0] * args.eval_episodes, planning_return=None, wall_s=0.0)
-        Path(args.out).mkdir(parents=True)
-        (Path(args.out) / "summary.json").write_text(json.dumps(summary))
-        return summary
-
-    module.run = oracle_run
-    monkeypatch.setitem(sys.modules, module.__name__, module)
-    return calls
 
 
 def test_one_oracle_job_per_distinct_injury(tmp_path, stand_in_oracle):
