@@ -110,7 +110,8 @@ def install(root: Path, job: Job, result: dict, origin: dict) -> None:
             values["out"] = str(final)
             config.write_text(yaml.safe_dump(values, sort_keys=False))
     (staged / "log.txt").write_text(result["log"])
-    (staged / "provenance.json").write_text(json.dumps(dict(origin, job_wall_s=result["wall_s"]), indent=2) + "\n")
+    origin = dict(origin, job_wall_s=result["wall_s"], job_cpu_s=result["cpu_s"])
+    (staged / "provenance.json").write_text(json.dumps(origin, indent=2) + "\n")
     (staged / "request.json").write_text(json.dumps(job.request, indent=2) + "\n")
     if final.exists():
         aside = root / REPLACED / f"{job.path.replace('/', '+')}-{time.strftime('%Y%m%d-%H%M%S')}"
@@ -152,7 +153,7 @@ def run_sweep(config, command: str | None = None, quiet: bool = False) -> dict:
         raise ValueError(f"--oracle needs {KIND_MODULES['oracle']}, which this copac_cpp does not have")
     root = Path(config["out"])
     root.mkdir(parents=True, exist_ok=True)
-    say = (lambda *a: None) if quiet else print
+    say = (lambda *a, **k: None) if quiet else print
     with exclusive(root):
         shutil.rmtree(root / SCRATCH, ignore_errors=True)
         record_invocation(root, command, config)

@@ -22,11 +22,12 @@ from copac_cpp.experiments.sweep_plan import KIND_MODULES
 
 def execute(kind: str, argv: list[str], scratch: str | None = None) -> dict:
     """Runs `KIND_MODULES[kind]`.run on argv; returns {"ok", "files": {relative path: bytes}, "log",
-    "error", "wall_s"}. Whatever the job prints (warnings included) goes to "log".
+    "error", "wall_s", "cpu_s"}. Whatever the job prints (warnings included) goes to "log"; cpu_s is
+    the worker's CPU time over the job (its cost on a shared machine, where wall time is not).
 
     scratch: where the job's temporary directory goes (a folder the driver clears when it starts,
     so that a killed job's files do not pile up); default the system's temporary folder."""
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     log = io.StringIO()
     if scratch is not None:
         Path(scratch).mkdir(parents=True, exist_ok=True)
@@ -39,7 +40,8 @@ def execute(kind: str, argv: list[str], scratch: str | None = None) -> dict:
                 warnings.simplefilter("always")  # a long-lived worker would otherwise warn only for its first job
                 module.run(args)
             files = {p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
-            return dict(ok=True, files=files, log=log.getvalue(), error=None, wall_s=time.perf_counter() - start)
+            return dict(ok=True, files=files, log=log.getvalue(), error=None, wall_s=time.perf_counter() - start,
+                        cpu_s=time.process_time() - cpu)
         except Exception:  # the sweep records the failure and goes on with the other jobs
             return dict(ok=False, files={}, log=log.getvalue(), error=traceback.format_exc(),
-                        wall_s=time.perf_counter() - start)
+                        wall_s=time.perf_counter() - start, cpu_s=time.process_time() - cpu)
