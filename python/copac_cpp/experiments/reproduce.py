@@ -1,0 +1,173 @@
+"""The paper's study in one command: a sweep, then its report.
+
+    python -m copac_cpp.experiments.reproduce --budget smoke|paper --out DIR [--workers 2]
+        [--backend local|ray] [--ray-address ADDR] [--estimate-only]
+
+smoke: two tasks (Pendulum, Reacher), two lesions, two seeds, 8 episodes evaluated over 5, every
+method of run.METHODS; a few minutes on two cores. paper: the full grid of SPEC 10, every task x
+every method x lesions 0, 0.25, 0.5, 0.75, 1 x seeds 0-2, 25 episodes evaluated over 10. Both add
+each injury's oracle bound when copac_cpp has the oracle module, leave out the grid points a
+method cannot run (Q calibration on LunarLander), print the estimated CPU-hours before they start,
+and resume: run the same command again after an interruption. The sweep goes to DIR/sweep, the
+report to DIR/report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import statistics
+import sys
+from pathlib import Path
+
+import copac_cpp
+from copac_cpp.experiments import provenance, report, run, sweep
+from copac_cpp.experiments.sweep_backends import BACKENDS
+from copac_cpp.experiments.sweep_plan import KIND_MODULES, plan
+
+BUDGETS = {
+    "smoke": dict(tasks=["Pendulum-v1", "Reacher-v4"], lesions=[0.25, 0.75], seeds=[0, 1], episodes=8,
+                  eval_episodes=5),
+    "paper": dict(tasks=None, lesions=[0.0, 0.25, 0.5, 0.75, 1.0], seeds=[0, 1, 2], episodes=25, eval_episodes=10),
+}
+
+# CPU seconds of one run on this machine (2 cores, AMD EPYC), by task and method, as (setup, a, b):
+# setup (brains, critics, the healthy and injured evaluations, the episode-0 evaluation) and
+# episode e's cost a + b * e (one patient episode and 10 evaluation episodes; b is f-hat's
+# retraining on a growing data set). A 25-episode run costs setup + 25 a + 325 b. Measured at
+# commit e5e523c with `python -m copac_cpp.experiments.sweep --tasks <all seven> --lesions 0.5
+# --seeds 0 --episodes 10 --eval-episodes 10 --skip-invalid` on one worker, the machine shared
+# with other jobs (load 5-8 on 2 cores, so CPU time, not wall time): each job's CPU time, split
+# by progress.csv's episode times; a, b a least-squares line through episodes 5-10 (Q
+# calibration starts after episode 3). Against the README's 25-episode runs this is within about
+# 30%. Only lesion 0.5 was timed: other lesions change the cost (an inverted double pendulum that
+# falls early ends its episodes early; at lesion 0 it does not), so this is an estimate.
+TIMINGS: dict[tuple[str, str], tuple[float, float, float]] = {
+    ("InvertedDoublePendulum-v4", "copac"): (0.00, 0.893, 0.3317),  # 25 episodes: 130 s
+    ("InvertedDoublePendulum-v4", "copac-no-qupdate"): (1.37, -1.531, 0.5425),  # 25 episodes: 139 s
+    ("InvertedDoublePendulum-v4", "copac-random"): (0.41, 0.107, 0.0000),  # 25 episodes: 3 s
+    ("InvertedDoublePendulum-v4", "inverse"): (0.54, 0.049, 0.0000),  # 25 episodes: 2 s
+    ("LunarLander-v2", "copac-no-qupdate"): (0.76, 0.594, 0.0047),  # 25 episodes: 17 s
+    ("LunarLander-v2", "copac-random"): (1.99, -0.198, 0.1238),  # 25 episodes: 37 s
+    ("LunarLander-v2", "inverse"): (1.01, -0.138, 0.0919),  # 25 episodes: 27 s
+    ("Pendulum-v1", "copac"): (0.22, -0.025, 0.0536),  # 25 episodes: 17 s
+    ("Pendulum-v1", "copac-no-qupdate"): (0.26, 0.030, 0.0306),  # 25 episodes: 11 s
+    ("Pendulum-v1", "copac-random"): (0.04, 0.216, 0.0000),  # 25 episodes: 5 s
+    ("Pendulum-v1", "inverse"): (0.01, 0.001, 0.0099),  # 25 episodes: 3 s
+    ("Reacher-v4", "copac"): (0.07, 0.107, 0.0000),  # 25 episodes: 3 s
+    ("Reacher-v4", "copac-no-qupdate"): (0.06, 0.065, 0.0020),  # 25 episodes: 2 s
+    ("Reacher-v4", "copac-random"): (0.13, 0.069, 0.0018),  # 25 episodes: 2 s
+    ("Reacher-v4", "inverse"): (0.05, 0.023, 0.0011),  # 25 episodes: 1 s
+    ("Swimmer-v4", "copac"): (0.00, 4.397, 0.0000),  # 25 episodes: 110 s
+    ("Swimmer-v4", "copac-no-qupdate"): (1.51, 1.700, 0.2315),  # 25 episodes: 119 s
+    ("Swimmer-v4", "copac-random"): (1.63, 0.383, 0.4618),  # 25 episodes: 161 s
+    ("Swimmer-v4", "inverse"): (1.45, 0.317, 0.3652),  # 25 episodes: 128 s
+    ("myoElbowPose1D6MRandom-v0", "copac"): (3.26, 2.181, 0.0536),  # 25 episodes: 75 s
+    ("myoElbowPose1D6MRandom-v0", "copac-no-qupdate"): (4.80, 1.176, 0.0000),  # 25 episodes: 34 s
+    ("myoElbowPose1D6MRandom-v0", "copac-random"): (2.86, 1.007, 0.0023),  # 25 episodes: 29 s
+    ("myoElbowPose1D6MRandom-v0", "inverse"): (2.22, 0.246, 0.0000),  # 25 episodes: 8 s
+    ("myoHandReachFixed-v0", "copac"): (3.98, 4.889, 0.0000),  # 25 episodes: 126 s
+    ("myoHandReachFixed-v0", "copac-no-qupdate"): (7.10, 2.931, 0.0416),  # 25 episodes: 94 s
+    ("myoHandReachFixed-v0", "copac-random"): (5.67, 2.595, 0.0000),  # 25 episodes: 71 s
+    ("myoHandReachFixed-v0", "inverse"): (5.27, 1.239, 0.0000),  # 25 episodes: 36 s
+}
+
+
+def budget_config(budget: str, out: Path, workers: int, backend: str, ray_address: str | None) -> dict:
+    grid = dict(BUDGETS[budget])
+    grid["tasks"] = grid["tasks"] or list(copac_cpp.task_ids())
+    return dict(grid, methods=list(run.METHODS), out=str(out / "sweep"), workers=workers, backend=backend,
+                ray_address=ray_address, oracle=importlib.util.find_spec(KIND_MODULES["oracle"]) is not None,
+                skip_invalid=True)
+
+
+def run_cost(task: str, method: str, episodes: int) -> float | None:
+    if (task, method) not in TIMINGS:
+        return None
+    setup, a, b = TIMINGS[(task, method)]
+    return setup + a * episodes + b * episodes * (episodes + 1) / 2
+
+
+def job_cpu_seconds(job_dir: Path) -> float | None:
+    """A finished job's CPU seconds (its wall seconds where an older sweep did not record CPU time)."""
+    try:
+        origin = json.loads((job_dir / "provenance.json").read_text())
+        return float(origin.get("job_cpu_s", origin["job_wall_s"]))
+    except (OSError, ValueError, KeyError):
+        return None
+
+
+def estimate(config: dict) -> dict:
+    """CPU-seconds of the jobs not yet finished: the mean of this sweep's finished runs of the same
+    task and method where there are some, else TIMINGS; jobs with neither are counted apart."""
+    root = Path(config["out"])
+    jobs, _ = plan(sweep.complete(config))
+    done = [j for j in jobs if sweep.is_finished(root, j)]
+    measured: dict[tuple[str, str], list[float]] = {}
+    for job in done:
+        seconds = job_cpu_seconds(root / job.path)
+        if job.kind == "run" and seconds is not None:
+            measured.setdefault((job.request["args"]["task"], job.request["args"]["method"]), []).append(seconds)
+    seconds, unknown, per_method = 0.0, {}, {}
+    finished = {j.path for j in done}
+    for job in jobs:
+        if job.path in finished:
+            continue
+        if job.kind != "run":
+            unknown[job.kind] = unknown.get(job.kind, 0) + 1
+            continue
+        task, method = job.request["args"]["task"], job.request["args"]["method"]
+        if (task, method) in measured:
+            cost = statistics.mean(measured[(task, method)])
+        else:
+            cost = run_cost(task, method, config["episodes"])
+        if cost is None:
+            unknown[method] = unknown.get(method, 0) + 1
+            continue
+        seconds += cost
+        per_method[method] = per_method.get(method, 0.0) + cost
+    return dict(jobs=len(jobs), finished=len(done), cpu_s=seconds, per_method_s=per_method, unknown=unknown)
+
+
+def describe(budget: str, e: dict, workers: int) -> str:
+    lines = [f"{budget} budget: {e['jobs']} jobs, {e['finished']} finished; the rest is estimated at "
+             f"{e['cpu_s'] / 3600:.2f} CPU-hours ({e['cpu_s'] / 60:.1f} CPU-minutes; about "
+             f"{e['cpu_s'] / 3600 / max(1, workers):.2f} h on {workers} worker{'s' if workers > 1 else ''})"]
+    for method, s in sorted(e["per_method_s"].items(), key=lambda kv: -kv[1]):
+        lines.append(f"  {method}: {s / 3600:.2f} CPU-hours")
+    if e["unknown"]:
+        lines.append("  not estimated (no timing yet): " + ", ".join(f"{k} {n} jobs" for k, n in e["unknown"].items()))
+    return "\n".join(lines)
+
+
+def main(argv=None) -> None:
+    argv = sys.argv[1:] if argv is None else argv
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--budget", choices=tuple(BUDGETS), required=True)
+    p.add_argument("--out", required=True, help="the study's directory (DIR/sweep, DIR/report)")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="jobs at a time (default: every core)")
+    p.add_argument("--backend", choices=BACKENDS, default="local")
+    p.add_argument("--ray-address", default=None)
+    p.add_argument("--estimate-only", action="store_true", help="print the estimate and stop")
+    args = p.parse_args(argv)
+    out = Path(args.out)
+    config = budget_config(args.budget, out, args.workers, args.backend, args.ray_address)
+    print(describe(args.budget, estimate(config), args.workers), flush=True)
+    if not config["oracle"]:
+        print("no oracle bound: this copac_cpp has no copac_cpp.experiments.oracle", flush=True)
+    if args.estimate_only:
+        return
+    result = sweep.run_sweep(config)
+    report_dir = out / "report"
+    index = report.build_report(out / "sweep", report_dir,
+                                provenance.command(report.MODULE, [str(out / "sweep"), "--out", str(report_dir)]))
+    print(f"report: {index}")
+    if result["failed"]:
+        print(f"{len(result['failed'])} jobs failed (DIR/sweep/failures.json); run the command again to retry them")
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
