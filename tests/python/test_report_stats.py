@@ -38,13 +38,14 @@ def test_mean_interval_fraction_and_episodes_to_target():
     assert rs.stars(0.0004) == "***" and rs.stars(0.2) == "n.s."
 
 
-def made_up_study(task, method_fractions: dict, seeds=3) -> Study:
+def made_up_study(task, method_fractions: dict, seeds=3, episodes=25) -> Study:
     """A study whose runs reach the given recovered fraction from episode 1 on (healthy 0, injured -100)."""
     study = Study(task, {})
     for method, f in method_fractions.items():
         for seed in range(seeds):
             value = -100 + 100 * (f + 0.01 * seed)
-            summary = dict(eval_returns=[-100.0] + [value] * 25, train_returns=[value] * 25, healthy_return=0.0,
+            summary = dict(eval_returns=[-100.0] + [value] * episodes, train_returns=[value] * episodes,
+                           healthy_return=0.0,
                            injured_return=-100.0, eval_episodes=10)
             study.runs.setdefault(method, {}).setdefault(0.5, []).append(
                 Run(f"{task}/{method}/{seed}", summary, dict(seed=seed), "abc"))
@@ -65,6 +66,11 @@ def test_claim_verdicts_follow_the_sweep():
     one_fails = everywhere[1:] + [made_up_study(tasks[0], {"copac": 0.1})]
     result = verdict(one_fails, effective)
     assert result.verdict == "fails" and result.n == 3 * len(tasks)
+    # a study shorter than 25 episodes cannot fail a claim about episode 25, but can hold "within 25"
+    short_fail = everywhere[1:] + [made_up_study(tasks[0], {"copac": 0.1}, episodes=8)]
+    assert verdict(short_fail, effective).verdict == "undecided"
+    short_hold = everywhere[1:] + [made_up_study(tasks[0], {"copac": 0.9}, episodes=8)]
+    assert verdict(short_hold, effective).verdict == "holds"
     # -Q max hurts most on the hand: the gap copac - copac-random is 0.4 everywhere, so not largest there
     assert verdict(everywhere, "-Q max").verdict == "fails"
     hand = claims.HAND

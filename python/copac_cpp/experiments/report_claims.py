@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import copac_cpp
 from copac_cpp.experiments import run
-from copac_cpp.experiments.report_data import Study, claim_episode
+from copac_cpp.experiments.report_data import BAR_EPISODE, Study, claim_episode
 from copac_cpp.experiments.report_stats import episodes_to, fraction, welch
 
 ELBOW, HAND = "myoElbowPose1D6MRandom-v0", "myoHandReachFixed-v0"
@@ -94,8 +94,15 @@ def p_text(p: float) -> str:
 
 # ----- aggregation
 
-def every_task(studies: dict, needs: tuple[str, ...], test) -> tuple[str, str, int]:
-    """`test(study) -> (verdict, text, n)` over the tasks where every method in `needs` runs."""
+def too_short(study: Study) -> bool:
+    """A study of fewer than 25 episodes cannot show what happens by episode 25."""
+    return study.episodes() < BAR_EPISODE
+
+
+def every_task(studies: dict, needs: tuple[str, ...], test, early_hold_counts: bool = False) -> tuple[str, str, int]:
+    """`test(study) -> (verdict, text, n)` over the tasks where every method in `needs` runs. In a
+    study shorter than 25 episodes a verdict is undecided, except a "holds" when early_hold_counts
+    (a claim about "within 25 episodes" that holds sooner holds)."""
     missing = [m for m in needs if m not in run.METHODS]
     if missing:
         return UNDECIDED, f"{', '.join(missing)}: not a method of this copac_cpp (run.METHODS) yet", 0
@@ -107,6 +114,8 @@ def every_task(studies: dict, needs: tuple[str, ...], test) -> tuple[str, str, i
             verdicts.append(UNDECIDED)
             continue
         verdict, text, k = test(study)
+        if too_short(study) and not (early_hold_counts and verdict == HOLDS):
+            verdict, text = UNDECIDED, f"{text}, only {study.episodes()} episodes"
         verdicts.append(verdict)
         texts.append(f"{task}: {text} [{verdict}]")
         n += k
@@ -129,6 +138,8 @@ def difference_claim(studies, task, better, worse, want_difference: bool) -> tup
     a, b = final_returns(study, better), final_returns(study, worse)
     p = welch(a, b)
     text = f"{task}: {better} {fmt(statistics.mean(a), 1)} vs {worse} {fmt(statistics.mean(b), 1)}, Welch {p_text(p)}"
+    if too_short(study):
+        return UNDECIDED, f"{text}, only {study.episodes()} episodes", len(a) + len(b)
     if not math.isfinite(p):
         return UNDECIDED, text, len(a) + len(b)
     different = p < ALPHA
@@ -152,6 +163,8 @@ def ranking_claim(studies, method_a, method_b, top_tasks: tuple[str, ...]) -> tu
                 n += len(fa) + len(fb)
     text = "; ".join([f"{t}: {g:+.2f}" for t, g in sorted(gaps.items(), key=lambda kv: -kv[1])]
                      + [f"{len(gaps)} of {len(required)} tasks swept with {method_a} and {method_b}"])
+    if any(too_short(studies[t]) for t in gaps):
+        return UNDECIDED, text + f"; fewer than {BAR_EPISODE} episodes", n
     if any(t not in gaps for t in top_tasks):
         return UNDECIDED, text, n
     others = [g for t, g in gaps.items() if t not in top_tasks]
@@ -265,7 +278,7 @@ def check_claims(studies: list[Study]) -> list[Claim]:
         claim("CopAC learns an effective policy within 25 episodes in every task",
               "per task: episode-25 evaluation above the injured line (one-sided t-test over injured runs, "
               f"p < {ALPHA}) and mean recovered fraction >= 0.5",
-              every_task(by_task, ("copac",), _effective)),
+              every_task(by_task, ("copac",), _effective, early_hold_counts=True)),
         claim("SAC barely beats random stimulation in that budget",
               "per task: SAC's episode-25 recovered fraction exceeds uniform random stimulation's "
               "(copac-random's training episodes) by less than 0.2",

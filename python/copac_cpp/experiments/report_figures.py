@@ -134,6 +134,18 @@ def bars(study: Study, path: Path, provenance: str) -> Path:
     return _save(fig, path, provenance)
 
 
+FRACTION_VIEW = (-1.0, 1.6)  # a wide interval (two seeds, say) would otherwise flatten every curve
+
+
+def _clip(ax) -> str:
+    """Limits a fraction axis to FRACTION_VIEW when the data reach past it; says so in the title."""
+    low, high = ax.get_ylim()
+    if low >= FRACTION_VIEW[0] and high <= FRACTION_VIEW[1]:
+        return ""
+    ax.set_ylim(max(low, FRACTION_VIEW[0]), min(high, FRACTION_VIEW[1]))
+    return f"\n(axis clipped to [{FRACTION_VIEW[0]:g}, {FRACTION_VIEW[1]:g}]; the table has the full intervals)"
+
+
 def recovery(study: Study, path: Path, provenance: str) -> Path:
     """Recovered fraction at episode 25 against lesion (lesion 0 has no deficit to recover), and the
     recovery relative to the oracle bound where it ran."""
@@ -159,7 +171,7 @@ def recovery(study: Study, path: Path, provenance: str) -> Path:
     ax.axhline(RECOVERY_TARGET, color="gray", ls=":", lw=1)
     ax.set_xlabel("lesioned fraction p")
     ax.set_ylabel(f"recovered fraction at episode {claim_episode(study)}")
-    ax.set_title("of the healthy deficit: (R - injured) / (healthy - injured)", fontsize=9)
+    ax.set_title("of the healthy deficit: (R - injured) / (healthy - injured)" + _clip(ax), fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     if with_oracle:
@@ -173,7 +185,7 @@ def recovery(study: Study, path: Path, provenance: str) -> Path:
         ax.axhline(1.0, color="darkred", ls="-.", lw=1)
         ax.set_xlabel("lesioned fraction p")
         ax.set_ylabel("recovered fraction of the oracle bound")
-        ax.set_title("of what the electrodes allow: (R - injured) / (oracle - injured)", fontsize=9)
+        ax.set_title("of what the electrodes allow: (R - injured) / (oracle - injured)" + _clip(ax), fontsize=9)
         ax.grid(alpha=0.3)
     fig.suptitle(_wrap(f"{study.title}: recovery against lesion (mean, 95% interval over seeds)",
                        100 if with_oracle else 60), fontsize=11)
