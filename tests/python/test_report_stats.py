@@ -58,7 +58,7 @@ def verdict(studies, name):
 
 def test_claim_verdicts_follow_the_sweep():
     tasks = claims.runnable_tasks("copac")
-    assert "LunarLander-v2" not in tasks and "Pendulum-v1" in tasks  # Q calibration needs a C++ task
+    assert tasks == list(claims.copac_cpp.task_ids())  # CopAC runs on every task
     effective = "CopAC learns an effective policy"
     everywhere = [made_up_study(t, {"copac": 0.9, "copac-random": 0.5, "copac-no-qupdate": 0.8}) for t in tasks]
     assert verdict(everywhere, effective).verdict == "holds"

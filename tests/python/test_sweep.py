@@ -104,8 +104,8 @@ def test_every_run_option_passes_through_from_runs_parser(tmp_path, monkeypatch)
     # an option added to run.py reaches the sweep and each run's argv without a change to the sweep
     original = run.build_parser
 
-    def with_a_new_option(add_help=True):
-        p = original(add_help)
+    def with_a_new_option():
+        p = original()
         p.add_argument("--new-knob", type=float, default=1.0)
         return p
 
@@ -121,12 +121,11 @@ def test_every_run_option_passes_through_from_runs_parser(tmp_path, monkeypatch)
 
 
 def test_invalid_grid_points_are_refused_or_left_out(tmp_path):
-    grid = dict(tasks=["LunarLander-v2"], methods=["copac", "copac-random"], lesions=[0.5], seeds=[0],
-                out=str(tmp_path))
-    with pytest.raises(ValueError, match="(?s)1 runs of the grid are invalid.*Q calibration runs M-hat"):
+    grid = dict(tasks=["Pendulum-v1"], methods=["copac-random"], lesions=[0.5, 1.5], seeds=[0], out=str(tmp_path))
+    with pytest.raises(ValueError, match=r"(?s)1 runs of the grid are invalid.*--lesion should be in \[0, 1\]"):
         sweep.run_sweep(grid, quiet=True)
     jobs, invalid = sweep_plan.plan(sweep.complete(dict(grid, skip_invalid=True)))
-    assert [j.argv[3] for j in jobs] == ["copac-random"] and len(invalid) == 1
+    assert [j.argv[5] for j in jobs] == ["0.5"] and len(invalid) == 1
     with pytest.raises(ValueError, match="unknown sweep options"):
         sweep.run_sweep(dict(grid, episods=3))
     with pytest.raises(ValueError, match="--workers should be >= 1"):

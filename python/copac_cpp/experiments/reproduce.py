@@ -6,8 +6,8 @@
 smoke: two tasks (Pendulum, Reacher), two lesions, two seeds, 8 episodes evaluated over 5, every
 method of run.METHODS; a few minutes on two cores. paper: the full grid of SPEC 10, every task x
 every method x lesions 0, 0.25, 0.5, 0.75, 1 x seeds 0-2, 25 episodes evaluated over 10. Both add
-each injury's oracle bound when copac_cpp has the oracle module, leave out the grid points a
-method cannot run (Q calibration on LunarLander), print the estimated CPU-hours before they start,
+each injury's oracle bound when copac_cpp has the oracle module, leave out the grid points a run
+rejects (run.check_args), print the estimated CPU-hours before they start,
 and resume: run the same command again after an interruption. The sweep goes to DIR/sweep, the
 report to DIR/report.
 """

@@ -57,8 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ray-address", default=None, help="an existing Ray cluster (default: start a local Ray)")
     p.add_argument("--oracle", action="store_true", help="also run each distinct injury's oracle bound")
     p.add_argument("--skip-invalid", action="store_true",
-                   help="leave out the grid points a run rejects (e.g. Q calibration on LunarLander) "
-                        "instead of refusing the sweep")
+                   help="leave out the grid points a run rejects (run.check_args: a method a task cannot run, "
+                        "say) instead of refusing the sweep")
     copy_actions(pass_through_actions(run.build_parser()), p.add_argument_group("each run's options (run.py)"))
     return p
 

@@ -56,7 +56,7 @@ def oracle_key(args) -> dict:
     equivalent spellings meet (the resolved brain and seeds; no electrodes for an MLP brain)."""
     key = {k: v for k, v in vars(args).items() if k not in run.LEARNER_ONLY_OPTIONS}
     seeds = run.seeds(args)
-    key.update(brain=run.resolved_brain(args), injury_seed=seeds["injury_seed"], stim_seed=seeds["stim_seed"])
+    key.update(brain=run.default_brain(args), injury_seed=seeds["injury_seed"], stim_seed=seeds["stim_seed"])
     if key["brain"] != "mrnn":
         key["electrodes"] = None
     return jsonable(key)
