@@ -212,7 +212,10 @@ def _sac_twice(study):
     c, s = _median_episodes(episodes_to_80(study, "copac"), e), _median_episodes(episodes_to_80(study, "sac"), e)
     n = len(episodes_to_80(study, "copac")) + len(episodes_to_80(study, "sac"))
     if c is None or s is None:
-        return UNDECIDED, f"median episodes to 80%: CopAC {c}, SAC {s if s is not None else f'> {e}'}", n
+        def shown(m):
+            return f"> {e}" if m is None else f"{m:g}"
+
+        return UNDECIDED, f"median episodes to 80%: CopAC {shown(c)}, SAC {shown(s)}", n
     ratio = s / max(c, 1)
     return (HOLDS if 1.5 <= ratio <= 3 else FAILS), f"SAC/CopAC episodes to 80% = {ratio:.2f}", n
 
