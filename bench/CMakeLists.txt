@@ -17,3 +17,8 @@ target_link_libraries(stim_search_bench PRIVATE copac::core)
 add_executable(calibration_probe calibration_probe.cc)
 target_link_libraries(calibration_probe PRIVATE copac::core)
 target_compile_definitions(calibration_probe PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+
+# MBPO's cost per real step at the SPEC's sizes (reads the packaged Pendulum brain)
+add_executable(mbpo_bench mbpo_bench.cc)
+target_link_libraries(mbpo_bench PRIVATE copac::core)
+target_compile_definitions(mbpo_bench PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

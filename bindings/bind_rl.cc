@@ -59,7 +59,8 @@ void BindRl(py::module_& m) {
   py::class_<rl::SacSettings>(m, "SacSettings", "SAC hyperparameters (Stable-Baselines3 defaults).")
       .def(py::init([](std::vector<int> hidden, float lr, long buffer_size, long learning_starts,
                        int batch_size, float tau, float gamma, float init_alpha, bool auto_alpha,
-                       py::object target_entropy, int gradient_steps, uint64_t seed, int threads) {
+                       py::object target_entropy, int gradient_steps, uint64_t seed, int threads,
+                       int target_update_interval) {
              rl::SacSettings s;
              s.hidden = std::move(hidden);
              s.lr = lr;
@@ -77,6 +78,7 @@ void BindRl(py::module_& m) {
              s.gradient_steps = gradient_steps;
              s.seed = seed;
              s.threads = threads;
+             s.target_update_interval = target_update_interval;
              s.Validate();
              return s;
            }),
@@ -84,7 +86,8 @@ void BindRl(py::module_& m) {
            py::arg("buffer_size") = 1000000, py::arg("learning_starts") = 100, py::arg("batch_size") = 256,
            py::arg("tau") = 0.005f, py::arg("gamma") = 0.99f, py::arg("init_alpha") = 1.0f,
            py::arg("auto_alpha") = true, py::arg("target_entropy") = py::none(),
-           py::arg("gradient_steps") = 1, py::arg("seed") = 0, py::arg("threads") = 1)
+           py::arg("gradient_steps") = 1, py::arg("seed") = 0, py::arg("threads") = 1,
+           py::arg("target_update_interval") = 1)
       .def_readonly("hidden", &rl::SacSettings::hidden)
       .def_readonly("lr", &rl::SacSettings::lr)
       .def_readonly("buffer_size", &rl::SacSettings::buffer_size)
@@ -114,6 +117,7 @@ void BindRl(py::module_& m) {
         d["gradient_steps"] = s.gradient_steps;
         d["seed"] = s.seed;
         d["threads"] = s.threads;
+        d["target_update_interval"] = s.target_update_interval;
         return d;
       }, "the settings for config files (float32 values as the decimals they were written as)");
 

@@ -7,6 +7,8 @@ add_library(copac_core STATIC
   copac/gradient_search.cc
   copac/grid_search.cc
   copac/inverse_model_policy.cc
+  copac/mbpo_model.cc
+  copac/mbpo_stimulation_policy.cc
   copac/online_protocol.cc
   copac/oracle_policy.cc
   copac/planning_oracle.cc
@@ -15,11 +17,13 @@ add_library(copac_core STATIC
   copac/stim_objective.cc
   copac/stim_search.cc
   copac/stimulated_brain.cc
+  copac/termination.cc
   nn/activation.cc
   nn/mlp.cc
   nn/adam.cc
   nn/binary_io.cc
   nn/gemm.cc
+  nn/gaussian_ensemble.cc
   brain/electrodes.cc
   brain/lesion.cc
   brain/mlp_brain.cc

@@ -36,6 +36,7 @@ void SacSettings::Validate() const {
   if (!(init_alpha > 0) || !std::isfinite(init_alpha)) fail("init_alpha", "positive", std::to_string(init_alpha));
   if (target_entropy_set && !std::isfinite(target_entropy)) fail("target_entropy", "finite", std::to_string(target_entropy));
   if (gradient_steps < 0) fail("gradient_steps", ">= 0", std::to_string(gradient_steps));
+  if (target_update_interval < 1) fail("target_update_interval", ">= 1", std::to_string(target_update_interval));
   if (threads != 1 && threads != 2) fail("threads", "1 or 2", std::to_string(threads));
 }
 
@@ -191,11 +192,13 @@ SacUpdateStats Sac::Update() {
   actor_.Backward(grad_action_, grad_log_prob_, pi_sample_);
   actor_adam_.Step(actor_.net().parameters(), actor_.net().gradients());
 
-  // Polyak averaging of the targets
-  const float tau = settings_.tau;
-  twin_->Run([&](int c) {
-    target_[c].parameters() = (1.0f - tau) * target_[c].parameters() + tau * critic_[c].parameters();
-  });
+  // Polyak averaging of the targets (on every update with the default interval of 1)
+  if (updates_ % settings_.target_update_interval == 0) {
+    const float tau = settings_.tau;
+    twin_->Run([&](int c) {
+      target_[c].parameters() = (1.0f - tau) * target_[c].parameters() + tau * critic_[c].parameters();
+    });
+  }
   ++updates_;
   return stats;
 }

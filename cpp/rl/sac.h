@@ -29,6 +29,10 @@ struct SacSettings {
   float target_entropy = 0.0f;           // used only if target_entropy_set; default -act_dim
   bool target_entropy_set = false;
   int gradient_steps = 1;                // gradient steps per env step
+  // Polyak-average the targets on every n-th update only (updates 0, n, 2n, ...; SB3's and
+  // mbrl-lib's target_update_interval). Like `threads`, not stored in checkpoints: a learner
+  // restored from one keeps the interval it was constructed with.
+  int target_update_interval = 1;
   uint64_t seed = 0;                     // seeds network init, exploration and minibatches
   // 2 runs the twin critics and the two actor passes of an update on two cores, with bitwise the
   // results of 1. A property of the run, not of the learner: checkpoints do not store it.

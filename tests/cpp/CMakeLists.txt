@@ -15,7 +15,8 @@ copac_add_test(nn_test
   nn/activation_test.cc
   nn/mlp_test.cc
   nn/adam_test.cc
-  nn/binary_io_test.cc)
+  nn/binary_io_test.cc
+  nn/gaussian_ensemble_test.cc)
 copac_add_test(brain_test
   brain/electrodes_test.cc
   brain/mlp_brain_test.cc
@@ -26,6 +27,7 @@ copac_add_test(copac_test
   copac/oracle_policy_test.cc
   copac/coprocessor_test.cc
   copac/q_calibration_test.cc
+  copac/mbpo_test.cc
   copac/sac_stimulation_policy_test.cc
   copac/stim_search_test.cc)
 # the agent's tests use the packaged world critics
