@@ -59,6 +59,7 @@ void BindMbpo(py::module_& m) {
            py::arg("sac_batch_size") = d.sac.batch_size, py::arg("model_buffer_size") = d.sac.buffer_size,
            py::arg("alpha") = d.sac.init_alpha, py::arg("target_update_interval") = d.sac.target_update_interval,
            py::arg("threads") = d.sac.threads, py::arg("seed") = d.seed)
+      .def("horizon_at", &MbpoSettings::HorizonAt, py::arg("epoch"), "the rollout horizon at a 1-based epoch")
       .def_property_readonly("rollouts_per_step", [](const MbpoSettings& s) { return s.rollouts_per_step; })
       .def_property_readonly("updates_per_step", [](const MbpoSettings& s) { return s.updates_per_step; })
       .def_property_readonly("model_buffer_size", [](const MbpoSettings& s) { return s.sac.buffer_size; })

@@ -86,8 +86,8 @@ MbpoStimulationPolicy::MbpoStimulationPolicy(const std::string& task_id, int obs
   counters_.horizon = HorizonAt(1);
 }
 
-int MbpoStimulationPolicy::HorizonAt(long epoch) const {
-  const MbpoSettings& s = settings_;
+int MbpoSettings::HorizonAt(long epoch) const {
+  const MbpoSettings& s = *this;
   if (epoch <= s.horizon_min_epoch) return s.horizon_min;
   const double t = std::min(1.0, static_cast<double>(epoch - s.horizon_min_epoch) /
                                      static_cast<double>(s.horizon_max_epoch - s.horizon_min_epoch));

@@ -57,6 +57,8 @@ struct MbpoSettings {
   long real_buffer_size = 100000;  // real transitions the model keeps
   uint64_t seed = 0;               // seeds SAC (overriding sac.seed), the model and the rollouts
   void Validate() const;
+  // The schedule's horizon at a (1-based) epoch.
+  int HorizonAt(long epoch) const;
 };
 
 struct MbpoCounters {
@@ -91,8 +93,7 @@ class MbpoStimulationPolicy : public StimulationPolicy {
   // Public for the benchmark and the tests. Neither allocates after its first call.
   void Rollouts();
   void Updates();
-  // The schedule's horizon at a (1-based) epoch.
-  int HorizonAt(long epoch) const;
+  int HorizonAt(long epoch) const { return settings_.HorizonAt(epoch); }
 
   double amplitude() const { return amplitude_; }
   const MbpoSettings& settings() const { return settings_; }

@@ -10,6 +10,7 @@ from ._core import (Adam, BrainModel, CemSearch, CopacAgent, CopacSettings, Copr
                     EnvelopeSettings, GradientSearch, GridSearch, InverseModelPolicy, Mlp, ModelFileNotFound, ModelMdp,
                     ModularRnn, MujocoError, Sac, SacSettings, SacStimulationPolicy, SacTrainer, StimSearch,
                     StimulatedBrain, StimulationPolicy, Task, ZeroStimulation, evaluate, run_episode)
+from ._core import MbpoSettings, MbpoStimulationPolicy
 from .coprocessor import CoprocessorEnv, coprocessor_env, model_env
 from .envs import TaskEnv, register_envs
 from .tasks import GymnasiumTask, make_task, task_ids
@@ -24,3 +25,4 @@ __all__ = [
     "ZeroStimulation", "coprocessor_env", "evaluate", "make_task", "model_env", "register_envs", "run_episode",
     "task_ids", "_core",
 ]
+__all__ += ["MbpoSettings", "MbpoStimulationPolicy"]

@@ -5,7 +5,8 @@
 
 Methods: ``copac`` (CopAC with Q calibration), ``copac-no-qupdate``, ``copac-random`` (random
 stimulation while collecting, argmax when evaluated), ``inverse`` (the inverse brain model) and
-``sac`` (SAC acting directly on the stimulation, learning from every patient step).
+``sac`` (SAC acting directly on the stimulation, learning from every patient step) and ``mbpo``
+(MBPO: SAC on the stimulation trained on rollouts of a learned model of M-bar).
 Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per online episode) and
 ``DIR/summary.json``. Episode 0 is the evaluation before any learning; every evaluation uses the
 same N episodes (seeds), for every method. The healthy line is the unlesioned brain without
@@ -29,9 +30,9 @@ from copac_cpp.experiments import train_world_sac
 from copac_cpp.experiments.run_dir import RunDir, progress_bar
 from copac_cpp.tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS, make_task
 
-METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse", "sac")
+METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse", "sac", "mbpo")
 PROGRESS_FIELDS = ["episode", "train_return", "eval_mean", "eval_std", "env_steps", "wall_s",
-                   "envelope_events", "model_steps"]
+                   "envelope_events", "model_steps", "dropped_nonfinite"]
 
 
 def eval_seed(seed: int) -> int:
@@ -63,8 +64,37 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--perturb", nargs="*", default=[], metavar="NAME=SCALE",
                    help="sim-to-real: gravity=SCALE and/or obs_scale=SCALE change the world of the online phase "
                         "(M-bar and the reference lines); the world critic and M-hat keep the nominal one")
+    add_mbpo_arguments(p)
     p.add_argument("--out", required=True, help="run directory")
     return p
+
+
+def add_mbpo_arguments(p: argparse.ArgumentParser) -> None:
+    """--mbpo-* sizes for short MBPO runs; the defaults are the SPEC's (SPEC 9)."""
+    g = p.add_argument_group("mbpo", "MBPO sizes (defaults: the SPEC's)")
+    g.add_argument("--mbpo-rollouts-per-step", type=int, default=400, help="model rollouts per real step")
+    g.add_argument("--mbpo-updates-per-step", type=int, default=40, help="SAC updates per real step")
+    g.add_argument("--mbpo-sac-hidden", type=int, nargs="+", default=[512, 512], help="SAC's hidden widths")
+    g.add_argument("--mbpo-model-hidden", type=int, nargs="+", default=[200, 200, 200, 200],
+                   help="each ensemble member's hidden widths (SiLU)")
+    g.add_argument("--mbpo-train-period", type=int, default=250, help="real steps between model fits")
+
+
+def mbpo_settings(args, max_episode_steps: int):
+    """SPEC 9's MBPO with the run's --mbpo-* sizes. The real buffer holds the whole budget; the model
+    buffer (SAC's replay, a FIFO) holds 5 epochs (episodes) of rollouts at the longest horizon the
+    schedule reaches within the budget."""
+    def make(buffer_size: int):
+        return _core.MbpoSettings(rollouts_per_step=args.mbpo_rollouts_per_step,
+                                  updates_per_step=args.mbpo_updates_per_step, sac_hidden=args.mbpo_sac_hidden,
+                                  model_hidden=args.mbpo_model_hidden, model_train_period=args.mbpo_train_period,
+                                  real_buffer_size=max(budget, args.mbpo_train_period),
+                                  model_buffer_size=buffer_size, seed=args.seed)
+
+    budget = args.episodes * max_episode_steps
+    horizon = max(make(1).horizon_at(epoch) for epoch in range(1, args.episodes + 1))
+    settings = make(max(1, 5 * max_episode_steps * args.mbpo_rollouts_per_step * horizon))
+    return settings
 
 
 def parse_args(argv=None):
@@ -113,6 +143,10 @@ def make_policy(args, q1, q2, envelope, task):
         settings = _core.SacSettings(buffer_size=min(1_000_000, args.episodes * spec.max_episode_steps),
                                      seed=args.seed)
         return _core.SacStimulationPolicy(spec.obs_dim, args.stim_dim, envelope, settings)
+    if args.method == "mbpo":
+        spec = task if task is not None else make_task(args.task)
+        return _core.MbpoStimulationPolicy(args.task, spec.obs_dim, args.stim_dim, envelope,
+                                           mbpo_settings(args, spec.max_episode_steps))
     if args.method == "inverse":
         actor = brains.world_actor(args.task)
         if task is not None:
@@ -240,7 +274,7 @@ def run(args) -> dict:
     mean, std, _ = evaluate(eval_mdp, policy, n, first)
     eval_means, eval_stds, train_returns, env_steps, events = [mean], [std], [], 0, 0
     run_dir.log(dict(episode=0, train_return="", eval_mean=mean, eval_std=std, env_steps=0, wall_s=0.0,
-                     envelope_events=0, model_steps=0))
+                     envelope_events=0, model_steps=0, dropped_nonfinite=0))
     with progress_bar(args.episodes, f"{args.method} {args.task}", unit="episode") as bar:
         for episode in range(1, args.episodes + 1):
             result = run_episode(train_mdp, policy, 100_003 * args.seed + episode, True)
@@ -254,7 +288,8 @@ def run(args) -> dict:
             run_dir.log(dict(episode=episode, train_return=result["return"], eval_mean=mean, eval_std=std,
                              env_steps=env_steps, wall_s=round(time.perf_counter() - start, 3),
                              envelope_events=result["envelope_events"],
-                             model_steps=counters.get("model_steps", 0)))
+                             model_steps=counters.get("model_steps", 0),
+                             dropped_nonfinite=counters.get("dropped_nonfinite", 0)))
             bar.set_postfix(eval=f"{mean:.1f}", train=f"{result['return']:.1f}")
             bar.update(1)
     policy.finish()
