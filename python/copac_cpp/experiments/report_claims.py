@@ -1,4 +1,4 @@
-"""The paper's claims (SPEC 10, "Claims to test") checked against a sweep: a statistic, n and a
+"""The paper's claims (docs/spec.md §10, "Claims to test") checked against a sweep: a statistic, n and a
 verdict for each.
 
 A verdict is "holds", "fails" or "undecided". A claim about every task holds only when every task

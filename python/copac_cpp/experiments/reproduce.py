@@ -4,7 +4,7 @@
         [--backend local|ray] [--ray-address ADDR] [--estimate-only]
 
 smoke: two tasks (Pendulum, Reacher), two lesions, two seeds, 8 episodes evaluated over 5, every
-method of run.METHODS; a few minutes on two cores. paper: the full grid of SPEC 10, every task x
+method of run.METHODS; a few minutes on two cores. paper: the full grid of docs/spec.md §10, every task x
 every method x lesions 0, 0.25, 0.5, 0.75, 1 x seeds 0-2, 25 episodes evaluated over 10. Both add
 each injury's oracle bound when copac_cpp has the oracle module, leave out the grid points a run
 rejects (run.check_args), print the estimated CPU-hours before they start,
