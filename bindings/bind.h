@@ -32,5 +32,6 @@ void BindRl(pybind11::module_& m);
 void BindCopac(pybind11::module_& m);
 void BindAgent(pybind11::module_& m);
 void BindOracle(pybind11::module_& m);
+void BindCql(pybind11::module_& m);
 
 }  // namespace copac::bindings

@@ -14,4 +14,5 @@ PYBIND11_MODULE(_core, m) {
   copac::bindings::BindCopac(m);
   copac::bindings::BindAgent(m);
   copac::bindings::BindOracle(m);
+  copac::bindings::BindCql(m);
 }

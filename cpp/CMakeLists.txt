@@ -28,6 +28,9 @@ add_library(copac_core STATIC
   rl/random.cc
   rl/replay_buffer.cc
   rl/gaussian_policy.cc
+  rl/cql.cc
+  rl/cql_loss.cc
+  rl/offline_dataset.cc
   rl/sac.cc
   rl/sac_trainer.cc
   rl/twin_worker.cc

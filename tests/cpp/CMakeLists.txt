@@ -33,6 +33,8 @@ target_compile_definitions(copac_test PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE
 copac_add_test(safety_test
   safety/stim_envelope_test.cc)
 copac_add_test(rl_test
+  rl/cql_loss_test.cc
+  rl/cql_test.cc
   rl/gaussian_policy_test.cc
   rl/replay_buffer_test.cc
   rl/sac_trainer_test.cc

@@ -5,7 +5,9 @@
 
 Methods: ``copac`` (CopAC with Q calibration), ``copac-no-qupdate``, ``copac-random`` (random
 stimulation while collecting, argmax when evaluated), ``inverse`` (the inverse brain model) and
-``sac`` (SAC acting directly on the stimulation, learning from every patient step).
+``sac`` (SAC acting directly on the stimulation, learning from every patient step) and
+``copac-offline`` (``copac`` with the offline critic of ``train_offline_q``, CQL on healthy-brain
+data, instead of the simulator-trained one).
 Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per online episode) and
 ``DIR/summary.json``. Episode 0 is the evaluation before any learning; every evaluation uses the
 same N episodes (seeds), for every method. The healthy line is the unlesioned brain without
@@ -29,7 +31,9 @@ from copac_cpp.experiments import train_world_sac
 from copac_cpp.experiments.run_dir import RunDir, progress_bar
 from copac_cpp.tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS, make_task
 
-METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse", "sac")
+METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse", "sac", "copac-offline")
+# CopAC's variants as CopacSettings knows them: copac-offline is copac with the offline critic
+COPAC_SETTINGS_METHOD = {"copac-offline": "copac"}
 PROGRESS_FIELDS = ["episode", "train_return", "eval_mean", "eval_std", "env_steps", "wall_s",
                    "envelope_events", "model_steps"]
 
@@ -76,7 +80,7 @@ def check_args(args, method_rules: bool = True) -> None:
     checks only the injury and the episodes (for the oracle bound, which has no learner)."""
     if args.task not in copac_cpp.task_ids():
         raise ValueError(f"unknown task {args.task!r}; tasks: {', '.join(copac_cpp.task_ids())}")
-    if method_rules and args.task in PYTHON_TASK_IDS and args.method == "copac":
+    if method_rules and args.task in PYTHON_TASK_IDS and args.method in ("copac", "copac-offline"):
         raise ValueError(f"Q calibration runs M-hat on a C++ task; {args.task} (Gymnasium's Box2D) supports "
                          f"--method copac-no-qupdate, copac-random, inverse and sac")
     perturbation(args)  # a malformed --perturb fails before anything runs
@@ -119,7 +123,7 @@ def make_policy(args, q1, q2, envelope, task):
             return _core.InverseModelPolicy.for_python_task(task.obs_dim, task.act_low, task.act_high, args.stim_dim,
                                                             envelope.amplitude, actor, args.seed)
         return _core.InverseModelPolicy(args.task, root, args.stim_dim, envelope.amplitude, actor, args.seed)
-    settings = _core.CopacSettings(args.method, args.search)
+    settings = _core.CopacSettings(COPAC_SETTINGS_METHOD.get(args.method, args.method), args.search)
     settings.calibration_fit_period = args.calibration_fit_period
     settings.calibration_episodes = args.calibration_episodes
     if task is not None:
@@ -155,7 +159,10 @@ def python_evaluate(mdp, policy, episodes: int, first_seed: int):
 
 
 def world_critics(args):
-    """The task's world critic; with --train-missing, trains the world SAC agent when none is saved."""
+    """The task's world critic (the offline one for copac-offline); with --train-missing, trains the
+    world SAC agent when none is saved."""
+    if args.method == "copac-offline":
+        return brains.offline_critics(args.task)
     try:
         return brains.world_critics(args.task)
     except FileNotFoundError:

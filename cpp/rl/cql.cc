@@ -1,0 +1,249 @@
+#include "rl/cql.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace copac::rl {
+namespace {
+
+nn::Mlp InitCritic(int obs_dim, int act_dim, const std::vector<int>& hidden, Rng& rng) {
+  nn::Mlp net(nn::StackedMlp(obs_dim + act_dim, hidden, 1, nn::Activation::kRelu, nn::Activation::kIdentity));
+  std::mt19937_64 engine(rng());
+  net.InitUniform(engine);
+  return net;
+}
+
+}  // namespace
+
+void CqlSettings::Validate() const {
+  auto fail = [](const std::string& field, const std::string& expected, const std::string& got) {
+    throw std::invalid_argument("CqlSettings." + field + " should be " + expected + ", got " + got);
+  };
+  if (hidden.empty()) fail("hidden", "at least one layer width", "none");
+  for (int h : hidden) {
+    if (h <= 0) fail("hidden", "positive widths", std::to_string(h));
+  }
+  if (!(lr > 0) || !std::isfinite(lr)) fail("lr", "positive", std::to_string(lr));
+  if (batch_size <= 0) fail("batch_size", "positive", std::to_string(batch_size));
+  if (!(tau > 0 && tau <= 1)) fail("tau", "in (0, 1]", std::to_string(tau));
+  if (!(gamma >= 0 && gamma <= 1)) fail("gamma", "in [0, 1]", std::to_string(gamma));
+  if (!(init_alpha > 0) || !std::isfinite(init_alpha)) fail("init_alpha", "positive", std::to_string(init_alpha));
+  if (!(cql_weight >= 0) || !std::isfinite(cql_weight)) fail("cql_weight", ">= 0", std::to_string(cql_weight));
+  if (!(temperature > 0) || !std::isfinite(temperature)) fail("temperature", "positive", std::to_string(temperature));
+  if (num_sampled < 1) fail("num_sampled", ">= 1", std::to_string(num_sampled));
+  if (!(grad_clip >= 0) || !std::isfinite(grad_clip)) fail("grad_clip", ">= 0", std::to_string(grad_clip));
+  if (threads != 1 && threads != 2) fail("threads", "1 or 2", std::to_string(threads));
+}
+
+double ClipGradientNorm(Eigen::Ref<Vector> g, float max_norm) {
+  const double norm = g.cast<double>().norm();
+  if (max_norm > 0 && norm > max_norm) g *= static_cast<float>(max_norm / (norm + 1e-6));
+  return norm;
+}
+
+Cql::Cql(int obs_dim, int act_dim, CqlSettings settings)
+    : settings_((settings.Validate(), std::move(settings))),
+      obs_dim_(obs_dim),
+      act_dim_(act_dim),
+      target_entropy_(-static_cast<float>(act_dim)),
+      rng_(settings_.seed),
+      actor_(obs_dim, act_dim, settings_.hidden),
+      critic_{InitCritic(obs_dim, act_dim, settings_.hidden, rng_), InitCritic(obs_dim, act_dim, settings_.hidden, rng_)},
+      target_{critic_[0], critic_[1]},
+      actor_adam_(nn::AdamSettings{settings_.lr}, actor_.net().parameters().size()),
+      critic_adam_{nn::Adam(nn::AdamSettings{settings_.lr}, critic_[0].parameters().size()),
+                   nn::Adam(nn::AdamSettings{settings_.lr}, critic_[1].parameters().size())},
+      log_alpha_(Vector::Constant(1, std::log(settings_.init_alpha))),
+      alpha_adam_(nn::AdamSettings{settings_.lr}, 1),
+      twin_(std::make_unique<TwinWorker>(settings_.threads == 2)) {
+  if (obs_dim <= 0 || act_dim <= 0) {
+    throw std::invalid_argument("Cql: obs_dim and act_dim should be positive, got " + std::to_string(obs_dim) +
+                                " and " + std::to_string(act_dim));
+  }
+  std::mt19937_64 engine(rng_());
+  actor_.net().InitUniform(engine);
+}
+
+double Cql::alpha() const { return std::exp(static_cast<double>(log_alpha_[0])); }
+
+void Cql::SetDataset(const Eigen::Ref<const Matrix>& obs, const Eigen::Ref<const Matrix>& action,
+                     const Eigen::Ref<const Vector>& reward, const Eigen::Ref<const Matrix>& next_obs,
+                     const std::vector<bool>& terminated) {
+  const long n = obs.rows();
+  auto shape = [](const std::string& what, long rows, long cols, long want_rows, long want_cols) {
+    if (rows != want_rows || cols != want_cols) {
+      throw std::invalid_argument("Cql dataset: " + what + " should be " + std::to_string(want_rows) + " x " +
+                                  std::to_string(want_cols) + ", got " + std::to_string(rows) + " x " +
+                                  std::to_string(cols));
+    }
+  };
+  if (n <= 0) throw std::invalid_argument("Cql dataset: obs has no rows");
+  shape("obs", obs.rows(), obs.cols(), n, obs_dim_);
+  shape("action", action.rows(), action.cols(), n, act_dim_);
+  shape("reward", reward.size(), 1, n, 1);
+  shape("next_obs", next_obs.rows(), next_obs.cols(), n, obs_dim_);
+  shape("terminated", static_cast<long>(terminated.size()), 1, n, 1);
+  if (!obs.allFinite() || !next_obs.allFinite() || !reward.allFinite() || !action.allFinite()) {
+    throw std::invalid_argument("Cql dataset: obs, action, reward and next_obs should be finite");
+  }
+  if (action.size() > 0 && action.cwiseAbs().maxCoeff() > 1.0f) {
+    throw std::invalid_argument("Cql dataset: actions should be in [-1, 1] units, got |a| up to " +
+                                std::to_string(action.cwiseAbs().maxCoeff()));
+  }
+  data_ = std::make_unique<ReplayBuffer>(n, obs_dim_, act_dim_);
+  std::vector<double> o(obs_dim_), a(act_dim_), o2(obs_dim_);
+  for (long i = 0; i < n; ++i) {
+    for (int j = 0; j < obs_dim_; ++j) {
+      o[j] = obs(i, j);
+      o2[j] = next_obs(i, j);
+    }
+    for (int j = 0; j < act_dim_; ++j) a[j] = action(i, j);
+    data_->Add(o.data(), a.data(), reward[i], o2.data(), terminated[i]);
+  }
+}
+
+void Cql::SampleActions(const Matrix& obs, PolicySample& sample) {
+  sample.noise.resize(obs.rows(), act_dim_);
+  FillStandardNormal(rng_, sample.noise.data(), sample.noise.size());
+  actor_.Sample(obs, sample);
+}
+
+CqlUpdateStats Cql::Update() {
+  if (!data_) throw std::logic_error("Cql::Update needs a dataset (SetDataset)");
+  const int b = settings_.batch_size;
+  const int n = settings_.num_sampled;
+  const int in = obs_dim_ + act_dim_;
+  const float inv_b = 1.0f / static_cast<float>(b);
+  data_->Sample(b, rng_, batch_);
+  const float alpha = std::exp(log_alpha_[0]);
+  CqlUpdateStats stats;
+  stats.alpha = alpha;
+
+  // the policy's actions: a' ~ pi(s') for the target, a_pi ~ pi(s) for the actor, and n per state
+  // from pi(s) and from pi(s') for the penalty (noise drawn in this order, then uniform actions)
+  obs_rep_.resize(static_cast<long>(n) * b, obs_dim_);
+  next_rep_.resize(static_cast<long>(n) * b, obs_dim_);
+  for (int k = 0; k < n; ++k) {
+    obs_rep_.middleRows(static_cast<long>(k) * b, b) = batch_.obs;
+    next_rep_.middleRows(static_cast<long>(k) * b, b) = batch_.next_obs;
+  }
+  SampleActions(batch_.next_obs, next_sample_);
+  SampleActions(batch_.obs, pi_sample_);
+  SampleActions(obs_rep_, cql_s_sample_);
+  SampleActions(next_rep_, cql_next_sample_);
+  stats.entropy = -pi_sample_.log_prob.mean();
+
+  // critic input: [s, a_data]; n blocks [s, uniform]; n blocks [s, pi(s)]; n blocks [s, pi(s')]
+  const long nb = static_cast<long>(n) * b;
+  sa_all_.resize(b + 3 * nb, in);
+  sa_all_.topLeftCorner(b, obs_dim_) = batch_.obs;
+  sa_all_.topRightCorner(b, act_dim_) = batch_.action;
+  for (int kind = 0; kind < 3; ++kind) sa_all_.block(b + kind * nb, 0, nb, obs_dim_) = obs_rep_;
+  auto uniform = sa_all_.block(b, obs_dim_, nb, act_dim_);
+  for (long i = 0; i < nb; ++i) {
+    for (int j = 0; j < act_dim_; ++j) uniform(i, j) = 2.0f * UniformFloat(rng_) - 1.0f;
+  }
+  sa_all_.block(b + nb, obs_dim_, nb, act_dim_) = cql_s_sample_.action;
+  sa_all_.block(b + 2 * nb, obs_dim_, nb, act_dim_) = cql_next_sample_.action;
+  log_density_.resize(3 * nb);
+  log_density_.head(nb).setConstant(static_cast<float>(act_dim_ * std::log(0.5)));
+  log_density_.segment(nb, nb) = cql_s_sample_.log_prob;
+  log_density_.tail(nb) = cql_next_sample_.log_prob;
+
+  sa_next_.resize(b, in);
+  sa_next_.leftCols(obs_dim_) = batch_.next_obs;
+  sa_next_.rightCols(act_dim_) = next_sample_.action;
+  const Matrix* q_next[2];
+  const Matrix* q[2];
+  twin_->Run([&](int c) {
+    q_next[c] = &target_[c].Forward(sa_next_, target_ws_[c]);
+    q[c] = &critic_[c].Forward(sa_all_, ws_[c]);
+  });
+  target_y_.resize(b);
+  for (int i = 0; i < b; ++i) {
+    const float soft_q = std::fmin((*q_next[0])(i, 0), (*q_next[1])(i, 0)) - alpha * next_sample_.log_prob[i];
+    target_y_[i] = batch_.reward[i] + settings_.gamma * batch_.not_done[i] * soft_q;
+  }
+  CqlLossTerms terms[2];
+  twin_->Run([&](int c) {
+    terms[c] = CqlCriticLoss(*q[c], log_density_, target_y_, settings_.cql_weight, settings_.temperature, grad_q_[c]);
+  });
+  stats.td_loss = 0.5 * (terms[0].td + terms[1].td);
+  stats.logsumexp = 0.5 * (terms[0].logsumexp + terms[1].logsumexp);
+  stats.data_q = 0.5 * (terms[0].data_q + terms[1].data_q);
+  stats.critic_loss = 0.5 * (terms[0].total + terms[1].total);
+  if (!std::isfinite(stats.critic_loss) || !std::isfinite(stats.entropy)) {
+    throw std::runtime_error("CQL update " + std::to_string(updates_) + ": non-finite critic loss (" +
+                             std::to_string(stats.critic_loss) + ") or entropy; the networks were not changed");
+  }
+
+  if (settings_.auto_alpha) {
+    alpha_grad_.resize(1);
+    alpha_grad_[0] = -(pi_sample_.log_prob.array() + target_entropy_).mean();
+    alpha_adam_.Step(log_alpha_, alpha_grad_);
+  }
+
+  // critic steps, then Q_c(s, a_pi) with the updated critics for the actor
+  sa_pi_.resize(b, in);
+  sa_pi_.leftCols(obs_dim_) = batch_.obs;
+  sa_pi_.rightCols(act_dim_) = pi_sample_.action;
+  const Matrix* q_pi[2];
+  twin_->Run([&](int c) {
+    critic_[c].Backward(grad_q_[c], ws_[c], /*input_grad=*/false);
+    grads_[c] = critic_[c].gradients();
+    ClipGradientNorm(grads_[c], settings_.grad_clip);
+    critic_adam_[c].Step(critic_[c].parameters(), grads_[c]);
+    q_pi[c] = &critic_[c].Forward(sa_pi_, pi_ws_[c]);
+  });
+
+  const Matrix& q1 = *q_pi[0];
+  const Matrix& q2 = *q_pi[1];
+  double actor_loss = 0.0;
+  grad_pi_[0].resize(b, 1);
+  grad_pi_[1].resize(b, 1);
+  for (int i = 0; i < b; ++i) {
+    const bool first = q1(i, 0) <= q2(i, 0);
+    actor_loss += (alpha * pi_sample_.log_prob[i] - (first ? q1(i, 0) : q2(i, 0))) * inv_b;
+    grad_pi_[0](i, 0) = first ? -inv_b : 0.0f;
+    grad_pi_[1](i, 0) = first ? 0.0f : -inv_b;
+  }
+  stats.actor_loss = actor_loss;
+  const Matrix* dsa[2];
+  twin_->Run([&](int c) { dsa[c] = &critic_[c].InputGradient(grad_pi_[c], pi_ws_[c]); });
+  grad_action_ = dsa[0]->rightCols(act_dim_);
+  grad_action_ += dsa[1]->rightCols(act_dim_);
+  grad_log_prob_.setConstant(b, alpha * inv_b);
+  actor_.Backward(grad_action_, grad_log_prob_, pi_sample_);
+  actor_grad_ = actor_.net().gradients();
+  ClipGradientNorm(actor_grad_, settings_.grad_clip);
+  actor_adam_.Step(actor_.net().parameters(), actor_grad_);
+
+  const float tau = settings_.tau;
+  twin_->Run([&](int c) {
+    target_[c].parameters() = (1.0f - tau) * target_[c].parameters() + tau * critic_[c].parameters();
+  });
+  ++updates_;
+  return stats;
+}
+
+Vector Cql::QValue(const Eigen::Ref<const Matrix>& obs, const Eigen::Ref<const Matrix>& action) {
+  if (obs.cols() != obs_dim_ || action.cols() != act_dim_ || obs.rows() != action.rows()) {
+    throw std::invalid_argument("QValue expects obs (B x " + std::to_string(obs_dim_) + ") and action (B x " +
+                                std::to_string(act_dim_) + ")");
+  }
+  Matrix sa(obs.rows(), obs_dim_ + act_dim_);
+  sa << obs, action;
+  nn::MlpWorkspace ws;
+  Vector q = critic_[0].Forward(sa, ws).col(0);
+  return q.cwiseMin(critic_[1].Forward(sa, ws).col(0));
+}
+
+void Cql::Act(const double* obs, double* action) {
+  obs_row_.resize(1, obs_dim_);
+  for (int j = 0; j < obs_dim_; ++j) obs_row_(0, j) = static_cast<float>(obs[j]);
+  actor_.Mean(obs_row_, act_ws_, act_row_);
+  for (int j = 0; j < act_dim_; ++j) action[j] = act_row_(0, j);
+}
+
+}  // namespace copac::rl
