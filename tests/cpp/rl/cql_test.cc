@@ -1,6 +1,7 @@
 #include "rl/cql.h"
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -84,6 +85,7 @@ TEST(Cql, OutOfDataQIsBelowPlainSacOnTheSameData) {
   }
   const double cql_gap = OutOfDataGap([&](const Matrix& o, const Matrix& a) { return cql.QValue(o, a); }, d, 1);
   const double sac_gap = OutOfDataGap([&](const Matrix& o, const Matrix& a) { return sac.QValue(o, a); }, d, 1);
+  std::printf("out-of-data gap Q(s, uniform) - Q(s, a_data): CQL %.3f, SAC %.3f\n", cql_gap, sac_gap);
   // the true gap is about -4 E[(a - 0.5 s_0)^2] ~ -1.4 for an exact Q; CQL should be lower still,
   // and clearly below plain SAC, which extrapolates off the data
   EXPECT_LT(cql_gap, sac_gap - 1.0) << "cql " << cql_gap << ", sac " << sac_gap;
