@@ -6,10 +6,11 @@ live in the extension ``copac_cpp._core``.
 """
 
 from . import _core
-from ._core import (Adam, BrainModel, CemSearch, CopacAgent, CopacSettings, CoprocessorMdp, ElectrodeSettings,
-                    EnvelopeSettings, GradientSearch, GridSearch, InverseModelPolicy, Mlp, ModelFileNotFound, ModelMdp,
-                    ModularRnn, MujocoError, Sac, SacSettings, SacStimulationPolicy, SacTrainer, StimSearch,
-                    StimulatedBrain, StimulationPolicy, Task, ZeroStimulation, evaluate, run_episode)
+from ._core import (Adam, BrainModel, CemSearch, CopacAgent, CopacSettings, CoprocessorMdp, Cql, CqlSettings,
+                    ElectrodeSettings, EnvelopeSettings, GradientSearch, GridSearch, InverseModelPolicy, Mlp,
+                    ModelFileNotFound, ModelMdp, ModularRnn, MujocoError, Sac, SacSettings, SacStimulationPolicy,
+                    SacTrainer, StimSearch, StimulatedBrain, StimulationPolicy, Task, ZeroStimulation,
+                    collect_rollouts, evaluate, run_episode)
 from .coprocessor import CoprocessorEnv, coprocessor_env, model_env
 from .envs import TaskEnv, register_envs
 from .tasks import GymnasiumTask, make_task, task_ids
@@ -17,10 +18,10 @@ from .tasks import GymnasiumTask, make_task, task_ids
 register_envs()
 
 __all__ = [
-    "Adam", "BrainModel", "CemSearch", "CopacAgent", "CopacSettings", "CoprocessorEnv", "CoprocessorMdp",
-    "ElectrodeSettings", "EnvelopeSettings", "GradientSearch", "GridSearch", "GymnasiumTask", "InverseModelPolicy",
-    "Mlp", "ModelFileNotFound", "ModelMdp", "ModularRnn", "MujocoError", "Sac", "SacSettings",
+    "Adam", "BrainModel", "CemSearch", "CopacAgent", "CopacSettings", "CoprocessorEnv", "CoprocessorMdp", "Cql",
+    "CqlSettings", "ElectrodeSettings", "EnvelopeSettings", "GradientSearch", "GridSearch", "GymnasiumTask",
+    "InverseModelPolicy", "Mlp", "ModelFileNotFound", "ModelMdp", "ModularRnn", "MujocoError", "Sac", "SacSettings",
     "SacStimulationPolicy", "SacTrainer", "StimSearch", "StimulatedBrain", "StimulationPolicy", "Task", "TaskEnv",
-    "ZeroStimulation", "coprocessor_env", "evaluate", "make_task", "model_env", "register_envs", "run_episode",
-    "task_ids", "_core",
+    "ZeroStimulation", "collect_rollouts", "coprocessor_env", "evaluate", "make_task", "model_env", "register_envs",
+    "run_episode", "task_ids", "_core",
 ]
