@@ -33,5 +33,6 @@ void BindCopac(pybind11::module_& m);
 void BindAgent(pybind11::module_& m);
 void BindOracle(pybind11::module_& m);
 void BindMbpo(pybind11::module_& m);
+void BindCql(pybind11::module_& m);
 
 }  // namespace copac::bindings

@@ -15,4 +15,5 @@ PYBIND11_MODULE(_core, m) {
   copac::bindings::BindAgent(m);
   copac::bindings::BindOracle(m);
   copac::bindings::BindMbpo(m);
+  copac::bindings::BindCql(m);
 }

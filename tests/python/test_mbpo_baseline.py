@@ -1,4 +1,4 @@
-"""The MBPO coprocessor baseline (docs/spec.md §9) in the runner: small sizes, the SPEC's schedule."""
+"""The MBPO coprocessor baseline (docs/spec.md §9) in the runner: small sizes, the schedule of docs/spec.md §9."""
 
 import csv
 import json

@@ -5,8 +5,10 @@
 
 Methods: ``copac`` (CopAC with Q calibration), ``copac-no-qupdate``, ``copac-random`` (random
 stimulation while collecting, argmax when evaluated), ``inverse`` (the inverse brain model) and
-``sac`` (SAC acting directly on the stimulation, learning from every patient step) and ``mbpo``
-(MBPO: SAC on the stimulation trained on rollouts of a learned model of M-bar).
+``sac`` (SAC acting directly on the stimulation, learning from every patient step), ``mbpo``
+(MBPO: SAC on the stimulation trained on rollouts of a learned model of M-bar) and
+``copac-offline`` (``copac`` with the offline critic of ``train_offline_q``, CQL on healthy-brain
+data, instead of the simulator-trained one).
 Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per online episode) and
 ``DIR/summary.json``. Episode 0 is the evaluation before any learning; every evaluation uses the
 same N episodes (seeds), for every method. The healthy line is the unlesioned brain without
@@ -34,13 +36,15 @@ from copac_cpp.experiments import train_world_sac
 from copac_cpp.experiments.run_dir import RunDir, progress_bar
 from copac_cpp.tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS, make_task
 
-METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse", "sac", "mbpo")
+METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse", "sac", "mbpo", "copac-offline")
 # Options that change only the learner (or how the run is set up), not the patient and its
 # evaluation episodes: the oracle bound of an injury ignores them. An option left out of here
 # only costs the sweep extra oracle runs; one wrongly put here would share a bound between injuries.
 LEARNER_ONLY_OPTIONS = ("method", "episodes", "learner_seed", "search", "calibration_fit_period",
                         "calibration_episodes", "train_missing", "out", "mbpo_rollouts_per_step",
                         "mbpo_updates_per_step", "mbpo_sac_hidden", "mbpo_model_hidden", "mbpo_train_period")
+# CopAC's variants as CopacSettings knows them: copac-offline is copac with the offline critic
+COPAC_SETTINGS_METHOD = {"copac-offline": "copac"}
 PROGRESS_FIELDS = ["episode", "train_return", "eval_mean", "eval_std", "env_steps", "wall_s",
                    "envelope_events", "model_steps", "dropped_nonfinite"]
 
@@ -188,7 +192,7 @@ def make_policy(args, q1, q2, envelope, task):
             return _core.InverseModelPolicy.for_python_task(task.obs_dim, task.act_low, task.act_high, args.stim_dim,
                                                             envelope.amplitude, actor, learner_seed)
         return _core.InverseModelPolicy(args.task, root, args.stim_dim, envelope.amplitude, actor, learner_seed)
-    settings = _core.CopacSettings(args.method, args.search)
+    settings = _core.CopacSettings(COPAC_SETTINGS_METHOD.get(args.method, args.method), args.search)
     settings.calibration_fit_period = args.calibration_fit_period
     settings.calibration_episodes = args.calibration_episodes
     if task is not None:
@@ -225,7 +229,10 @@ def python_evaluate(mdp, policy, episodes: int, first_seed: int):
 
 
 def world_critics(args):
-    """The task's world critic; with --train-missing, trains the world SAC agent when none is saved."""
+    """The task's world critic (the offline one for copac-offline); with --train-missing, trains the
+    world SAC agent when none is saved."""
+    if args.method == "copac-offline":
+        return brains.offline_critics(args.task)
     try:
         return brains.world_critics(args.task)
     except FileNotFoundError:

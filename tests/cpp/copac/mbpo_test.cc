@@ -165,7 +165,7 @@ TEST(Termination, InvertedDoublePendulumAgreesWithTheSimulator) {
   EXPECT_GT(terminations, 10);
 }
 
-// The model's hold-out error on unseen M-bar transitions falls as its data grows (SPEC sizes).
+// The model's hold-out error on unseen M-bar transitions falls as its data grows (the sizes of docs/spec.md §9).
 TEST(MbpoModel, HeldOutErrorFallsWithMoreData) {
   const Data test = Collect(500, 99);
   auto test_mse = [&](int n) {
