@@ -20,7 +20,9 @@ def run_args(tmp_path, *extra):
 
 @pytest.mark.parametrize("method", run.METHODS)
 def test_runner_writes_config_progress_and_summary(tmp_path, method):
-    summary = run.run(run_args(tmp_path, "--method", method))
+    # MBPO at the sizes of docs/spec.md costs seconds per patient step; the runner's plumbing is the same small
+    small = ["--mbpo-updates-per-step", "2", "--mbpo-rollouts-per-step", "20", "--mbpo-sac-hidden", "32", "32"]
+    summary = run.run(run_args(tmp_path, "--method", method, *(small if method == "mbpo" else [])))
     out = tmp_path / "run"
     assert (out / "config.yaml").exists()
     rows = list(csv.DictReader(open(out / "progress.csv")))
