@@ -2,14 +2,16 @@
 
     python -m copac_cpp.experiments.sweep --tasks Pendulum-v1 Reacher-v4 --methods copac copac-random \\
         --lesions 0 0.25 0.5 0.75 1 --seeds 0 1 2 --out runs/sweep [--workers 2] [--backend local|ray] \\
+        [--perturb-levels gravity=0.6 none gravity=1.4] \\
         [--ray-address ADDR] [--oracle] [any option of a run: --episodes 25 --eval-episodes 10 ...]
 
 Every option of a single run (run.py's parser) passes through to each run. A run's directory is
-DIR/runs/<task>/<method>/lesion<p>/seed<s>[-<hash of its other non-default options>] (see
-sweep_plan); a run whose directory holds summary.json and the same request.json is finished and
+DIR/runs/<task>/<method>/lesion<p>/seed<s>[-<hash of its other non-default options>], with a
+perturbed world's level (``--perturb-levels gravity=0.6 none gravity=1.4``) between lesion and seed
+(see sweep_plan); a run whose directory holds summary.json and the same request.json is finished and
 skipped, so a killed sweep continues where it stopped. A job runs in a scratch directory and its
 finished directory appears by one rename, so a partial run is never taken for a finished one.
-``--oracle`` adds each distinct injury's oracle bound (copac_cpp.experiments.oracle) in
+``--oracle`` adds each distinct injury's (and world's) oracle bound (copac_cpp.experiments.oracle) in
 DIR/oracle/. ``--workers N`` runs N jobs at a time on a process pool, ``--backend ray`` as Ray
 tasks on a local Ray (N CPUs) or the cluster at ``--ray-address`` (whose nodes need copac_cpp).
 DIR/sweep.json records each invocation's command and commit; DIR/failures.json the jobs that
@@ -50,6 +52,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--methods", nargs="+", choices=run.METHODS, default=list(run.METHODS),
                    help="default: every method")
     p.add_argument("--lesions", nargs="+", type=float, default=[0.0, 0.25, 0.5, 0.75, 1.0])
+    p.add_argument("--perturb-levels", nargs="+", default=None, metavar="LEVEL",
+                   help="a grid axis of worlds: each level one value of a run's --perturb (gravity=1.4; "
+                        "gravity=1.4,obs_scale=0.8 for several; none or 1 for the nominal world); perturbed runs "
+                        "get a directory level, lesion<p>/gravity1.4/seed<s> (default: no axis, every run in "
+                        "--perturb's world)")
     p.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2], help="each run's --seed")
     p.add_argument("--out", required=True, help="the sweep's directory")
     p.add_argument("--workers", type=int, default=1, help="jobs at a time (1: in this process)")
