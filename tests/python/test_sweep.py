@@ -160,3 +160,54 @@ def test_the_ray_backend_gives_the_local_pools_results(tmp_path):
     ray = sweep.run_sweep(dict(GRID, workers=2, backend="ray", out=str(tmp_path / "ray")), quiet=True)
     assert pool["ran"] == ray["ran"] == 4 and not pool["failed"] and not ray["failed"]
     assert summaries(tmp_path / "ray") == summaries(tmp_path / "pool")
+
+
+def test_perturbation_levels_are_a_grid_axis_of_distinct_runs_and_oracles(tmp_path, stand_in_oracle):
+    out = tmp_path / "sweep"
+    grid = dict(GRID, methods=["copac-random"], lesions=[0.5], episodes=1, eval_episodes=1, oracle=True, out=str(out))
+    levels = dict(grid, perturb_levels=["gravity=0.6", "none", "gravity=1.4"])
+    result = sweep.run_sweep(levels, quiet=True)
+    assert result["jobs"] == 3 + 3 and result["ran"] == 6  # each world has its own oracle bound
+    by_path = summaries(out)
+    base = "runs/Pendulum-v1/copac-random/lesion0.5"
+    hashes = {p.rsplit("-", 1)[1] for p in by_path}
+    assert len(hashes) == 1  # --perturb is in the path, not the hash
+    assert sorted(p.rsplit("-", 1)[0] for p in by_path) == [f"{base}/gravity0.6/seed0", f"{base}/gravity1.4/seed0",
+                                                            f"{base}/seed0"]
+    worlds = {p.rsplit("-", 1)[0]: s for p, s in by_path.items()}
+    assert worlds[f"{base}/gravity0.6/seed0"]["perturbation"] == {"gravity_scale": 0.6}
+    assert worlds[f"{base}/gravity1.4/seed0"]["perturbation"] == {"gravity_scale": 1.4}
+    assert worlds[f"{base}/seed0"]["perturbation"] == {}
+    assert len({s["healthy_return"] for s in worlds.values()}) == 3  # three worlds, three different patients
+    assert sorted(tuple(a.perturb) for a in stand_in_oracle) == [(), ("gravity=0.6",), ("gravity=1.4",)]
+    oracles = sorted(str(p.parent.relative_to(out)).rsplit("-", 1)[0] for p in out.glob("oracle/**/summary.json"))
+    assert oracles == [f"oracle/Pendulum-v1/lesion0.5/{level}seed0" for level in ("gravity0.6/", "gravity1.4/", "")]
+    # the nominal level is the plain sweep's run: a sweep without the axis finds everything finished
+    plain = sweep.run_sweep(grid, quiet=True)
+    assert plain["jobs"] == 2 and plain["finished_before"] == 2 and plain["ran"] == 0
+    # gravity=1 is the nominal world too; two spellings of a level are one run
+    again = sweep.run_sweep(dict(levels, perturb_levels=["gravity=1.0", "1", "gravity=0.6"]), quiet=True)
+    assert again["jobs"] == 4 and again["finished_before"] == 4
+
+
+def test_without_the_perturbation_axis_the_layout_is_unchanged(tmp_path):
+    plain, _ = sweep_plan.plan(sweep.complete(dict(GRID, episodes=25, eval_episodes=10, out=str(tmp_path))))
+    assert [j.path for j in plain] == ["runs/Pendulum-v1/copac-no-qupdate/lesion0.5/seed0",
+                                       "runs/Pendulum-v1/copac-no-qupdate/lesion1/seed0",
+                                       "runs/Pendulum-v1/copac-random/lesion0.5/seed0",
+                                       "runs/Pendulum-v1/copac-random/lesion1/seed0"]
+    # a --perturb passed through to every run stays one hashed option, as before the axis
+    through, _ = sweep_plan.plan(sweep.complete(dict(GRID, episodes=25, eval_episodes=10, perturb=["gravity=1.4"],
+                                                     out=str(tmp_path))))
+    expected = sweep_plan.short_hash({"perturb": ["gravity=1.4"]})
+    assert through[0].path == f"runs/Pendulum-v1/copac-no-qupdate/lesion0.5/seed0-{expected}"
+
+
+@pytest.mark.parametrize("extra, message", [
+    (dict(perturb_levels=["gravity=1.4"], perturb=["gravity=0.6"]), "give the levels only"),
+    (dict(perturb_levels=["weight=2"]), "NAME=SCALE"),
+    (dict(perturb_levels=["gravity=heavy"]), "not a number"),
+])
+def test_bad_perturbation_levels_are_named(tmp_path, extra, message):
+    with pytest.raises(ValueError, match=message):
+        sweep_plan.plan(sweep.complete(dict(GRID, out=str(tmp_path), **extra)))
