@@ -84,3 +84,50 @@ def test_the_report_names_its_commit_and_commands(built):
 def test_report_refuses_a_directory_without_runs(tmp_path):
     with pytest.raises(ValueError, match="no finished runs"):
         report.build_report(tmp_path, tmp_path / "out")
+
+
+@pytest.fixture(scope="module")
+def studies(tmp_path_factory):
+    """A robustness sweep (three gravity levels) and an f-hat seed study (one brain, three learner seeds)."""
+    root = tmp_path_factory.mktemp("studies")
+    tiny = dict(tasks=["Pendulum-v1"], methods=["copac-random"], lesions=[0.5], episodes=2, eval_episodes=1,
+                out=str(root / "sweep"))
+    with pytest.MonkeyPatch.context() as mp:
+        install_stand_in_oracle(mp)
+        assert sweep.run_sweep(dict(tiny, seeds=[0, 1], oracle=True,
+                                    perturb_levels=["gravity=0.6", "none", "gravity=1.4"]), quiet=True)["ran"] == 12
+    assert sweep.run_sweep(dict(tiny, seeds=[0, 1, 2], injury_seed=0, stim_seed=0), quiet=True)["ran"] == 3
+    index = report.build_report(root / "sweep", root / "report")
+    return root, index
+
+
+def test_the_report_draws_robustness_curves_and_the_seed_study(studies):
+    root, index = studies
+    html, md = index.read_text(), (index.parent / "report.md").read_text()
+    images = re.findall(r'<img src="([^"]+)"', html)
+    robustness = [i for i in images if i.startswith("robustness-gravity_scale-Pendulum-v1")]
+    seeds = [i for i in images if i.startswith("seeds-Pendulum-v1-")]
+    assert len(robustness) == 1 and len(seeds) == 1
+    assert all((index.parent / name).stat().st_size > 10_000 for name in robustness + seeds)
+    # the robustness table's numbers are the runs' at the last episode, per world
+    finals = {}
+    for path in (root / "sweep").glob("runs/**/summary.json"):
+        s = json.loads(path.read_text())
+        if "--injury-seed" not in json.loads((path.parent / "request.json").read_text())["argv"]:  # not the seed study
+            finals.setdefault(s["perturbation"].get("gravity_scale", 1.0), []).append(s["eval_returns"][-1])
+    assert sorted(finals) == [0.6, 1.0, 1.4] and all(len(v) == 2 for v in finals.values())
+    for scale, values in finals.items():
+        assert f"| copac-random | 0.5 | {scale:g} | 2 | {statistics.mean(values):.1f} [" in md
+    assert f"| {STAND_IN_ORACLE_RETURN:.1f} |" in md  # each world's oracle line
+    # the seed study: one brain, learner seeds 0-2, and the caption says the eval episodes moved with --seed
+    assert "| copac-random | 0.5 | 0 | 0 | 0, 1, 2 |" in md
+    assert "also sets the training episodes' start states and the evaluation episodes" in md
+    commit = report.provenance.code_version()
+    assert md.count(f"copac {commit} · ") >= 6
+    if shutil.which("chromium"):
+        assert chromium_image_check(index) == f"ok: images: {len(images)} of {len(images)} loaded"
+
+
+def test_a_sweep_with_one_world_and_no_pinned_brain_has_neither_figure(built):
+    _, index = built
+    assert "robustness-" not in index.read_text() and "seeds-" not in index.read_text()

@@ -6,7 +6,10 @@ Writes REPORT/index.html (opens offline; the PNG figures sit beside it) and REPO
 for each task: the healthy, injured and oracle lines; evaluation and training return per episode
 (mean and 95% interval over seeds, one panel per lesion); a bar chart at episode 25 (or the last)
 with Welch's t and Mann-Whitney U brackets, Holm-corrected; recovered fraction against lesion,
-of the healthy deficit and of the oracle bound's; episodes to 80% recovery; and, for the whole
+of the healthy deficit and of the oracle bound's; episodes to 80% recovery; the f-hat seed study
+(evaluation return per episode, one line per learner seed) where runs share a brain but not the
+learner; robustness curves (return and recovered fraction at the last episode against the
+perturbation's scale) where the sweep has more than one perturbation level; and, for the whole
 sweep, a table of the paper's claims with statistic, n and verdict. Every figure and table names
 the commit and the command that made it, and the report names the sweep commands behind the runs.
 """
@@ -23,7 +26,8 @@ from copac_cpp.experiments import provenance
 from copac_cpp.experiments import report_figures as figures
 from copac_cpp.experiments import report_tables as tables
 from copac_cpp.experiments.report_claims import check_claims
-from copac_cpp.experiments.report_data import Study, claim_episode, load_sweep, sweep_invocations
+from copac_cpp.experiments.report_data import (RobustnessGroup, Study, claim_episode, load_sweep, robustness_groups,
+                                               seed_groups, sweep_invocations)
 from copac_cpp.experiments.report_page import markdown, page
 from copac_cpp.experiments.report_stats import RECOVERY_TARGET, mean_ci
 
@@ -96,6 +100,52 @@ def study_blocks(study: Study, out: Path, stamp: str) -> list[tuple]:
     blocks.append(("table", ["method", "lesion", "n", f"recovered fraction at episode {e}", "of the oracle bound",
                              f"episodes to {RECOVERY_TARGET:.0%} recovery (median)"], rows,
                    f"a run that never reached {RECOVERY_TARGET:.0%} counts as beyond {e} episodes · {stamp}"))
+    return blocks + seed_study_blocks(study, out, stamp)
+
+
+def seed_study_blocks(study: Study, out: Path, stamp: str) -> list[tuple]:
+    """The f-hat seed study: runs on one brain (injury and stimulation seeds) with several learner seeds."""
+    groups = seed_groups(study)
+    if not groups:
+        return []
+    path = figures.seed_study(study, groups, out / f"seeds-{study.slug}.png", stamp)
+    same = all(g.same_episodes() for g in groups)
+    episodes = ("Every run of a brain had the same --seed, so the same training start states and evaluation "
+                "episodes: only the learner differs." if same else
+                "The learner seed was varied through --seed (the sweep's --seeds), which also sets the training "
+                "episodes' start states and the evaluation episodes (seeds 1000000 + 1000 seed onwards): the "
+                "lines differ in those as well as in the learner (f-hat's initialisation, the search, the agent).")
+    e = study.episodes()
+    rows = []
+    for g in groups:
+        final = [r.summary["eval_returns"][e] for r in g.runs]
+        rows.append([g.method, f"{g.lesion:g}", g.injury_seed, g.stim_seed,
+                     ", ".join(str(r.summary["learner_seed"]) for r in g.runs), interval(mean_ci(final), 1),
+                     f"{min(final):.1f} to {max(final):.1f}"])
+    return [("h3", f"{study.title}: the f-hat seed study"),
+            ("p", f"One brain, several learner seeds. {episodes}"),
+            ("img", path.name, f"{study.title}: evaluation return per episode, one line per learner seed"),
+            ("table", ["method", "lesion", "injury seed", "stim seed", "learner seeds",
+                       f"evaluation at episode {e} [95% CI over learner seeds]", "range"], rows, stamp)]
+
+
+def robustness_blocks(group: RobustnessGroup, out: Path, stamp: str) -> list[tuple]:
+    """Robustness curves of one task over its perturbation levels, one figure per perturbed parameter."""
+    e = tables.robustness_episode(group)
+    levels = ", ".join(" ".join(f"{k} {v:g}" for k, v in sorted(level.items())) or "nominal"
+                       for level, _ in group.levels)
+    blocks = [("h2", f"Robustness: {group.title}"),
+              ("p", f"The online world perturbed (the critic and the brain were trained in the nominal one); levels: "
+                    f"{levels}. Evaluation return and recovered fraction at episode {e}; each world's healthy and "
+                    "injured lines are measured in that world.")]
+    for parameter in group.scales():
+        path = figures.robustness(group, parameter, out / f"robustness-{parameter}-{group.slug}.png", stamp)
+        blocks.append(("img", path.name, f"{group.title}: robustness to {parameter}"))
+        rows = [[p.method, f"{p.lesion:g}", f"{p.scale:g}", p.final.n, interval(p.final, 1), interval(p.recovered, 2),
+                 number(p.lines.healthy), number(p.lines.injured), number(p.lines.oracle)]
+                for p in tables.robustness(group, parameter)]
+        blocks.append(("table", ["method", "lesion", parameter, "n", f"evaluation at episode {e} [95% CI]",
+                                 "recovered fraction [95% CI]", "healthy", "injured", "oracle bound"], rows, stamp))
     return blocks
 
 
@@ -124,6 +174,8 @@ def build_report(sweep_dir: str | Path, out: str | Path, command: str | None = N
                    f"undecided: a method or task the claim needs is not in the sweep · {stamp}"))
     for study in studies:
         blocks += study_blocks(study, out, stamp)
+    for group in robustness_groups(studies):
+        blocks += robustness_blocks(group, out, stamp)
     (out / "report.md").write_text(markdown(blocks))
     index = out / "index.html"
     index.write_text(page(f"CopAC study: {sweep_dir.name}", blocks))

@@ -16,7 +16,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from copac_cpp.experiments import report_tables as tables  # noqa: E402
-from copac_cpp.experiments.report_data import Study, claim_episode  # noqa: E402
+from copac_cpp.experiments.report_data import (  # noqa: E402
+    RobustnessGroup, SeedGroup, Study, claim_episode, ordered_methods)
 from copac_cpp.experiments.report_stats import RECOVERY_TARGET, mean_ci, stars  # noqa: E402
 
 DPI = 110
@@ -31,14 +32,17 @@ def _wrap(text: str, width: int) -> str:
     return "\n".join(textwrap.wrap(text, width))
 
 
-def _footer(fig, provenance: str) -> None:
-    fig.text(0.005, 0.005, "\n".join(textwrap.wrap(provenance, 170)), fontsize=6, color="dimgray",
-             ha="left", va="bottom")
+def _footer(fig, provenance: str) -> float:
+    """Writes the provenance along the bottom; returns the fraction of the height it takes."""
+    width = max(60, int(fig.get_figwidth() * 17))  # characters of 6 pt text that fit across the figure
+    lines = textwrap.wrap(provenance, width)
+    fig.text(0.005, 0.005, "\n".join(lines), fontsize=6, color="dimgray", ha="left", va="bottom")
+    return max(0.05, (8.5 * len(lines) + 6) / (72 * fig.get_figheight()))
 
 
 def _save(fig, path: Path, provenance: str) -> Path:
-    _footer(fig, provenance)
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    bottom = _footer(fig, provenance)
+    fig.tight_layout(rect=(0, bottom, 1, 1))
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return path
@@ -189,4 +193,96 @@ def recovery(study: Study, path: Path, provenance: str) -> Path:
         ax.grid(alpha=0.3)
     fig.suptitle(_wrap(f"{study.title}: recovery against lesion (mean, 95% interval over seeds)",
                        100 if with_oracle else 60), fontsize=11)
+    return _save(fig, path, provenance)
+
+
+PARAMETER_NAMES = {"gravity_scale": "gravity scale", "obs_scale": "observation scale"}
+
+
+def _errorbars(ax, x, intervals, **kwargs):
+    ax.errorbar(x, [i.mean for i in intervals], yerr=[[i.mean - i.low for i in intervals],
+                                                      [i.high - i.mean for i in intervals]],
+                marker="o", ms=4, capsize=3, **kwargs)
+
+
+def robustness(group: RobustnessGroup, parameter: str, path: Path, provenance: str) -> Path:
+    """Evaluation return and recovered fraction at the last online episode against the scale of one
+    perturbed parameter, one row per lesion: each method's mean and 95% interval over seeds, and
+    that world's healthy, injured and (where it ran) oracle lines."""
+    points = tables.robustness(group, parameter)
+    lesions = sorted({p.lesion for p in points})
+    methods = ordered_methods({p.method for p in points})
+    colour = colours(methods)
+    e = tables.robustness_episode(group)
+    fig, axes = plt.subplots(len(lesions), 2, figsize=(11, 3.4 * len(lesions) + 0.6), squeeze=False)
+    for row, lesion in zip(axes, lesions):
+        mine = [p for p in points if p.lesion == lesion]
+        worlds = sorted({p.scale: p for p in mine}.values(), key=lambda p: p.scale)  # one per level for the lines
+        xs = [p.scale for p in worlds]
+        ax = row[0]
+        for k, m in enumerate(methods):
+            pm = [p for p in mine if p.method == m]
+            if pm:
+                offset = 0.004 * (k - len(methods) / 2)  # keeps the error bars of the methods apart
+                _errorbars(ax, [p.scale + offset for p in pm], [p.final for p in pm], color=colour[m],
+                           label=f"{m} (n={pm[0].final.n})")
+        ax.plot(xs, [p.lines.healthy for p in worlds], color="black", ls="--", lw=1, label="healthy")
+        ax.plot(xs, [p.lines.injured for p in worlds], color="gray", ls=":", lw=1.2, label="injured, no stimulation")
+        bound = [p for p in worlds if p.lines.oracle is not None]
+        if bound:
+            ax.plot([p.scale for p in bound], [p.lines.oracle for p in bound], color="darkred", ls="-.", marker="s",
+                    ms=4, lw=1, label="oracle bound")
+        ax.set_ylabel(f"evaluation return at episode {e}")
+        ax.set_title(f"lesion {lesion:g}: evaluation return", fontsize=9)
+        ax = row[1]
+        for k, m in enumerate(methods):
+            pm = [p for p in mine if p.method == m and p.recovered.n > 0]
+            if pm:
+                _errorbars(ax, [p.scale + 0.004 * (k - len(methods) / 2) for p in pm], [p.recovered for p in pm],
+                           color=colour[m], label=m)
+        bound = [p for p in worlds if p.oracle_recovered is not None and p.oracle_recovered.n > 0]
+        if bound:
+            ax.plot([p.scale for p in bound], [p.oracle_recovered.mean for p in bound], color="darkred", ls="-.",
+                    marker="s", ms=4, lw=1, label="oracle bound")
+        ax.axhline(1.0, color="black", ls="--", lw=1)
+        ax.set_ylabel(f"recovered fraction at episode {e}")
+        ax.set_title(f"lesion {lesion:g}: of that world's healthy deficit" + _clip(ax), fontsize=9)
+        for ax in row:
+            ax.axvline(1.0, color="lightgray", lw=0.8)
+            ax.set_xlabel(PARAMETER_NAMES.get(parameter, parameter) + " (1: the world the critic was trained in)")
+            ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7, loc="best")
+    fig.suptitle(_wrap(f"{group.title}: robustness to the {PARAMETER_NAMES.get(parameter, parameter)} of the online "
+                       "world (mean, 95% interval over seeds; healthy and injured lines measured in each world)", 100),
+                 fontsize=11)
+    return _save(fig, path, provenance)
+
+
+def seed_study(study: Study, groups: list[SeedGroup], path: Path, provenance: str) -> Path:
+    """The f-hat seed study: evaluation return per episode, one line per learner seed, one panel per
+    method, lesion and brain (injury and stimulation seeds)."""
+    fig, axes = _panels(len(groups))
+    for ax, g in zip(axes, groups):
+        for r in g.runs:
+            ax.plot(range(len(r.summary["eval_returns"])), r.summary["eval_returns"], lw=1.2,
+                    label=f"learner seed {r.summary['learner_seed']}")
+        patients = tables.injuries(g.runs)
+        ax.axhline(sum(r.healthy for r in patients) / len(patients), color="black", ls="--", lw=1, label="healthy")
+        ax.axhline(sum(r.injured for r in patients) / len(patients), color="gray", ls=":", lw=1.2,
+                   label="injured, no stimulation")
+        oracles = [r.oracle_return for r in patients]
+        if oracles and all(o is not None for o in oracles):
+            ax.axhline(sum(oracles) / len(oracles), color="darkred", ls="-.", lw=1, label="oracle bound")
+        episodes = ("the same evaluation episodes" if g.same_episodes() else
+                    "--seed = learner seed: evaluation episodes and training start states differ too")
+        ax.set_title(_wrap(f"{g.method}, lesion {g.lesion:g}, injury seed {g.injury_seed}, stim seed {g.stim_seed} "
+                           f"({episodes})", 55), fontsize=8)
+        ax.set_xlabel("online episode")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_ylabel("evaluation return")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6, loc="best")
+    fig.suptitle(_wrap(f"{study.title}: f-hat seed study, one brain, evaluation return per episode per learner seed "
+                       "(reference lines: means over the runs' evaluation episodes)", 50 * min(len(groups), 3)),
+                 fontsize=11)
     return _save(fig, path, provenance)

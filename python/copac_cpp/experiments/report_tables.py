@@ -6,7 +6,7 @@ from __future__ import annotations
 import statistics
 from dataclasses import dataclass
 
-from copac_cpp.experiments.report_data import Run, Study, claim_episode
+from copac_cpp.experiments.report_data import RobustnessGroup, Run, Study, claim_episode
 from copac_cpp.experiments.report_stats import Interval, episodes_to, fraction, holm, mann_whitney, mean_ci, welch
 
 
@@ -109,3 +109,38 @@ def oracle_recovery(study: Study, lesion: float) -> Interval | None:
     patients = injuries([r for m in study.methods() for r in study.runs[m].get(lesion, [])])
     values = [fraction(r.oracle_return, r.injured, r.healthy) for r in patients if r.oracle_return is not None]
     return mean_ci(values) if any(v is not None for v in values) else None
+
+
+@dataclass
+class RobustnessPoint:
+    """One method at one lesion in one perturbed world, at the last online episode."""
+    method: str
+    lesion: float
+    level: dict              # the world's perturbation ({}: nominal)
+    scale: float             # the perturbed parameter's scale (1 for the nominal world)
+    final: Interval          # evaluation return over seeds
+    recovered: Interval      # of the healthy deficit (the healthy and injured lines in that world)
+    lines: Lines             # that world's healthy, injured and oracle lines
+    oracle_recovered: Interval | None  # the oracle bound's recovered fraction there, where it ran
+
+
+def robustness(group: RobustnessGroup, parameter: str) -> list[RobustnessPoint]:
+    """Each method, lesion and level of `group` that perturbs only `parameter` (or nothing), at
+    the last online episode of the group's runs."""
+    e = robustness_episode(group)
+    points = []
+    for level, study in group.levels:
+        if set(level) - {parameter}:
+            continue
+        for m in study.methods():
+            for lesion in sorted(study.runs[m]):
+                runs = study.runs[m][lesion]
+                values = [r.summary["eval_returns"][e] for r in runs]
+                rec = [fraction(r.summary["eval_returns"][e], r.injured, r.healthy) for r in runs]
+                points.append(RobustnessPoint(m, lesion, level, level.get(parameter, 1.0), mean_ci(values),
+                                              mean_ci(rec), lines(study, lesion), oracle_recovery(study, lesion)))
+    return sorted(points, key=lambda p: (p.lesion, p.method, p.scale))
+
+
+def robustness_episode(group: RobustnessGroup) -> int:
+    return min(study.episodes() for _, study in group.levels)
