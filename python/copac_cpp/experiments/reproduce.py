@@ -10,6 +10,14 @@ each injury's oracle bound when copac_cpp has the oracle module, leave out the g
 rejects (run.check_args), print the estimated CPU-hours before they start,
 and resume: run the same command again after an interruption. The sweep goes to DIR/sweep, the
 report to DIR/report.
+
+Each budget then runs its extra sweeps (EXTRA_SWEEPS) into the same directory, so the report draws
+them beside the grid. paper: the sim-to-real robustness study at lesion 0.5 (Pendulum gravity
+0.6-1.4, LunarLander gravity 0.7-1.3, the MyoSuite tasks' observation scale 0.6-1.4; their
+nominal level is the grid's own runs) and the f-hat seed study (one brain, --injury-seed 0
+--stim-seed 0, five seeds; --seed also moves the evaluation episodes, which the report says).
+smoke: one heavier-gravity level of Pendulum at one lesion, enough for a robustness figure.
+The estimate counts every sweep, each job once.
 """
 
 from __future__ import annotations
@@ -26,11 +34,32 @@ import copac_cpp
 from copac_cpp.experiments import provenance, report, run, sweep
 from copac_cpp.experiments.sweep_backends import BACKENDS
 from copac_cpp.experiments.sweep_plan import KIND_MODULES, plan
+from copac_cpp.tasks import MYOSUITE_TASK_IDS
 
 BUDGETS = {
     "smoke": dict(tasks=["Pendulum-v1", "Reacher-v4"], lesions=[0.25, 0.75], seeds=[0, 1], episodes=8,
                   eval_episodes=5),
     "paper": dict(tasks=None, lesions=[0.0, 0.25, 0.5, 0.75, 1.0], seeds=[0, 1, 2], episodes=25, eval_episodes=10),
+}
+
+# A budget's sweeps after its grid: (name, what differs from the grid). Their runs share the
+# grid's options (episodes, evaluation episodes, oracle) unless they set them.
+EXTRA_SWEEPS = {
+    "smoke": [
+        ("robustness: Pendulum gravity", dict(tasks=["Pendulum-v1"], methods=["copac", "copac-random"],
+                                              lesions=[0.75], perturb_levels=["none", "gravity=1.4"])),
+    ],
+    "paper": [
+        ("robustness: Pendulum gravity +-40%", dict(tasks=["Pendulum-v1"], lesions=[0.5], perturb_levels=[
+            "gravity=0.6", "gravity=0.8", "none", "gravity=1.2", "gravity=1.4"])),
+        ("robustness: LunarLander gravity +-30%", dict(tasks=["LunarLander-v2"], lesions=[0.5], perturb_levels=[
+            "gravity=0.7", "gravity=0.85", "none", "gravity=1.15", "gravity=1.3"])),
+        ("robustness: MyoSuite observation scale +-40%", dict(tasks=list(MYOSUITE_TASK_IDS), lesions=[0.5],
+                                                              perturb_levels=["obs_scale=0.6", "obs_scale=0.8", "none",
+                                                                              "obs_scale=1.2", "obs_scale=1.4"])),
+        ("f-hat seed study: one brain, five learner seeds", dict(methods=["copac", "copac-no-qupdate"], lesions=[0.5],
+                                                                seeds=[0, 1, 2, 3, 4], injury_seed=0, stim_seed=0)),
+    ],
 }
 
 # CPU seconds of one run on this machine (2 cores, AMD EPYC), by task and method, as (setup, a, b):
@@ -92,6 +121,18 @@ def budget_config(budget: str, out: Path, workers: int, backend: str, ray_addres
                 skip_invalid=True)
 
 
+def budget_sweeps(budget: str, out: Path, workers: int, backend: str, ray_address: str | None) -> list[tuple]:
+    """(name, sweep config) of the budget's grid, then of each of its extra sweeps, into one directory."""
+    grid = budget_config(budget, out, workers, backend, ray_address)
+    sweeps = [("the grid", grid)]
+    for name, changes in EXTRA_SWEEPS[budget]:
+        extra = dict(grid, **changes)
+        extra["tasks"] = [t for t in extra["tasks"] if t in grid["tasks"]]  # tasks this copac_cpp has
+        if extra["tasks"]:
+            sweeps.append((name, extra))
+    return sweeps
+
+
 def run_cost(task: str, method: str, episodes: int) -> float | None:
     if (task, method) not in TIMINGS:
         return None
@@ -108,12 +149,20 @@ def job_cpu_seconds(job_dir: Path) -> float | None:
         return None
 
 
-def estimate(config: dict) -> dict:
-    """CPU-seconds of the jobs not yet finished: the mean of this sweep's finished runs of the same
+def estimate(configs) -> dict:
+    """CPU-seconds of the jobs not yet finished of one sweep config or a list of them (into one
+    directory; a job two sweeps share counts once): the mean of the finished runs of the same
     task and method where there are some, else TIMINGS; jobs with neither are counted apart."""
+    configs = [configs] if isinstance(configs, dict) else list(configs)
+    config = configs[0]
     root = Path(config["out"])
-    jobs, _ = plan(sweep.complete(config))
-    done = [j for j in jobs if sweep.is_finished(root, j)]
+    jobs, seen = [], set()
+    for c in configs:
+        for job in plan(sweep.complete(c))[0]:
+            if job.path not in seen:
+                seen.add(job.path)
+                jobs.append((job, c["episodes"]))
+    done = [j for j, _ in jobs if sweep.is_finished(root, j)]
     measured: dict[tuple[str, str], list[float]] = {}
     for job in done:
         seconds = job_cpu_seconds(root / job.path)
@@ -121,7 +170,7 @@ def estimate(config: dict) -> dict:
             measured.setdefault((job.request["args"]["task"], job.request["args"]["method"]), []).append(seconds)
     seconds, unknown, per_method = 0.0, {}, {}
     finished = {j.path for j in done}
-    for job in jobs:
+    for job, episodes in jobs:
         if job.path in finished:
             continue
         if job.kind != "run":
@@ -131,7 +180,7 @@ def estimate(config: dict) -> dict:
         if (task, method) in measured:
             cost = statistics.mean(measured[(task, method)])
         else:
-            cost = run_cost(task, method, config["episodes"])
+            cost = run_cost(task, method, episodes)
         if cost is None:
             unknown[method] = unknown.get(method, 0) + 1
             continue
@@ -162,19 +211,24 @@ def main(argv=None) -> None:
     p.add_argument("--estimate-only", action="store_true", help="print the estimate and stop")
     args = p.parse_args(argv)
     out = Path(args.out)
-    config = budget_config(args.budget, out, args.workers, args.backend, args.ray_address)
-    print(describe(args.budget, estimate(config), args.workers), flush=True)
-    if not config["oracle"]:
+    sweeps = budget_sweeps(args.budget, out, args.workers, args.backend, args.ray_address)
+    configs = [config for _, config in sweeps]
+    print(f"{args.budget} budget's sweeps: " + "; ".join(name for name, _ in sweeps), flush=True)
+    print(describe(args.budget, estimate(configs), args.workers), flush=True)
+    if not configs[0]["oracle"]:
         print("no oracle bound: this copac_cpp has no copac_cpp.experiments.oracle", flush=True)
     if args.estimate_only:
         return
-    result = sweep.run_sweep(config)
+    failed = []
+    for name, config in sweeps:
+        print(f"{args.budget} budget: {name}", flush=True)
+        failed += sweep.run_sweep(config)["failed"]
     report_dir = out / "report"
     index = report.build_report(out / "sweep", report_dir,
                                 provenance.command(report.MODULE, [str(out / "sweep"), "--out", str(report_dir)]))
     print(f"report: {index}")
-    if result["failed"]:
-        print(f"{len(result['failed'])} jobs failed (DIR/sweep/failures.json); run the command again to retry them")
+    if failed:
+        print(f"{len(failed)} jobs failed (DIR/sweep/failures.json); run the command again to retry them")
         sys.exit(1)
 
 
