@@ -4,7 +4,7 @@
         --stim-dim 2 --episodes 25 --eval-episodes 10 --seed 0 --out runs/copac/pendulum
 
 Methods: ``copac`` (CopAC with Q calibration), ``copac-no-qupdate``, ``copac-random`` (random
-stimulation while collecting, argmax when evaluated), ``inverse`` (the inverse brain model) and
+stimulation while collecting, argmax when evaluated), ``inverse`` (the inverse brain model),
 ``sac`` (SAC acting directly on the stimulation, learning from every patient step), ``mbpo``
 (MBPO: SAC on the stimulation trained on rollouts of a learned model of M-bar) and
 ``copac-offline`` (``copac`` with the offline critic of ``train_offline_q``, CQL on healthy-brain
@@ -113,12 +113,11 @@ def mbpo_settings(args, max_episode_steps: int):
                                   updates_per_step=args.mbpo_updates_per_step, sac_hidden=args.mbpo_sac_hidden,
                                   model_hidden=args.mbpo_model_hidden, model_train_period=args.mbpo_train_period,
                                   real_buffer_size=max(budget, args.mbpo_train_period),
-                                  model_buffer_size=buffer_size, seed=args.seed)
+                                  model_buffer_size=buffer_size, seed=seeds(args)["learner_seed"])
 
     budget = args.episodes * max_episode_steps
     horizon = max(make(1).horizon_at(epoch) for epoch in range(1, args.episodes + 1))
-    settings = make(max(1, 5 * max_episode_steps * args.mbpo_rollouts_per_step * horizon))
-    return settings
+    return make(max(1, 5 * max_episode_steps * args.mbpo_rollouts_per_step * horizon))
 
 
 def parse_args(argv=None):
