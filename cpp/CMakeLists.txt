@@ -34,6 +34,7 @@ add_library(copac_core STATIC
   rl/replay_buffer.cc
   rl/gaussian_policy.cc
   rl/cql.cc
+  rl/critic.cc
   rl/cql_loss.cc
   rl/offline_dataset.cc
   rl/sac.cc

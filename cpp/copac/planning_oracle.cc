@@ -45,6 +45,7 @@ PlanningOraclePolicy::PlanningOraclePolicy(CoprocessorMdp& world, std::unique_pt
   mean_ = nn::RowVector::Zero(length);
   std_.resize(length);
   returns_.resize(settings_.population);
+  order_.resize(settings_.population);
   input_.resize(1, spec.obs_dim + stim_dim_);
   obs_.resize(spec.obs_dim);
   action_.resize(spec.act_dim);
@@ -82,7 +83,6 @@ void PlanningOraclePolicy::Act(const double* obs, bool, double* stim) {
   snapshot_ = writer.bytes();
   const float amp = static_cast<float>(amplitude_);
   std_.setConstant(amp);
-  std::vector<int> order(settings_.population);
   const int length = static_cast<int>(mean_.size());
   nn::RowVector best_sequence = mean_;
   double best = -INFINITY;
@@ -92,20 +92,19 @@ void PlanningOraclePolicy::Act(const double* obs, bool, double* stim) {
     samples_.row(0) = mean_;  // the warm-started plan always competes
     samples_ = samples_.cwiseMax(-amp).cwiseMin(amp);
     for (int i = 0; i < settings_.population; ++i) {
-      const nn::RowVector row = samples_.row(i);
-      returns_[i] = static_cast<float>(Rollout(obs, row.data()));
+      returns_[i] = static_cast<float>(Rollout(obs, samples_.row(i).data()));  // rows are contiguous
     }
-    std::iota(order.begin(), order.end(), 0);
-    std::partial_sort(order.begin(), order.begin() + settings_.elites, order.end(),
+    std::iota(order_.begin(), order_.end(), 0);
+    std::partial_sort(order_.begin(), order_.begin() + settings_.elites, order_.end(),
                       [&](int a, int b) { return returns_[a] > returns_[b]; });
-    if (returns_[order[0]] > best) {
-      best = returns_[order[0]];
-      best_sequence = samples_.row(order[0]);
+    if (returns_[order_[0]] > best) {
+      best = returns_[order_[0]];
+      best_sequence = samples_.row(order_[0]);
     }
     mean_.setZero();
-    for (int e = 0; e < settings_.elites; ++e) mean_ += samples_.row(order[e]) / settings_.elites;
+    for (int e = 0; e < settings_.elites; ++e) mean_ += samples_.row(order_[e]) / settings_.elites;
     std_.setZero();
-    for (int e = 0; e < settings_.elites; ++e) std_.array() += (samples_.row(order[e]) - mean_).array().square();
+    for (int e = 0; e < settings_.elites; ++e) std_.array() += (samples_.row(order_[e]) - mean_).array().square();
     std_ = (std_ / settings_.elites).cwiseSqrt().cwiseMax(0.05f * amp);
   }
   for (int k = 0; k < stim_dim_; ++k) stim[k] = best_sequence[k];

@@ -8,6 +8,8 @@
 #pragma once
 
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "copac/coprocessor.h"
 #include "copac/stimulation_policy.h"
@@ -56,6 +58,7 @@ class PlanningOraclePolicy : public StimulationPolicy {
   nn::Matrix samples_, noise_;  // population x (horizon * stim_dim)
   nn::RowVector mean_, std_;
   nn::Vector returns_;
+  std::vector<int> order_;
   nn::Matrix input_;
   nn::MlpWorkspace ws_;
   sim::Vec obs_, action_;

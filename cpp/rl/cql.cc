@@ -4,17 +4,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "rl/critic.h"
+
 namespace copac::rl {
-namespace {
-
-nn::Mlp InitCritic(int obs_dim, int act_dim, const std::vector<int>& hidden, Rng& rng) {
-  nn::Mlp net(nn::StackedMlp(obs_dim + act_dim, hidden, 1, nn::Activation::kRelu, nn::Activation::kIdentity));
-  std::mt19937_64 engine(rng());
-  net.InitUniform(engine);
-  return net;
-}
-
-}  // namespace
 
 void CqlSettings::Validate() const {
   auto fail = [](const std::string& field, const std::string& expected, const std::string& got) {
@@ -49,7 +41,7 @@ Cql::Cql(int obs_dim, int act_dim, CqlSettings settings)
       target_entropy_(-static_cast<float>(act_dim)),
       rng_(settings_.seed),
       actor_(obs_dim, act_dim, settings_.hidden),
-      critic_{InitCritic(obs_dim, act_dim, settings_.hidden, rng_), InitCritic(obs_dim, act_dim, settings_.hidden, rng_)},
+      critic_{NewCritic(obs_dim, act_dim, settings_.hidden, rng_), NewCritic(obs_dim, act_dim, settings_.hidden, rng_)},
       target_{critic_[0], critic_[1]},
       actor_adam_(nn::AdamSettings{settings_.lr}, actor_.net().parameters().size()),
       critic_adam_{nn::Adam(nn::AdamSettings{settings_.lr}, critic_[0].parameters().size()),

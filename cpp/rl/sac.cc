@@ -4,20 +4,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "rl/critic.h"
+
 namespace copac::rl {
-namespace {
-
-nn::MlpSettings CriticNet(int obs_dim, int act_dim, const std::vector<int>& hidden) {
-  return nn::StackedMlp(obs_dim + act_dim, hidden, 1, nn::Activation::kRelu, nn::Activation::kIdentity);
-}
-
-nn::Mlp InitNet(nn::Mlp net, Rng& rng) {
-  std::mt19937_64 engine(rng());
-  net.InitUniform(engine);
-  return net;
-}
-
-}  // namespace
 
 void SacSettings::Validate() const {
   auto fail = [](const std::string& field, const std::string& expected, const std::string& got) {
@@ -47,8 +36,7 @@ Sac::Sac(int obs_dim, int act_dim, SacSettings settings)
       target_entropy_(settings_.target_entropy_set ? settings_.target_entropy : -static_cast<float>(act_dim)),
       rng_(settings_.seed),
       actor_(obs_dim, act_dim, settings_.hidden),
-      critic_{InitNet(nn::Mlp(CriticNet(obs_dim, act_dim, settings_.hidden)), rng_),
-              InitNet(nn::Mlp(CriticNet(obs_dim, act_dim, settings_.hidden)), rng_)},
+      critic_{NewCritic(obs_dim, act_dim, settings_.hidden, rng_), NewCritic(obs_dim, act_dim, settings_.hidden, rng_)},
       target_{critic_[0], critic_[1]},
       actor_adam_(nn::AdamSettings{settings_.lr}, actor_.net().parameters().size()),
       critic_adam_{nn::Adam(nn::AdamSettings{settings_.lr}, critic_[0].parameters().size()),
