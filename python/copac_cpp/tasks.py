@@ -5,10 +5,10 @@ from __future__ import annotations
 import gymnasium
 import numpy as np
 
-from . import _core, assets
+from . import _core, assets, task_table
 
-PYTHON_TASK_IDS = ("LunarLander-v2",)
-MYOSUITE_TASK_IDS = ("myoElbowPose1D6MRandom-v0", "myoHandReachFixed-v0")
+PYTHON_TASK_IDS = task_table.ids(engine="gymnasium")
+MYOSUITE_TASK_IDS = task_table.ids(suite="myo")
 
 
 def task_ids() -> list[str]:

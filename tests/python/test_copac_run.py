@@ -1,6 +1,7 @@
 """The CopAC runner and demo end to end (small budgets), the searches from Python, and bad input."""
 
 import csv
+from dataclasses import replace
 import json
 import shutil
 
@@ -9,7 +10,7 @@ import yaml
 import pytest
 
 import copac_cpp
-from copac_cpp import brains
+from copac_cpp import brains, task_table
 from copac_cpp.experiments import demo, run
 
 
@@ -144,7 +145,7 @@ def test_runner_trains_a_missing_world_agent_when_asked(tmp_path, monkeypatch):
 
     monkeypatch.setattr(brains, "MODELS", tmp_path / "models")
     monkeypatch.setattr(brains, "TRAINED", tmp_path / "trained")
-    monkeypatch.setitem(train_world_sac.SUITES["gym"][1], "Pendulum-v1", 300)  # a short budget for the test
+    monkeypatch.setitem(task_table.BY_ID, "Pendulum-v1", replace(task_table.info("Pendulum-v1"), sac_budget=300))  # a short budget for the test
     summary = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--train-missing"))
     assert (tmp_path / "trained" / "world" / "Pendulum-v1" / "critic1.mlp").exists()
     assert len(summary["eval_returns"]) == 4

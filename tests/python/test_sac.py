@@ -1,6 +1,7 @@
 """The Python face of SAC: the learner, the C++ trainer, the train_sac command and its files."""
 
 import csv
+from dataclasses import replace
 import json
 
 import numpy as np
@@ -8,6 +9,7 @@ import pytest
 import yaml
 
 import copac_cpp
+from copac_cpp import task_table
 from copac_cpp.experiments import train_sac
 
 
@@ -185,14 +187,14 @@ def test_train_sac_rejects_unknown_task(tmp_path):
 def test_train_world_sac_resumes_short_runs_and_installs_the_best(tmp_path, monkeypatch):
     from copac_cpp.experiments import train_world_sac
 
-    monkeypatch.setitem(train_world_sac.SUITES["gym"][1], "Pendulum-v1", 300)
+    monkeypatch.setitem(task_table.BY_ID, "Pendulum-v1", replace(task_table.info("Pendulum-v1"), sac_budget=300))
     command = ["--suite", "gym", "--tasks", "Pendulum-v1", "--seeds", "0", "--out", str(tmp_path / "runs"),
                "--eval-every", "100", "--keep-best", "--install", str(tmp_path / "models")]
     train_world_sac.main(command)
     run = tmp_path / "runs" / "Pendulum-v1" / "seed0"
     installed = tmp_path / "models" / "Pendulum-v1" / "actor.mlp"
     assert installed.read_bytes() == (run / "best" / "actor.mlp").read_bytes()
-    monkeypatch.setitem(train_world_sac.SUITES["gym"][1], "Pendulum-v1", 400)  # a larger budget
+    monkeypatch.setitem(task_table.BY_ID, "Pendulum-v1", replace(task_table.info("Pendulum-v1"), sac_budget=400))  # a larger budget
     train_world_sac.main(command)
     summary = json.loads((run / "summary.json").read_text())
     assert summary["env_steps"] == 400 and summary["updates"] == 300  # resumed, not restarted

@@ -122,3 +122,13 @@ def test_inverted_double_pendulum_terminates_when_it_falls():
         if terminated:
             break
     assert terminated and not truncated and step < 100
+
+
+def test_the_task_table_and_the_registries_list_the_same_tasks():
+    from copac_cpp import task_table
+
+    assert [t.id for t in task_table.TASKS] == ALL_IDS
+    cpp = set(copac_cpp._core.cpp_task_ids())
+    assert {t.id for t in task_table.TASKS if t.engine == "cpp"} == cpp
+    with pytest.raises(ValueError, match="unknown task 'Nope-v0'; tasks: Pendulum-v1"):
+        task_table.info("Nope-v0")

@@ -17,12 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
+from copac_cpp import task_table
 from copac_cpp.coprocessor import make_coprocessor_mdp
 
-TASKS = {
-    "mlp": ["Pendulum-v1", "LunarLander-v2", "Swimmer-v4", "Reacher-v4", "InvertedDoublePendulum-v4"],
-    "mrnn": ["myoElbowPose1D6MRandom-v0", "myoHandReachFixed-v0"],
-}
+BRAINS = ("mlp", "mrnn")
 LESIONS = [0.0, 0.25, 0.5, 0.75, 1.0]
 EPISODE_SEED_BASE = 10_000  # the same evaluation episodes for every lesion level
 
@@ -43,7 +41,7 @@ def unstimulated_returns(mdp, episodes: int) -> list[float]:
 
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--brain", choices=sorted(TASKS), default="mlp")
+    p.add_argument("--brain", choices=BRAINS, default="mlp")
     p.add_argument("--tasks", nargs="+")
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="injury seeds")
     p.add_argument("--episodes", type=int, default=10)
@@ -52,7 +50,7 @@ def main(argv=None) -> None:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     results = {}
-    for task in args.tasks or TASKS[args.brain]:
+    for task in args.tasks or task_table.ids(default_brain=args.brain):
         results[task] = {}
         for lesion in LESIONS:
             per_seed = [float(np.mean(unstimulated_returns(

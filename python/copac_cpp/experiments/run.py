@@ -29,7 +29,7 @@ import warnings
 import numpy as np
 
 import copac_cpp
-from copac_cpp import _core, assets, brains
+from copac_cpp import _core, assets, brains, task_table
 from copac_cpp.coprocessor import make_coprocessor_mdp, place_electrodes
 from copac_cpp.electrodes import PLACEMENTS, silenced_electrodes
 from copac_cpp.experiments import train_world_sac
@@ -239,10 +239,9 @@ def world_critics(args):
             raise
     command = ["--tasks", args.task, "--seeds", "0", "--out", str(brains.TRAINED / "runs"),
                "--install", str(brains.TRAINED / "world")]
+    command += ["--suite", task_table.info(args.task).suite]
     if args.task in MYOSUITE_TASK_IDS:  # 256-256 networks: two cores, and keep the best-evaluated agent
-        command += ["--suite", "myo", "--threads", "2", "--eval-every", "10000", "--keep-best"]
-    else:
-        command += ["--suite", "gym"]
+        command += ["--threads", "2", "--eval-every", "10000", "--keep-best"]
     train_world_sac.main(command)
     return brains.world_critics(args.task)
 
@@ -266,7 +265,7 @@ def perturbation(args) -> dict:
 
 def default_brain(args) -> str:
     """--brain, else the task's kind: the modular RNN for the MyoSuite tasks, the MLP otherwise."""
-    return args.brain or ("mrnn" if args.task in MYOSUITE_TASK_IDS else "mlp")
+    return args.brain or task_table.info(args.task).default_brain
 
 
 def electrode_placement(args, brain: str, envelope):

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 import copac_cpp
-from copac_cpp import assets, brains
+from copac_cpp import assets, brains, task_table
 from copac_cpp.experiments.run_dir import RunDir
 
 EVAL_SEED_BASE = 50_000
@@ -81,7 +81,7 @@ def fit(rnn, obs_seqs, expert, epochs, batch, rng, run, round_index):
 
 def main(argv=None) -> dict:
     p = argparse.ArgumentParser(description="Train a healthy modular RNN brain by imitation (BPTT + DAgger).")
-    p.add_argument("--task", required=True, choices=["myoElbowPose1D6MRandom-v0", "myoHandReachFixed-v0"])
+    p.add_argument("--task", required=True, choices=task_table.ids(default_brain="mrnn"))
     p.add_argument("--expert", help="world SAC actor file (default: the packaged one)")
     p.add_argument("--expert-episodes", type=int, default=128)
     p.add_argument("--dagger-rounds", type=int, default=1)

@@ -1,4 +1,4 @@
-"""The world SAC agents of docs/spec.md §3.1 and 4, with the budgets below, several seeds; then a
+"""The world SAC agents of docs/spec.md §3.1 and 4, with the budgets of copac_cpp.task_table, several seeds; then a
 table of deterministic evaluation returns next to published SB3 SAC results.
 
 - ``--suite gym``: the five Gym tasks with 32-32 actor and twin critics. The actor is the
@@ -27,41 +27,15 @@ from pathlib import Path
 import numpy as np
 
 from copac_cpp.experiments import train_sac
+from copac_cpp import task_table
 from copac_cpp.tasks import PYTHON_TASK_IDS
 
-# (hidden sizes, env steps per task): budgets where SAC had levelled off in this machine's runs
-SUITES = {
-    "gym": ([32, 32], {
-        "Pendulum-v1": 20_000,
-        "LunarLander-v2": 300_000,
-        "Swimmer-v4": 300_000,
-        "Reacher-v4": 200_000,
-        "InvertedDoublePendulum-v4": 200_000,
-    }),
-    "myo": ([256, 256], {
-        "myoElbowPose1D6MRandom-v0": 200_000,
-        # the reference trained 5M steps; here training returns levelled off near the task's
-        # ceiling by 1.2M (README). Train it with --threads 2 --eval-every 10000 --keep-best.
-        "myoHandReachFixed-v0": 1_300_000,
-    }),
-}
-# SB3 SAC (256-256) in the RL Baselines3 Zoo's benchmark.md (one trained agent each, other
-# network sizes and budgets): for orientation only. The zoo table has no SAC row for the
-# MuJoCo Swimmer, Reacher and InvertedDoublePendulum tasks.
-PUBLISHED_SB3 = {
-    "Pendulum-v1": "-157.0 ± 88.7 (Pendulum-v0, 20k steps)",
-    "LunarLander-v2": "260.4 ± 65.5 (LunarLanderContinuous-v2, 500k steps)",
-    "Swimmer-v4": "none published",
-    "Reacher-v4": "none published",
-    "InvertedDoublePendulum-v4": "none published",
-    "myoElbowPose1D6MRandom-v0": "none published",
-    "myoHandReachFixed-v0": "none published",
-}
+SUITES = sorted({t.suite for t in task_table.TASKS})
 
 
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description="Train the world SAC agents (brains and critics).")
-    p.add_argument("--suite", choices=sorted(SUITES), default="gym")
+    p.add_argument("--suite", choices=SUITES, default="gym")
     p.add_argument("--out", required=True)
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     p.add_argument("--tasks", nargs="+", help="a subset of the suite's tasks")
@@ -71,20 +45,21 @@ def main(argv=None) -> None:
     p.add_argument("--keep-best", action="store_true",
                    help="passed to train_sac; --install then copies the best-evaluated networks")
     args = p.parse_args(argv)
-    hidden, budgets = SUITES[args.suite]
-    unknown = set(args.tasks or []) - set(budgets)
+    suite = task_table.ids(suite=args.suite)
+    unknown = set(args.tasks or []) - set(suite)
     if unknown:
         p.error(f"not in suite {args.suite}: {', '.join(sorted(unknown))}")
     out = Path(args.out)
     rows = []
-    for task in args.tasks or budgets:
+    for task in args.tasks or suite:
+        info = task_table.info(task)
         means = []
         for seed in args.seeds:
             run = out / task / f"seed{seed}"
             summary_path = run / "summary.json"
             summary = json.loads(summary_path.read_text()) if summary_path.exists() else None
-            if summary is None or summary["env_steps"] < budgets[task]:
-                command = ["--task", task, "--steps", str(budgets[task]), "--hidden", *map(str, hidden),
+            if summary is None or summary["env_steps"] < info.sac_budget:
+                command = ["--task", task, "--steps", str(info.sac_budget), "--hidden", *map(str, info.world_hidden),
                            "--seed", str(seed), "--out", str(run), "--threads", str(args.threads)]
                 if task not in PYTHON_TASK_IDS:  # learning curves and resuming need a C++ task
                     if args.eval_every:
@@ -108,7 +83,7 @@ def main(argv=None) -> None:
     lines = ["| task | seed | eval return (10 episodes) | train wall s | published SB3 SAC |",
              "|---|---|---|---|---|"]
     for task, seed, mean, std, wall in rows:
-        published = PUBLISHED_SB3[task] if seed == "all" else ""
+        published = task_table.info(task).published_sb3 if seed == "all" else ""
         wall_text = f"{wall:.0f}" if wall is not None else ""
         label = "mean of seeds" if seed == "all" else str(seed)
         lines.append(f"| {task} | {label} | {mean:.1f} ± {std:.1f} | {wall_text} | {published} |")
