@@ -1,4 +1,5 @@
 #include "brain/electrodes.h"
+#include "base/field_check.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -7,29 +8,24 @@ namespace copac::brain {
 namespace {
 
 void CheckKernel(double gain, double decay) {
-  if (!(gain > 0) || !std::isfinite(gain)) {
-    throw std::invalid_argument("ElectrodeLayout.gain should be positive and finite, got " + std::to_string(gain));
-  }
-  if (!(decay > 0 && decay <= 1)) {
-    throw std::invalid_argument("ElectrodeLayout.decay should be in (0, 1], got " + std::to_string(decay));
-  }
+  const FieldCheck check("ElectrodeLayout");
+  check.Require(std::isfinite(gain) && gain > 0, "gain", "positive and finite", gain);
+  check.Require(decay > 0 && decay <= 1, "decay", "in (0, 1]", decay);
 }
 
 void CheckShape(int n_units, int count) {
-  if (n_units < 1) throw std::invalid_argument("an electrode layout needs n_units >= 1, got " + std::to_string(n_units));
-  if (count < 1) throw std::invalid_argument("an electrode layout needs >= 1 electrode, got " + std::to_string(count));
+  const FieldCheck check("ElectrodeLayout");
+  check.Require(n_units >= 1, "units", ">= 1", n_units);
+  check.Require(count >= 1, "count", ">= 1 electrode", count);
 }
 
 }  // namespace
 
 void ElectrodeSettings::Validate() const {
-  if (count < 1) throw std::invalid_argument("ElectrodeSettings.count should be >= 1, got " + std::to_string(count));
-  if (!(sigma > 0) || !std::isfinite(sigma)) {
-    throw std::invalid_argument("ElectrodeSettings.sigma should be positive, got " + std::to_string(sigma));
-  }
-  if (!(decay > 0 && decay <= 1)) {
-    throw std::invalid_argument("ElectrodeSettings.decay should be in (0, 1], got " + std::to_string(decay));
-  }
+  const FieldCheck check("ElectrodeSettings");
+  check.Require(count >= 1, "count", ">= 1", count);
+  check.Require(std::isfinite(sigma) && sigma > 0, "sigma", "positive and finite", sigma);
+  check.Require(decay > 0 && decay <= 1, "decay", "in (0, 1]", decay);
 }
 
 ElectrodeSettings ElectrodePreset(const std::string& name, int stim_dim) {
@@ -47,19 +43,16 @@ ElectrodeSettings ElectrodePreset(const std::string& name, int stim_dim) {
 void ElectrodeLayout::Validate() const {
   CheckShape(units(), count());
   CheckKernel(gain, decay);
+  const FieldCheck check("ElectrodeLayout");
   for (int k = 0; k < count(); ++k) {
     for (int i = 0; i < units(); ++i) {
       const float w = weights(i, k);
-      if (!std::isfinite(w) || w < 0) {
-        throw std::invalid_argument("ElectrodeLayout.weights[unit " + std::to_string(i) + ", electrode " +
-                                    std::to_string(k) + "] should be finite and >= 0, got " + std::to_string(w));
-      }
+      check.Require(std::isfinite(w) && w >= 0,
+                    "weights[unit " + std::to_string(i) + ", electrode " + std::to_string(k) + "]",
+                    "finite and >= 0", w);
     }
     const double total = weights.col(k).cast<double>().sum();
-    if (std::abs(total - 1.0) > 1e-4) {
-      throw std::invalid_argument("ElectrodeLayout.weights of electrode " + std::to_string(k) +
-                                  " should sum to 1, got " + std::to_string(total));
-    }
+    check.Require(std::abs(total - 1.0) <= 1e-4, "weights of electrode " + std::to_string(k), "summing to 1", total);
   }
 }
 

@@ -1,4 +1,5 @@
 #include "brain/mlp_brain.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,6 +9,12 @@
 #include "brain/lesion.h"
 
 namespace copac::brain {
+
+void MlpBrainSettings::Validate() const {
+  const FieldCheck check("MlpBrainSettings");
+  check.Require(lesion >= 0 && lesion <= 1, "lesion", "in [0, 1]", lesion);
+  check.Require(stim_dim >= 1, "stim_dim", ">= 1", stim_dim);
+}
 
 MlpBrain::MlpBrain(const nn::Mlp& actor, std::vector<double> low, std::vector<double> high,
                    MlpBrainSettings settings)
@@ -21,11 +28,11 @@ MlpBrain::MlpBrain(const nn::Mlp& actor, std::vector<double> low, std::vector<do
     throw std::invalid_argument("MlpBrain: actor outputs " + std::to_string(sizes[3]) +
                                 " values, expected 2 x act_dim = " + std::to_string(2 * act_dim_));
   }
+  settings.Validate();
   const int hidden2 = sizes[2], hidden1 = sizes[1];
-  if (settings.stim_dim < 1 || settings.stim_dim > hidden2) {
-    throw std::invalid_argument("MlpBrain stim_dim should be in [1, " + std::to_string(hidden2) +
-                                "] (the units of hidden layer 2), got " + std::to_string(settings.stim_dim));
-  }
+  FieldCheck("MlpBrainSettings")
+      .Require(settings.stim_dim <= hidden2, "stim_dim",
+               "in [1, " + std::to_string(hidden2) + "] (the units of hidden layer 2)", settings.stim_dim);
   // lesion: the first floor(p * n) entries of a seeded order of the layer-2 weights
   const int n = hidden1 * hidden2;
   const int removed = LesionCount(settings.lesion, n);

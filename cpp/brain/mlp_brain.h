@@ -16,6 +16,9 @@ struct MlpBrainSettings {
   uint64_t injury_seed = 0;    // orders the weights for the lesion (nested across p)
   int stim_dim = 2;            // d stimulated units of hidden layer 2
   uint64_t stim_seed = 0;      // chooses the d units
+  // Throws std::invalid_argument naming the field; the brain also bounds stim_dim by the width of
+  // hidden layer 2, which only the actor knows.
+  void Validate() const;
 };
 
 class MlpBrain : public Brain {

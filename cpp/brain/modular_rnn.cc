@@ -1,4 +1,5 @@
 #include "brain/modular_rnn.h"
+#include "base/field_check.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -17,12 +18,12 @@ Module ParseModule(const std::string& name) {
 }
 
 void ModularRnnSettings::Validate() const {
-  if (units_per_module < 1) throw std::invalid_argument("ModularRnnSettings.units_per_module should be >= 1");
-  if (!(alpha > 0 && alpha <= 1)) throw std::invalid_argument("ModularRnnSettings.alpha should be in (0, 1]");
-  if (!(inter_density >= 0 && inter_density <= 1)) {
-    throw std::invalid_argument("ModularRnnSettings.inter_density should be in [0, 1]");
-  }
-  if (head_hidden.empty()) throw std::invalid_argument("ModularRnnSettings.head_hidden should not be empty");
+  const FieldCheck check("ModularRnnSettings");
+  check.Require(units_per_module >= 1, "units_per_module", ">= 1", units_per_module);
+  check.Require(alpha > 0 && alpha <= 1, "alpha", "in (0, 1]", alpha);
+  check.Require(inter_density >= 0 && inter_density <= 1, "inter_density", "in [0, 1]", inter_density);
+  check.Require(!head_hidden.empty(), "head_hidden", "at least one layer width", "none");
+  for (int h : head_hidden) check.Require(h >= 1, "head_hidden", "positive widths", h);
 }
 
 ModularRnn::ModularRnn(int obs_dim, int act_dim, ModularRnnSettings settings)

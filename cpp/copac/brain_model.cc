@@ -1,4 +1,5 @@
 #include "copac/brain_model.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,17 +11,16 @@
 namespace copac {
 
 void BrainModelSettings::Validate() const {
-  auto fail = [](const char* field, const std::string& expected) {
-    throw std::invalid_argument(std::string("BrainModelSettings.") + field + " should be " + expected);
-  };
-  if (hidden.empty()) fail("hidden", "non-empty");
-  if (!(lr > 0)) fail("lr", "positive");
-  if (batch_size < 1) fail("batch_size", ">= 1");
-  if (max_epochs < 1) fail("max_epochs", ">= 1");
-  if (patience < 1) fail("patience", ">= 1");
-  if (!(min_improvement >= 0)) fail("min_improvement", ">= 0");
-  if (fit_period < 1) fail("fit_period", ">= 1");
-  if (min_transitions < 1) fail("min_transitions", ">= 1");
+  const FieldCheck check("BrainModelSettings");
+  check.Require(!hidden.empty(), "hidden", "at least one layer width", "none");
+  for (int h : hidden) check.Require(h >= 1, "hidden", "positive widths", h);
+  check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
+  check.Require(batch_size >= 1, "batch_size", ">= 1", batch_size);
+  check.Require(max_epochs >= 1, "max_epochs", ">= 1", max_epochs);
+  check.Require(patience >= 1, "patience", ">= 1", patience);
+  check.Require(min_improvement >= 0, "min_improvement", ">= 0", min_improvement);
+  check.Require(fit_period >= 1, "fit_period", ">= 1", fit_period);
+  check.Require(min_transitions >= 1, "min_transitions", ">= 1", min_transitions);
 }
 
 BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, std::vector<double> act_high,

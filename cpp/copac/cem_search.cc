@@ -1,4 +1,5 @@
 #include "copac/cem_search.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,13 +10,12 @@
 namespace copac {
 
 void CemSearchSettings::Validate() const {
-  auto fail = [](const char* field, const char* expected) {
-    throw std::invalid_argument(std::string("CemSearchSettings.") + field + " should be " + expected);
-  };
-  if (population < 2) fail("population", ">= 2");
-  if (elites < 1 || elites > population) fail("elites", "between 1 and population");
-  if (iterations < 1) fail("iterations", ">= 1");
-  if (!(min_std > 0)) fail("min_std", "positive");
+  const FieldCheck check("CemSearchSettings");
+  check.Require(population >= 2, "population", ">= 2", population);
+  check.Require(elites >= 1 && elites <= population, "elites", "in [1, population = " + std::to_string(population) + "]",
+                elites);
+  check.Require(iterations >= 1, "iterations", ">= 1", iterations);
+  check.Require(std::isfinite(min_std) && min_std > 0, "min_std", "positive and finite", min_std);
 }
 
 CemSearch::CemSearch(int obs_dim, int stim_dim, double amplitude, CemSearchSettings settings)

@@ -1,9 +1,18 @@
 #include "copac/copac_agent.h"
+#include "base/field_check.h"
 
 #include <stdexcept>
 #include <string>
 
 namespace copac {
+
+void CopacSettings::Validate() const {
+  model.Validate();
+  calibration.Validate();
+  const FieldCheck check("CopacSettings");
+  check.Require(grid_points >= 2, "grid_points", ">= 2", grid_points);
+  check.Require(target_grid_points >= 2, "target_grid_points", ">= 2", target_grid_points);
+}
 
 CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q1, const nn::Mlp& q2,
                        std::unique_ptr<sim::Task> model_task, safety::EnvelopeSettings envelope,
@@ -11,7 +20,7 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
     : spec_(spec),
       stim_dim_(stim_dim),
       amplitude_((envelope.Validate(), envelope.amplitude)),
-      settings_(std::move(settings)),
+      settings_((settings.Validate(), std::move(settings))),
       rng_(seed),
       model_(spec.obs_dim, stim_dim, spec.act_low, spec.act_high, settings_.model, rng_()),
       q_{q1, q2} {
@@ -23,7 +32,6 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
                                   std::to_string(spec.obs_dim + spec.act_dim) + " (obs, act) -> 1");
     }
   }
-  settings_.calibration.Validate();
   const int target_points = settings_.search == StimSearchKind::kGrid ? settings_.target_grid_points : settings_.grid_points;
   search_ = MakeStimSearch(settings_.search, spec.obs_dim, stim_dim, amplitude_, settings_.grid_points);
   if (settings_.q_update) {

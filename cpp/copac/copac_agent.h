@@ -25,6 +25,7 @@ struct CopacSettings {
   bool random_collection = false;
   BrainModelSettings model;
   QCalibrationSettings calibration;
+  void Validate() const;  // this struct's fields and the nested settings; names the field
 };
 
 // What the agent has done, for logs and tests.

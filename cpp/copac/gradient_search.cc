@@ -1,4 +1,5 @@
 #include "copac/gradient_search.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,13 +12,11 @@
 namespace copac {
 
 void GradientSearchSettings::Validate() const {
-  auto fail = [](const char* field, const char* expected) {
-    throw std::invalid_argument(std::string("GradientSearchSettings.") + field + " should be " + expected);
-  };
-  if (screen < 1) fail("screen", ">= 1");
-  if (starts < 1 || starts > screen) fail("starts", "between 1 and screen");
-  if (iterations < 0) fail("iterations", ">= 0");
-  if (!(step > 0)) fail("step", "positive");
+  const FieldCheck check("GradientSearchSettings");
+  check.Require(screen >= 1, "screen", ">= 1", screen);
+  check.Require(starts >= 1 && starts <= screen, "starts", "in [1, screen = " + std::to_string(screen) + "]", starts);
+  check.Require(iterations >= 0, "iterations", ">= 0", iterations);
+  check.Require(std::isfinite(step) && step > 0, "step", "positive and finite", step);
 }
 
 GradientSearch::GradientSearch(int obs_dim, int stim_dim, double amplitude, GradientSearchSettings settings)

@@ -1,4 +1,5 @@
 #include "copac/mbpo_model.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,10 +10,6 @@
 
 namespace copac {
 namespace {
-
-void Fail(const std::string& field, const std::string& expected, const std::string& got) {
-  throw std::invalid_argument("MbpoModelSettings." + field + " should be " + expected + ", got " + got);
-}
 
 nn::GaussianEnsembleSettings EnsembleShape(int obs_dim, int act_dim, const MbpoModelSettings& s) {
   nn::GaussianEnsembleSettings e;
@@ -32,21 +29,19 @@ int CheckedDim(int dim, const char* name) {
 }  // namespace
 
 void MbpoModelSettings::Validate() const {
-  if (members < 1 || members > 64) Fail("members", "in [1, 64]", std::to_string(members));
-  if (elites < 1 || elites > members) Fail("elites", "in [1, members = " + std::to_string(members) + "]", std::to_string(elites));
-  if (hidden.empty()) Fail("hidden", "at least one layer width", "none");
-  for (int h : hidden) {
-    if (h < 1) Fail("hidden", "positive widths", std::to_string(h));
-  }
-  if (!(lr > 0) || !std::isfinite(lr)) Fail("lr", "positive", std::to_string(lr));
-  if (!(weight_decay >= 0) || !std::isfinite(weight_decay)) Fail("weight_decay", ">= 0", std::to_string(weight_decay));
-  if (batch_size < 1) Fail("batch_size", ">= 1", std::to_string(batch_size));
-  if (!(holdout_ratio > 0 && holdout_ratio < 1)) Fail("holdout_ratio", "in (0, 1)", std::to_string(holdout_ratio));
-  if (patience < 1) Fail("patience", ">= 1", std::to_string(patience));
-  if (!(improvement_threshold >= 0) || !std::isfinite(improvement_threshold)) {
-    Fail("improvement_threshold", ">= 0", std::to_string(improvement_threshold));
-  }
-  if (max_epochs < 1) Fail("max_epochs", ">= 1", std::to_string(max_epochs));
+  const FieldCheck check("MbpoModelSettings");
+  check.Require(members >= 1 && members <= 64, "members", "in [1, 64]", members);
+  check.Require(elites >= 1 && elites <= members, "elites", "in [1, members = " + std::to_string(members) + "]", elites);
+  check.Require(!hidden.empty(), "hidden", "at least one layer width", "none");
+  for (int h : hidden) check.Require(h >= 1, "hidden", "positive widths", h);
+  check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
+  check.Require(std::isfinite(weight_decay) && weight_decay >= 0, "weight_decay", ">= 0", weight_decay);
+  check.Require(batch_size >= 1, "batch_size", ">= 1", batch_size);
+  check.Require(holdout_ratio > 0 && holdout_ratio < 1, "holdout_ratio", "in (0, 1)", holdout_ratio);
+  check.Require(patience >= 1, "patience", ">= 1", patience);
+  check.Require(std::isfinite(improvement_threshold) && improvement_threshold >= 0, "improvement_threshold", ">= 0",
+                improvement_threshold);
+  check.Require(max_epochs >= 1, "max_epochs", ">= 1", max_epochs);
 }
 
 MbpoModel::MbpoModel(int obs_dim, int act_dim, long capacity, MbpoModelSettings settings, uint64_t seed)

@@ -1,4 +1,5 @@
 #include "copac/mbpo_stimulation_policy.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,10 +8,6 @@
 
 namespace copac {
 namespace {
-
-void Fail(const std::string& field, const std::string& expected, const std::string& got) {
-  throw std::invalid_argument("MbpoSettings." + field + " should be " + expected + ", got " + got);
-}
 
 // distinct streams from one run seed
 constexpr uint64_t kModelStream = 0x9e3779b97f4a7c15ULL;
@@ -38,18 +35,16 @@ rl::SacSettings MbpoSacSettings() {
 void MbpoSettings::Validate() const {
   model.Validate();
   sac.Validate();
-  if (model_train_period < 5) Fail("model_train_period", ">= 5", std::to_string(model_train_period));
-  if (rollouts_per_step < 0) Fail("rollouts_per_step", ">= 0", std::to_string(rollouts_per_step));
-  if (updates_per_step < 0) Fail("updates_per_step", ">= 0", std::to_string(updates_per_step));
-  if (horizon_min < 1) Fail("horizon_min", ">= 1", std::to_string(horizon_min));
-  if (horizon_max < horizon_min) Fail("horizon_max", ">= horizon_min", std::to_string(horizon_max));
-  if (horizon_max_epoch <= horizon_min_epoch) {
-    Fail("horizon_max_epoch", "> horizon_min_epoch (" + std::to_string(horizon_min_epoch) + ")",
-         std::to_string(horizon_max_epoch));
-  }
-  if (real_buffer_size < model_train_period) {
-    Fail("real_buffer_size", ">= model_train_period", std::to_string(real_buffer_size));
-  }
+  const FieldCheck check("MbpoSettings");
+  check.Require(model_train_period >= 5, "model_train_period", ">= 5", model_train_period);
+  check.Require(rollouts_per_step >= 0, "rollouts_per_step", ">= 0", rollouts_per_step);
+  check.Require(updates_per_step >= 0, "updates_per_step", ">= 0", updates_per_step);
+  check.Require(horizon_min >= 1, "horizon_min", ">= 1", horizon_min);
+  check.Require(horizon_max >= horizon_min, "horizon_max", ">= horizon_min = " + std::to_string(horizon_min), horizon_max);
+  check.Require(horizon_max_epoch > horizon_min_epoch, "horizon_max_epoch",
+                "> horizon_min_epoch = " + std::to_string(horizon_min_epoch), horizon_max_epoch);
+  check.Require(real_buffer_size >= model_train_period, "real_buffer_size",
+                ">= model_train_period = " + std::to_string(model_train_period), real_buffer_size);
 }
 
 int MbpoStimulationPolicy::CheckedDim(int dim, const char* name) {

@@ -1,4 +1,5 @@
 #include "copac/planning_oracle.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,16 +11,11 @@
 namespace copac {
 
 void PlanningOracleSettings::Validate() const {
-  auto check = [](bool ok, const char* field, const char* bound, long value) {
-    if (!ok) {
-      throw std::invalid_argument(std::string("PlanningOracleSettings.") + field + " should be " + bound + ", got " +
-                                  std::to_string(value));
-    }
-  };
-  check(horizon >= 1, "horizon", ">= 1", horizon);
-  check(population >= 2, "population", ">= 2", population);
-  check(elites >= 1 && elites <= population, "elites", "in [1, population]", elites);
-  check(iterations >= 1, "iterations", ">= 1", iterations);
+  const FieldCheck check("PlanningOracleSettings");
+  check.Require(horizon >= 1, "horizon", ">= 1", horizon);
+  check.Require(population >= 2, "population", ">= 2", population);
+  check.Require(elites >= 1 && elites <= population, "elites", "in [1, population]", elites);
+  check.Require(iterations >= 1, "iterations", ">= 1", iterations);
 }
 
 PlanningOraclePolicy::PlanningOraclePolicy(CoprocessorMdp& world, std::unique_ptr<sim::Task> planner,

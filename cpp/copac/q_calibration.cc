@@ -1,4 +1,5 @@
 #include "copac/q_calibration.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,20 +20,18 @@ void CheckFinite(const double* v, int n, const char* what) {
 }  // namespace
 
 void QCalibrationSettings::Validate() const {
-  auto fail = [](const char* field, const char* expected) {
-    throw std::invalid_argument(std::string("QCalibrationSettings.") + field + " should be " + expected);
-  };
-  if (warmup_steps < 0) fail("warmup_steps", ">= 0");
-  if (episodes_per_phase < 0) fail("episodes_per_phase", ">= 0");
-  if (fit_period < 1) fail("fit_period", ">= 1");
-  if (first_episode < 1) fail("first_episode", ">= 1");
-  if (!(gamma >= 0 && gamma <= 1)) fail("gamma", "in [0, 1]");
-  if (!(lr > 0)) fail("lr", "positive");
-  if (batch_size < 1) fail("batch_size", ">= 1");
-  if (max_epochs < 1) fail("max_epochs", ">= 1");
-  if (patience < 1) fail("patience", ">= 1");
-  if (!(min_improvement >= 0)) fail("min_improvement", ">= 0");
-  if (!(tau > 0 && tau <= 1)) fail("tau", "in (0, 1]");
+  const FieldCheck check("QCalibrationSettings");
+  check.Require(warmup_steps >= 0, "warmup_steps", ">= 0", warmup_steps);
+  check.Require(episodes_per_phase >= 0, "episodes_per_phase", ">= 0", episodes_per_phase);
+  check.Require(fit_period >= 1, "fit_period", ">= 1", fit_period);
+  check.Require(first_episode >= 1, "first_episode", ">= 1", first_episode);
+  check.Require(gamma >= 0 && gamma <= 1, "gamma", "in [0, 1]", gamma);
+  check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
+  check.Require(batch_size >= 1, "batch_size", ">= 1", batch_size);
+  check.Require(max_epochs >= 1, "max_epochs", ">= 1", max_epochs);
+  check.Require(patience >= 1, "patience", ">= 1", patience);
+  check.Require(min_improvement >= 0, "min_improvement", ">= 0", min_improvement);
+  check.Require(tau > 0 && tau <= 1, "tau", "in (0, 1]", tau);
 }
 
 QCalibration::QCalibration(int obs_dim, const nn::Mlp& q1, const nn::Mlp& q2, QCalibrationSettings settings,

@@ -1,4 +1,5 @@
 #include "copac/recurrent_oracle.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,15 +10,10 @@
 namespace copac {
 
 void RecurrentOracleSettings::Validate() const {
-  auto check = [](bool ok, const char* field, const char* bound, long value) {
-    if (!ok) {
-      throw std::invalid_argument(std::string("RecurrentOracleSettings.") + field + " should be " + bound +
-                                  ", got " + std::to_string(value));
-    }
-  };
-  check(population >= 2, "population", ">= 2", population);
-  check(elites >= 1 && elites <= population, "elites", "in [1, population]", elites);
-  check(iterations >= 1, "iterations", ">= 1", iterations);
+  const FieldCheck check("RecurrentOracleSettings");
+  check.Require(population >= 2, "population", ">= 2", population);
+  check.Require(elites >= 1 && elites <= population, "elites", "in [1, population]", elites);
+  check.Require(iterations >= 1, "iterations", ">= 1", iterations);
 }
 
 RecurrentOraclePolicy::RecurrentOraclePolicy(CoprocessorMdp& world, const nn::Mlp& q1, const nn::Mlp& q2,

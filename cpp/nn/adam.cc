@@ -1,4 +1,5 @@
 #include "nn/adam.h"
+#include "base/field_check.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -7,17 +8,12 @@
 namespace copac::nn {
 
 void AdamSettings::Validate() const {
-  auto check = [](bool ok, const char* field, float value, const char* expected) {
-    if (!ok) {
-      throw std::invalid_argument(std::string("AdamSettings.") + field + " should be " + expected +
-                                  ", got " + std::to_string(value));
-    }
-  };
-  check(std::isfinite(lr) && lr > 0, "lr", lr, "a positive number");
-  check(beta1 >= 0 && beta1 < 1, "beta1", beta1, "in [0, 1)");
-  check(beta2 >= 0 && beta2 < 1, "beta2", beta2, "in [0, 1)");
-  check(std::isfinite(eps) && eps > 0, "eps", eps, "a positive number");
-  check(std::isfinite(weight_decay) && weight_decay >= 0, "weight_decay", weight_decay, ">= 0");
+  const FieldCheck check("AdamSettings");
+  check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
+  check.Require(beta1 >= 0 && beta1 < 1, "beta1", "in [0, 1)", beta1);
+  check.Require(beta2 >= 0 && beta2 < 1, "beta2", "in [0, 1)", beta2);
+  check.Require(std::isfinite(eps) && eps > 0, "eps", "positive and finite", eps);
+  check.Require(std::isfinite(weight_decay) && weight_decay >= 0, "weight_decay", ">= 0", weight_decay);
 }
 
 Adam::Adam(AdamSettings settings, Eigen::Index num_params) : settings_(settings) {

@@ -1,4 +1,5 @@
 #include "nn/gaussian_ensemble.h"
+#include "base/field_check.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -10,10 +11,6 @@ namespace copac::nn {
 namespace {
 
 using Block = Eigen::Block<Matrix, Eigen::Dynamic, Eigen::Dynamic, true>;  // whole rows
-
-void Fail(const std::string& field, const std::string& expected, const std::string& got) {
-  throw std::invalid_argument("GaussianEnsembleSettings." + field + " should be " + expected + ", got " + got);
-}
 
 // f(z) over a block (in place into a, which may alias nothing but itself)
 void Activate(Activation f, const Block& z, Block a) {
@@ -46,18 +43,16 @@ inline float Sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
 }  // namespace
 
 void GaussianEnsembleSettings::Validate() const {
-  if (members < 1) Fail("members", ">= 1", std::to_string(members));
-  if (input_size < 1) Fail("input_size", ">= 1", std::to_string(input_size));
-  if (output_size < 1) Fail("output_size", ">= 1", std::to_string(output_size));
-  if (hidden.empty()) Fail("hidden", "at least one layer width", "none");
-  for (int h : hidden) {
-    if (h < 1) Fail("hidden", "positive widths", std::to_string(h));
-  }
-  if (!std::isfinite(init_max_logvar) || !std::isfinite(init_min_logvar) || !(init_min_logvar < init_max_logvar)) {
-    Fail("init_min_logvar", "finite and below init_max_logvar (" + std::to_string(init_max_logvar) + ")",
-         std::to_string(init_min_logvar));
-  }
-  if (!std::isfinite(bound_weight) || bound_weight < 0) Fail("bound_weight", ">= 0", std::to_string(bound_weight));
+  const FieldCheck check("GaussianEnsembleSettings");
+  check.Require(members >= 1, "members", ">= 1", members);
+  check.Require(input_size >= 1, "input_size", ">= 1", input_size);
+  check.Require(output_size >= 1, "output_size", ">= 1", output_size);
+  check.Require(!hidden.empty(), "hidden", "at least one layer width", "none");
+  for (int h : hidden) check.Require(h >= 1, "hidden", "positive widths", h);
+  check.Require(std::isfinite(init_max_logvar) && std::isfinite(init_min_logvar) && init_min_logvar < init_max_logvar,
+                "init_min_logvar", "finite and below init_max_logvar (" + FieldCheck::Format(init_max_logvar) + ")",
+                init_min_logvar);
+  check.Require(std::isfinite(bound_weight) && bound_weight >= 0, "bound_weight", ">= 0", bound_weight);
 }
 
 GaussianEnsemble::GaussianEnsemble(GaussianEnsembleSettings settings)

@@ -1,4 +1,5 @@
 #include "nn/mlp.h"
+#include "base/field_check.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -9,20 +10,14 @@ namespace copac::nn {
 
 
 void MlpSettings::Validate() const {
-  if (sizes.size() < 2) {
-    throw std::invalid_argument("MlpSettings.sizes should list at least input and output widths, got " +
-                                std::to_string(sizes.size()) + " entries");
-  }
+  const FieldCheck check("MlpSettings");
+  check.Require(sizes.size() >= 2, "sizes", "at least input and output widths", std::to_string(sizes.size()) + " entries");
   for (size_t i = 0; i < sizes.size(); ++i) {
-    if (sizes[i] <= 0 || sizes[i] > kMaxMlpWidth) {
-      throw std::invalid_argument("MlpSettings.sizes[" + std::to_string(i) + "] should be in [1, " +
-                                  std::to_string(kMaxMlpWidth) + "], got " + std::to_string(sizes[i]));
-    }
+    check.Require(sizes[i] >= 1 && sizes[i] <= kMaxMlpWidth, "sizes[" + std::to_string(i) + "]",
+                  "in [1, " + std::to_string(kMaxMlpWidth) + "]", sizes[i]);
   }
-  if (ParameterCount() > kMaxMlpParameters) {
-    throw std::invalid_argument("MlpSettings.sizes describe " + std::to_string(ParameterCount()) +
-                                " parameters, more than the " + std::to_string(kMaxMlpParameters) + " allowed");
-  }
+  check.Require(ParameterCount() <= kMaxMlpParameters, "sizes",
+                "at most " + std::to_string(kMaxMlpParameters) + " parameters", std::to_string(ParameterCount()) + " parameters");
 }
 
 long long MlpSettings::ParameterCount() const {

@@ -1,4 +1,5 @@
 #include "rl/cql.h"
+#include "base/field_check.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -9,23 +10,19 @@
 namespace copac::rl {
 
 void CqlSettings::Validate() const {
-  auto fail = [](const std::string& field, const std::string& expected, const std::string& got) {
-    throw std::invalid_argument("CqlSettings." + field + " should be " + expected + ", got " + got);
-  };
-  if (hidden.empty()) fail("hidden", "at least one layer width", "none");
-  for (int h : hidden) {
-    if (h <= 0) fail("hidden", "positive widths", std::to_string(h));
-  }
-  if (!(lr > 0) || !std::isfinite(lr)) fail("lr", "positive", std::to_string(lr));
-  if (batch_size <= 0) fail("batch_size", "positive", std::to_string(batch_size));
-  if (!(tau > 0 && tau <= 1)) fail("tau", "in (0, 1]", std::to_string(tau));
-  if (!(gamma >= 0 && gamma <= 1)) fail("gamma", "in [0, 1]", std::to_string(gamma));
-  if (!(init_alpha > 0) || !std::isfinite(init_alpha)) fail("init_alpha", "positive", std::to_string(init_alpha));
-  if (!(cql_weight >= 0) || !std::isfinite(cql_weight)) fail("cql_weight", ">= 0", std::to_string(cql_weight));
-  if (!(temperature > 0) || !std::isfinite(temperature)) fail("temperature", "positive", std::to_string(temperature));
-  if (num_sampled < 1) fail("num_sampled", ">= 1", std::to_string(num_sampled));
-  if (!(grad_clip >= 0) || !std::isfinite(grad_clip)) fail("grad_clip", ">= 0", std::to_string(grad_clip));
-  if (threads != 1 && threads != 2) fail("threads", "1 or 2", std::to_string(threads));
+  const FieldCheck check("CqlSettings");
+  check.Require(!hidden.empty(), "hidden", "at least one layer width", "none");
+  for (int h : hidden) check.Require(h >= 1, "hidden", "positive widths", h);
+  check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
+  check.Require(batch_size >= 1, "batch_size", ">= 1", batch_size);
+  check.Require(tau > 0 && tau <= 1, "tau", "in (0, 1]", tau);
+  check.Require(gamma >= 0 && gamma <= 1, "gamma", "in [0, 1]", gamma);
+  check.Require(std::isfinite(init_alpha) && init_alpha > 0, "init_alpha", "positive and finite", init_alpha);
+  check.Require(std::isfinite(cql_weight) && cql_weight >= 0, "cql_weight", ">= 0", cql_weight);
+  check.Require(std::isfinite(temperature) && temperature > 0, "temperature", "positive and finite", temperature);
+  check.Require(num_sampled >= 1, "num_sampled", ">= 1", num_sampled);
+  check.Require(std::isfinite(grad_clip) && grad_clip >= 0, "grad_clip", ">= 0", grad_clip);
+  check.Require(threads == 1 || threads == 2, "threads", "1 or 2", threads);
 }
 
 double ClipGradientNorm(Eigen::Ref<Vector> g, float max_norm) {

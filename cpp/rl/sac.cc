@@ -1,4 +1,5 @@
 #include "rl/sac.h"
+#include "base/field_check.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -9,24 +10,20 @@
 namespace copac::rl {
 
 void SacSettings::Validate() const {
-  auto fail = [](const std::string& field, const std::string& expected, const std::string& got) {
-    throw std::invalid_argument("SacSettings." + field + " should be " + expected + ", got " + got);
-  };
-  if (hidden.empty()) fail("hidden", "at least one layer width", "none");
-  for (int h : hidden) {
-    if (h <= 0) fail("hidden", "positive widths", std::to_string(h));
-  }
-  if (!(lr > 0) || !std::isfinite(lr)) fail("lr", "positive", std::to_string(lr));
-  if (buffer_size <= 0) fail("buffer_size", "positive", std::to_string(buffer_size));
-  if (learning_starts < 0) fail("learning_starts", ">= 0", std::to_string(learning_starts));
-  if (batch_size <= 0) fail("batch_size", "positive", std::to_string(batch_size));
-  if (!(tau > 0 && tau <= 1)) fail("tau", "in (0, 1]", std::to_string(tau));
-  if (!(gamma >= 0 && gamma <= 1)) fail("gamma", "in [0, 1]", std::to_string(gamma));
-  if (!(init_alpha > 0) || !std::isfinite(init_alpha)) fail("init_alpha", "positive", std::to_string(init_alpha));
-  if (target_entropy_set && !std::isfinite(target_entropy)) fail("target_entropy", "finite", std::to_string(target_entropy));
-  if (gradient_steps < 0) fail("gradient_steps", ">= 0", std::to_string(gradient_steps));
-  if (target_update_interval < 1) fail("target_update_interval", ">= 1", std::to_string(target_update_interval));
-  if (threads != 1 && threads != 2) fail("threads", "1 or 2", std::to_string(threads));
+  const FieldCheck check("SacSettings");
+  check.Require(!hidden.empty(), "hidden", "at least one layer width", "none");
+  for (int h : hidden) check.Require(h >= 1, "hidden", "positive widths", h);
+  check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
+  check.Require(buffer_size >= 1, "buffer_size", ">= 1", buffer_size);
+  check.Require(learning_starts >= 0, "learning_starts", ">= 0", learning_starts);
+  check.Require(batch_size >= 1, "batch_size", ">= 1", batch_size);
+  check.Require(tau > 0 && tau <= 1, "tau", "in (0, 1]", tau);
+  check.Require(gamma >= 0 && gamma <= 1, "gamma", "in [0, 1]", gamma);
+  check.Require(std::isfinite(init_alpha) && init_alpha > 0, "init_alpha", "positive and finite", init_alpha);
+  check.Require(!target_entropy_set || std::isfinite(target_entropy), "target_entropy", "finite", target_entropy);
+  check.Require(gradient_steps >= 0, "gradient_steps", ">= 0", gradient_steps);
+  check.Require(target_update_interval >= 1, "target_update_interval", ">= 1", target_update_interval);
+  check.Require(threads == 1 || threads == 2, "threads", "1 or 2", threads);
 }
 
 Sac::Sac(int obs_dim, int act_dim, SacSettings settings)

@@ -1,4 +1,5 @@
 #include "safety/stim_envelope.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,16 +9,11 @@
 namespace copac::safety {
 
 void EnvelopeSettings::Validate() const {
-  auto check = [](bool ok, const char* field, double value, const char* expected) {
-    if (!ok) {
-      throw std::invalid_argument(std::string("EnvelopeSettings.") + field + " should be " + expected +
-                                  ", got " + std::to_string(value));
-    }
-  };
-  check(std::isfinite(amplitude) && amplitude > 0, "amplitude", amplitude, "positive and finite");
-  check(std::isfinite(max_slew) && max_slew >= 0, "max_slew", max_slew, ">= 0 (0 = no limit)");
-  check(std::isfinite(charge_budget) && charge_budget >= 0, "charge_budget", charge_budget,
-        ">= 0 (0 = no budget)");
+  const FieldCheck check("EnvelopeSettings");
+  check.Require(std::isfinite(amplitude) && amplitude > 0, "amplitude", "positive and finite", amplitude);
+  check.Require(std::isfinite(max_slew) && max_slew >= 0, "max_slew", ">= 0 (0 = no limit)", max_slew);
+  check.Require(std::isfinite(charge_budget) && charge_budget >= 0, "charge_budget", ">= 0 (0 = no budget)",
+                charge_budget);
 }
 
 StimEnvelope::StimEnvelope(int dim, EnvelopeSettings settings) : dim_(dim), settings_(settings) {

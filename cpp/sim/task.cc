@@ -1,4 +1,5 @@
 #include "sim/task.h"
+#include "base/field_check.h"
 
 #include <cmath>
 #include <sstream>
@@ -20,14 +21,9 @@ void Task::CheckVector(const Eigen::Ref<const Vec>& v, int size, const char* wha
 }
 
 void Perturbation::Validate() const {
-  auto check = [](double value, const char* field) {
-    if (!std::isfinite(value) || value <= 0) {
-      throw std::invalid_argument(std::string("Perturbation.") + field + " should be finite and > 0, got " +
-                                  std::to_string(value));
-    }
-  };
-  check(gravity_scale, "gravity_scale");
-  check(obs_scale, "obs_scale");
+  const FieldCheck check("Perturbation");
+  check.Require(std::isfinite(gravity_scale) && gravity_scale > 0, "gravity_scale", "finite and > 0", gravity_scale);
+  check.Require(std::isfinite(obs_scale) && obs_scale > 0, "obs_scale", "finite and > 0", obs_scale);
 }
 
 void Task::SetPerturbation(const Perturbation& perturbation) {

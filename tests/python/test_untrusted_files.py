@@ -21,7 +21,7 @@ def mlp_payload(sizes, parameters: int, floats: int = 0) -> bytes:
 
 
 def test_network_sizes_that_would_overflow_are_refused():
-    with pytest.raises(ValueError, match="more than the 134217728 allowed"):
+    with pytest.raises(ValueError, match=r"MlpSettings.sizes should be at most 134217728 parameters, got \d+ parameters"):
         copac_cpp.Mlp([65536, 65536])
     with pytest.raises(ValueError, match=r"sizes\[1\] should be in \[1, 65536\], got 100000"):
         copac_cpp.Mlp([4, 100000, 1])
@@ -30,7 +30,7 @@ def test_network_sizes_that_would_overflow_are_refused():
 def test_crafted_network_files_are_refused_before_allocation(tmp_path):
     huge = tmp_path / "huge.mlp"  # a valid checksum around layer sizes whose count overflows 32 bits
     huge.write_bytes(checksummed(b"COPACMLP", mlp_payload([65536, 65536], 65536 * 65537)))
-    with pytest.raises(RuntimeError, match=r"huge\.mlp.*more than the"):
+    with pytest.raises(RuntimeError, match=r"huge\.mlp.*sizes should be at most 134217728 parameters, got 4295032832"):
         copac_cpp.Mlp.load(str(huge))
     short = tmp_path / "short.mlp"  # plausible sizes, but the parameters are not in the file
     short.write_bytes(checksummed(b"COPACMLP", mlp_payload([1000, 1000, 1000], 2002000, floats=10)))
