@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from copac_cpp.experiments import run, sweep, sweep_plan
+from copac_cpp.experiments import config, run, sweep, sweep_plan
 
 GRID = dict(tasks=["Pendulum-v1"], methods=["copac-no-qupdate", "copac-random"], lesions=[0.5, 1.0], seeds=[0],
             episodes=2, eval_episodes=2)
@@ -98,7 +98,7 @@ def test_paths_name_the_grid_point_and_hash_the_other_options(tmp_path):
 
 def test_every_run_option_passes_through_from_runs_parser(tmp_path, monkeypatch):
     sweep_dests = {a.dest for a in sweep.build_parser()._actions}
-    run_dests = {a.dest for a in run.build_parser()._actions} - {"help", "task", "method", "lesion", "seed", "out"}
+    run_dests = {a.dest for a in run.build_parser()._actions} - {"help", "config", "task", "method", "lesion", "seed", "out"}
     assert run_dests <= sweep_dests
 
     # an option added to run.py reaches the sweep and each run's argv without a change to the sweep
@@ -109,7 +109,8 @@ def test_every_run_option_passes_through_from_runs_parser(tmp_path, monkeypatch)
         p.add_argument("--new-knob", type=float, default=1.0)
         return p
 
-    monkeypatch.setattr(run, "build_parser", with_a_new_option)
+    monkeypatch.setattr(run, "build_parser", with_a_new_option)  # as if declared in run.py: RunConfig has it too
+    monkeypatch.setattr(run, "RunConfig", config.config_class(with_a_new_option(), "RunConfig", run.__name__))
     args = sweep.build_parser().parse_args(["--tasks", "Pendulum-v1", "--out", str(tmp_path), "--new-knob", "2.5",
                                             "--train-missing"])
     assert args.new_knob == 2.5 and args.train_missing

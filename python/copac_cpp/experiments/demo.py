@@ -48,10 +48,9 @@ def main(argv=None) -> None:
     out = Path(args.out)
     summaries = {}
     for method in METHODS:
-        summaries[method] = run.run(run.parse_args([
-            "--task", "Pendulum-v1", "--method", method, "--lesion", "0.5", "--stim-dim", "2",
-            "--episodes", str(args.episodes), "--eval-episodes", "10", "--seed", str(args.seed),
-            "--out", str(out / method)]))
+        summaries[method] = run.run(run.RunConfig(task="Pendulum-v1", method=method, lesion=0.5, stim_dim=2,
+                                                  episodes=args.episodes, eval_episodes=10, seed=args.seed,
+                                                  out=str(out / method)))
     first = summaries[METHODS[0]]
     print(f"Pendulum-v1, lesion 0.5, d = 2, seed {args.seed}: evaluation return (mean of 10 episodes)")
     print(f"{'episode':>7} " + " ".join(f"{m:>13}" for m in METHODS) + f" {'healthy':>9} {'injured':>9}")

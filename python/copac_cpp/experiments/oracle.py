@@ -24,19 +24,28 @@ from __future__ import annotations
 import time
 
 from copac_cpp import _core, assets
+from copac_cpp.experiments import config as config_layer
 from copac_cpp.experiments import run as run_module
 from copac_cpp.experiments.run_dir import RunDir
 from copac_cpp.tasks import PYTHON_TASK_IDS
 
 
-def parse_args(argv=None):
+def build_parser():
+    """run's options (those of the learner are ignored) and the planning bound's."""
     p = run_module.build_parser()
     p.description = __doc__.splitlines()[0]
     p.add_argument("--planning", action="store_true", help="also the planning bound (C++ tasks)")
     p.add_argument("--planning-horizon", type=int, default=40, help="stimulation steps planned ahead")
     p.add_argument("--planning-population", type=int, default=64, help="sequences per CEM iteration")
     p.add_argument("--planning-iterations", type=int, default=4, help="CEM iterations per decision")
-    return p.parse_args(argv)
+    return p
+
+
+OracleConfig = config_layer.config_class(build_parser(), "OracleConfig", __name__)
+
+
+def parse_args(argv=None) -> OracleConfig:
+    return config_layer.parse(build_parser(), OracleConfig, argv)
 
 
 def oracle_policy(mdp, q1, q2, amplitude: float):

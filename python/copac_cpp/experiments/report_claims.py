@@ -77,7 +77,7 @@ def runnable_tasks(method: str) -> list[str]:
     tasks = []
     for task in copac_cpp.task_ids():
         try:
-            run.check_args(run.parse_args(["--task", task, "--method", method, "--out", "-"]))
+            run.check_args(run.RunConfig(task=task, method=method, out="-"))
             tasks.append(task)
         except ValueError:
             pass

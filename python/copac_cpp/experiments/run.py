@@ -23,6 +23,7 @@ commands that regenerate them); ``--train-missing`` trains a missing world SAC a
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 import warnings
 
@@ -32,6 +33,7 @@ import copac_cpp
 from copac_cpp import _core, assets, brains, task_table
 from copac_cpp.coprocessor import make_coprocessor_mdp, place_electrodes
 from copac_cpp.electrodes import PLACEMENTS, silenced_electrodes
+from copac_cpp.experiments import config as config_layer
 from copac_cpp.experiments import train_world_sac
 from copac_cpp.experiments.run_dir import RunDir, progress_bar
 from copac_cpp.tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS, make_task
@@ -90,6 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "(M-bar and the reference lines); the world critic and M-hat keep the nominal one")
     add_mbpo_arguments(p)
     p.add_argument("--out", required=True, help="run directory")
+    config_layer.add_config_option(p)
     return p
 
 
@@ -120,8 +123,13 @@ def mbpo_settings(args, max_episode_steps: int):
     return make(max(1, 5 * max_episode_steps * args.mbpo_rollouts_per_step * horizon))
 
 
-def parse_args(argv=None):
-    return build_parser().parse_args(argv)
+# The run's configuration: one field per option of build_parser (experiments/config.py)
+RunConfig = config_layer.config_class(build_parser(), "RunConfig", __name__)
+
+
+def parse_args(argv=None) -> RunConfig:
+    """A RunConfig from the command line (``--config FILE.yaml`` first, the flags then override)."""
+    return config_layer.parse(build_parser(), RunConfig, argv)
 
 
 def seeds(args) -> dict:
@@ -237,12 +245,11 @@ def world_critics(args):
     except FileNotFoundError:
         if not args.train_missing:
             raise
-    command = ["--tasks", args.task, "--seeds", "0", "--out", str(brains.TRAINED / "runs"),
-               "--install", str(brains.TRAINED / "world")]
-    command += ["--suite", task_table.info(args.task).suite]
+    config = train_world_sac.TrainWorldSacConfig(suite=task_table.info(args.task).suite, tasks=[args.task], seeds=[0],
+                                                 out=str(brains.TRAINED / "runs"), install=str(brains.TRAINED / "world"))
     if args.task in MYOSUITE_TASK_IDS:  # 256-256 networks: two cores, and keep the best-evaluated agent
-        command += ["--threads", "2", "--eval-every", "10000", "--keep-best"]
-    train_world_sac.main(command)
+        config = dataclasses.replace(config, threads=2, eval_every=10000, keep_best=True)
+    train_world_sac.train(config)
     return brains.world_critics(args.task)
 
 

@@ -10,14 +10,15 @@ from __future__ import annotations
 import argparse
 import inspect
 
-# The sweep's grid sets these for every run; the rest of run.py's options pass through.
+# The sweep's grid sets these for every run; the rest of run.py's options pass through, except
+# --config, which the sweep does not take (its runs' argv spell every option out).
 GRID_DESTS = ("task", "method", "lesion", "seed", "out")
 
 
 def pass_through_actions(run_parser: argparse.ArgumentParser) -> list[argparse.Action]:
-    """run.py's options other than --help and the grid's, in declaration order."""
+    """run.py's options other than --help, --config and the grid's, in declaration order."""
     return [a for a in run_parser._actions
-            if a.dest not in GRID_DESTS and not isinstance(a, argparse._HelpAction)]
+            if a.dest not in GRID_DESTS + ("config",) and not isinstance(a, argparse._HelpAction)]
 
 
 def copy_actions(actions: list[argparse.Action], parser: argparse.ArgumentParser) -> None:

@@ -26,6 +26,7 @@ import yaml
 
 import copac_cpp
 from copac_cpp import assets
+from copac_cpp.experiments import config as config_layer
 from copac_cpp.experiments.run_dir import RunDir, progress_bar
 from copac_cpp.tasks import PYTHON_TASK_IDS
 
@@ -35,9 +36,7 @@ EVAL_SEED_OFFSET = 1_000_003
 EVALUATION_FIELDS = ["step", "eval_return_mean", "eval_return_std", "eval_wall_s"]
 
 
-
-
-def parse_args(argv=None):
+def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description="Train SAC (SB3 defaults) on a task.")
     p.add_argument("--task", required=True, help="task id, see copac_cpp.task_ids()")
     p.add_argument("--steps", type=int, required=True, help="environment steps")
@@ -61,17 +60,34 @@ def parse_args(argv=None):
                    help="with --eval-every: keep the best-evaluated networks in DIR/best/")
     p.add_argument("--threads", type=int, choices=[1, 2], default=1,
                    help="2 runs the twin critics on two cores (same results; pays off at 256-256)")
-    args = p.parse_args(argv)
+    config_layer.add_config_option(p)
+    return p
+
+
+TrainSacConfig = config_layer.config_class(build_parser(), "TrainSacConfig", __name__)
+
+
+def check(args: TrainSacConfig) -> None:
+    """What the options cannot say alone; a ValueError naming the option."""
     if args.task not in copac_cpp.task_ids():
-        p.error(f"unknown task {args.task!r}; known: {', '.join(copac_cpp.task_ids())}")
+        raise ValueError(f"unknown task {args.task!r}; known: {', '.join(copac_cpp.task_ids())}")
     if args.steps <= 0 or args.eval_episodes < 0 or args.chunk <= 0 or args.eval_every < 0:
-        p.error("--steps and --chunk should be positive, --eval-episodes and --eval-every >= 0")
+        raise ValueError("--steps and --chunk should be positive, --eval-episodes and --eval-every >= 0")
     if args.eval_every and (args.task in PYTHON_TASK_IDS or args.eval_episodes == 0):
-        p.error("--eval-every needs a C++ task and --eval-episodes > 0")
+        raise ValueError("--eval-every needs a C++ task and --eval-episodes > 0")
     if args.keep_best and not args.eval_every:
-        p.error("--keep-best needs --eval-every")
+        raise ValueError("--keep-best needs --eval-every")
     if not args.checkpoint_every > 0:
-        p.error(f"--checkpoint-every should be > 0 seconds, got {args.checkpoint_every}")
+        raise ValueError(f"--checkpoint-every should be > 0 seconds, got {args.checkpoint_every}")
+
+
+def parse_args(argv=None) -> TrainSacConfig:
+    p = build_parser()
+    args = config_layer.parse(p, TrainSacConfig, argv)
+    try:
+        check(args)
+    except ValueError as e:
+        p.error(str(e))
     return args
 
 
@@ -238,7 +254,12 @@ def refuse_other_sizes(args, saved_hidden: list, source) -> None:
 
 
 def main(argv=None) -> dict:
-    args = parse_args(argv)
+    return train(parse_args(argv))
+
+
+def train(args: TrainSacConfig) -> dict:
+    """The whole training run; returns the summary (also written to DIR/summary.json)."""
+    check(args)
     settings = make_settings(args)
     config = Path(args.out) / "config.yaml"
     if args.resume and config.exists():  # refuse before the run directory is rewritten

@@ -22,18 +22,20 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from copac_cpp.experiments import train_sac
 from copac_cpp import task_table
+from copac_cpp.experiments import config as config_layer
+from copac_cpp.experiments import train_sac
 from copac_cpp.tasks import PYTHON_TASK_IDS
 
 SUITES = sorted({t.suite for t in task_table.TASKS})
 
 
-def main(argv=None) -> None:
+def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description="Train the world SAC agents (brains and critics).")
     p.add_argument("--suite", choices=SUITES, default="gym")
     p.add_argument("--out", required=True)
@@ -44,11 +46,27 @@ def main(argv=None) -> None:
     p.add_argument("--eval-every", type=int, default=0, help="passed to train_sac: a learning curve")
     p.add_argument("--keep-best", action="store_true",
                    help="passed to train_sac; --install then copies the best-evaluated networks")
-    args = p.parse_args(argv)
+    config_layer.add_config_option(p)
+    return p
+
+
+TrainWorldSacConfig = config_layer.config_class(build_parser(), "TrainWorldSacConfig", __name__)
+
+
+def main(argv=None) -> None:
+    p = build_parser()
+    try:
+        train(config_layer.parse(p, TrainWorldSacConfig, argv))
+    except ValueError as e:
+        p.error(str(e))
+
+
+def train(args: TrainWorldSacConfig) -> None:
+    """Trains (or reads) every run of the suite, installs, and writes OUT/results.md."""
     suite = task_table.ids(suite=args.suite)
     unknown = set(args.tasks or []) - set(suite)
     if unknown:
-        p.error(f"not in suite {args.suite}: {', '.join(sorted(unknown))}")
+        raise ValueError(f"not in suite {args.suite}: {', '.join(sorted(unknown))}")
     out = Path(args.out)
     rows = []
     for task in args.tasks or suite:
@@ -59,15 +77,12 @@ def main(argv=None) -> None:
             summary_path = run / "summary.json"
             summary = json.loads(summary_path.read_text()) if summary_path.exists() else None
             if summary is None or summary["env_steps"] < info.sac_budget:
-                command = ["--task", task, "--steps", str(info.sac_budget), "--hidden", *map(str, info.world_hidden),
-                           "--seed", str(seed), "--out", str(run), "--threads", str(args.threads)]
+                config = train_sac.TrainSacConfig(task=task, steps=info.sac_budget, hidden=list(info.world_hidden),
+                                                  seed=seed, out=str(run), threads=args.threads)
                 if task not in PYTHON_TASK_IDS:  # learning curves and resuming need a C++ task
-                    if args.eval_every:
-                        command += ["--eval-every", str(args.eval_every)]
-                        command += ["--keep-best"] if args.keep_best else []
-                    if (run / "sac.ckpt").exists():  # a run stopped short of its budget
-                        command.append("--resume")
-                summary = train_sac.main(command)
+                    config = replace(config, eval_every=args.eval_every, keep_best=args.keep_best and args.eval_every > 0,
+                                     resume=(run / "sac.ckpt").exists())  # resume: a run stopped short of its budget
+                summary = train_sac.train(config)
             means.append(summary["eval_return_mean"])
             rows.append((task, seed, summary["eval_return_mean"], summary["eval_return_std"],
                          summary["wall_s"]))
