@@ -30,7 +30,7 @@ add_library(copac_core STATIC
   brain/mlp_brain.cc
   brain/modular_rnn.cc
   brain/mrnn_brain.cc
-  rl/random.cc
+  base/random.cc
   rl/replay_buffer.cc
   rl/gaussian_policy.cc
   rl/cql.cc

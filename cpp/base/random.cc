@@ -1,10 +1,10 @@
-#include "rl/random.h"
+#include "base/random.h"
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
-namespace copac::rl {
+namespace copac {
 
 void FillStandardNormal(Rng& rng, float* data, long n) {
   constexpr double kTwoPi = 6.283185307179586;
@@ -32,4 +32,4 @@ Rng LoadRng(const std::string& text, const std::string& context) {
   return rng;
 }
 
-}  // namespace copac::rl
+}  // namespace copac

@@ -1,4 +1,4 @@
-// Random numbers for the learners: one engine per object, standard normals drawn in pairs
+// Random numbers for every layer (lesion orders, learners): one engine per object, standard normals drawn in pairs
 // (Box-Muller) so that the stream depends only on the engine's state, which checkpoints save.
 #pragma once
 
@@ -6,7 +6,7 @@
 #include <random>
 #include <string>
 
-namespace copac::rl {
+namespace copac {
 
 using Rng = std::mt19937_64;
 
@@ -26,4 +26,4 @@ std::string SaveRng(const Rng& rng);
 // Throws std::runtime_error naming `context` if the text is not an engine state.
 Rng LoadRng(const std::string& text, const std::string& context);
 
-}  // namespace copac::rl
+}  // namespace copac

@@ -5,16 +5,16 @@
 #include <stdexcept>
 #include <string>
 
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac::brain {
 
 std::vector<int> SeededPermutation(int n, uint64_t seed) {
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
-  rl::Rng rng(seed);
+  copac::Rng rng(seed);
   for (int i = n - 1; i > 0; --i) {
-    const int j = static_cast<int>(rl::UniformIndex(rng, static_cast<uint64_t>(i) + 1));
+    const int j = static_cast<int>(copac::UniformIndex(rng, static_cast<uint64_t>(i) + 1));
     std::swap(order[i], order[j]);
   }
   return order;

@@ -6,7 +6,7 @@
 
 #include "brain/lesion.h"
 #include "nn/gemm.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac::brain {
 
@@ -40,7 +40,7 @@ ModularRnn::ModularRnn(int obs_dim, int act_dim, ModularRnnSettings settings)
       adam_head_(nn::AdamSettings{1e-3f}, head_.parameters().size()) {
   if (obs_dim < 1 || act_dim < 1) throw std::invalid_argument("ModularRnn needs obs_dim and act_dim >= 1");
   const int n = settings_.units_per_module;
-  rl::Rng rng(settings_.seed);
+  copac::Rng rng(settings_.seed);
   // topology: dense within modules, a seeded fraction of each AIP<->F5 and F5<->M1 block
   topology_ = nn::Matrix::Zero(n_total_, n_total_);
   for (int m = 0; m < 3; ++m) topology_.block(m * n, m * n, n, n).setOnes();
@@ -57,7 +57,7 @@ ModularRnn::ModularRnn(int obs_dim, int act_dim, ModularRnnSettings settings)
   mask_ = topology_;
   // weights: N(0, 1.2^2 / n) within modules, N(0, 1 / n) between, I ~ N(0, 1 / n_in), b ~ U(-1, 1)
   std::vector<float> normal(static_cast<size_t>(n_total_) * n_total_);
-  rl::FillStandardNormal(rng, normal.data(), static_cast<long>(normal.size()));
+  copac::FillStandardNormal(rng, normal.data(), static_cast<long>(normal.size()));
   auto j = J();
   for (int r = 0; r < n_total_; ++r) {
     for (int c = 0; c < n_total_; ++c) {
@@ -69,7 +69,7 @@ ModularRnn::ModularRnn(int obs_dim, int act_dim, ModularRnnSettings settings)
   input_mask_ = nn::Matrix::Zero(n_total_, obs_dim_);
   input_mask_.middleRows(ModuleBegin(settings_.input_module), n).setOnes();
   std::vector<float> in_normal(static_cast<size_t>(n_total_) * obs_dim_);
-  rl::FillStandardNormal(rng, in_normal.data(), static_cast<long>(in_normal.size()));
+  copac::FillStandardNormal(rng, in_normal.data(), static_cast<long>(in_normal.size()));
   auto input = I();
   for (int r = 0; r < n_total_; ++r) {
     for (int c = 0; c < obs_dim_; ++c) {
@@ -77,7 +77,7 @@ ModularRnn::ModularRnn(int obs_dim, int act_dim, ModularRnnSettings settings)
     }
   }
   auto bias_vec = b();
-  for (int r = 0; r < n_total_; ++r) bias_vec[r] = 2.0f * rl::UniformFloat(rng) - 1.0f;
+  for (int r = 0; r < n_total_; ++r) bias_vec[r] = 2.0f * copac::UniformFloat(rng) - 1.0f;
   x0_ = Eigen::VectorXf::Zero(n_total_);
   unit_mask_ = Eigen::VectorXf::Ones(n_total_);
   std::mt19937_64 head_rng(rng());

@@ -7,7 +7,7 @@
 #include "copac/minibatch_fit.h"
 #include "nn/adam.h"
 #include "nn/mlp.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac {
 
@@ -53,7 +53,7 @@ class BrainModel {
   std::vector<double> low_, high_;
   BrainModelSettings settings_;
   nn::Mlp net_;
-  rl::Rng rng_;
+  copac::Rng rng_;
   std::vector<float> inputs_, targets_;  // row-major, one transition per row
   nn::MlpWorkspace ws_, predict_ws_;
   nn::Matrix batch_in_, batch_target_, grad_, one_;

@@ -44,7 +44,7 @@ double CemSearch::Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp&
   const nn::Vector& v = objective_.value();
   auto key = [&](int i) { return std::isnan(v[i]) ? -INFINITY : v[i]; };  // NaN never wins
   for (int it = 0; it < settings_.iterations; ++it) {
-    rl::FillStandardNormal(rng_, noise_.data(), noise_.size());
+    copac::FillStandardNormal(rng_, noise_.data(), noise_.size());
     samples_ = (noise_.array().rowwise() * std_.array()).rowwise() + mean_.array();
     samples_.row(0) = mean_;  // the current mean always competes
     samples_ = samples_.cwiseMax(-amp).cwiseMin(amp);

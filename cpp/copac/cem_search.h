@@ -5,7 +5,7 @@
 
 #include "copac/stim_objective.h"
 #include "copac/stim_search.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac {
 
@@ -32,7 +32,7 @@ class CemSearch : public StimSearch {
   double amplitude_;
   CemSearchSettings settings_;
   StimObjective objective_;
-  rl::Rng rng_;
+  copac::Rng rng_;
   nn::Matrix samples_, noise_;
   nn::RowVector mean_, std_;
   std::vector<int> order_;

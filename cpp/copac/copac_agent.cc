@@ -55,7 +55,7 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
 
 void CopacAgent::Act(const double* obs, bool training, double* stim) {
   if (training && settings_.random_collection) {
-    for (int k = 0; k < stim_dim_; ++k) stim[k] = amplitude_ * (2.0 * rl::UniformFloat(rng_) - 1.0);
+    for (int k = 0; k < stim_dim_; ++k) stim[k] = amplitude_ * (2.0 * copac::UniformFloat(rng_) - 1.0);
     return;
   }
   search_->Argmax(obs, model_.net(), q_[0], q_[1], stim);

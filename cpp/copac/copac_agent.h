@@ -13,7 +13,7 @@
 #include "copac/q_calibration.h"
 #include "copac/stim_search.h"
 #include "copac/stimulation_policy.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac {
 
@@ -73,7 +73,7 @@ class CopacAgent : public StimulationPolicy {
   int stim_dim_;
   double amplitude_;
   CopacSettings settings_;
-  rl::Rng rng_;
+  copac::Rng rng_;
   BrainModel model_;
   nn::Mlp q_[2];
   std::unique_ptr<StimSearch> search_, target_search_;

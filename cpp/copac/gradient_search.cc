@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac {
 
@@ -27,10 +27,10 @@ GradientSearch::GradientSearch(int obs_dim, int stim_dim, double amplitude, Grad
   if (!(amplitude > 0)) throw std::invalid_argument("GradientSearch needs amplitude > 0");
   // point 0 is no stimulation; the others are fixed uniform points, the same for every decision
   screen_points_ = nn::Matrix::Zero(settings_.screen, stim_dim);
-  rl::Rng rng(settings_.seed);
+  copac::Rng rng(settings_.seed);
   for (int i = 1; i < settings_.screen; ++i) {
     for (int k = 0; k < stim_dim; ++k) {
-      screen_points_(i, k) = static_cast<float>(amplitude * (2.0 * rl::UniformFloat(rng) - 1.0));
+      screen_points_(i, k) = static_cast<float>(amplitude * (2.0 * copac::UniformFloat(rng) - 1.0));
     }
   }
   c_.resize(settings_.starts, stim_dim);

@@ -87,10 +87,10 @@ void MbpoModel::Add(const double* obs, const double* action, double reward, cons
   if (size_ < capacity_) ++size_;
 }
 
-void MbpoModel::SampleStartStates(int rows, rl::Rng& rng, Eigen::Ref<nn::Matrix> obs) const {
+void MbpoModel::SampleStartStates(int rows, copac::Rng& rng, Eigen::Ref<nn::Matrix> obs) const {
   if (size_ == 0) throw std::logic_error("MbpoModel::SampleStartStates with no stored transitions");
   for (int i = 0; i < rows; ++i) {
-    const long k = static_cast<long>(rl::UniformIndex(rng, static_cast<uint64_t>(size_)));
+    const long k = static_cast<long>(copac::UniformIndex(rng, static_cast<uint64_t>(size_)));
     obs.row(i) = inputs_.row(k).head(obs_dim_);
   }
 }
@@ -141,7 +141,7 @@ ModelFitStats MbpoModel::Fit() {
   // a fresh split: Fisher-Yates over [0, n)
   for (long i = 0; i < n; ++i) perm_[i] = i;
   for (long i = n - 1; i > 0; --i) {
-    const long j = static_cast<long>(rl::UniformIndex(rng_, static_cast<uint64_t>(i + 1)));
+    const long j = static_cast<long>(copac::UniformIndex(rng_, static_cast<uint64_t>(i + 1)));
     std::swap(perm_[i], perm_[j]);
   }
   UpdateNormalisation();
@@ -153,7 +153,7 @@ ModelFitStats MbpoModel::Fit() {
   while (epoch < settings_.max_epochs && epochs_since_improvement < settings_.patience) {
     for (int e = 0; e < m; ++e) {
       for (long i = 0; i < n_train; ++i) {
-        boot_[e][i] = perm_[n_val + static_cast<long>(rl::UniformIndex(rng_, static_cast<uint64_t>(n_train)))];
+        boot_[e][i] = perm_[n_val + static_cast<long>(copac::UniformIndex(rng_, static_cast<uint64_t>(n_train)))];
       }
     }
     double loss_sum = 0.0;

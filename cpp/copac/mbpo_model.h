@@ -18,7 +18,7 @@
 
 #include "nn/adam.h"
 #include "nn/gaussian_ensemble.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac {
 
@@ -58,7 +58,7 @@ class MbpoModel {
 
   // Writes `rows` observations drawn uniformly from the stored transitions' start states into
   // the first rows of obs (rows x obs_dim at least).
-  void SampleStartStates(int rows, rl::Rng& rng, Eigen::Ref<nn::Matrix> obs) const;
+  void SampleStartStates(int rows, copac::Rng& rng, Eigen::Ref<nn::Matrix> obs) const;
 
   int obs_dim() const { return obs_dim_; }
   int act_dim() const { return act_dim_; }
@@ -86,7 +86,7 @@ class MbpoModel {
   nn::Matrix targets_;  // capacity x (obs + 1): [next_obs - obs, reward]
   nn::GaussianEnsemble ensemble_;
   nn::Adam adam_;
-  rl::Rng rng_;
+  copac::Rng rng_;
   long fits_ = 0;
   std::vector<int> elites_;
   std::vector<double> best_mse_, mse_;

@@ -132,19 +132,19 @@ void MbpoStimulationPolicy::Rollouts() {
   // a uniform elite per rollout: with i.i.d. start states only the counts matter, so the rows are
   // laid out grouped by member (the ensemble's batched layout) and each group gets its starts
   std::fill(counts_.begin(), counts_.end(), 0);
-  for (int i = 0; i < r; ++i) ++counts_[elites[rl::UniformIndex(rng_, elites.size())]];
+  for (int i = 0; i < r; ++i) ++counts_[elites[copac::UniformIndex(rng_, elites.size())]];
   offsets_[0] = 0;
   for (int e = 0; e < m; ++e) offsets_[e + 1] = offsets_[e] + counts_[e];
   model_.SampleStartStates(r, rng_, obs_);
   std::fill(alive_.begin(), alive_.end(), 1);
   const nn::GaussianEnsemble& ensemble = model_.ensemble();
   for (int h = 0; h < counters_.horizon; ++h) {
-    rl::FillStandardNormal(rng_, sample_.noise.data(), sample_.noise.size());
+    copac::FillStandardNormal(rng_, sample_.noise.data(), sample_.noise.size());
     sac_.actor().Sample(obs_, sample_);
     x_.leftCols(d) = obs_;
     x_.rightCols(stim_dim_) = sample_.action;
     ensemble.Forward(x_, offsets_, ws_);
-    rl::FillStandardNormal(rng_, eps_.data(), eps_.size());
+    copac::FillStandardNormal(rng_, eps_.data(), eps_.size());
     bool any_alive = false;
     for (int i = 0; i < r; ++i) {
       if (!alive_[i]) continue;

@@ -110,7 +110,7 @@ class MbpoStimulationPolicy : public StimulationPolicy {
   TerminationFn terminated_;
   MbpoModel model_;
   rl::Sac sac_;
-  rl::Rng rng_;  // rollouts: elites, start states, actor and model noise
+  copac::Rng rng_;  // rollouts: elites, start states, actor and model noise
   MbpoCounters counters_;
 
   // scratch, sized in the constructor

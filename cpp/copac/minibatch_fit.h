@@ -7,7 +7,7 @@
 #include <numeric>
 #include <vector>
 
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac {
 
@@ -25,13 +25,13 @@ struct FitSchedule {
 
 // step(rows, count) trains on the `count` examples rows[0..count) and returns their loss.
 template <class Step>
-FitReport FitMinibatches(long examples, const FitSchedule& schedule, rl::Rng& rng, Step&& step) {
+FitReport FitMinibatches(long examples, const FitSchedule& schedule, copac::Rng& rng, Step&& step) {
   std::vector<long> order(examples);
   std::iota(order.begin(), order.end(), 0);
   std::vector<double> losses;
   FitReport report;
   for (int epoch = 0; epoch < schedule.max_epochs; ++epoch) {
-    for (long i = examples - 1; i > 0; --i) std::swap(order[i], order[rl::UniformIndex(rng, i + 1)]);
+    for (long i = examples - 1; i > 0; --i) std::swap(order[i], order[copac::UniformIndex(rng, i + 1)]);
     double total = 0.0;
     long batches = 0;
     for (long start = 0; start < examples; start += schedule.batch_size, ++batches) {

@@ -83,7 +83,7 @@ void PlanningOraclePolicy::Act(const double* obs, bool, double* stim) {
   nn::RowVector best_sequence = mean_;
   double best = -INFINITY;
   for (int it = 0; it < settings_.iterations; ++it) {
-    rl::FillStandardNormal(rng_, noise_.data(), noise_.size());
+    copac::FillStandardNormal(rng_, noise_.data(), noise_.size());
     samples_ = (noise_.array().rowwise() * std_.array()).rowwise() + mean_.array();
     samples_.row(0) = mean_;  // the warm-started plan always competes
     samples_ = samples_.cwiseMax(-amp).cwiseMin(amp);

@@ -14,7 +14,7 @@
 #include "copac/coprocessor.h"
 #include "copac/stimulation_policy.h"
 #include "nn/mlp.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac {
 
@@ -53,7 +53,7 @@ class PlanningOraclePolicy : public StimulationPolicy {
   double amplitude_;
   PlanningOracleSettings settings_;
   int stim_dim_;
-  rl::Rng rng_;
+  copac::Rng rng_;
   std::string snapshot_;
   nn::Matrix samples_, noise_;  // population x (horizon * stim_dim)
   nn::RowVector mean_, std_;

@@ -8,7 +8,7 @@
 
 #include "copac/brain_model.h"
 #include "nn/mlp.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac {
 
@@ -53,7 +53,7 @@ class QCalibration {
   QCalibrationSettings settings_;
   int obs_dim_, act_dim_;
   nn::Mlp target_[2];
-  rl::Rng rng_;
+  copac::Rng rng_;
   std::vector<float> inputs_, next_inputs_, rewards_, not_done_;  // row-major per transition
   nn::Matrix batch_in_, batch_next_, y_, grad_;
   nn::MlpWorkspace ws_[2], target_ws_[2];

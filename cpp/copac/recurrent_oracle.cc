@@ -72,7 +72,7 @@ void RecurrentOraclePolicy::Act(const double* obs, bool, double* stim) {
   float best = -INFINITY;
   for (int k = 0; k < d; ++k) stim[k] = 0.0;
   for (int it = 0; it < settings_.iterations; ++it) {
-    rl::FillStandardNormal(rng_, noise_.data(), noise_.size());
+    copac::FillStandardNormal(rng_, noise_.data(), noise_.size());
     samples_ = (noise_.array().rowwise() * std_.array()).rowwise() + mean_.array();
     samples_.row(0) = mean_;  // the current mean (zero stimulation at first) always competes
     samples_ = samples_.cwiseMax(-amp).cwiseMin(amp);

@@ -11,7 +11,7 @@
 #include "copac/coprocessor.h"
 #include "copac/stimulation_policy.h"
 #include "nn/mlp.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac {
 
@@ -47,7 +47,7 @@ class RecurrentOraclePolicy : public StimulationPolicy {
   nn::Mlp q1_, q2_;
   double amplitude_;
   RecurrentOracleSettings settings_;
-  rl::Rng rng_;
+  copac::Rng rng_;
   std::vector<double> state_;
   nn::Matrix samples_, noise_, critic_in_;
   nn::RowVector mean_, std_;

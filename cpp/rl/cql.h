@@ -20,7 +20,7 @@
 #include "nn/mlp.h"
 #include "rl/cql_loss.h"
 #include "rl/gaussian_policy.h"
-#include "rl/random.h"
+#include "base/random.h"
 #include "rl/replay_buffer.h"
 #include "rl/twin_worker.h"
 

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "nn/mlp.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac::rl {
 

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "rl/gaussian_policy.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac::rl {
 

@@ -4,7 +4,7 @@
 
 #include "nn/binary_io.h"
 #include "nn/types.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac::rl {
 

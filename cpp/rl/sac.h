@@ -10,7 +10,7 @@
 #include "nn/adam.h"
 #include "nn/mlp.h"
 #include "rl/gaussian_policy.h"
-#include "rl/random.h"
+#include "base/random.h"
 #include "rl/replay_buffer.h"
 #include "rl/twin_worker.h"
 

@@ -272,7 +272,7 @@ TEST(MbpoStimulationPolicy, DropsAndCountsNonFinitePredictions) {
   EXPECT_LT(lost, 200);              // the other elite's rollouts are stored
   EXPECT_EQ(policy.sac().buffer().size(), std::min<long>(s.sac.buffer_size, stored + 200 - lost));
   rl::Batch batch;
-  rl::Rng rng(0);
+  copac::Rng rng(0);
   policy.sac().buffer().Sample(20000, rng, batch);
   EXPECT_TRUE(batch.next_obs.allFinite());
   EXPECT_TRUE(batch.reward.allFinite());

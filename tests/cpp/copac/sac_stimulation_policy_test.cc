@@ -100,7 +100,7 @@ TEST(SacStimulationPolicy, LearnsFromTheStimulationTheBrainReceivedInUnitsOfTheB
   SacStimulationPolicy policy(3, 2, safety::EnvelopeSettings{}, Small(0));  // amplitude 5
   const double obs[3] = {1, 2, 3}, next[3] = {4, 5, 6}, applied[2] = {5.0, -2.5};
   policy.Observe(MakeTransition(obs, applied, -1.5, next, /*terminated=*/true, false));
-  rl::Rng rng(0);
+  copac::Rng rng(0);
   rl::Batch batch;
   policy.sac().buffer().Sample(1, rng, batch);
   EXPECT_FLOAT_EQ(batch.action(0, 0), 1.0f);
@@ -129,7 +129,7 @@ TEST(SacStimulationPolicy, StoresTheEnvelopesStimulationNotTheRequestedOne) {
   const CoprocessorStep step = mdp->Step(stim, next, action, applied);
   ASSERT_TRUE(step.envelope.changed);
   policy.Observe(Transition{obs.data(), applied.data(), action.data(), step.result.reward, next.data(), false, false});
-  rl::Rng rng(0);
+  copac::Rng rng(0);
   rl::Batch batch;
   policy.sac().buffer().Sample(1, rng, batch);
   for (int k = 0; k < 2; ++k) EXPECT_NEAR(batch.action(0, k), applied[k] / 5.0, 1e-6);

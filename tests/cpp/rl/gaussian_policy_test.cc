@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac::rl {
 namespace {
