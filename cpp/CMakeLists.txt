@@ -1,3 +1,24 @@
+# copac::safety: the stimulation envelope, on its own so that the deployable controller can use
+# it without the rest of the core.
+add_library(copac_safety STATIC safety/stim_envelope.cc)
+add_library(copac::safety ALIAS copac_safety)
+target_include_directories(copac_safety PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(copac_safety PRIVATE -Wall -Wextra)
+
+# copac::search: the pure, header-only part of the gradient stimulation search
+# (copac/screened_ascent.h), shared by copac::core and copac::controller.
+add_library(copac_search INTERFACE)
+add_library(copac::search ALIAS copac_search)
+target_include_directories(copac_search INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(copac_search INTERFACE Eigen3::Eigen)
+
+# copac::controller: the allocation-free decision step for a stimulator (cpp/controller).
+add_subdirectory(controller)
+
+if(COPAC_CONTROLLER_ONLY)
+  return()
+endif()
+
 # copac::core: everything that runs per step or per gradient update. No Python here.
 add_library(copac_core STATIC
   copac/brain_model.cc
@@ -40,7 +61,6 @@ add_library(copac_core STATIC
   rl/sac.cc
   rl/sac_trainer.cc
   rl/twin_worker.cc
-  safety/stim_envelope.cc
   sim/task.cc
   sim/mujoco_guard.cc
   sim/mujoco_task.cc
@@ -55,7 +75,7 @@ add_library(copac_core STATIC
 )
 add_library(copac::core ALIAS copac_core)
 target_include_directories(copac_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(copac_core PUBLIC Eigen3::Eigen mujoco::mujoco Threads::Threads)
+target_link_libraries(copac_core PUBLIC copac_safety copac_search Eigen3::Eigen mujoco::mujoco Threads::Threads)
 target_compile_options(copac_core PRIVATE -Wall -Wextra)
 # Eigen's matrix product takes its packing buffers (up to ~kc x 512 floats at our widths) from
 # the stack below this limit and from the heap above it; 2 MiB keeps every product at the

@@ -2,6 +2,7 @@
 // output, fitted to every real transition (world action scaled to [-1, 1] by the task's box).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "copac/minibatch_fit.h"
@@ -41,6 +42,11 @@ class BrainModel {
 
   // f-hat(obs, stim) in [-1, 1] units (act_dim), for one input. No allocation.
   void PredictUnit(const double* obs, const double* stim, double* unit_action);
+
+  // f-hat as a standalone MLP file (nn::Mlp::Save: checksummed, written atomically); the file
+  // copac::controller::Controller loads. The critics read f-hat's [-1, 1] units, so the action
+  // box is not needed to act and is not stored.
+  void Save(const std::string& path) const { net_.Save(path); }
 
   nn::Mlp& net() { return net_; }
   const nn::Mlp& net() const { return net_; }

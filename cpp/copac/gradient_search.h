@@ -2,12 +2,14 @@
 // for stim_dim > 3). A fixed set of screening points (c = 0 and quasi-random points over the box)
 // is evaluated as one batch; the best few become the starts, which then climb together as one
 // small batch, differentiating through the critics and f_hat. Each start has its own step length,
-// grown after an improving step and halved (with the step undone) after a worsening one.
+// grown after an improving step and halved (with the step undone) after a worsening one. The
+// algorithm itself lives in copac/screened_ascent.h, shared with the deployable controller.
 #pragma once
 
 #include <memory>
 #include <vector>
 
+#include "copac/screened_ascent.h"
 #include "copac/stim_objective.h"
 #include "copac/stim_search.h"
 
@@ -37,9 +39,7 @@ class GradientSearch : public StimSearch {
   GradientSearchSettings settings_;
   nn::Matrix screen_points_;
   StimObjective screen_, climb_;
-  nn::Matrix c_, accepted_c_, accepted_grad_;
-  nn::Vector accepted_value_, length_;
-  std::vector<int> order_;  // screening points by value
+  ScreenedAscentScratch scratch_;
 };
 
 }  // namespace copac

@@ -46,3 +46,21 @@ copac_add_test(sim_test
   sim/pendulum_test.cc
   sim/mujoco_task_test.cc
   sim/registry_test.cc)
+copac_add_test(controller_test
+  controller/controller_test.cc)
+# against the agent, with the packaged critics and f-hats
+target_link_libraries(controller_test PRIVATE copac::controller)
+target_compile_definitions(controller_test PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+# the controller's binaries link no MuJoCo, Python, BLAS or training code
+if(COPAC_BUILD_EXAMPLES)
+  add_test(NAME controller_link_line
+           COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DREADELF=${CMAKE_READELF}
+                   "-DBINARIES=$<TARGET_FILE:firmware_loop>;$<TARGET_FILE:controller_decisions>"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/controller/check_link.cmake)
+endif()
+# ... and the check itself can fail: a binary with the core (MuJoCo, OpenBLAS) must not pass it
+add_test(NAME controller_link_line_rejects_the_core
+         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DREADELF=${CMAKE_READELF}
+                 "-DBINARIES=$<TARGET_FILE:controller_test>"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/controller/check_link.cmake)
+set_tests_properties(controller_link_line_rejects_the_core PROPERTIES WILL_FAIL TRUE)

@@ -349,6 +349,9 @@ def run(args) -> dict:
             bar.set_postfix(eval=f"{mean:.1f}", train=f"{result['return']:.1f}")
             bar.update(1)
     policy.finish()
+    if hasattr(policy, "brain_model"):
+        # the fitted f-hat, the file the deployable controller loads (cpp/controller)
+        policy.brain_model.save(str(run_dir.path / "f_hat.mlp"))
     wall = time.perf_counter() - start
     deficit = healthy - injured
     summary = dict(task=args.task, method=args.method, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed,

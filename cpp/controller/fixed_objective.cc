@@ -1,0 +1,60 @@
+#include "controller/fixed_objective.h"
+
+#include <cmath>
+
+namespace copac::controller {
+
+void FixedObjective::Resize(const FixedMlp* f_hat, const FixedMlp* q1, const FixedMlp* q2, int obs_dim,
+                            int stim_dim, int rows) {
+  f_hat_ = f_hat;
+  q_[0] = q1;
+  q_[1] = q2;
+  obs_dim_ = obs_dim;
+  stim_dim_ = stim_dim;
+  act_dim_ = f_hat->output_size();
+  rows_ = rows;
+  model_pass_.Resize(*f_hat, rows);
+  for (int j = 0; j < 2; ++j) {
+    critic_pass_[j].Resize(*q_[j], rows);
+    grad_q_[j] = nn::Matrix::Zero(rows, 1);
+  }
+  grad_a_ = nn::Matrix::Zero(rows, act_dim_);
+  grad_c_ = nn::Matrix::Zero(rows, stim_dim);
+  value_ = nn::Vector::Zero(rows);
+}
+
+void FixedObjective::SetState(const double* obs) noexcept {
+  for (int k = 0; k < obs_dim_; ++k) {
+    const float o = static_cast<float>(obs[k]);
+    model_pass_.input().col(k).setConstant(o);
+    critic_pass_[0].input().col(k).setConstant(o);
+    critic_pass_[1].input().col(k).setConstant(o);
+  }
+}
+
+void FixedObjective::Evaluate(const nn::Matrix& c, bool gradient) noexcept {
+  model_pass_.input().rightCols(stim_dim_) = c;
+  const nn::Matrix& actions = model_pass_.Forward(*f_hat_);
+  critic_pass_[0].input().rightCols(act_dim_) = actions;
+  critic_pass_[1].input().rightCols(act_dim_) = actions;
+  const nn::Matrix& v1 = critic_pass_[0].Forward(*q_[0]);
+  const nn::Matrix& v2 = critic_pass_[1].Forward(*q_[1]);
+  for (int i = 0; i < rows_; ++i) value_[i] = std::fmin(v1(i, 0), v2(i, 0));
+  if (!gradient) return;
+  // d min(Q1, Q2) / d a goes through the smaller critic, then through f_hat to c
+  for (int i = 0; i < rows_; ++i) {
+    const bool first = v1(i, 0) <= v2(i, 0);
+    grad_q_[0](i, 0) = first ? 1.0f : 0.0f;
+    grad_q_[1](i, 0) = first ? 0.0f : 1.0f;
+  }
+  grad_a_ = critic_pass_[0].InputGradient(*q_[0], grad_q_[0]).rightCols(act_dim_);
+  grad_a_ += critic_pass_[1].InputGradient(*q_[1], grad_q_[1]).rightCols(act_dim_);
+  grad_c_ = model_pass_.InputGradient(*f_hat_, grad_a_).rightCols(stim_dim_);
+}
+
+size_t FixedObjective::bytes() const {
+  return model_pass_.bytes() + critic_pass_[0].bytes() + critic_pass_[1].bytes() +
+         sizeof(float) * (grad_q_[0].size() + grad_q_[1].size() + grad_a_.size() + grad_c_.size() + value_.size());
+}
+
+}  // namespace copac::controller

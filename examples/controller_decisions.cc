@@ -1,0 +1,59 @@
+// Prints the controller's decisions for a fixed set of observations, one line each:
+//   <index> <value> <stim_0> ... <stim_{d-1}>
+// The observations come from a 64-bit Mersenne Twister (std::mt19937_64 is fully specified, so
+// every platform draws the same numbers), uniform in [-scale, scale]. scripts/test_cross.sh runs
+// it natively and under qemu-aarch64 and compares the two outputs.
+//
+//   controller_decisions --models DIR --task ID --f-hat FILE [--stim-dim N] [--count N] [--scale S]
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "controller/controller.h"
+
+int main(int argc, char** argv) {
+  std::string models, task, f_hat;
+  int stim_dim = 2, count = 20;
+  double scale = 1.0;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string arg = argv[i];
+    if (arg == "--models") models = argv[i + 1];
+    else if (arg == "--task") task = argv[i + 1];
+    else if (arg == "--f-hat") f_hat = argv[i + 1];
+    else if (arg == "--stim-dim") stim_dim = std::atoi(argv[i + 1]);
+    else if (arg == "--count") count = std::atoi(argv[i + 1]);
+    else if (arg == "--scale") scale = std::atof(argv[i + 1]);
+    else {
+      std::fprintf(stderr, "controller_decisions: unknown option %s\n", arg.c_str());
+      return 2;
+    }
+  }
+  if (models.empty() || task.empty() || f_hat.empty() || count < 1) {
+    std::fprintf(stderr, "usage: controller_decisions --models DIR --task ID --f-hat FILE [--stim-dim N] "
+                         "[--count N] [--scale S]\n");
+    return 2;
+  }
+  copac::controller::ControllerSettings settings;
+  settings.stim_dim = stim_dim;
+  copac::controller::Controller controller;
+  std::string error;
+  const auto status = controller.Init(settings, copac::controller::WorldCriticFiles(models, task, f_hat), &error);
+  if (status != copac::controller::Status::kOk) {
+    std::fprintf(stderr, "controller_decisions: %s: %s\n", copac::controller::StatusName(status), error.c_str());
+    return 1;
+  }
+  std::mt19937_64 rng(12345);
+  std::vector<double> obs(controller.obs_dim()), stim(controller.stim_dim());
+  for (int n = 0; n < count; ++n) {
+    for (double& o : obs) o = scale * (2.0 * static_cast<double>(rng() >> 11) * 0x1.0p-53 - 1.0);
+    copac::controller::StepReport report;
+    controller.ResetEpisode();  // each decision on its own: no slew or budget carried over
+    if (controller.Step(obs.data(), stim.data(), &report) != copac::controller::Status::kOk) return 1;
+    std::printf("%d %.9g", n, report.value);
+    for (double s : stim) std::printf(" %.9g", s);
+    std::printf("\n");
+  }
+  return 0;
+}
