@@ -31,38 +31,59 @@ aarch64-linux-gnu-size "$CROSS/examples/firmware_loop" "$CROSS/examples/controll
 
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
+EMU=(qemu-aarch64 -L /usr/aarch64-linux-gnu "$CROSS/examples/controller_decisions")
 status=0
-# task, stim_dim, observation scale, decisions
-for case in "Pendulum-v1 2 1.0 40" "myoHandReachFixed-v0 2 0.5 8"; do
-  read -r task dim scale count <<<"$case"
-  args=(--models models --task "$task" --f-hat "models/f_hat/$task.mlp" --stim-dim "$dim" --scale "$scale"
+# task, observation scale, decisions
+for case in "Pendulum-v1 1.0 40" "myoHandReachFixed-v0 0.5 8"; do
+  read -r task scale count <<<"$case"
+  args=(--models models --task "$task" --f-hat "models/f_hat/$task.mlp" --stim-dim 2 --scale "$scale"
         --count "$count")
   "$NATIVE/examples/controller_decisions" "${args[@]}" >"$OUT/native.txt"
-  qemu-aarch64 -L /usr/aarch64-linux-gnu "$CROSS/examples/controller_decisions" "${args[@]}" >"$OUT/aarch64.txt"
-  # same lines; stimulation within 1e-3 absolute, value within 1e-4 relative (float rounding of
-  # different instruction sets: FMA contraction, vector widths, libm)
+  "${EMU[@]}" "${args[@]}" >"$OUT/aarch64.txt"
+  # each build's decisions under the other's numerics
+  "${EMU[@]}" "${args[@]}" --evaluate "$OUT/native.txt" >"$OUT/native_on_aarch64.txt"
+  "$NATIVE/examples/controller_decisions" "${args[@]}" --evaluate "$OUT/aarch64.txt" >"$OUT/aarch64_on_native.txt"
+  # Tolerances (relative to 1 + |J|): 1e-5 for the objective at fixed stimulations, 1e-4 for the
+  # searched values and for each build's decision under the other build (float rounding of
+  # different instruction sets: FMA contraction, vector widths, libm). Where the objective has a
+  # ridge (f-hat's tanh saturating) the two searches may stop at different points of it; those
+  # decisions are counted, and must be equally good under both builds' numerics.
   if ! awk -v task="$task" '
-      NR == FNR { line[FNR] = $0; n = FNR; next }
-      {
-        split(line[FNR], a, " ")
-        if (NF != length(a) || a[1] != $1) { print task ": line " FNR " differs in shape"; bad = 1; next }
-        dv = a[2] - $2; if (dv < 0) dv = -dv
-        scale = a[2] < 0 ? -a[2] : a[2]
-        if (dv > 1e-4 * (1 + scale)) { print task ": decision " $1 " value " a[2] " vs " $2; bad = 1 }
-        for (k = 3; k <= NF; ++k) {
-          ds = a[k] - $k; if (ds < 0) ds = -ds
-          if (ds > worst) worst = ds
-          if (ds > 1e-3) { print task ": decision " $1 " stim " a[k] " vs " $k; bad = 1 }
-        }
-        m = FNR
+      function abs(x) { return x < 0 ? -x : x }
+      function check(a, b, tol, what) {
+        if (abs(a - b) > tol * (1 + abs(a))) { printf "%s: %s: %.9g vs %.9g\n", task, what, a, b; bad = 1 }
+        if (abs(a - b) / (1 + abs(a)) > worst[what]) worst[what] = abs(a - b) / (1 + abs(a))
       }
+      FILENAME ~ /\/native.txt$/  { native[$1, $2] = $0; next }
+      FILENAME ~ /\/aarch64.txt$/ { emulated[$1, $2] = $0; next }
+      FILENAME ~ /native_on_aarch64/ { cross_n[$2] = $3; next }
+      FILENAME ~ /aarch64_on_native/ { cross_a[$2] = $3; next }
       END {
-        if (m != n || n == 0) { print task ": " n " native lines, " m " emulated"; bad = 1 }
-        printf "%s: %d decisions, native vs aarch64 largest stimulation difference %.3g\n", task, m, worst
+        for (i = 0; ("d", i) in native; ++i) {
+          if (!(("d", i) in emulated)) { print task ": decision " i " missing under emulation"; bad = 1; continue }
+          split(native["d", i], nd, " "); split(emulated["d", i], ed, " ")
+          split(native["p", i], np, " "); split(emulated["p", i], ep, " ")
+          for (k = 3; k <= length(np); ++k) check(np[k], ep[k], 1e-5, "objective at fixed stimulations")
+          check(nd[3], ed[3], 1e-4, "searched value")
+          check(ed[3], cross_n[i], 1e-4, "native decision under aarch64")
+          check(nd[3], cross_a[i], 1e-4, "aarch64 decision under native")
+          same = 1
+          for (k = 4; k <= length(nd); ++k) if (abs(nd[k] - ed[k]) > 1e-3) same = 0
+          equal += same
+        }
+        if (i == 0) { print task ": no decisions"; bad = 1 }
+        printf "%s: %d decisions, %d with the same stimulation (within 1e-3); largest relative differences:", task, i, equal
+        printf " fixed-stimulation objective %.2g, searched value %.2g, cross-evaluated %.2g / %.2g\n",
+               worst["objective at fixed stimulations"], worst["searched value"],
+               worst["native decision under aarch64"], worst["aarch64 decision under native"]
         exit bad
-      }' "$OUT/native.txt" "$OUT/aarch64.txt"; then
+      }' "$OUT/native.txt" "$OUT/aarch64.txt" "$OUT/native_on_aarch64.txt" "$OUT/aarch64_on_native.txt"; then
     status=1
   fi
 done
+echo "== aarch64 firmware loop under emulation (latencies are qemu's, not a Cortex-A's; allocations are real)"
+qemu-aarch64 -L /usr/aarch64-linux-gnu "$CROSS/examples/firmware_loop" --models models --task Pendulum-v1 \
+    --f-hat models/f_hat/Pendulum-v1.mlp --rates 130 --seconds 0.5 | tee "$OUT/loop.txt"
+grep -q " 0 allocations; 0 non-ok" "$OUT/loop.txt" || { echo "test_cross: the emulated loop allocated or failed"; status=1; }
 [ $status -eq 0 ] && echo "== aarch64 decisions equal the native ones within tolerance" || echo "== MISMATCH"
 exit $status
