@@ -96,9 +96,9 @@ Status Controller::Init(const ControllerSettings& settings, FixedMlp f_hat, Fixe
   q_[1] = std::move(q2);
   points_.resize(settings.search.screen, stim_dim_);
   FillScreenPoints(settings.search_seed, settings.envelope.amplitude, points_);
-  screen_.Resize(&f_hat_, &q_[0], &q_[1], obs_dim_, stim_dim_, settings.search.screen);
-  climb_.Resize(&f_hat_, &q_[0], &q_[1], obs_dim_, stim_dim_, settings.search.starts);
-  single_.Resize(&f_hat_, &q_[0], &q_[1], obs_dim_, stim_dim_, 1);
+  screen_.Resize(&f_hat_, &q_[0], &q_[1], obs_dim_, stim_dim_, settings.search.screen, false);
+  climb_.Resize(&f_hat_, &q_[0], &q_[1], obs_dim_, stim_dim_, settings.search.starts, true);
+  single_.Resize(&f_hat_, &q_[0], &q_[1], obs_dim_, stim_dim_, 1, false);
   single_c_.resize(1, stim_dim_);
   scratch_.Resize(settings.search, stim_dim_);
   raw_.assign(stim_dim_, 0.0);

@@ -29,17 +29,17 @@ void FixedMlp::Assign(FixedMlpShape shape, std::vector<float> parameters) {
   }
 }
 
-void FixedMlpPass::Resize(const FixedMlp& net, int rows) {
+void FixedMlpPass::Resize(const FixedMlp& net, int rows, bool gradient) {
   const int layers = net.num_layers();
   input_ = nn::Matrix::Zero(rows, net.input_size());
-  grad_input_ = nn::Matrix::Zero(rows, net.input_size());
+  grad_input_ = nn::Matrix::Zero(gradient ? rows : 0, net.input_size());
   z_.assign(layers, nn::Matrix());
   a_.assign(layers, nn::Matrix());
   delta_.assign(layers, nn::Matrix());
   for (int l = 0; l < layers; ++l) {
     const int width = net.shape().sizes[l + 1];
     a_[l] = nn::Matrix::Zero(rows, width);
-    delta_[l] = nn::Matrix::Zero(rows, width);
+    if (gradient) delta_[l] = nn::Matrix::Zero(rows, width);
     if (net.activation(l) == Act::kSilu) z_[l] = nn::Matrix::Zero(rows, width);
   }
 }
@@ -52,9 +52,8 @@ const nn::Matrix& FixedMlpPass::Forward(const FixedMlp& net) noexcept {
     // same-size products into sized matrices: no allocation (packing buffers on the stack,
     // EIGEN_STACK_ALLOCATION_LIMIT)
     if (in.rows() <= kRowwiseBatch) {
-      for (Eigen::Index r = 0; r < in.rows(); ++r) {
-        a.row(r).transpose().noalias() = net.weight(l) * in.row(r).transpose();
-      }
+      // one dot product per row and output (rows of the input and of W are both contiguous)
+      a.noalias() = in.lazyProduct(net.weight(l).transpose());
     } else {
       a.noalias() = in * net.weight(l).transpose();
     }
@@ -75,7 +74,8 @@ const nn::Matrix& FixedMlpPass::Forward(const FixedMlp& net) noexcept {
   return a_.back();
 }
 
-const nn::Matrix& FixedMlpPass::InputGradient(const FixedMlp& net, const nn::Matrix& grad_out) noexcept {
+const nn::Matrix& FixedMlpPass::InputGradient(const FixedMlp& net, const nn::Matrix& grad_out,
+                                              int first_input) noexcept {
   const int last = net.num_layers() - 1;
   delta_[last] = grad_out;
   for (int l = last; l >= 0; --l) {
@@ -90,7 +90,19 @@ const nn::Matrix& FixedMlpPass::InputGradient(const FixedMlp& net, const nn::Mat
         break;
       }
     }
-    nn::Matrix& next = l == 0 ? grad_input_ : delta_[l - 1];
+    if (l == 0) {
+      // only the inputs the caller reads (the stimulation or action columns)
+      const int cols = net.input_size() - first_input;
+      auto w = net.weight(0).rightCols(cols);
+      auto next = grad_input_.rightCols(cols);
+      if (delta.rows() <= kRowwiseBatch) {
+        for (Eigen::Index r = 0; r < delta.rows(); ++r) next.row(r).noalias() = delta.row(r) * w;
+      } else {
+        next.noalias() = delta * w;
+      }
+      break;
+    }
+    nn::Matrix& next = delta_[l - 1];
     if (delta.rows() <= kRowwiseBatch) {
       for (Eigen::Index r = 0; r < delta.rows(); ++r) next.row(r).noalias() = delta.row(r) * net.weight(l);
     } else {

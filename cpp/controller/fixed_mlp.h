@@ -50,14 +50,16 @@ class FixedMlp {
 // One batch's forward caches and backward scratch for one network.
 class FixedMlpPass {
  public:
-  // Sizes every buffer for `rows` inputs to `net` (the only allocation).
-  void Resize(const FixedMlp& net, int rows);
+  // Sizes every buffer for `rows` inputs to `net` (the only allocation); without `gradient`
+  // the backward buffers stay empty and InputGradient must not be called.
+  void Resize(const FixedMlp& net, int rows, bool gradient);
 
   // Fill input() (rows x input_size), then Forward; the output is rows x output_size.
   nn::Matrix& input() { return input_; }
   const nn::Matrix& Forward(const FixedMlp& net) noexcept;
-  // dL/dx (rows x input_size) for dL/dy = grad_out (rows x output_size) at the last Forward.
-  const nn::Matrix& InputGradient(const FixedMlp& net, const nn::Matrix& grad_out) noexcept;
+  // dL/dx (rows x input_size) for dL/dy = grad_out (rows x output_size) at the last Forward;
+  // only columns first_input.. are computed (the others keep stale values).
+  const nn::Matrix& InputGradient(const FixedMlp& net, const nn::Matrix& grad_out, int first_input = 0) noexcept;
 
   size_t bytes() const;
 

@@ -5,7 +5,7 @@
 namespace copac::controller {
 
 void FixedObjective::Resize(const FixedMlp* f_hat, const FixedMlp* q1, const FixedMlp* q2, int obs_dim,
-                            int stim_dim, int rows) {
+                            int stim_dim, int rows, bool gradient) {
   f_hat_ = f_hat;
   q_[0] = q1;
   q_[1] = q2;
@@ -13,9 +13,9 @@ void FixedObjective::Resize(const FixedMlp* f_hat, const FixedMlp* q1, const Fix
   stim_dim_ = stim_dim;
   act_dim_ = f_hat->output_size();
   rows_ = rows;
-  model_pass_.Resize(*f_hat, rows);
+  model_pass_.Resize(*f_hat, rows, gradient);
   for (int j = 0; j < 2; ++j) {
-    critic_pass_[j].Resize(*q_[j], rows);
+    critic_pass_[j].Resize(*q_[j], rows, gradient);
     grad_q_[j] = nn::Matrix::Zero(rows, 1);
   }
   grad_a_ = nn::Matrix::Zero(rows, act_dim_);
@@ -47,9 +47,16 @@ void FixedObjective::Evaluate(const nn::Matrix& c, bool gradient) noexcept {
     grad_q_[0](i, 0) = first ? 1.0f : 0.0f;
     grad_q_[1](i, 0) = first ? 0.0f : 1.0f;
   }
-  grad_a_ = critic_pass_[0].InputGradient(*q_[0], grad_q_[0]).rightCols(act_dim_);
-  grad_a_ += critic_pass_[1].InputGradient(*q_[1], grad_q_[1]).rightCols(act_dim_);
-  grad_c_ = model_pass_.InputGradient(*f_hat_, grad_a_).rightCols(stim_dim_);
+  // a critic no row takes the minimum from contributes exactly zero: skip its backward pass
+  bool used[2] = {false, false};
+  for (int i = 0; i < rows_; ++i) {
+    used[0] |= grad_q_[0](i, 0) != 0.0f;
+    used[1] |= grad_q_[1](i, 0) != 0.0f;
+  }
+  if (used[0]) grad_a_ = critic_pass_[0].InputGradient(*q_[0], grad_q_[0], obs_dim_).rightCols(act_dim_);
+  else grad_a_.setZero();
+  if (used[1]) grad_a_ += critic_pass_[1].InputGradient(*q_[1], grad_q_[1], obs_dim_).rightCols(act_dim_);
+  grad_c_ = model_pass_.InputGradient(*f_hat_, grad_a_, obs_dim_).rightCols(stim_dim_);
 }
 
 size_t FixedObjective::bytes() const {

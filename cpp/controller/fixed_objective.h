@@ -12,8 +12,10 @@ namespace copac::controller {
 class FixedObjective {
  public:
   FixedObjective() = default;
-  // Binds the networks (which must outlive this and fit each other) and sizes for `rows` candidates.
-  void Resize(const FixedMlp* f_hat, const FixedMlp* q1, const FixedMlp* q2, int obs_dim, int stim_dim, int rows);
+  // Binds the networks (which must outlive this and fit each other) and sizes for `rows`
+  // candidates; without `gradient`, Evaluate must be called with gradient = false.
+  void Resize(const FixedMlp* f_hat, const FixedMlp* q1, const FixedMlp* q2, int obs_dim, int stim_dim, int rows,
+              bool gradient);
 
   void SetState(const double* obs) noexcept;
   // value()(i) = J(c.row(i)); with `gradient`, gradient().row(i) = dJ/dc there.

@@ -181,7 +181,7 @@ void ExpectSameObjective(const std::string& task, double scale) {
   StimObjective reference(obs_dim, 2, rows);
   FixedMlp nets[3] = {ToFixed(f_hat), ToFixed(q1), ToFixed(q2)};
   FixedObjective objective;
-  objective.Resize(&nets[0], &nets[1], &nets[2], obs_dim, 2, rows);
+  objective.Resize(&nets[0], &nets[1], &nets[2], obs_dim, 2, rows, true);
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<float> u(-5.0f, 5.0f);
   nn::Matrix c(rows, 2);
