@@ -4,13 +4,16 @@
 // heap allocations the decisions made and the controller's static memory footprint.
 //
 //   firmware_loop --models models --task Pendulum-v1 --f-hat f_hat.mlp [--stim-dim 2]
-//                 [--rates 130,1000] [--seconds 2] [--stream obs.csv]
+//                 [--rates 130,1000] [--seconds 2] [--stream obs.csv] [--realtime 1]
 //
 // The stream is a CSV of observations (one per line, obs_dim numbers), replayed in a loop; without
 // one, the loop simulates a sensor: for Pendulum-v1 the pendulum itself (Gym's equations, a weak
 // periodic torque keeping it swinging), for other tasks smooth quasi-periodic signals per
 // observation component. Latency is the Step call only; a deadline miss is a decision that ended
-// after the end of its period.
+// after the end of its period. --realtime 1 does what firmware on a Linux-class core does: locks
+// its memory (mlockall) and runs under SCHED_FIFO, so other processes do not delay its wake-ups.
+#include <sched.h>
+#include <sys/mman.h>
 #include <time.h>
 
 #include <algorithm>
@@ -184,7 +187,7 @@ void Report(double hz, RunResult& r) {
 
 int Usage(const char* message) {
   std::fprintf(stderr, "firmware_loop: %s\nusage: firmware_loop --models DIR --task ID --f-hat FILE "
-                       "[--stim-dim N] [--rates HZ,HZ] [--seconds S] [--stream CSV]\n"
+                       "[--stim-dim N] [--rates HZ,HZ] [--seconds S] [--stream CSV] [--realtime 1]\n"
                        "       [--screen N] [--starts N] [--iterations N]  (the search; defaults are the agent's)\n", message);
   return 2;
 }
@@ -195,6 +198,7 @@ int main(int argc, char** argv) {
   std::string models, task, f_hat, stream, rates = "130,1000";
   int stim_dim = 2;
   double seconds = 2.0;
+  bool realtime = false;
   ControllerSettings settings;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -207,6 +211,7 @@ int main(int argc, char** argv) {
     else if (arg == "--rates") rates = value;
     else if (arg == "--stim-dim") stim_dim = std::atoi(value);
     else if (arg == "--seconds") seconds = std::atof(value);
+    else if (arg == "--realtime") realtime = std::atoi(value) != 0;
     else if (arg == "--screen") settings.search.screen = std::atoi(value);
     else if (arg == "--starts") settings.search.starts = std::atoi(value);
     else if (arg == "--iterations") settings.search.iterations = std::atoi(value);
@@ -237,6 +242,14 @@ int main(int argc, char** argv) {
   std::printf("  static footprint: %zu bytes of parameters + %zu bytes of buffers = %zu bytes\n",
               controller.parameter_bytes(), controller.buffer_bytes(),
               controller.parameter_bytes() + controller.buffer_bytes());
+  if (realtime) {
+    sched_param priority{};
+    priority.sched_priority = 80;
+    const bool locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+    const bool fifo = sched_setscheduler(0, SCHED_FIFO, &priority) == 0;
+    std::printf("  realtime: memory %s, SCHED_FIFO %s\n", locked ? "locked" : "NOT locked (mlockall failed)",
+                fifo ? "priority 80" : "NOT set (needs CAP_SYS_NICE)");
+  }
   std::stringstream list(rates);
   std::string item;
   while (std::getline(list, item, ',')) {
