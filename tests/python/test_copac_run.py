@@ -35,6 +35,9 @@ def test_runner_writes_config_progress_and_summary(tmp_path, method):
     assert summary["wall_s"] > 0 and summary["envelope_events"] == 0
     if method in ("copac", "copac-no-qupdate"):  # the argmax collects near-healthy returns from episode 2 on
         assert summary["train_returns"][-1] > summary["injured_return"]
+    if method.startswith("copac"):  # the fitted f-hat, for the deployable controller (cpp/controller)
+        f_hat = copac_cpp.Mlp.load(str(out / "f_hat.mlp"))
+        assert f_hat.sizes == [3 + 2, 64, 32, 8, 1]
 
 
 def test_runner_is_deterministic_under_a_seed(tmp_path):
