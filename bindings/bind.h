@@ -34,5 +34,6 @@ void BindAgent(pybind11::module_& m);
 void BindOracle(pybind11::module_& m);
 void BindMbpo(pybind11::module_& m);
 void BindCql(pybind11::module_& m);
+void BindRender(pybind11::module_& m);
 
 }  // namespace copac::bindings

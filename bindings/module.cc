@@ -16,4 +16,5 @@ PYBIND11_MODULE(_core, m) {
   copac::bindings::BindOracle(m);
   copac::bindings::BindMbpo(m);
   copac::bindings::BindCql(m);
+  copac::bindings::BindRender(m);
 }

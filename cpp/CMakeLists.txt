@@ -68,3 +68,15 @@ endif()
 if(COPAC_NATIVE)
   target_compile_options(copac_core PUBLIC -march=native)
 endif()
+
+# copac::render: offscreen frames of the MuJoCo tasks. Apart from the core so that nothing on the
+# per-step path needs GL; libEGL is opened at run time (only its headers are needed to build).
+find_path(COPAC_EGL_INCLUDE_DIR EGL/egl.h REQUIRED DOC "EGL headers (Debian: libegl-dev)")
+add_library(copac_render STATIC
+  render/egl_context.cc
+  render/mujoco_renderer.cc
+)
+add_library(copac::render ALIAS copac_render)
+target_include_directories(copac_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${COPAC_EGL_INCLUDE_DIR})
+target_link_libraries(copac_render PUBLIC mujoco::mujoco ${CMAKE_DL_LIBS})
+target_compile_options(copac_render PRIVATE -Wall -Wextra)

@@ -179,10 +179,12 @@ def make_coprocessor_mdp(task_id: str, brain: str = "mlp", lesion: float = 0.0, 
 class CoprocessorEnv(SteppedEnv):
     """An M-bar or M-hat as a Gymnasium env: actions are stimulations in the envelope's box."""
 
-    def __init__(self, mdp, task_id: str, amplitude: float):
+    def __init__(self, mdp, task_id: str, amplitude: float, render_mode: str | None = None):
         self.mdp = mdp
         action_space = spaces.Box(-amplitude, amplitude, shape=(mdp.stim_dim,), dtype=np.float32)
-        super().__init__(mdp, task_observation_space(make_task(task_id)), action_space)
+        # frames are drawn from the world the MDP steps (its task), never from a copy
+        super().__init__(mdp, task_observation_space(make_task(task_id)), action_space,
+                         render_mode=render_mode, task=mdp.task if render_mode else None, task_id=task_id)
 
     def brain_state(self) -> dict:
         return self.mdp.brain_state()
@@ -205,15 +207,16 @@ class CoprocessorEnv(SteppedEnv):
 
 def coprocessor_env(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_dim: int = 2, seed: int = 0,
                     electrodes="icml", envelope=None, *, injury_seed: int | None = None,
-                    stim_seed: int | None = None) -> CoprocessorEnv:
-    """M-bar as a ``gymnasium.Env`` over stimulations in [-5, 5]^stim_dim (see make_coprocessor_mdp)."""
+                    stim_seed: int | None = None, render_mode: str | None = None) -> CoprocessorEnv:
+    """M-bar as a ``gymnasium.Env`` over stimulations in [-5, 5]^stim_dim (see make_coprocessor_mdp);
+    ``render_mode`` "rgb_array" or "human" draws the world (see copac_cpp.rendering)."""
     envelope = envelope or _core.EnvelopeSettings()
     mdp = make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, envelope,
                                injury_seed=injury_seed, stim_seed=stim_seed)
-    return CoprocessorEnv(mdp, task_id, envelope.amplitude)
+    return CoprocessorEnv(mdp, task_id, envelope.amplitude, render_mode=render_mode)
 
 
-def model_env(task_id: str, brain_model: _core.Mlp, envelope=None) -> CoprocessorEnv:
+def model_env(task_id: str, brain_model: _core.Mlp, envelope=None, render_mode: str | None = None) -> CoprocessorEnv:
     """M-hat as a ``gymnasium.Env``: the task stepped with f-hat(obs, stimulation) rescaled to its box."""
     envelope = envelope or _core.EnvelopeSettings()
     task = make_task(task_id)
@@ -221,4 +224,4 @@ def model_env(task_id: str, brain_model: _core.Mlp, envelope=None) -> Coprocesso
         mdp = _core.ModelMdp.for_python_task(task, brain_model, envelope)
     else:
         mdp = _core.ModelMdp(task_id, str(assets.model_root()), brain_model, envelope)
-    return CoprocessorEnv(mdp, task_id, envelope.amplitude)
+    return CoprocessorEnv(mdp, task_id, envelope.amplitude, render_mode=render_mode)

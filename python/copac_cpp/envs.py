@@ -6,6 +6,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from . import rendering
 from .tasks import make_task, task_ids
 
 
@@ -18,9 +19,21 @@ class SteppedEnv(gymnasium.Env):
     unseeded resets continue the same random stream, as in Gymnasium's own envs.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": list(rendering.RENDER_MODES), "render_fps": 50}
 
-    def __init__(self, stepped, observation_space: spaces.Box, action_space: spaces.Box):
+    def __init__(self, stepped, observation_space: spaces.Box, action_space: spaces.Box,
+                 render_mode: str | None = None, task=None, task_id: str | None = None):
+        """``render_mode`` (None, "rgb_array" or "human") draws ``task`` (of id ``task_id``), the
+        world that ``stepped`` steps; see copac_cpp.rendering."""
+        rendering.check_render_mode(render_mode)
+        self.render_mode = render_mode
+        self._frames = self._window = None
+        if render_mode is not None:
+            self.metadata = {**self.metadata, "render_fps": rendering.render_fps(task)}
+            self._frames = rendering.frame_source(task, task_id)
+            if render_mode == "human":
+                self._window = rendering.HumanWindow(f"copac {task_id}", self.metadata["render_fps"])
+            stepped = rendering.RenderingStepped(stepped, self.render if render_mode == "human" else None)
         self._stepped = stepped
         self.observation_space, self.action_space = observation_space, action_space
         self._obs_dtype = observation_space.dtype
@@ -34,6 +47,25 @@ class SteppedEnv(gymnasium.Env):
         obs, reward, terminated, truncated, info = self._stepped.step(np.asarray(action, dtype=np.float64))
         return obs.astype(self._obs_dtype), float(reward), bool(terminated), bool(truncated), info
 
+    def render(self):
+        """rgb_array: the current frame, uint8 (height, width, 3); human: shows it. Without a
+        render mode: None, with Gymnasium's warning."""
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' "
+                                  "or 'human' when making the env")
+            return None
+        frame = self._frames(self._stepped.last_world_action)
+        if self._window is not None:
+            self._window.show(frame)
+            return None
+        return frame
+
+    def close(self):
+        for part in (self._frames, self._window):
+            if part is not None:
+                part.close()
+        super().close()
+
 
 def task_observation_space(task) -> spaces.Box:
     dtype = np.float32 if task.obs_float32 else np.float64
@@ -44,12 +76,11 @@ class TaskEnv(SteppedEnv):
     """One copac task (C++ or Gymnasium-backed) as a Gymnasium env."""
 
     def __init__(self, task_id: str, render_mode: str | None = None):
-        if render_mode is not None:
-            raise ValueError(f"copac tasks do not render (render_mode={render_mode!r})")
         self.task = make_task(task_id)
         action_space = spaces.Box(np.asarray(self.task.act_low, dtype=np.float32),
                                   np.asarray(self.task.act_high, dtype=np.float32), dtype=np.float32)
-        super().__init__(self.task, task_observation_space(self.task), action_space)
+        super().__init__(self.task, task_observation_space(self.task), action_space,
+                         render_mode=render_mode, task=self.task, task_id=task_id)
 
 
 def register_envs() -> None:

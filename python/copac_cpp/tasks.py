@@ -50,6 +50,15 @@ class GymnasiumTask:
         self._env.unwrapped.world.gravity = (0.0, self._env.unwrapped.gravity * gravity_scale)
         self.perturbation = dict(gravity_scale=float(gravity_scale), obs_scale=float(obs_scale))
 
+    def render_rgb(self) -> np.ndarray:
+        """The current frame from Gymnasium's own renderer (pygame, offscreen), uint8 (H, W, 3)."""
+        env = self._env.unwrapped
+        env.render_mode = "rgb_array"  # the env was made without one, so that steps never draw
+        return env.render()
+
+    def close_render(self) -> None:
+        self._env.unwrapped.close()
+
     def reset(self, seed: int) -> np.ndarray:
         obs, _ = self._env.reset(seed=int(seed) % (2**32))
         self.elapsed_steps = 0
