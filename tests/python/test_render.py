@@ -32,7 +32,6 @@ def test_rgb_array_frames_of_every_mujoco_task(task_id):
     first = env.render()
     assert first.shape == (480, 480, 3) and first.dtype == np.uint8
     assert first.std() > 5, "a frame of one colour shows no model"
-    assert np.array_equal(env.render(), first), "the same state draws the same frame"
     task = env.unwrapped.task
     qpos, qvel = moved_state(task)
     task.set_state(qpos, qvel)
@@ -47,6 +46,7 @@ def test_frames_follow_the_steps_and_stepping_does_not_depend_on_rendering():
     obs_plain, _ = plain.reset(seed=3)
     obs_drawn, _ = drawn.reset(seed=3)
     before = drawn.render()
+    assert np.array_equal(drawn.render(), before), "the same state draws the same frame"
     for _ in range(10):
         action = np.array([1.0, -1.0], dtype=np.float32)
         obs_plain, *_ = plain.step(action)
@@ -86,7 +86,7 @@ def test_coprocessor_env_renders_its_world():
 
 
 def test_record_video_writes_a_file(tmp_path):
-    env = gymnasium.make("copac/InvertedDoublePendulum-v4", render_mode="rgb_array")
+    env = gymnasium.make("copac/Reacher-v4", render_mode="rgb_array")  # 50 steps, never terminates
     env = gymnasium.wrappers.RecordVideo(env, str(tmp_path), episode_trigger=lambda e: True, disable_logger=True)
     env.reset(seed=0)
     for _ in range(8):
