@@ -5,7 +5,9 @@
 Pendulum-v1, the packaged healthy MLP brain with half of its layer-2 weights lesioned, two
 stimulation channels. Both methods run 25 online episodes (evaluated over 10 episodes after
 each); the demo prints the evaluation returns per episode with the healthy and injured lines,
-and saves them as DIR/evaluation.png.
+and saves them as DIR/evaluation.png. It also records DIR/copac/replay.mp4 (GIF without ffmpeg;
+``--no-video`` skips it): one evaluation episode of CopAC's final policy next to the healthy and
+the injured brain, with the returns and the stimulation (see copac_cpp.experiments.video).
 """
 
 from __future__ import annotations
@@ -13,7 +15,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from copac_cpp.experiments import run
+from copac_cpp import _core
+from copac_cpp.experiments import run, video
 
 METHODS = ("copac", "copac-random")
 
@@ -44,14 +47,25 @@ def main(argv=None) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--episodes", type=int, default=25)
     parser.add_argument("--out", default="runs/demo")
+    parser.add_argument("--no-video", action="store_true", help="do not record DIR/copac/replay.mp4")
     args = parser.parse_args(argv)
     out = Path(args.out)
-    summaries = {}
+    summaries, replay = {}, {}
     for method in METHODS:
-        summaries[method] = run.run(run.parse_args([
+        run_args = run.parse_args([
             "--task", "Pendulum-v1", "--method", method, "--lesion", "0.5", "--stim-dim", "2",
             "--episodes", str(args.episodes), "--eval-episodes", "10", "--seed", str(args.seed),
-            "--out", str(out / method)]))
+            "--out", str(out / method)])
+
+        def record(policy, placement, brain, envelope, run_args=run_args):
+            # the live policy of the last evaluation: no re-run needed
+            try:
+                replay.update(video.record(run_args, policy, placement, brain, envelope, Path(run_args.out) / "replay"))
+            except _core.RenderUnavailable as e:
+                replay["error"] = str(e)
+
+        hook = record if method == "copac" and not args.no_video else None
+        summaries[method] = run.run(run_args, on_last_evaluation=hook)
     first = summaries[METHODS[0]]
     print(f"Pendulum-v1, lesion 0.5, d = 2, seed {args.seed}: evaluation return (mean of 10 episodes)")
     print(f"{'episode':>7} " + " ".join(f"{m:>13}" for m in METHODS) + f" {'healthy':>9} {'injured':>9}")
@@ -65,6 +79,12 @@ def main(argv=None) -> None:
               f"mean training return {mean_train:.1f}, {s['wall_s']:.1f} s")
     plot(summaries, out / "evaluation.png")
     print(f"plot: {out / 'evaluation.png'}")
+    if "video" in replay:
+        r = replay["returns"]
+        print(f"video: {out / 'copac' / replay['video']} (episode seed {replay['episode_seed']}: healthy {r['healthy']:.1f}, "
+              f"injured {r['injured']:.1f}, CopAC {r['stimulated']:.1f})")
+    elif "error" in replay:
+        print(f"video: not recorded ({replay['error']})")
 
 
 if __name__ == "__main__":

@@ -17,6 +17,8 @@ the commit and the command that made it, and the report names the sweep commands
 from __future__ import annotations
 
 import argparse
+import json
+import shutil
 import statistics
 import sys
 from collections import Counter
@@ -149,6 +151,34 @@ def robustness_blocks(group: RobustnessGroup, out: Path, stamp: str) -> list[tup
     return blocks
 
 
+def replay_blocks(sweep_dir: Path, out: Path) -> list[tuple]:
+    """The replay videos (copac_cpp.experiments.video) found in the sweep's run directories,
+    copied beside the page, one block each."""
+    found = sorted(p for pattern in ("replay.mp4", "replay.gif") for p in (sweep_dir / "runs").rglob(pattern))
+    if not found:
+        return []
+    blocks = [("h2", "Replays"),
+              ("p", "One evaluation episode under the healthy brain, the injured brain and the injured brain with the "
+                    "run's learned stimulation (`python -m copac_cpp.experiments.video RUN_DIR`).")]
+    (out / "videos").mkdir(exist_ok=True)
+    for path in found:
+        run = path.parent.relative_to(sweep_dir / "runs")
+        target = out / "videos" / ("_".join(run.parts) + path.suffix)
+        shutil.copyfile(path, target)
+        caption = str(run)
+        info = path.parent / "replay.json"
+        if info.exists():
+            r = json.loads(info.read_text())
+            returns = r.get("returns", {})
+            caption += (f": episode seed {r.get('episode_seed')}, returns healthy {returns.get('healthy', float('nan')):.1f}, "
+                        f"injured {returns.get('injured', float('nan')):.1f}, "
+                        f"stimulated {returns.get('stimulated', float('nan')):.1f}")
+            if r.get("rerun_matches_summary") is False:
+                caption += " (the re-run differed from the run's summary)"
+        blocks.append(("video", f"videos/{target.name}", caption))
+    return blocks
+
+
 def build_report(sweep_dir: str | Path, out: str | Path, command: str | None = None) -> Path:
     """Writes the report of `sweep_dir` into `out`; returns the path of index.html."""
     sweep_dir, out = Path(sweep_dir), Path(out)
@@ -176,6 +206,7 @@ def build_report(sweep_dir: str | Path, out: str | Path, command: str | None = N
         blocks += study_blocks(study, out, stamp)
     for group in robustness_groups(studies):
         blocks += robustness_blocks(group, out, stamp)
+    blocks += replay_blocks(sweep_dir, out)
     (out / "report.md").write_text(markdown(blocks))
     index = out / "index.html"
     index.write_text(page(f"CopAC study: {sweep_dir.name}", blocks))

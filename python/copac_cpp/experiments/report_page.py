@@ -1,7 +1,8 @@
 """A report as a list of blocks, written out as Markdown and as one offline HTML page.
 
-Blocks: ("h1"|"h2"|"h3", text), ("p", text), ("code", text), ("img", file name, alt text) and
-("table", header, rows, caption). The HTML page loads nothing from the network; a small script
+Blocks: ("h1"|"h2"|"h3", text), ("p", text), ("code", text), ("img", file name, alt text),
+("video", file name, caption: an MP4 as a <video> player, a GIF as an image) and ("table",
+header, rows, caption). The HTML page loads nothing from the network; a small script
 writes into #image-check, after the page has loaded, whether every image decoded (the report test
 reads it back from a headless browser).
 """
@@ -47,6 +48,9 @@ def markdown(blocks: list[tuple]) -> str:
             out.append("```\n" + block[1] + "\n```")
         elif kind == "img":
             out.append(f"![{block[2]}]({block[1]})")
+        elif kind == "video":
+            # Markdown has no video element: a GIF shows inline, an MP4 is a link
+            out.append(f"![{block[2]}]({block[1]})" if block[1].endswith(".gif") else f"[video: {block[2]}]({block[1]})")
         elif kind == "table":
             _, header, rows, caption = block
             lines = ["| " + " | ".join(_md_cell(h) for h in header) + " |", "|" + "---|" * len(header)]
@@ -70,8 +74,11 @@ def page(title: str, blocks: list[tuple]) -> str:
             body.append(f"<p>{e(block[1])}</p>")
         elif kind == "code":
             body.append(f"<pre>{e(block[1])}</pre>")
-        elif kind == "img":
+        elif kind == "img" or (kind == "video" and block[1].endswith(".gif")):
             body.append(f'<div><img src="{e(block[1])}" alt="{e(block[2])}"></div>')
+        elif kind == "video":
+            body.append(f'<div><video controls preload="metadata" src="{e(block[1])}" style="max-width: 100%"></video>'
+                        f'<div class="caption">{e(block[2])}</div></div>')
         elif kind == "table":
             _, header, rows, caption = block
             head = "".join(f"<th>{e(str(h))}</th>" for h in header)

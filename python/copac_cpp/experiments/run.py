@@ -306,8 +306,12 @@ def reference_lines(args, brain: str, envelope, evaluate, placement=None) -> tup
     return lines[0], lines[1]
 
 
-def run(args) -> dict:
-    """The whole run; returns the summary (also written to DIR/summary.json)."""
+def run(args, on_last_evaluation=None) -> dict:
+    """The whole run; returns the summary (also written to DIR/summary.json).
+
+    on_last_evaluation(policy, placement, brain, envelope), if given, is called after the last
+    evaluation and before the policy's final fit, with the policy that evaluation measured (the
+    replay video records its episodes there); its time is not counted in wall_s."""
     check_args(args)
     brain = default_brain(args)
     q1, q2 = world_critics(args)
@@ -348,8 +352,13 @@ def run(args) -> dict:
                              dropped_nonfinite=counters.get("dropped_nonfinite", 0)))
             bar.set_postfix(eval=f"{mean:.1f}", train=f"{result['return']:.1f}")
             bar.update(1)
+    hook_s = 0.0
+    if on_last_evaluation is not None:
+        hook_start = time.perf_counter()
+        on_last_evaluation(policy, placement, brain, envelope)
+        hook_s = time.perf_counter() - hook_start
     policy.finish()
-    wall = time.perf_counter() - start
+    wall = time.perf_counter() - start - hook_s
     deficit = healthy - injured
     summary = dict(task=args.task, method=args.method, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed,
                    **seeds(args), search=args.search, brain=brain, eval_episodes=n, perturbation=perturbation(args),
