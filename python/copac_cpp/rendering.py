@@ -41,6 +41,14 @@ _MYOSUITE_CAMERAS = {
 CAMERAS = {**_GYMNASIUM_CAMERAS, **_MYOSUITE_CAMERAS}
 
 
+def _quiet_pygame() -> None:
+    """Gymnasium's 2-D renderers call pygame.init(), which complains on a headless machine while
+    looking for a display and a sound card; offscreen frames need neither."""
+    os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+
+
 def check_render_mode(render_mode) -> None:
     """ValueError unless ``render_mode`` is None or one of RENDER_MODES; RuntimeError for
     ``"human"`` without a display."""
@@ -108,6 +116,7 @@ class PendulumFrames:
     def __init__(self, task):
         from gymnasium.envs.classic_control.pendulum import PendulumEnv
 
+        _quiet_pygame()
         self.task = task
         self._env = PendulumEnv(render_mode="rgb_array")
 
@@ -125,6 +134,7 @@ class GymnasiumFrames:
     """A Gymnasium-backed task (LunarLander-v2) through its env's own renderer."""
 
     def __init__(self, task):
+        _quiet_pygame()
         self.task = task
 
     def __call__(self, last_action=None) -> np.ndarray:
