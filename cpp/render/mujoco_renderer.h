@@ -2,7 +2,8 @@
 //
 // Nothing here runs on the per-step path: a task steps without any GL, and a renderer is made
 // (with its own context, scene and framebuffer) only when frames are asked for. Render writes
-// into the caller's buffer and allocates nothing.
+// into the caller's buffer; its CPU side (the scene update, the row flip) allocates nothing,
+// while the GL driver may (Mesa's llvmpipe does, some 60 mallocs a frame).
 #pragma once
 
 #include <array>

@@ -46,3 +46,6 @@ copac_add_test(sim_test
   sim/pendulum_test.cc
   sim/mujoco_task_test.cc
   sim/registry_test.cc)
+copac_add_test(render_test
+  render/mujoco_renderer_test.cc)
+target_link_libraries(render_test PRIVATE copac::render)
