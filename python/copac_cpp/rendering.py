@@ -2,9 +2,9 @@
 
 The C++ MuJoCo tasks (Reacher, Swimmer, InvertedDoublePendulum, the two MyoSuite tasks) are drawn
 by MuJoCo's offscreen renderer on a headless EGL context in C++ (``_core.TaskRenderer``), from
-the cameras their reference envs draw from: Gymnasium's per-env camera settings and its free
-camera otherwise, and MuJoCo's default free camera for MyoSuite (what ``mujoco.Renderer`` gives
-MyoSuite's offscreen frames). Pendulum-v1 (analytic, no MuJoCo) and LunarLander-v2 (Box2D) are
+the cameras Gymnasium's MuJoCo envs draw from (its per-env camera settings, its free camera
+otherwise; the frames are Gymnasium's pixel for pixel), and for the MyoSuite tasks a free camera
+on the moving part (MuJoCo's default free camera frames MyoSuite's whole room). Pendulum-v1 (analytic, no MuJoCo) and LunarLander-v2 (Box2D) are
 drawn by Gymnasium's own pygame renderers from the task's state. ``"human"`` shows the same
 frames in a pygame window and needs a display.
 

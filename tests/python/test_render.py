@@ -123,3 +123,26 @@ def test_bad_frame_sizes_are_named():
         _core.TaskRenderer(task, settings)
     with pytest.raises(ValueError, match="not a MuJoCo task"):
         _core.TaskRenderer(copac_cpp.make_task("Pendulum-v1"), _core.RenderSettings())
+
+
+@pytest.mark.parametrize("task_id", ["Reacher-v4", "Swimmer-v4", "InvertedDoublePendulum-v4"])
+def test_frames_match_gymnasiums_renderer(task_id, monkeypatch):
+    """Gymnasium 0.29.1's own env on mujoco 2.3.3, drawn headless through EGL, and ours on MuJoCo
+    2.2.2 draw the same state from the same camera: the same pixels up to rounding."""
+    import mujoco
+
+    monkeypatch.setenv("MUJOCO_GL", "egl")
+    ref = gymnasium.make(task_id, render_mode="rgb_array")
+    ref.reset(seed=0)
+    ref.action_space.seed(0)
+    for _ in range(5):
+        ref.step(ref.action_space.sample())
+    data = ref.unwrapped.data
+    mujoco.mj_forward(ref.unwrapped.model, data)
+    ours = gymnasium.make(f"copac/{task_id}", render_mode="rgb_array")
+    ours.reset(seed=0)
+    ours.unwrapped.task.set_state(data.qpos.copy(), data.qvel.copy())
+    expected, got = ref.render(), ours.render()
+    ref.close()
+    assert got.shape == expected.shape
+    assert changed_fraction(expected, got) < 0.001, f"{task_id}: the frames differ from Gymnasium's"
