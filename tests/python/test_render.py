@@ -146,3 +146,21 @@ def test_frames_match_gymnasiums_renderer(task_id, monkeypatch):
     ref.close()
     assert got.shape == expected.shape
     assert changed_fraction(expected, got) < 0.001, f"{task_id}: the frames differ from Gymnasium's"
+
+
+def test_human_mode_shows_a_frame_after_every_step(monkeypatch):
+    """human: frames go to a pygame window after reset and each step (SDL's dummy video driver
+    stands in for a display here)."""
+    monkeypatch.setenv("DISPLAY", ":copac-test")
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    env = gymnasium.make("copac/Pendulum-v1", render_mode="human")
+    shown = []
+    window = env.unwrapped._window
+    original = window.show
+    monkeypatch.setattr(window, "show", lambda frame: (shown.append(frame.shape), original(frame)))
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(env.action_space.high)
+    assert shown == [(500, 500, 3)] * 4
+    assert env.unwrapped.render() is None
+    env.close()
