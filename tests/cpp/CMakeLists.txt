@@ -64,3 +64,6 @@ add_test(NAME controller_link_line_rejects_the_core
                  "-DBINARIES=$<TARGET_FILE:controller_test>"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/controller/check_link.cmake)
 set_tests_properties(controller_link_line_rejects_the_core PROPERTIES WILL_FAIL TRUE)
+copac_add_test(render_test
+  render/mujoco_renderer_test.cc)
+target_link_libraries(render_test PRIVATE copac::render)
