@@ -10,6 +10,7 @@
 #include "copac/grid_search.h"
 #include "copac/inverse_model_policy.h"
 #include "copac/online_protocol.h"
+#include "copac/policy_checkpoint.h"
 #include "copac/sac_stimulation_policy.h"
 #include "python_task.h"
 #include "sim/registry.h"
@@ -209,6 +210,25 @@ void BindAgent(py::module_& m) {
         py::gil_scoped_release release;
         self.EndEpisode();
       }, "after each online episode driven from Python")
+      .def(
+          "save_state",
+          [](const StimulationPolicy& self, const std::string& path) {
+            py::gil_scoped_release release;
+            SavePolicyState(self, path);
+          },
+          py::arg("path"),
+          "writes the learner state later online episodes depend on (networks, optimisers, buffers, RNG "
+          "engines, counters) to a checksummed file, atomically (temporary file + rename); call between episodes")
+      .def(
+          "load_state",
+          [](StimulationPolicy& self, const std::string& path) {
+            py::gil_scoped_release release;
+            LoadPolicyState(self, path);
+          },
+          py::arg("path"),
+          "restores save_state's file into a policy built with the same arguments; RuntimeError naming the "
+          "file and what differs on a corrupt file or another policy kind, dimension or network size (the "
+          "policy is then unusable)")
       .def_property_readonly("obs_dim", &StimulationPolicy::obs_dim)
       .def_property_readonly("stim_dim", &StimulationPolicy::stim_dim);
   py::class_<ZeroStimulation, StimulationPolicy>(m, "ZeroStimulation", "no stimulation (the reference lines)")

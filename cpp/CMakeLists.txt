@@ -12,6 +12,7 @@ add_library(copac_core STATIC
   copac/online_protocol.cc
   copac/oracle_policy.cc
   copac/planning_oracle.cc
+  copac/policy_checkpoint.cc
   copac/recurrent_oracle.cc
   copac/q_calibration.cc
   copac/sac_stimulation_policy.cc

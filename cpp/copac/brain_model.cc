@@ -42,6 +42,37 @@ BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, s
   one_.resize(1, obs_dim + stim_dim);
 }
 
+void BrainModel::Serialize(nn::BinaryWriter& out) const {
+  out.WriteI32(obs_dim_);
+  out.WriteI32(stim_dim_);
+  out.WriteI32(act_dim_);
+  net_.Serialize(out);
+  out.WriteString(rl::SaveRng(rng_));
+  out.WriteFloatVector(inputs_);
+  out.WriteFloatVector(targets_);
+}
+
+void BrainModel::Deserialize(nn::BinaryReader& in) {
+  const int obs_dim = in.ReadI32(), stim_dim = in.ReadI32(), act_dim = in.ReadI32();
+  if (obs_dim != obs_dim_ || stim_dim != stim_dim_ || act_dim != act_dim_) {
+    throw std::runtime_error(in.context() + ": the saved brain model maps (obs " + std::to_string(obs_dim) +
+                             ", stim " + std::to_string(stim_dim) + ") -> act " + std::to_string(act_dim) +
+                             ", this one (obs " + std::to_string(obs_dim_) + ", stim " + std::to_string(stim_dim_) +
+                             ") -> act " + std::to_string(act_dim_));
+  }
+  net_.DeserializeParameters(in, "brain model");
+  rng_ = rl::LoadRng(in.ReadString(), in.context());
+  in.ReadFloatVector(inputs_, "the brain model's inputs");
+  in.ReadFloatVector(targets_, "the brain model's targets");
+  const size_t in_dim = static_cast<size_t>(obs_dim_ + stim_dim_);
+  if (inputs_.size() % in_dim != 0 || targets_.size() % act_dim_ != 0 ||
+      inputs_.size() / in_dim != targets_.size() / act_dim_) {
+    throw std::runtime_error(in.context() + ": the brain model's inputs (" + std::to_string(inputs_.size()) +
+                             " values) and targets (" + std::to_string(targets_.size()) +
+                             ") are not whole transitions of the same count");
+  }
+}
+
 void BrainModel::Add(const double* obs, const double* stim, const double* world_action) {
   for (int i = 0; i < obs_dim_; ++i) {
     if (!std::isfinite(obs[i])) throw std::invalid_argument("BrainModel::Add: obs is not finite");

@@ -42,6 +42,12 @@ class BrainModel {
   // f-hat(obs, stim) in [-1, 1] units (act_dim), for one input. No allocation.
   void PredictUnit(const double* obs, const double* stim, double* unit_action);
 
+  // The parameters, the RNG and every kept transition (checkpoints; the optimiser is fresh
+  // for every fit, so there is none to keep). Deserialize checks the dimensions and layer sizes
+  // against this model's and throws std::runtime_error naming what differs.
+  void Serialize(nn::BinaryWriter& out) const;
+  void Deserialize(nn::BinaryReader& in);
+
   nn::Mlp& net() { return net_; }
   const nn::Mlp& net() const { return net_; }
   int obs_dim() const { return obs_dim_; }

@@ -68,6 +68,73 @@ void CopacAgent::EndEpisode() {
   if (settings_.q_update && episodes_ >= settings_.calibration.first_episode && model_.size() > 0) CalibrationPhase();
 }
 
+namespace {
+constexpr char kCopacStateTag[] = "CopacAgent/1";
+}  // namespace
+
+void CopacAgent::SaveState(nn::BinaryWriter& out) const {
+  out.WriteString(kCopacStateTag);
+  // the options that change what the state means: a resumed agent must have the same ones
+  out.WriteI32(static_cast<int32_t>(settings_.search));
+  out.WriteU32(settings_.q_update ? 1 : 0);
+  out.WriteU32(settings_.random_collection ? 1 : 0);
+  out.WriteString(rl::SaveRng(rng_));
+  model_.Serialize(out);
+  for (const nn::Mlp& q : q_) q.Serialize(out);
+  out.WriteU32(calibration_ ? 1 : 0);
+  if (calibration_) calibration_->Serialize(out);
+  out.WriteI32(step_in_episode_);
+  out.WriteI32(episodes_);
+  out.WriteU32(warmed_up_ ? 1 : 0);
+  for (long count : {counters_.real_steps, counters_.model_fits, counters_.model_steps, counters_.calibration_fits}) {
+    out.WriteU64(static_cast<uint64_t>(count));
+  }
+  out.WriteF64(counters_.last_model_loss);
+  out.WriteF64(counters_.last_calibration_loss);
+}
+
+void CopacAgent::LoadState(nn::BinaryReader& in) {
+  const std::string tag = in.ReadString();
+  if (tag != kCopacStateTag) {
+    throw std::runtime_error(in.context() + ": holds the state of '" + tag + "', not of a CopAC agent ('" +
+                             kCopacStateTag + "')");
+  }
+  const int32_t search = in.ReadI32();
+  const bool q_update = in.ReadU32() != 0, random_collection = in.ReadU32() != 0;
+  auto differs = [&in](const char* option, const std::string& saved, const std::string& now) {
+    throw std::runtime_error(in.context() + ": the checkpoint's agent has " + option + " = " + saved +
+                             ", this one " + now);
+  };
+  if (search != static_cast<int32_t>(settings_.search)) {
+    differs("search", std::to_string(search), std::to_string(static_cast<int>(settings_.search)));
+  }
+  if (q_update != settings_.q_update) differs("q_update", q_update ? "true" : "false", settings_.q_update ? "true" : "false");
+  if (random_collection != settings_.random_collection) {
+    differs("random_collection", random_collection ? "true" : "false", settings_.random_collection ? "true" : "false");
+  }
+  rng_ = rl::LoadRng(in.ReadString(), in.context());
+  model_.Deserialize(in);
+  for (nn::Mlp& q : q_) q.DeserializeParameters(in, "critic");
+  const bool has_calibration = in.ReadU32() != 0;
+  if (has_calibration != static_cast<bool>(calibration_)) {
+    throw std::runtime_error(in.context() + ": the checkpoint's agent " + (has_calibration ? "has" : "has no") +
+                             " Q calibration state, this one " + (calibration_ ? "calibrates" : "does not"));
+  }
+  if (calibration_) calibration_->Deserialize(in);
+  step_in_episode_ = in.ReadI32();
+  episodes_ = in.ReadI32();
+  warmed_up_ = in.ReadU32() != 0;
+  for (long* count : {&counters_.real_steps, &counters_.model_fits, &counters_.model_steps,
+                      &counters_.calibration_fits}) {
+    *count = static_cast<long>(in.ReadU64());
+  }
+  counters_.last_model_loss = in.ReadF64();
+  counters_.last_calibration_loss = in.ReadF64();
+  if (step_in_episode_ < 0 || episodes_ < 0) {
+    throw std::runtime_error(in.context() + ": negative episode counters");
+  }
+}
+
 void CopacAgent::Finish() {
   if (model_.size() > 0) {
     counters_.last_model_loss = model_.Fit().loss;

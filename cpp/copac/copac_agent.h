@@ -52,6 +52,12 @@ class CopacAgent : public StimulationPolicy {
   void EndEpisode() override;
   int obs_dim() const override { return spec_.obs_dim; }
   int stim_dim() const override { return stim_dim_; }
+  // f-hat (parameters, RNG, transitions), both critics as calibrated, the calibration's target
+  // critics, RNG and data, the agent's RNG, episode count, warm-up flag and counters. M-hat
+  // needs nothing: each calibration phase copies f-hat into it and resets its task from a seed
+  // drawn from the agent's RNG. The searches keep no state between decisions.
+  void SaveState(nn::BinaryWriter& out) const override;
+  void LoadState(nn::BinaryReader& in) override;
 
   // The fit after the last episode (docs/spec.md §5).
   void Finish();

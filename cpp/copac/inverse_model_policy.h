@@ -22,6 +22,9 @@ class InverseModelPolicy : public StimulationPolicy {
   void EndEpisode() override { step_in_episode_ = 0; }
   int obs_dim() const override { return spec_.obs_dim; }
   int stim_dim() const override { return stim_dim_; }
+  // The inverse model (parameters, RNG, transitions) and the step count; the world actor is fixed.
+  void SaveState(nn::BinaryWriter& out) const override;
+  void LoadState(nn::BinaryReader& in) override;
   void Finish();
 
   BrainModel& inverse_model() { return inverse_; }

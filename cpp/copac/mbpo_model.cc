@@ -73,8 +73,8 @@ MbpoModel::MbpoModel(int obs_dim, int act_dim, long capacity, MbpoModelSettings 
   best_mse_.assign(m, 0.0);
   mse_.assign(m, 0.0);
   for (int e = 0; e < settings_.elites; ++e) elites_.push_back(e);
-  norm_mean_.resize(obs_dim + act_dim);
-  norm_std_.resize(obs_dim + act_dim);
+  norm_mean_.setZero(obs_dim + act_dim);  // set by every fit; defined before for checkpoints
+  norm_std_.setOnes(obs_dim + act_dim);
 }
 
 void MbpoModel::Add(const double* obs, const double* action, double reward, const double* next_obs) {
@@ -90,6 +90,82 @@ void MbpoModel::Add(const double* obs, const double* action, double reward, cons
   targets_(next_, obs_dim_) = static_cast<float>(reward);
   next_ = (next_ + 1) % capacity_;
   if (size_ < capacity_) ++size_;
+}
+
+void MbpoModel::Serialize(nn::BinaryWriter& out) const {
+  out.WriteI32(obs_dim_);
+  out.WriteI32(act_dim_);
+  out.WriteI32(settings_.members);
+  out.WriteU64(static_cast<uint64_t>(capacity_));
+  out.WriteU64(static_cast<uint64_t>(size_));
+  out.WriteU64(static_cast<uint64_t>(next_));
+  // rows fill from 0 and wrap at capacity, so the first size_ rows are the stored ones
+  out.WriteFloats(inputs_.data(), static_cast<size_t>(size_ * inputs_.cols()));
+  out.WriteFloats(targets_.data(), static_cast<size_t>(size_ * targets_.cols()));
+  out.WriteU64(static_cast<uint64_t>(ensemble_.parameters().size()));
+  out.WriteFloats(ensemble_.parameters().data(), ensemble_.parameters().size());
+  out.WriteFloats(norm_mean_.data(), norm_mean_.size());
+  out.WriteFloats(norm_std_.data(), norm_std_.size());
+  adam_.Serialize(out);
+  out.WriteString(rl::SaveRng(rng_));
+  out.WriteU64(static_cast<uint64_t>(fits_));
+  for (int e : elites_) out.WriteI32(e);
+  out.WriteDoubles(best_mse_.data(), best_mse_.size());
+  out.WriteI32(last_fit_.epochs);
+  out.WriteF64(last_fit_.train_loss);
+  out.WriteF64(last_fit_.holdout_mse);
+  out.WriteI32(last_fit_.train_rows);
+  out.WriteI32(last_fit_.holdout_rows);
+}
+
+void MbpoModel::Deserialize(nn::BinaryReader& in) {
+  const int obs_dim = in.ReadI32(), act_dim = in.ReadI32(), members = in.ReadI32();
+  const uint64_t capacity = in.ReadU64(), size = in.ReadU64(), next = in.ReadU64();
+  const std::string& where = in.context();
+  if (obs_dim != obs_dim_ || act_dim != act_dim_ || members != settings_.members) {
+    throw std::runtime_error(where + ": the saved MBPO model has obs_dim " + std::to_string(obs_dim) + ", act_dim " +
+                             std::to_string(act_dim) + ", " + std::to_string(members) + " members; this one " +
+                             std::to_string(obs_dim_) + ", " + std::to_string(act_dim_) + ", " +
+                             std::to_string(settings_.members));
+  }
+  if (capacity != static_cast<uint64_t>(capacity_)) {
+    throw std::runtime_error(where + ": the saved MBPO model holds " + std::to_string(capacity) +
+                             " real transitions, this one " + std::to_string(capacity_) + " (real_buffer_size)");
+  }
+  if (size > capacity || next >= capacity || (size < capacity && next != size)) {
+    throw std::runtime_error(where + ": the saved MBPO model's buffer (" + std::to_string(size) + " rows, next " +
+                             std::to_string(next) + ") is inconsistent");
+  }
+  // the rows are preallocated (capacity_); ReadFloats checks that the bytes are there
+  in.ReadFloats(inputs_.data(), static_cast<size_t>(size * inputs_.cols()));
+  in.ReadFloats(targets_.data(), static_cast<size_t>(size * targets_.cols()));
+  const uint64_t params = in.ReadU64();
+  if (params != static_cast<uint64_t>(ensemble_.parameters().size())) {
+    throw std::runtime_error(where + ": the saved MBPO ensemble has " + std::to_string(params) +
+                             " parameters, this one " + std::to_string(ensemble_.parameters().size()) +
+                             " (other hidden sizes?)");
+  }
+  in.ReadFloats(ensemble_.parameters().data(), params);
+  in.ReadFloats(norm_mean_.data(), norm_mean_.size());
+  in.ReadFloats(norm_std_.data(), norm_std_.size());
+  adam_.Deserialize(in);
+  rng_ = rl::LoadRng(in.ReadString(), where);
+  fits_ = static_cast<long>(in.ReadU64());
+  for (int& e : elites_) {
+    e = in.ReadI32();
+    if (e < 0 || e >= settings_.members) {
+      throw std::runtime_error(where + ": elite index " + std::to_string(e) + " outside the ensemble");
+    }
+  }
+  in.ReadDoubles(best_mse_.data(), best_mse_.size());
+  last_fit_.epochs = in.ReadI32();
+  last_fit_.train_loss = in.ReadF64();
+  last_fit_.holdout_mse = in.ReadF64();
+  last_fit_.train_rows = in.ReadI32();
+  last_fit_.holdout_rows = in.ReadI32();
+  size_ = static_cast<long>(size);
+  next_ = static_cast<long>(next);
+  if (fits_ > 0) ensemble_.SetInputNormalisation(norm_mean_, norm_std_);
 }
 
 void MbpoModel::SampleStartStates(int rows, rl::Rng& rng, Eigen::Ref<nn::Matrix> obs) const {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "nn/adam.h"
+#include "nn/binary_io.h"
 #include "nn/gaussian_ensemble.h"
 #include "rl/random.h"
 
@@ -59,6 +60,13 @@ class MbpoModel {
   // Writes `rows` observations drawn uniformly from the stored transitions' start states into
   // the first rows of obs (rows x obs_dim at least).
   void SampleStartStates(int rows, rl::Rng& rng, Eigen::Ref<nn::Matrix> obs) const;
+
+  // Everything later fits depend on (checkpoints): the stored transitions, the ensemble's
+  // parameters and input normalisation, Adam's moments, the RNG, the fit count, the elites and
+  // their errors. Deserialize checks dimensions, capacity and architecture first and throws
+  // std::runtime_error naming what differs.
+  void Serialize(nn::BinaryWriter& out) const;
+  void Deserialize(nn::BinaryReader& in);
 
   int obs_dim() const { return obs_dim_; }
   int act_dim() const { return act_dim_; }

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "copac/sac_stimulation_policy.h"
+
 namespace copac {
 namespace {
 
@@ -188,6 +190,47 @@ void MbpoStimulationPolicy::Updates() {
     counters_.last_update = sac_.Update();
     ++counters_.updates;
   }
+}
+
+namespace {
+constexpr char kMbpoStateTag[] = "MbpoStimulationPolicy/1";
+}  // namespace
+
+void MbpoStimulationPolicy::SaveState(nn::BinaryWriter& out) const {
+  out.WriteString(kMbpoStateTag);
+  out.WriteF64(amplitude_);
+  model_.Serialize(out);
+  sac_.Serialize(out, /*with_buffer=*/true);
+  out.WriteString(rl::SaveRng(rng_));
+  for (long count : {counters_.real_steps, counters_.episodes, counters_.model_fits, counters_.model_steps,
+                     counters_.dropped_nonfinite, counters_.updates}) {
+    out.WriteU64(static_cast<uint64_t>(count));
+  }
+  out.WriteI32(counters_.horizon);
+  WriteSacUpdateStats(out, counters_.last_update);
+}
+
+void MbpoStimulationPolicy::LoadState(nn::BinaryReader& in) {
+  const std::string tag = in.ReadString();
+  if (tag != kMbpoStateTag) {
+    throw std::runtime_error(in.context() + ": holds the state of '" + tag + "', not of an MBPO policy ('" +
+                             kMbpoStateTag + "')");
+  }
+  const double amplitude = in.ReadF64();
+  if (amplitude != amplitude_) {
+    throw std::runtime_error(in.context() + ": the checkpoint's policy has amplitude " + std::to_string(amplitude) +
+                             ", this one " + std::to_string(amplitude_));
+  }
+  model_.Deserialize(in);
+  sac_.Deserialize(in);
+  rng_ = rl::LoadRng(in.ReadString(), in.context());
+  for (long* count : {&counters_.real_steps, &counters_.episodes, &counters_.model_fits, &counters_.model_steps,
+                      &counters_.dropped_nonfinite, &counters_.updates}) {
+    *count = static_cast<long>(in.ReadU64());
+  }
+  counters_.horizon = in.ReadI32();
+  ReadSacUpdateStats(in, counters_.last_update);
+  counters_.last_fit = model_.last_fit();
 }
 
 }  // namespace copac

@@ -88,6 +88,10 @@ class MbpoStimulationPolicy : public StimulationPolicy {
   void EndEpisode() override;
   int obs_dim() const override { return obs_dim_; }
   int stim_dim() const override { return stim_dim_; }
+  // The model (MbpoModel::Serialize), SAC with its replay buffer (the model buffer), the rollout
+  // RNG and the counters.
+  void SaveState(nn::BinaryWriter& out) const override;
+  void LoadState(nn::BinaryReader& in) override;
 
   // One real step's model rollouts (step 3; needs a fitted model) and SAC updates (step 4).
   // Public for the benchmark and the tests. Neither allocates after its first call.

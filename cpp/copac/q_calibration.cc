@@ -64,6 +64,36 @@ void QCalibration::Add(const double* obs, const double* action, double reward, c
   not_done_.push_back(terminated ? 0.0f : 1.0f);
 }
 
+void QCalibration::Serialize(nn::BinaryWriter& out) const {
+  out.WriteI32(obs_dim_);
+  out.WriteI32(act_dim_);
+  for (const nn::Mlp& t : target_) t.Serialize(out);
+  out.WriteString(rl::SaveRng(rng_));
+  out.WriteFloatVector(inputs_);
+  out.WriteFloatVector(next_inputs_);
+  out.WriteFloatVector(rewards_);
+  out.WriteFloatVector(not_done_);
+}
+
+void QCalibration::Deserialize(nn::BinaryReader& in) {
+  const int obs_dim = in.ReadI32(), act_dim = in.ReadI32();
+  if (obs_dim != obs_dim_ || act_dim != act_dim_) {
+    throw std::runtime_error(in.context() + ": the saved Q calibration has obs_dim " + std::to_string(obs_dim) +
+                             " and act_dim " + std::to_string(act_dim) + ", this one " + std::to_string(obs_dim_) +
+                             " and " + std::to_string(act_dim_));
+  }
+  for (nn::Mlp& t : target_) t.DeserializeParameters(in, "target critic");
+  rng_ = rl::LoadRng(in.ReadString(), in.context());
+  in.ReadFloatVector(inputs_, "the calibration inputs");
+  in.ReadFloatVector(next_inputs_, "the calibration next inputs");
+  in.ReadFloatVector(rewards_, "the calibration rewards");
+  in.ReadFloatVector(not_done_, "the calibration done flags");
+  const size_t n = rewards_.size(), width = static_cast<size_t>(obs_dim_ + act_dim_);
+  if (not_done_.size() != n || inputs_.size() != n * width || next_inputs_.size() != n * width) {
+    throw std::runtime_error(in.context() + ": the calibration transitions' arrays disagree on their count");
+  }
+}
+
 void QCalibration::Clear() {
   inputs_.clear();
   next_inputs_.clear();

@@ -46,6 +46,11 @@ class QCalibration {
   // Fits q1 and q2 on the kept transitions; returns epochs run and the last epoch's mean loss.
   FitReport Fit(nn::Mlp& q1, nn::Mlp& q2);
 
+  // The target critics, the RNG and the kept transitions (checkpoints; the optimiser is fresh
+  // for every fit). Deserialize throws std::runtime_error on other dimensions or layer sizes.
+  void Serialize(nn::BinaryWriter& out) const;
+  void Deserialize(nn::BinaryReader& in);
+
   const QCalibrationSettings& settings() const { return settings_; }
   const nn::Mlp& target(int i) const { return target_[i]; }
 

@@ -47,4 +47,44 @@ void SacStimulationPolicy::Observe(const Transition& step) {
   }
 }
 
+namespace {
+constexpr char kSacStateTag[] = "SacStimulationPolicy/1";
+}  // namespace
+
+void WriteSacUpdateStats(nn::BinaryWriter& out, const rl::SacUpdateStats& stats) {
+  for (double v : {stats.critic_loss, stats.actor_loss, stats.alpha, stats.entropy}) out.WriteF64(v);
+}
+
+void ReadSacUpdateStats(nn::BinaryReader& in, rl::SacUpdateStats& stats) {
+  for (double* v : {&stats.critic_loss, &stats.actor_loss, &stats.alpha, &stats.entropy}) *v = in.ReadF64();
+}
+
+void SacStimulationPolicy::SaveState(nn::BinaryWriter& out) const {
+  out.WriteString(kSacStateTag);
+  out.WriteF64(amplitude_);
+  sac_.Serialize(out, /*with_buffer=*/true);
+  for (long count : {counters_.real_steps, counters_.updates, counters_.episodes}) {
+    out.WriteU64(static_cast<uint64_t>(count));
+  }
+  WriteSacUpdateStats(out, counters_.last_update);
+}
+
+void SacStimulationPolicy::LoadState(nn::BinaryReader& in) {
+  const std::string tag = in.ReadString();
+  if (tag != kSacStateTag) {
+    throw std::runtime_error(in.context() + ": holds the state of '" + tag + "', not of a SAC stimulation policy ('" +
+                             kSacStateTag + "')");
+  }
+  const double amplitude = in.ReadF64();
+  if (amplitude != amplitude_) {
+    throw std::runtime_error(in.context() + ": the checkpoint's policy has amplitude " + std::to_string(amplitude) +
+                             ", this one " + std::to_string(amplitude_));
+  }
+  sac_.Deserialize(in);
+  for (long* count : {&counters_.real_steps, &counters_.updates, &counters_.episodes}) {
+    *count = static_cast<long>(in.ReadU64());
+  }
+  ReadSacUpdateStats(in, counters_.last_update);
+}
+
 }  // namespace copac

@@ -22,6 +22,10 @@ struct SacStimulationCounters {
   rl::SacUpdateStats last_update;
 };
 
+// The last update's statistics in checkpoints (also MBPO's).
+void WriteSacUpdateStats(nn::BinaryWriter& out, const rl::SacUpdateStats& stats);
+void ReadSacUpdateStats(nn::BinaryReader& in, rl::SacUpdateStats& stats);
+
 class SacStimulationPolicy : public StimulationPolicy {
  public:
   // amplitude from `envelope` (validated); settings.seed seeds the networks, exploration and
@@ -38,6 +42,9 @@ class SacStimulationPolicy : public StimulationPolicy {
   void EndEpisode() override { ++counters_.episodes; }
   int obs_dim() const override { return sac_.obs_dim(); }
   int stim_dim() const override { return sac_.act_dim(); }
+  // SAC's networks, optimisers, temperature, RNG and replay buffer, and the counters.
+  void SaveState(nn::BinaryWriter& out) const override;
+  void LoadState(nn::BinaryReader& in) override;
 
   double amplitude() const { return amplitude_; }
   const SacStimulationCounters& counters() const { return counters_; }

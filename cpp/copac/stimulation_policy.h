@@ -2,6 +2,10 @@
 // world state and learns from the real episodes it takes part in.
 #pragma once
 
+#include <stdexcept>
+
+#include "nn/binary_io.h"
+
 namespace copac {
 
 // One real step of an online episode, as a learner sees it. The pointers are valid only during
@@ -29,6 +33,22 @@ class StimulationPolicy {
   virtual void EndEpisode() = 0;
   virtual int obs_dim() const = 0;
   virtual int stim_dim() const = 0;
+
+  // Checkpoints between online episodes (copac/policy_checkpoint.h writes them to files): the
+  // state every later episode depends on (networks, optimiser moments, buffers, RNG engines,
+  // counters), after EndEpisode. A policy that cannot be checkpointed throws std::logic_error.
+  virtual void SaveState(nn::BinaryWriter& out) const {
+    (void)out;
+    throw std::logic_error("this stimulation policy cannot be checkpointed");
+  }
+  // Restores SaveState's output into a policy constructed with the same arguments. The data is
+  // untrusted: every size is checked before anything is allocated, and a mismatch (another
+  // policy kind, other network sizes or settings) throws std::runtime_error naming it. After a
+  // throw the policy may be partly overwritten: discard it.
+  virtual void LoadState(nn::BinaryReader& in) {
+    (void)in;
+    throw std::logic_error("this stimulation policy cannot be checkpointed");
+  }
 };
 
 // No stimulation: the healthy and injured reference lines.
@@ -42,6 +62,8 @@ class ZeroStimulation : public StimulationPolicy {
   void EndEpisode() override {}
   int obs_dim() const override { return obs_dim_; }
   int stim_dim() const override { return stim_dim_; }
+  void SaveState(nn::BinaryWriter&) const override {}  // nothing to keep
+  void LoadState(nn::BinaryReader&) override {}
 
  private:
   int obs_dim_, stim_dim_;

@@ -50,6 +50,11 @@ void BinaryWriter::WriteDoubles(const double* data, size_t count) {
   WriteRaw(data, count * sizeof(double));
 }
 
+void BinaryWriter::WriteFloatVector(const std::vector<float>& values) {
+  WriteU64(values.size());
+  WriteFloats(values.data(), values.size());
+}
+
 BinaryReader::BinaryReader(std::string bytes, std::string context)
     : bytes_(std::move(bytes)), context_(std::move(context)) {}
 
@@ -81,6 +86,22 @@ std::string BinaryReader::ReadString() {
 void BinaryReader::ReadFloats(float* data, size_t count) { ReadRaw(data, count * sizeof(float)); }
 void BinaryReader::ReadDoubles(double* data, size_t count) {
   ReadRaw(data, count * sizeof(double));
+}
+
+uint64_t BinaryReader::ReadCount(size_t item_size, const char* what) {
+  const uint64_t count = ReadU64();
+  if (item_size > 0 && count > remaining() / item_size) {
+    throw std::runtime_error(context_ + ": " + what + " claims " + std::to_string(count) + " items of " +
+                             std::to_string(item_size) + " bytes, only " + std::to_string(remaining()) +
+                             " bytes remain");
+  }
+  return count;
+}
+
+void BinaryReader::ReadFloatVector(std::vector<float>& values, const char* what) {
+  const uint64_t count = ReadCount(sizeof(float), what);
+  values.resize(count);
+  ReadFloats(values.data(), count);
 }
 
 void BinaryReader::ExpectEnd() const {

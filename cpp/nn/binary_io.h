@@ -23,6 +23,8 @@ class BinaryWriter {
   void WriteString(const std::string& value);
   void WriteFloats(const float* data, size_t count);
   void WriteDoubles(const double* data, size_t count);
+  // A count, then the values: what ReadFloatVector reads back.
+  void WriteFloatVector(const std::vector<float>& values);
   void WriteRaw(const void* data, size_t size);
   const std::string& bytes() const { return bytes_; }
 
@@ -42,6 +44,11 @@ class BinaryReader {
   std::string ReadString();
   void ReadFloats(float* data, size_t count);
   void ReadDoubles(double* data, size_t count);
+  // A count of items of item_size bytes each, checked against the bytes left before anyone
+  // allocates for it: throws std::runtime_error("<context>: <what> ...") if they cannot be there.
+  uint64_t ReadCount(size_t item_size, const char* what);
+  // What WriteFloatVector wrote; the count is checked (ReadCount) before resizing `values`.
+  void ReadFloatVector(std::vector<float>& values, const char* what);
   void ReadRaw(void* data, size_t size);
   bool AtEnd() const { return pos_ == bytes_.size(); }
   // Bytes not read yet: what a size read from the data may be checked against before allocating.

@@ -212,6 +212,21 @@ Mlp Mlp::Deserialize(BinaryReader& in) {
   return mlp;
 }
 
+void Mlp::DeserializeParameters(BinaryReader& in, const char* what) {
+  const Mlp loaded = Deserialize(in);
+  const MlpSettings& saved = loaded.settings();
+  if (saved.sizes != settings_.sizes || saved.hidden != settings_.hidden || saved.output != settings_.output) {
+    auto sizes = [](const std::vector<int>& v) {
+      std::string text;
+      for (int n : v) text += (text.empty() ? "" : "-") + std::to_string(n);
+      return text;
+    };
+    throw std::runtime_error(in.context() + ": the saved " + what + " has layers " + sizes(saved.sizes) +
+                             " (or other activations), this one " + sizes(settings_.sizes));
+  }
+  params_ = loaded.params_;
+}
+
 namespace {
 constexpr char kMlpMagic[9] = "COPACMLP";
 constexpr uint32_t kMlpVersion = 1;

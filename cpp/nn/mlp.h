@@ -90,6 +90,9 @@ class Mlp {
   // Architecture and parameters, for embedding in larger checkpoints.
   void Serialize(BinaryWriter& out) const;
   static Mlp Deserialize(BinaryReader& in);
+  // Reads what Serialize wrote into this network's parameters; throws std::runtime_error naming
+  // `what` if the stored architecture (sizes, activations) is not this one.
+  void DeserializeParameters(BinaryReader& in, const char* what);
 
   // A standalone checksummed file (magic "COPACMLP", version 1).
   void Save(const std::string& path) const;

@@ -26,6 +26,7 @@ copac_add_test(copac_test
   copac/brain_model_test.cc
   copac/copac_agent_test.cc
   copac/oracle_policy_test.cc
+  copac/policy_checkpoint_test.cc
   copac/coprocessor_test.cc
   copac/q_calibration_test.cc
   copac/mbpo_test.cc
@@ -35,6 +36,10 @@ copac_add_test(copac_test
 target_compile_definitions(copac_test PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 copac_add_test(safety_test
   safety/stim_envelope_test.cc)
+# every policy against the envelope, on the packaged Pendulum brain and critics
+copac_add_test(envelope_property_test
+  safety/envelope_property_test.cc)
+target_compile_definitions(envelope_property_test PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 copac_add_test(rl_test
   rl/cql_loss_test.cc
   rl/cql_test.cc

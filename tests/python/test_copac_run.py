@@ -38,8 +38,8 @@ def test_runner_writes_config_progress_and_summary(tmp_path, method):
 
 
 def test_runner_is_deterministic_under_a_seed(tmp_path):
-    a = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1"))
-    b = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1"))
+    a = run.run(run_args(tmp_path / "a", "--method", "copac-no-qupdate", "--seed", "1"))
+    b = run.run(run_args(tmp_path / "b", "--method", "copac-no-qupdate", "--seed", "1"))
     assert a["eval_returns"] == b["eval_returns"] and a["train_returns"] == b["train_returns"]
 
 

@@ -61,6 +61,43 @@ def test_a_sweep_killed_mid_way_continues_to_the_uninterrupted_result(tmp_path):
     assert not (killed / sweep.SCRATCH).exists()
 
 
+class Killed(Exception):
+    pass
+
+
+def test_a_killed_sweeps_unfinished_run_resumes_from_its_checkpoint(tmp_path, monkeypatch):
+    from copac_cpp.experiments.run_checkpoint import RunCheckpoint
+
+    grid = dict(GRID, methods=["copac-no-qupdate"], lesions=[0.5], episodes=3)  # one run
+    reference = tmp_path / "reference"
+    sweep.run_sweep(dict(grid, out=str(reference)), quiet=True)
+    save, load = RunCheckpoint.save, RunCheckpoint.load
+
+    def save_then_die(self, policy, state):  # the job dies after its second episode's checkpoint
+        save(self, policy, state)
+        if state["episode"] == 2:
+            raise Killed
+
+    killed = tmp_path / "killed"
+    monkeypatch.setattr(RunCheckpoint, "save", save_then_die)
+    assert len(sweep.run_sweep(dict(grid, out=str(killed)), quiet=True)["failed"]) == 1
+    assert len(list((killed / sweep.RESUMABLE).rglob("checkpoint/state.json"))) == 1
+    assert run_dirs(killed) == []
+    monkeypatch.setattr(RunCheckpoint, "save", save)
+    resumed_from = []
+
+    def recording_load(self, policy, episodes):
+        state = load(self, policy, episodes)
+        resumed_from.append(state["episode"])
+        return state
+
+    monkeypatch.setattr(RunCheckpoint, "load", recording_load)
+    assert sweep.run_sweep(dict(grid, out=str(killed)), quiet=True)["ran"] == 1
+    assert resumed_from == [2]
+    assert summaries(killed) == summaries(reference)
+    assert list((killed / sweep.RESUMABLE).rglob("state.json")) == []  # installed, and its partial copy gone
+
+
 def test_finished_runs_are_skipped_and_a_changed_request_runs_again(tmp_path):
     out = tmp_path / "sweep"
     first = sweep.run_sweep(dict(GRID, out=str(out)), quiet=True)

@@ -51,7 +51,7 @@ def main(argv=None) -> None:
         summaries[method] = run.run(run.parse_args([
             "--task", "Pendulum-v1", "--method", method, "--lesion", "0.5", "--stim-dim", "2",
             "--episodes", str(args.episodes), "--eval-episodes", "10", "--seed", str(args.seed),
-            "--out", str(out / method)]))
+            "--out", str(out / method), "--resume"]))  # a rerun returns (or continues) the finished runs
     first = summaries[METHODS[0]]
     print(f"Pendulum-v1, lesion 0.5, d = 2, seed {args.seed}: evaluation return (mean of 10 episodes)")
     print(f"{'episode':>7} " + " ".join(f"{m:>13}" for m in METHODS) + f" {'healthy':>9} {'injured':>9}")

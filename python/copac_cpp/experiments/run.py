@@ -10,7 +10,10 @@ stimulation while collecting, argmax when evaluated), ``inverse`` (the inverse b
 ``copac-offline`` (``copac`` with the offline critic of ``train_offline_q``, CQL on healthy-brain
 data, instead of the simulator-trained one).
 Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per online episode) and
-``DIR/summary.json``. Episode 0 is the evaluation before any learning; every evaluation uses the
+``DIR/summary.json``, and after every online episode a checkpoint in ``DIR/checkpoint/``
+(run_checkpoint; removed when the run finishes): ``--resume`` continues a killed run from it to the
+summary the uninterrupted run gives (all but ``wall_s``). Without ``--resume`` a directory that
+already holds a run is refused, so no directory mixes two runs' files. Episode 0 is the evaluation before any learning; every evaluation uses the
 same N episodes (seeds), for every method. The healthy line is the unlesioned brain without
 stimulation, the injured line the lesioned brain without stimulation, both on those episodes.
 ``--seed`` fixes the episodes' start states (training and evaluation); the injury
@@ -23,8 +26,10 @@ commands that regenerate them); ``--train-missing`` trains a missing world SAC a
 from __future__ import annotations
 
 import argparse
+import json
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 
@@ -33,6 +38,7 @@ from copac_cpp import _core, assets, brains
 from copac_cpp.coprocessor import make_coprocessor_mdp, place_electrodes
 from copac_cpp.electrodes import PLACEMENTS, silenced_electrodes
 from copac_cpp.experiments import train_world_sac
+from copac_cpp.experiments.run_checkpoint import RunCheckpoint
 from copac_cpp.experiments.run_dir import RunDir, progress_bar
 from copac_cpp.tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS, make_task
 
@@ -42,7 +48,12 @@ METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse", "sac", "mbpo"
 # only costs the sweep extra oracle runs; one wrongly put here would share a bound between injuries.
 LEARNER_ONLY_OPTIONS = ("method", "episodes", "learner_seed", "search", "calibration_fit_period",
                         "calibration_episodes", "train_missing", "out", "mbpo_rollouts_per_step",
-                        "mbpo_updates_per_step", "mbpo_sac_hidden", "mbpo_model_hidden", "mbpo_train_period")
+                        "mbpo_updates_per_step", "mbpo_sac_hidden", "mbpo_model_hidden", "mbpo_train_period",
+                        "resume")
+# What a resumed run may change: how it is launched, not what it computes
+RESUME_FREE_OPTIONS = ("resume", "out", "train_missing")
+# The files a run writes in its directory (a directory holding any of them holds a run)
+RUN_FILES = ("config.yaml", "progress.csv", "summary.json", "checkpoint")
 # CopAC's variants as CopacSettings knows them: copac-offline is copac with the offline critic
 COPAC_SETTINGS_METHOD = {"copac-offline": "copac"}
 PROGRESS_FIELDS = ["episode", "train_return", "eval_mean", "eval_std", "env_steps", "wall_s",
@@ -90,6 +101,10 @@ def build_parser() -> argparse.ArgumentParser:
                         "(M-bar and the reference lines); the world critic and M-hat keep the nominal one")
     add_mbpo_arguments(p)
     p.add_argument("--out", required=True, help="run directory")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the run in --out from its last checkpoint (one after every online episode) with "
+                        "the same options; a finished run returns its summary, a directory without a checkpoint "
+                        "starts afresh")
     return p
 
 
@@ -306,9 +321,82 @@ def reference_lines(args, brain: str, envelope, evaluate, placement=None) -> tup
     return lines[0], lines[1]
 
 
+def run_files(out: Path) -> list[str]:
+    """The run files already in directory `out`."""
+    return [name for name in RUN_FILES if (out / name).exists()]
+
+
+def option_differences(saved: dict, args, settings: dict | None) -> list[str]:
+    """What differs between a run directory's config.yaml and this command (and the policy's
+    settings, when given), each as 'option: saved -> now'."""
+    out = []
+    # as config.yaml records them: the brain and the seeds resolved
+    effective = dict(vars(args), brain=default_brain(args), **seeds(args))
+    for dest, now in effective.items():
+        if dest in RESUME_FREE_OPTIONS or dest not in saved:
+            continue
+        if saved[dest] != now:
+            out.append(f"--{dest.replace('_', '-')}: {saved[dest]!r} in the checkpoint's run, {now!r} now")
+    if settings is not None:
+        saved_settings = saved.get("settings") or {}
+        for key in sorted(set(saved_settings) | set(settings)):
+            if saved_settings.get(key) != settings.get(key):
+                out.append(f"settings.{key}: {saved_settings.get(key)!r} in the checkpoint's run, "
+                           f"{settings.get(key)!r} now")
+    return out
+
+
+def check_resumable(out: Path, args, settings: dict | None) -> None:
+    """ValueError naming every option that differs from the run saved in `out`."""
+    try:
+        saved = yaml_load(out / "config.yaml")
+    except (OSError, ValueError) as e:
+        raise ValueError(f"--resume: {out / 'config.yaml'} cannot be read ({e})") from None
+    differences = option_differences(saved, args, settings)
+    if differences:
+        raise ValueError(f"--resume: {out} was run with other options; resume with the same ones or pick another "
+                         "--out:\n  " + "\n  ".join(differences))
+
+
+def yaml_load(path: Path) -> dict:
+    import yaml
+
+    values = yaml.safe_load(path.read_text())
+    if not isinstance(values, dict):
+        raise ValueError("not a mapping")
+    return values
+
+
+def prepare_run_dir(args) -> dict | None:
+    """Before anything runs: the finished summary (--resume of a finished run), else None. Refuses a
+    directory that holds a run unless --resume; with --resume and no checkpoint, clears the earlier
+    attempt's files (nothing of it can be kept)."""
+    out = Path(args.out)
+    present = run_files(out)
+    if not getattr(args, "resume", False):
+        if present:
+            raise ValueError(f"{out} already holds a run ({', '.join(present)}); pass --resume to continue or "
+                             "return it, or choose another --out")
+        return None
+    if (out / "summary.json").is_file():
+        check_resumable(out, args, None)
+        return json.loads((out / "summary.json").read_text())
+    if not RunCheckpoint(out / "checkpoint").exists():
+        for name in present:
+            path = out / name
+            if path.is_dir():
+                RunCheckpoint(path).remove()
+            else:
+                path.unlink()
+    return None
+
+
 def run(args) -> dict:
     """The whole run; returns the summary (also written to DIR/summary.json)."""
     check_args(args)
+    finished = prepare_run_dir(args)
+    if finished is not None:
+        return finished
     brain = default_brain(args)
     q1, q2 = world_critics(args)
     envelope = _core.EnvelopeSettings()
@@ -323,16 +411,30 @@ def run(args) -> dict:
     n, first = args.eval_episodes, eval_seed(args.seed)
     healthy, injured = reference_lines(args, brain, envelope, evaluate, placement)
 
-    config = dict(vars(args), brain=brain, **seeds(args), eval_first_seed=first,
-                  settings=policy.settings.as_dict() if args.method != "inverse" else {})
-    run_dir = RunDir(args.out, config, PROGRESS_FIELDS)
-    start = time.perf_counter()
-    mean, std, _ = evaluate(eval_mdp, policy, n, first)
-    eval_means, eval_stds, train_returns, env_steps, events = [mean], [std], [], probe_steps, 0
-    run_dir.log(dict(episode=0, train_return="", eval_mean=mean, eval_std=std, env_steps=env_steps, wall_s=0.0,
-                     envelope_events=0, model_steps=0, dropped_nonfinite=0))
-    with progress_bar(args.episodes, f"{args.method} {args.task}", unit="episode") as bar:
-        for episode in range(1, args.episodes + 1):
+    settings = policy.settings.as_dict() if args.method != "inverse" else {}
+    config = dict(vars(args), brain=brain, **seeds(args), eval_first_seed=first, settings=settings)
+    config.pop("resume", None)  # how the run was launched, not what it is
+    checkpoint = RunCheckpoint(Path(args.out) / "checkpoint")
+    state = None
+    if getattr(args, "resume", False) and checkpoint.exists():
+        check_resumable(Path(args.out), args, settings)
+        state = checkpoint.load(policy, args.episodes)
+    run_dir = RunDir(args.out, config, PROGRESS_FIELDS, resume=state is not None)
+    if state is None:
+        start = time.perf_counter()
+        mean, std, _ = evaluate(eval_mdp, policy, n, first)
+        eval_means, eval_stds, train_returns, env_steps, events = [mean], [std], [], probe_steps, 0
+        run_dir.log(dict(episode=0, train_return="", eval_mean=mean, eval_std=std, env_steps=env_steps, wall_s=0.0,
+                         envelope_events=0, model_steps=0, dropped_nonfinite=0))
+        done = 0
+    else:  # the rows past the checkpoint are repeated below
+        done = state["episode"]
+        run_dir.keep_rows_up_to("episode", done)
+        start = time.perf_counter() - state["wall_s"]
+        eval_means, eval_stds, train_returns = state["eval_means"], state["eval_stds"], state["train_returns"]
+        env_steps, events = state["env_steps"], state["envelope_events"]
+    with progress_bar(args.episodes, f"{args.method} {args.task}", unit="episode", initial=done) as bar:
+        for episode in range(done + 1, args.episodes + 1):
             result = run_episode(train_mdp, policy, 100_003 * args.seed + episode, True)
             mean, std, _ = evaluate(eval_mdp, policy, n, first)
             env_steps += result["steps"]
@@ -346,6 +448,9 @@ def run(args) -> dict:
                              envelope_events=result["envelope_events"],
                              model_steps=counters.get("model_steps", 0),
                              dropped_nonfinite=counters.get("dropped_nonfinite", 0)))
+            checkpoint.save(policy, dict(episode=episode, eval_means=eval_means, eval_stds=eval_stds,
+                                         train_returns=train_returns, env_steps=env_steps, envelope_events=events,
+                                         wall_s=time.perf_counter() - start))
             bar.set_postfix(eval=f"{mean:.1f}", train=f"{result['return']:.1f}")
             bar.update(1)
     policy.finish()
@@ -358,6 +463,7 @@ def run(args) -> dict:
                    recovered_fraction=[(r - injured) / deficit if deficit != 0 else None for r in eval_means],
                    env_steps=env_steps, probe_steps=probe_steps, envelope_events=events, wall_s=wall)
     run_dir.finish(summary)
+    checkpoint.remove()  # after summary.json: a kill in between resumes to the summary
     return summary
 
 

@@ -27,13 +27,18 @@ class CsvLog:
 
     def keep_rows_up_to(self, field: str, value: float) -> None:
         """Drops the rows past `value` in `field`: a resumed run repeats what came after its
-        checkpoint."""
+        checkpoint. The kept rows go to a temporary file renamed over the old one, so a kill here
+        leaves one or the other."""
         self._file.close()
         with open(self.path, newline="") as f:
             rows = [r for r in csv.DictReader(f) if float(r[field]) <= value]
-        self._open("w", header=True)
-        self._csv.writerows(rows)
-        self._file.flush()
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        with open(tmp, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=self.fields)
+            writer.writeheader()
+            writer.writerows(rows)
+        tmp.replace(self.path)
+        self._open("a", header=False)
 
     def log(self, row: dict) -> None:
         self._csv.writerow(row)
@@ -51,8 +56,7 @@ class RunDir:
         self.path = Path(out)
         self.path.mkdir(parents=True, exist_ok=True)
         self.resume = resume
-        with open(self.path / "config.yaml", "w") as f:
-            yaml.safe_dump(config, f, sort_keys=False)
+        write_atomically(self.path / "config.yaml", yaml.safe_dump(config, sort_keys=False))
         self.progress = CsvLog(self.path / "progress.csv", progress_fields, resume)
         self._logs = [self.progress]
 
@@ -73,13 +77,18 @@ class RunDir:
     def finish(self, summary: dict) -> None:
         for log in self._logs:
             log.close()
-        tmp = self.path / "summary.json.tmp"
-        tmp.write_text(json.dumps(summary, indent=2) + "\n")
-        tmp.replace(self.path / "summary.json")
+        write_atomically(self.path / "summary.json", json.dumps(summary, indent=2) + "\n")
 
 
-def progress_bar(total: int, desc: str, unit: str = "step"):
-    """A tqdm bar on a terminal, nothing otherwise."""
+def write_atomically(path: Path, text: str) -> None:
+    """Writes through a temporary file and a rename: a kill leaves the old file or the new one."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def progress_bar(total: int, desc: str, unit: str = "step", initial: int = 0):
+    """A tqdm bar on a terminal, nothing otherwise; `initial` done already (a resumed run)."""
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit=unit, disable=not sys.stderr.isatty())
+    return tqdm(total=total, desc=desc, unit=unit, initial=initial, disable=not sys.stderr.isatty())

@@ -10,8 +10,9 @@ from __future__ import annotations
 import argparse
 import inspect
 
-# The sweep's grid sets these for every run; the rest of run.py's options pass through.
-GRID_DESTS = ("task", "method", "lesion", "seed", "out")
+# The sweep's grid sets these for every run (and --resume, which the sweep decides); the rest of
+# run.py's options pass through.
+GRID_DESTS = ("task", "method", "lesion", "seed", "out", "resume")
 
 
 def pass_through_actions(run_parser: argparse.ArgumentParser) -> list[argparse.Action]:

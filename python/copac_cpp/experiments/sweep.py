@@ -9,8 +9,10 @@ Every option of a single run (run.py's parser) passes through to each run. A run
 DIR/runs/<task>/<method>/lesion<p>/seed<s>[-<hash of its other non-default options>], with a
 perturbed world's level (``--perturb-levels gravity=0.6 none gravity=1.4``) between lesion and seed
 (see sweep_plan); a run whose directory holds summary.json and the same request.json is finished and
-skipped, so a killed sweep continues where it stopped. A job runs in a scratch directory and its
-finished directory appears by one rename, so a partial run is never taken for a finished one.
+skipped, so a killed sweep continues where it stopped: a run that was under way resumes from its last
+checkpoint (run.py --resume in DIR/.resume/<its path>, kept while its request is the same). A job
+runs outside its final directory, which appears by one rename, so a partial run is never taken for a
+finished one.
 ``--oracle`` adds each distinct injury's (and world's) oracle bound (copac_cpp.experiments.oracle) in
 DIR/oracle/. ``--workers N`` runs N jobs at a time on a process pool, ``--backend ray`` as Ray
 tasks on a local Ray (N CPUs) or the cluster at ``--ray-address`` (whose nodes need copac_cpp).
@@ -38,10 +40,12 @@ from copac_cpp.experiments import provenance, run
 from copac_cpp.experiments.run_dir import progress_bar
 from copac_cpp.experiments.run_options import copy_actions, pass_through_actions, to_argv
 from copac_cpp.experiments.sweep_backends import BACKENDS, run_jobs
+from copac_cpp.experiments.sweep_job import REQUEST_FILE
 from copac_cpp.experiments.sweep_plan import KIND_MODULES, Job, plan
 
 MODULE = "copac_cpp.experiments.sweep"
 SCRATCH = ".partial"     # jobs' scratch and staged directories; cleared when a sweep starts
+RESUMABLE = ".resume"    # run jobs' checkpointed directories: kept until installed, so a killed sweep resumes them
 REPLACED = ".replaced"   # finished directories whose request no longer matches, moved aside
 
 
@@ -101,6 +105,22 @@ def is_finished(root: Path, job: Job) -> bool:
         return False
 
 
+def prepare_resumable(root: Path, jobs: list[Job]) -> None:
+    """Keeps each run job's resumable directory only if it was started for the same request."""
+    for job in jobs:
+        d = root / RESUMABLE / job.path
+        if job.kind != "run":
+            continue
+        try:
+            same = json.loads((d / REQUEST_FILE).read_text()) == job.request
+        except (OSError, ValueError):
+            same = False
+        if not same:
+            shutil.rmtree(d, ignore_errors=True)
+            d.mkdir(parents=True, exist_ok=True)
+            (d / REQUEST_FILE).write_text(json.dumps(job.request, indent=2) + "\n")
+
+
 def install(root: Path, job: Job, result: dict, origin: dict) -> None:
     """Writes a finished job's files beside the sweep's directories, then renames them into place."""
     if "summary.json" not in result["files"]:
@@ -126,6 +146,7 @@ def install(root: Path, job: Job, result: dict, origin: dict) -> None:
         shutil.move(str(final), str(aside))
     final.parent.mkdir(parents=True, exist_ok=True)
     os.rename(staged, final)
+    shutil.rmtree(root / RESUMABLE / job.path, ignore_errors=True)
 
 
 @contextlib.contextmanager
@@ -165,13 +186,15 @@ def run_sweep(config, command: str | None = None, quiet: bool = False) -> dict:
         shutil.rmtree(root / SCRATCH, ignore_errors=True)
         record_invocation(root, command, config)
         todo = [job for job in jobs if not is_finished(root, job)]
+        prepare_resumable(root, todo)
         say(f"sweep {root}: {len(jobs)} jobs, {len(jobs) - len(todo)} finished, {len(todo)} to run"
             + (f" ({len(invalid)} invalid grid points left out)" if invalid else ""), flush=True)
         origin = dict(commit=provenance.code_version(), command=command)
         failures = []
         with progress_bar(len(todo), "sweep", unit="job") as bar:
             for k, (job, result) in enumerate(run_jobs(todo, config["backend"], config["workers"],
-                                                       config["ray_address"], str(root / SCRATCH)), 1):
+                                                       config["ray_address"], str(root / SCRATCH),
+                                                       str(root / RESUMABLE)), 1):
                 if result["ok"]:
                     try:
                         install(root, job, result, origin)

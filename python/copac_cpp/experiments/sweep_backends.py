@@ -20,19 +20,28 @@ BACKENDS = ("local", "ray")
 
 
 def run_jobs(jobs: list[Job], backend: str = "local", workers: int = 1, ray_address: str | None = None,
-             scratch: str | None = None) -> Iterator[tuple[Job, dict]]:
-    """scratch: the jobs' temporary folder on this machine (see sweep_job.execute); not used on a
-    Ray cluster given by address, whose nodes may not see it."""
+             scratch: str | None = None, resume_root: str | None = None) -> Iterator[tuple[Job, dict]]:
+    """scratch: the jobs' temporary folder on this machine (see sweep_job.execute); resume_root: where
+    each run job keeps its checkpointed directory (resume_root/<job path>) so that a killed sweep's
+    runs resume. Neither is used on a Ray cluster given by address, whose nodes may not see them."""
+    if backend == "ray" and ray_address:
+        scratch = resume_root = None
+    calls = [(job.kind, list(job.argv), scratch, resume_dir(resume_root, job)) for job in jobs]
     if backend == "local":
-        return _in_this_process(jobs, scratch) if workers <= 1 else _on_a_pool(jobs, workers, scratch)
+        return _in_this_process(jobs, calls) if workers <= 1 else _on_a_pool(jobs, calls, workers)
     if backend == "ray":
-        return _on_ray(jobs, workers, ray_address, None if ray_address else scratch)
+        return _on_ray(jobs, calls, workers, ray_address)
     raise ValueError(f"backend should be one of {', '.join(BACKENDS)}, got {backend!r}")
 
 
-def _in_this_process(jobs: Iterable[Job], scratch):
-    for job in jobs:
-        yield job, execute(job.kind, list(job.argv), scratch)
+def resume_dir(resume_root: str | None, job: Job) -> str | None:
+    """A run job's resumable directory under resume_root (oracle jobs start afresh)."""
+    return None if resume_root is None or job.kind != "run" else os.path.join(resume_root, job.path)
+
+
+def _in_this_process(jobs: list[Job], calls):
+    for job, call in zip(jobs, calls):
+        yield job, execute(*call)
 
 
 def _exit_with_parent() -> None:
@@ -55,9 +64,9 @@ def _pool_context():
     return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
 
 
-def _on_a_pool(jobs: list[Job], workers: int, scratch):
+def _on_a_pool(jobs: list[Job], calls, workers: int):
     with ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context(), initializer=_exit_with_parent) as pool:
-        pending = {pool.submit(execute, job.kind, list(job.argv), scratch): job for job in jobs}
+        pending = {pool.submit(execute, *call): job for job, call in zip(jobs, calls)}
         try:
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
@@ -68,7 +77,7 @@ def _on_a_pool(jobs: list[Job], workers: int, scratch):
                 future.cancel()
 
 
-def _on_ray(jobs: list[Job], workers: int, address: str | None, scratch):
+def _on_ray(jobs: list[Job], calls, workers: int, address: str | None):
     try:
         import ray
     except ImportError as e:
@@ -82,7 +91,7 @@ def _on_ray(jobs: list[Job], workers: int, address: str | None, scratch):
     pending = {}
     try:
         task = ray.remote(num_cpus=1)(execute)
-        pending = {task.remote(job.kind, list(job.argv), scratch): job for job in jobs}
+        pending = {task.remote(*call): job for job, call in zip(jobs, calls)}
         while pending:
             done, _ = ray.wait(list(pending), num_returns=1)
             for ref in done:

@@ -1,0 +1,173 @@
+#include "copac/policy_checkpoint.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "brain/mlp_brain.h"
+#include "copac/copac_agent.h"
+#include "copac/inverse_model_policy.h"
+#include "copac/mbpo_stimulation_policy.h"
+#include "copac/online_protocol.h"
+#include "copac/sac_stimulation_policy.h"
+#include "sim/registry.h"
+
+namespace copac {
+namespace {
+
+std::string ModelPath(const std::string& file) { return std::string(COPAC_MODELS_DIR) + "/world/Pendulum-v1/" + file; }
+
+struct Fixture {
+  Fixture()
+      : actor(nn::Mlp::Load(ModelPath("actor.mlp"))), q1(nn::Mlp::Load(ModelPath("critic0.mlp"))),
+        q2(nn::Mlp::Load(ModelPath("critic1.mlp"))), spec(sim::MakeTask("Pendulum-v1", "")->spec()) {}
+  std::unique_ptr<CoprocessorMdp> Mdp() const {
+    auto task = sim::MakeTask("Pendulum-v1", "");
+    auto b = std::make_unique<brain::MlpBrain>(actor, spec.act_low, spec.act_high, brain::MlpBrainSettings{0.5, 0, 2, 0});
+    return std::make_unique<CoprocessorMdp>(std::move(task), std::move(b), safety::EnvelopeSettings{});
+  }
+  nn::Mlp actor, q1, q2;
+  sim::TaskSpec spec;
+};
+
+using Factory = std::function<std::unique_ptr<StimulationPolicy>(const Fixture&)>;
+
+std::unique_ptr<StimulationPolicy> Copac(const Fixture& f) {
+  CopacSettings s;
+  s.calibration.first_episode = 2;  // a calibration phase before the checkpoint and after it
+  s.calibration.warmup_steps = 50;
+  s.calibration.episodes_per_phase = 1;
+  s.calibration.fit_period = 100;
+  return std::make_unique<CopacAgent>(f.spec, 2, f.q1, f.q2, sim::MakeTask("Pendulum-v1", ""),
+                                      safety::EnvelopeSettings{}, s, 3);
+}
+std::unique_ptr<StimulationPolicy> Inverse(const Fixture& f) {
+  return std::make_unique<InverseModelPolicy>(f.spec, 2, 5.0, f.actor, BrainModelSettings{}, 4);
+}
+std::unique_ptr<StimulationPolicy> Sac(const Fixture&) {
+  rl::SacSettings s;
+  s.hidden = {32, 32};
+  s.learning_starts = 100;
+  s.buffer_size = 2000;
+  s.seed = 5;
+  return std::make_unique<SacStimulationPolicy>(3, 2, safety::EnvelopeSettings{}, s);
+}
+std::unique_ptr<StimulationPolicy> Mbpo(const Fixture&) {
+  MbpoSettings s;
+  s.model.hidden = {16, 16};
+  s.model.members = 3;
+  s.model.elites = 2;
+  s.model.max_epochs = 5;
+  s.sac.hidden = {16, 16};
+  s.sac.buffer_size = 3000;
+  s.model_train_period = 150;
+  s.rollouts_per_step = 4;
+  s.updates_per_step = 1;
+  s.real_buffer_size = 300;  // full, and wrapped, by the checkpoint
+  s.seed = 6;
+  return std::make_unique<MbpoStimulationPolicy>("Pendulum-v1", 3, 2, safety::EnvelopeSettings{}, s);
+}
+
+std::string StateBytes(const StimulationPolicy& policy) {
+  nn::BinaryWriter out;
+  policy.SaveState(out);
+  return out.bytes();
+}
+
+class PolicyCheckpoint : public ::testing::TestWithParam<std::pair<const char*, Factory>> {};
+
+TEST_P(PolicyCheckpoint, ARestoredPolicyContinuesExactlyLikeTheOriginal) {
+  Fixture f;
+  const Factory& make = GetParam().second;
+  auto original = make(f);
+  auto mdp = f.Mdp();
+  for (int e = 1; e <= 2; ++e) RunEpisode(*mdp, *original, 10 + e, true);
+  const std::string path = ::testing::TempDir() + "/policy_" + GetParam().first + ".bin";
+  SavePolicyState(*original, path);
+  auto restored = make(f);
+  LoadPolicyState(*restored, path);
+  EXPECT_EQ(StateBytes(*restored), StateBytes(*original));
+  auto mdp_b = f.Mdp();
+  for (int e = 3; e <= 4; ++e) {
+    const EpisodeResult a = RunEpisode(*mdp, *original, 10 + e, true);
+    const EpisodeResult b = RunEpisode(*mdp_b, *restored, 10 + e, true);
+    EXPECT_EQ(a.episode_return, b.episode_return) << "episode " << e;
+  }
+  EXPECT_EQ(Evaluate(*mdp, *original, 2, 99).returns, Evaluate(*mdp_b, *restored, 2, 99).returns);
+  EXPECT_EQ(StateBytes(*restored), StateBytes(*original));
+  std::remove(path.c_str());
+}
+
+TEST_P(PolicyCheckpoint, TruncatedStateOrAnotherPolicysStateIsRefusedWithAClearError) {
+  Fixture f;
+  const Factory& make = GetParam().second;
+  auto policy = make(f);
+  auto mdp = f.Mdp();
+  RunEpisode(*mdp, *policy, 1, true);
+  const std::string bytes = StateBytes(*policy);
+  // a cut anywhere (every byte of small states, ~300 cuts of large ones) throws, never crashes
+  const size_t step = std::max<size_t>(1, bytes.size() / 300);
+  for (size_t cut = 0; cut < bytes.size(); cut += step) {
+    auto fresh = make(f);
+    nn::BinaryReader in(bytes.substr(0, cut), "state");
+    EXPECT_THROW(fresh->LoadState(in), std::runtime_error) << "cut at " << cut << " of " << bytes.size();
+  }
+  auto other = std::string(GetParam().first) == "sac" ? Inverse(f) : Sac(f);
+  nn::BinaryReader in(bytes, "state");
+  try {
+    other->LoadState(in);
+    FAIL() << "another policy's state was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("holds the state of"), std::string::npos) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryLearner, PolicyCheckpoint,
+                         ::testing::Values(std::make_pair("copac", Factory(Copac)),
+                                           std::make_pair("inverse", Factory(Inverse)),
+                                           std::make_pair("sac", Factory(Sac)),
+                                           std::make_pair("mbpo", Factory(Mbpo))),
+                         [](const auto& info) { return std::string(info.param.first); });
+
+TEST(PolicyCheckpointFile, ACountLargerThanTheDataIsRefusedBeforeAllocating) {
+  nn::BinaryWriter out;
+  out.WriteU64(uint64_t{1} << 60);  // a corrupt count: 2^60 floats
+  nn::BinaryReader in(out.bytes(), "state");
+  std::vector<float> values;
+  try {
+    in.ReadFloatVector(values, "the buffer");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("the buffer claims 1152921504606846976 items"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(values.empty());
+}
+
+TEST(PolicyCheckpointFile, OtherDimensionsAreNamed) {
+  Fixture f;
+  auto sac = Sac(f);
+  const std::string path = ::testing::TempDir() + "/policy_dims.bin";
+  SavePolicyState(*sac, path);
+  rl::SacSettings s;
+  s.hidden = {32, 32};
+  s.buffer_size = 100;
+  SacStimulationPolicy three(3, 3, safety::EnvelopeSettings{}, s);
+  try {
+    LoadPolicyState(three, path);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("saved for obs_dim 3 and stim_dim 2, this policy has 3 and 3"),
+              std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace copac
