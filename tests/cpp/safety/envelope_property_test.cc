@@ -198,18 +198,18 @@ TEST(EnvelopeProperty, NothingOutsideTheEnvelopeReachesTheBrainUnderAMillionAdve
     auto model_task = q_update ? sim::MakeTask("Pendulum-v1", "") : nullptr;
     return std::make_unique<CopacAgent>(spec, 2, c1, c2, std::move(model_task), Limits(), s, 7);
   };
-  record("copac", p.Run(*copac(true, false, q1, q2), 3, 2, 100));
-  record("copac-no-qupdate", p.Run(*copac(false, false, q1, q2), 3, 2, 200));
-  record("copac-random", p.Run(*copac(false, true, q1, q2), 3, 2, 300));
-  record("copac-offline", p.Run(*copac(true, false, offline_q1, offline_q2), 3, 2, 400));
+  record("copac", p.Run(*copac(true, false, q1, q2), 3, 10, 100));
+  record("copac-no-qupdate", p.Run(*copac(false, false, q1, q2), 3, 10, 200));
+  record("copac-random", p.Run(*copac(false, true, q1, q2), 3, 10, 300));
+  record("copac-offline", p.Run(*copac(true, false, offline_q1, offline_q2), 3, 10, 400));
   InverseModelPolicy inverse(spec, 2, Limits().amplitude, p.actor, BrainModelSettings{}, 5);
-  record("inverse", p.Run(inverse, 3, 2, 500));
+  record("inverse", p.Run(inverse, 3, 10, 500));
   rl::SacSettings sac_settings;
   sac_settings.hidden = {64, 64};
   sac_settings.learning_starts = 100;
   sac_settings.seed = 6;
   SacStimulationPolicy sac(3, 2, Limits(), sac_settings);
-  record("sac", p.Run(sac, 5, 2, 600));
+  record("sac", p.Run(sac, 5, 10, 600));
   MbpoSettings mbpo_settings;
   mbpo_settings.model.hidden = {32, 32};
   mbpo_settings.model.members = 4;
@@ -223,7 +223,7 @@ TEST(EnvelopeProperty, NothingOutsideTheEnvelopeReachesTheBrainUnderAMillionAdve
   mbpo_settings.real_buffer_size = 2000;
   mbpo_settings.seed = 8;
   MbpoStimulationPolicy mbpo("Pendulum-v1", 3, 2, Limits(), mbpo_settings);
-  record("mbpo", p.Run(mbpo, 3, 1, 700));
+  record("mbpo", p.Run(mbpo, 3, 5, 700));
   ASSERT_EQ(p.audit->violations(), 0) << p.audit->first_violation();
 
   // adversarial stimulation straight into M-bar, as online episodes and as evaluations
