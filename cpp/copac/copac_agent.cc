@@ -105,8 +105,16 @@ void CopacAgent::LoadState(nn::BinaryReader& in) {
     throw std::runtime_error(in.context() + ": the checkpoint's agent has " + option + " = " + saved +
                              ", this one " + now);
   };
+  auto search_name = [](int32_t kind) -> std::string {
+    switch (kind) {
+      case static_cast<int32_t>(StimSearchKind::kGrid): return "grid";
+      case static_cast<int32_t>(StimSearchKind::kGradient): return "gradient";
+      case static_cast<int32_t>(StimSearchKind::kCem): return "cem";
+      default: return "unknown (" + std::to_string(kind) + ")";
+    }
+  };
   if (search != static_cast<int32_t>(settings_.search)) {
-    differs("search", std::to_string(search), std::to_string(static_cast<int>(settings_.search)));
+    differs("search", search_name(search), search_name(static_cast<int32_t>(settings_.search)));
   }
   if (q_update != settings_.q_update) differs("q_update", q_update ? "true" : "false", settings_.q_update ? "true" : "false");
   if (random_collection != settings_.random_collection) {

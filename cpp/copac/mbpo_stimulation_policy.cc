@@ -229,6 +229,11 @@ void MbpoStimulationPolicy::LoadState(nn::BinaryReader& in) {
     *count = static_cast<long>(in.ReadU64());
   }
   counters_.horizon = in.ReadI32();
+  if (counters_.episodes < 0 || counters_.horizon != HorizonAt(counters_.episodes + 1)) {
+    throw std::runtime_error(in.context() + ": the saved rollout horizon " + std::to_string(counters_.horizon) +
+                             " is not the schedule's after " + std::to_string(counters_.episodes) +
+                             " episodes (other horizon settings?)");
+  }
   ReadSacUpdateStats(in, counters_.last_update);
   counters_.last_fit = model_.last_fit();
 }

@@ -172,13 +172,15 @@ def test_injury_stimulation_and_learner_seeds_vary_alone(tmp_path):
     same_mask, other_units = brain(stim_seed=7)
     assert np.array_equal(same_mask, mask) and other_units != units
 
-    base = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1"))
+    base = run.run(run_args(tmp_path / "base", "--method", "copac-no-qupdate", "--seed", "1"))
     assert (base["injury_seed"], base["stim_seed"], base["learner_seed"]) == (1, 1, 1)
-    learner = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1", "--learner-seed", "7"))
+    learner = run.run(run_args(tmp_path / "learner", "--method", "copac-no-qupdate", "--seed", "1",
+                               "--learner-seed", "7"))
     assert learner["learner_seed"] == 7 and learner["injury_seed"] == 1
     assert learner["injured_return"] == base["injured_return"]  # the same patient, the same episodes
     assert learner["eval_returns"] != base["eval_returns"]      # another f-hat
-    injury = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1", "--injury-seed", "7"))
+    injury = run.run(run_args(tmp_path / "injury", "--method", "copac-no-qupdate", "--seed", "1",
+                              "--injury-seed", "7"))
     assert injury["healthy_return"] == base["healthy_return"] and injury["injured_return"] != base["injured_return"]
-    config = yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())
+    config = yaml.safe_load((tmp_path / "injury" / "run" / "config.yaml").read_text())
     assert (config["injury_seed"], config["stim_seed"], config["learner_seed"]) == (7, 1, 1)
