@@ -135,7 +135,9 @@ def test_paths_name_the_grid_point_and_hash_the_other_options(tmp_path):
 
 def test_every_run_option_passes_through_from_runs_parser(tmp_path, monkeypatch):
     sweep_dests = {a.dest for a in sweep.build_parser()._actions}
-    run_dests = {a.dest for a in run.build_parser()._actions} - {"help", "task", "method", "lesion", "seed", "out"}
+    # the grid's axes, and --resume, which the sweep decides for each run
+    run_dests = {a.dest for a in run.build_parser()._actions} - {"help", "task", "method", "lesion", "seed", "out",
+                                                                 "resume"}
     assert run_dests <= sweep_dests
 
     # an option added to run.py reaches the sweep and each run's argv without a change to the sweep
