@@ -47,6 +47,11 @@ class BrainModel {
   // copac::controller::Controller loads. The critics read f-hat's [-1, 1] units, so the action
   // box is not needed to act and is not stored.
   void Save(const std::string& path) const { net_.Save(path); }
+  // The parameters, the RNG and every kept transition (checkpoints; the optimiser is fresh
+  // for every fit, so there is none to keep). Deserialize checks the dimensions and layer sizes
+  // against this model's and throws std::runtime_error naming what differs.
+  void Serialize(nn::BinaryWriter& out) const;
+  void Deserialize(nn::BinaryReader& in);
 
   nn::Mlp& net() { return net_; }
   const nn::Mlp& net() const { return net_; }

@@ -53,7 +53,8 @@ def main(argv=None) -> None:
     summaries, replay = {}, {}
     for method in METHODS:
         run_config = run.RunConfig(task="Pendulum-v1", method=method, lesion=0.5, stim_dim=2, episodes=args.episodes,
-                                   eval_episodes=10, seed=args.seed, out=str(out / method))
+                                   eval_episodes=10, seed=args.seed, out=str(out / method),
+                                   resume=True)  # a rerun returns (or continues) the finished runs
 
         def record(policy, placement, brain, envelope, run_config=run_config):
             # the live policy of the last evaluation: no re-run needed

@@ -10,9 +10,10 @@ from __future__ import annotations
 import argparse
 import inspect
 
-# The sweep's grid sets these for every run; the rest of run.py's options pass through, except
-# --config, which the sweep does not take (its runs' argv spell every option out).
-GRID_DESTS = ("task", "method", "lesion", "seed", "out")
+# The sweep's grid sets these for every run (and --resume, which the sweep decides); the rest of
+# run.py's options pass through, except --config, which the sweep does not take (its runs' argv
+# spell every option out).
+GRID_DESTS = ("task", "method", "lesion", "seed", "out", "resume")
 
 
 def pass_through_actions(run_parser: argparse.ArgumentParser) -> list[argparse.Action]:
