@@ -17,6 +17,7 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(mujoco 2.2 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
 # Debian's libmujoco-dev 2.2.2 exports /usr/include/libqhull_r/ as an include directory;
 # drop it when libqhull-dev is absent so that CMake does not reject the imported target.
 get_target_property(_mj_inc mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)

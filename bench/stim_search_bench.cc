@@ -1,8 +1,9 @@
 // Latency of one stimulation decision at the network sizes of docs/spec.md: f_hat 64-32-8 and the
 // world critics, Pendulum's 32-32 twin at d = 2 (grid 100 per dimension = 10 000 candidates,
 // the gradient search and CEM), and the elbow's 256-256 twin at d = 16 (the `bryan` preset, where
-// no grid fits). Prints median and p99 over 1000 decisions at varying states, and the heap
-// allocations counted during those decisions.
+// no grid fits). Prints median and p99 over 1000 decisions at varying states, the heap
+// allocations counted during those decisions and the mean objective reached (the same states for
+// every search of a block, so the means compare). L-BFGS (Ceres) is the analysis path: it allocates.
 //   build/cpp/bench/stim_search_bench
 #include <algorithm>
 #include <chrono>
@@ -14,6 +15,7 @@
 #include "copac/cem_search.h"
 #include "copac/gradient_search.h"
 #include "copac/grid_search.h"
+#include "copac/lbfgs_search.h"
 #include "support/alloc_counter.h"
 
 using namespace copac;
@@ -33,25 +35,26 @@ struct Networks {
   }
 };
 
-void Report(const char* name, int obs_dim, int decisions, const std::function<void(const double*)>& decide) {
+void Report(const char* name, int obs_dim, int decisions, const std::function<double(const double*)>& decide) {
   std::vector<double> obs(obs_dim, 0.1), us;
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   for (int i = 0; i < 20; ++i) decide(obs.data());  // sizes the workspaces
   size_t allocations = 0;
+  double total = 0.0;
   for (int i = 0; i < decisions; ++i) {
     for (double& o : obs) o = uniform(rng);
     const auto start = std::chrono::steady_clock::now();
     {
       testing::AllocationCounter counter;
-      decide(obs.data());
+      total += decide(obs.data());
       allocations += counter.count();
     }
     us.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() * 1e6);
   }
   std::sort(us.begin(), us.end());
-  std::printf("%-44s median %8.1f us   p99 %8.1f us   allocations/call %.2f\n", name, us[us.size() / 2],
-              us[us.size() * 99 / 100], double(allocations) / decisions);
+  std::printf("%-44s median %8.1f us   p99 %8.1f us   allocations/call %7.2f   mean J %.5f\n", name,
+              us[us.size() / 2], us[us.size() * 99 / 100], double(allocations) / decisions, total / decisions);
 }
 
 }  // namespace
@@ -63,18 +66,31 @@ int main() {
   GridSearch grid(3, 2, 100, 5.0);
   GradientSearch gradient(3, 2, 5.0, GradientSearchSettings{});
   Report("Pendulum d=2 grid 100x100", 3, 300,
-         [&](const double* obs) { grid.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
+         [&](const double* obs) { return grid.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
   Report("Pendulum d=2 gradient", 3, 1000,
-         [&](const double* obs) { gradient.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
+         [&](const double* obs) { return gradient.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
   CemSearch cem(3, 2, 5.0);
   Report("Pendulum d=2 CEM", 3, 1000,
-         [&](const double* obs) { cem.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
+         [&](const double* obs) { return cem.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
+  LbfgsSearch lbfgs(3, 2, 5.0);
+  Report("Pendulum d=2 L-BFGS (Ceres)", 3, 1000,
+         [&](const double* obs) { return lbfgs.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
   // myoElbowPose1D6MRandom: obs 9, act 6 muscles, bryan preset d = 16
   Networks elbow(9, 16, 6, 256);
   GradientSearch gradient16(9, 16, 5.0, GradientSearchSettings{});
   Report("elbow d=16 gradient (256-256 critics)", 9, 1000,
-         [&](const double* obs) { gradient16.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
+         [&](const double* obs) { return gradient16.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
   CemSearch cem16(9, 16, 5.0);
   Report("elbow d=16 CEM (256-256 critics)", 9, 1000,
-         [&](const double* obs) { cem16.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
+         [&](const double* obs) { return cem16.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
+  LbfgsSearch lbfgs16(9, 16, 5.0);
+  Report("elbow d=16 L-BFGS (Ceres, 2 starts)", 9, 1000,
+         [&](const double* obs) { return lbfgs16.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
+  // the other searches given L-BFGS's time: more starts and steps, a larger population
+  GradientSearch gradient16_long(9, 16, 5.0, GradientSearchSettings{128, 4, 40, 0.1, 0});
+  Report("elbow d=16 gradient 4 starts x 40 steps", 9, 1000,
+         [&](const double* obs) { return gradient16_long.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
+  CemSearch cem16_long(9, 16, 5.0, CemSearchSettings{256, 12, 12, 0.01, 0});
+  Report("elbow d=16 CEM 256 x 12 iterations", 9, 1000,
+         [&](const double* obs) { return cem16_long.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
 }

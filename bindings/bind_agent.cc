@@ -9,6 +9,7 @@
 #include "copac/gradient_search.h"
 #include "copac/grid_search.h"
 #include "copac/inverse_model_policy.h"
+#include "copac/lbfgs_search.h"
 #include "copac/online_protocol.h"
 #include "copac/sac_stimulation_policy.h"
 #include "python_task.h"
@@ -56,15 +57,6 @@ void CheckSameTask(const sim::TaskSpec& given, const sim::TaskSpec& model) {
   }
 }
 
-const char* SearchName(StimSearchKind kind) {
-  switch (kind) {
-    case StimSearchKind::kGrid: return "grid";
-    case StimSearchKind::kGradient: return "gradient";
-    case StimSearchKind::kCem: return "cem";
-  }
-  return "?";
-}
-
 }  // namespace
 
 void BindAgent(py::module_& m) {
@@ -101,6 +93,21 @@ void BindAgent(py::module_& m) {
            py::arg("obs_dim"), py::arg("stim_dim"), py::arg("amplitude") = 5.0, py::arg("population") = 64,
            py::arg("elites") = 6, py::arg("iterations") = 6, py::arg("seed") = 0);
 
+  py::class_<LbfgsSearch, StimSearch>(m, "LbfgsSearch",
+                                      "L-BFGS (Ceres) from the gradient search's screening points; allocates")
+      .def(py::init([](int obs_dim, int stim_dim, double amplitude, int screen, int starts, int max_iterations,
+                       uint64_t seed) {
+             LbfgsSearchSettings s;
+             s.screen = screen;
+             s.starts = starts;
+             s.max_iterations = max_iterations;
+             s.seed = seed;
+             return std::make_unique<LbfgsSearch>(obs_dim, stim_dim, amplitude, s);
+           }),
+           py::arg("obs_dim"), py::arg("stim_dim"), py::arg("amplitude") = 5.0, py::arg("screen") = 128,
+           py::arg("starts") = 2, py::arg("max_iterations") = 50, py::arg("seed") = 0)
+      .def_property_readonly("not_converged", &LbfgsSearch::not_converged);
+
   py::class_<CopacSettings>(m, "CopacSettings",
                             "CopAC's settings (docs/spec.md §5-7 defaults); method = copac, copac-no-qupdate or copac-random.")
       .def(py::init([](const std::string& method, const std::string& search) {
@@ -119,8 +126,11 @@ void BindAgent(py::module_& m) {
            }),
            py::arg("method") = "copac", py::arg("search") = "gradient")
       .def_property(
-          "search", [](const CopacSettings& s) { return SearchName(s.search); },
+          "search", [](const CopacSettings& s) { return StimSearchName(s.search); },
           [](CopacSettings& s, const std::string& name) { s.search = ParseStimSearchKind(name); })
+      .def_property(
+          "fitter", [](const CopacSettings& s) { return BrainModelFitterName(s.model.fitter); },
+          [](CopacSettings& s, const std::string& name) { s.model.fitter = ParseBrainModelFitter(name); })
       .def_readwrite("grid_points", &CopacSettings::grid_points)
       .def_readwrite("target_grid_points", &CopacSettings::target_grid_points)
       .def_readwrite("q_update", &CopacSettings::q_update)
@@ -154,12 +164,16 @@ void BindAgent(py::module_& m) {
           [](CopacSettings& s, double v) { s.calibration.min_improvement = v; })
       .def("as_dict", [](const CopacSettings& s) {
         py::dict d;
-        d["search"] = SearchName(s.search);
+        d["search"] = StimSearchName(s.search);
         d["grid_points"] = s.grid_points;
         d["target_grid_points"] = s.target_grid_points;
         d["q_update"] = s.q_update;
         d["random_collection"] = s.random_collection;
-        d["model"] = py::dict(py::arg("hidden") = s.model.hidden, py::arg("lr") = Decimal(s.model.lr),
+        d["model"] = py::dict(py::arg("fitter") = BrainModelFitterName(s.model.fitter),
+                              py::arg("lm_max_iterations") = s.model.lm.max_iterations,
+                              py::arg("lm_linear_iterations") = s.model.lm.linear_iterations,
+                              py::arg("lm_holdout") = s.model.lm.holdout, py::arg("lm_patience") = s.model.lm.patience,
+                              py::arg("hidden") = s.model.hidden, py::arg("lr") = Decimal(s.model.lr),
                               py::arg("batch_size") = s.model.batch_size, py::arg("max_epochs") = s.model.max_epochs,
                               py::arg("patience") = s.model.patience,
                               py::arg("min_improvement") = s.model.min_improvement,
@@ -264,6 +278,8 @@ void BindAgent(py::module_& m) {
         py::dict d;
         d["real_steps"] = c.real_steps;
         d["model_fits"] = c.model_fits;
+        d["model_fits_not_converged"] = c.model_fits_not_converged;
+        d["search_not_converged"] = self.search_not_converged();
         d["model_steps"] = c.model_steps;
         d["calibration_fits"] = c.calibration_fits;
         d["last_model_loss"] = c.last_model_loss;

@@ -377,12 +377,26 @@ void BindCopac(py::module_& m) {
   BindBrainStateApi(stimulated, [](StimulatedBrain& self) -> StimulatedBrain& { return self; });
 
   py::class_<BrainModel>(m, "BrainModel", "f-hat: (obs, stim) -> world action in [-1, 1], fitted as docs/spec.md §5 says.")
-      .def(py::init([](int obs_dim, int stim_dim, const DoubleArray& low, const DoubleArray& high, uint64_t seed) {
+      .def(py::init([](int obs_dim, int stim_dim, const DoubleArray& low, const DoubleArray& high, uint64_t seed,
+                       const std::string& fitter) {
              auto l = Vector1d(low, "act_low"), h = Vector1d(high, "act_high");
+             BrainModelSettings settings;
+             settings.fitter = ParseBrainModelFitter(fitter);
              return BrainModel(obs_dim, stim_dim, std::vector<double>(l.data(), l.data() + l.size()),
-                               std::vector<double>(h.data(), h.data() + h.size()), BrainModelSettings{}, seed);
+                               std::vector<double>(h.data(), h.data() + h.size()), settings, seed);
            }),
-           py::arg("obs_dim"), py::arg("stim_dim"), py::arg("act_low"), py::arg("act_high"), py::arg("seed") = 0)
+           py::arg("obs_dim"), py::arg("stim_dim"), py::arg("act_low"), py::arg("act_high"), py::arg("seed") = 0,
+           py::arg("fitter") = "adam", "fitter: 'adam' (docs/spec.md §5) or 'lm' (Levenberg-Marquardt, Ceres)")
+      .def_property_readonly("fitter", [](const BrainModel& self) { return BrainModelFitterName(self.settings().fitter); })
+      .def_property_readonly(
+          "last_lm_report",
+          [](const BrainModel& self) {
+            const LmFitReport& r = self.last_lm_report();
+            return py::dict(py::arg("iterations") = r.iterations, py::arg("start_holdout_loss") = r.start_holdout_loss,
+                            py::arg("holdout_loss") = r.holdout_loss, py::arg("train_loss") = r.train_loss,
+                            py::arg("converged") = r.converged, py::arg("termination") = r.termination);
+          },
+          "the lm fitter's account of the last fit (after an lm fit only)")
       .def("add",
            [](BrainModel& self, const DoubleArray& obs, const DoubleArray& stim, const DoubleArray& world_action) {
              auto o = Vector1d(obs, "obs"), c = Vector1d(stim, "stimulation"), a = Vector1d(world_action, "world_action");

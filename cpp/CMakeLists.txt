@@ -7,6 +7,8 @@ add_library(copac_core STATIC
   copac/gradient_search.cc
   copac/grid_search.cc
   copac/inverse_model_policy.cc
+  copac/lbfgs_search.cc
+  copac/lm_fit.cc
   copac/mbpo_model.cc
   copac/mbpo_stimulation_policy.cc
   copac/online_protocol.cc
@@ -55,7 +57,9 @@ add_library(copac_core STATIC
 )
 add_library(copac::core ALIAS copac_core)
 target_include_directories(copac_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(copac_core PUBLIC Eigen3::Eigen mujoco::mujoco Threads::Threads)
+# Ceres (docs/design.md): L-BFGS for the analysis stimulation search and Levenberg-Marquardt for
+# the optional f_hat fitter
+target_link_libraries(copac_core PUBLIC Eigen3::Eigen mujoco::mujoco Threads::Threads Ceres::ceres)
 target_compile_options(copac_core PRIVATE -Wall -Wextra)
 # Eigen's matrix product takes its packing buffers (up to ~kc x 512 floats at our widths) from
 # the stack below this limit and from the heap above it; 2 MiB keeps every product at the

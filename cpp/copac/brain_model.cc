@@ -9,6 +9,16 @@
 
 namespace copac {
 
+BrainModelFitter ParseBrainModelFitter(const std::string& name) {
+  if (name == "adam") return BrainModelFitter::kAdam;
+  if (name == "lm") return BrainModelFitter::kLm;
+  throw std::invalid_argument("brain-model fitter should be one of 'adam', 'lm', got '" + name + "'");
+}
+
+const char* BrainModelFitterName(BrainModelFitter fitter) {
+  return fitter == BrainModelFitter::kLm ? "lm" : "adam";
+}
+
 void BrainModelSettings::Validate() const {
   auto fail = [](const char* field, const std::string& expected) {
     throw std::invalid_argument(std::string("BrainModelSettings.") + field + " should be " + expected);
@@ -21,6 +31,7 @@ void BrainModelSettings::Validate() const {
   if (!(min_improvement >= 0)) fail("min_improvement", ">= 0");
   if (fit_period < 1) fail("fit_period", ">= 1");
   if (min_transitions < 1) fail("min_transitions", ">= 1");
+  lm.Validate();
 }
 
 BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, std::vector<double> act_high,
@@ -64,6 +75,14 @@ FitReport BrainModel::Fit() {
   const long n = static_cast<long>(size());
   if (n == 0) throw std::logic_error("BrainModel::Fit without data");
   const int in = obs_dim_ + stim_dim_;
+  if (settings_.fitter == BrainModelFitter::kLm) {
+    last_lm_ = FitLevenbergMarquardt(net_, inputs_.data(), targets_.data(), n, settings_.lm, rng_);
+    FitReport report;
+    report.epochs = last_lm_.iterations;
+    report.loss = last_lm_.train_loss;
+    report.converged = last_lm_.converged;
+    return report;
+  }
   nn::Adam adam(nn::AdamSettings{settings_.lr}, net_.parameters().size());
   const FitSchedule schedule{settings_.batch_size, settings_.max_epochs, settings_.patience, settings_.min_improvement};
   return FitMinibatches(n, schedule, rng_, [&](const long* rows, long b) {

@@ -2,8 +2,10 @@
 // output, fitted to every real transition (world action scaled to [-1, 1] by the task's box).
 #pragma once
 
+#include <string>
 #include <vector>
 
+#include "copac/lm_fit.h"
 #include "copac/minibatch_fit.h"
 #include "nn/adam.h"
 #include "nn/mlp.h"
@@ -11,7 +13,14 @@
 
 namespace copac {
 
+// How f_hat is fitted: docs/spec.md §5's Adam schedule (the default) or Levenberg-Marquardt (lm_fit.h).
+enum class BrainModelFitter { kAdam, kLm };
+// "adam" or "lm"; throws std::invalid_argument listing these otherwise.
+BrainModelFitter ParseBrainModelFitter(const std::string& name);
+const char* BrainModelFitterName(BrainModelFitter fitter);
+
 struct BrainModelSettings {
+  BrainModelFitter fitter = BrainModelFitter::kAdam;
   std::vector<int> hidden = {64, 32, 8};  // ReLU layers
   float lr = 5e-3f;                       // Adam, fresh for every fit (weights warm-started)
   int batch_size = 64;
@@ -20,6 +29,7 @@ struct BrainModelSettings {
   double min_improvement = 1e-3;          // min_improvement over the last `patience` epochs
   int fit_period = 10;                    // refit after every fit_period-th step of an episode
   int min_transitions = 5;                // ... once this many transitions are kept
+  LmFitSettings lm;                       // the lm fitter's (lr .. min_improvement are Adam's)
   void Validate() const;
 };
 
@@ -33,8 +43,11 @@ class BrainModel {
   void Add(const double* obs, const double* stim, const double* world_action);
   size_t size() const { return targets_.size() / act_dim_; }
   // Fits on everything kept so far (docs/spec.md §5's schedule: fresh Adam, shuffled minibatches,
-  // early stop). Throws std::logic_error with no data.
+  // early stop; or the lm fitter). Throws std::logic_error with no data.
   FitReport Fit();
+  // The lm fitter's account of the last fit (meaningful after an lm fit only).
+  const LmFitReport& last_lm_report() const { return last_lm_; }
+  const BrainModelSettings& settings() const { return settings_; }
   // docs/spec.md §5's schedule: whether to fit after step `step_in_episode` (counted from 1) of a real
   // episode; a fit after the last episode is the caller's.
   bool FitDue(int step_in_episode) const;
@@ -55,6 +68,7 @@ class BrainModel {
   nn::Mlp net_;
   rl::Rng rng_;
   std::vector<float> inputs_, targets_;  // row-major, one transition per row
+  LmFitReport last_lm_;
   nn::MlpWorkspace ws_, predict_ws_;
   nn::Matrix batch_in_, batch_target_, grad_, one_;
 };

@@ -57,7 +57,9 @@ void CopacAgent::Observe(const Transition& step) {
   model_.Add(step.obs, step.applied_stim, step.world_action);
   ++counters_.real_steps;
   if (model_.FitDue(++step_in_episode_)) {
-    counters_.last_model_loss = model_.Fit().loss;
+    const FitReport fit = model_.Fit();
+    counters_.last_model_loss = fit.loss;
+    counters_.model_fits_not_converged += !fit.converged;
     ++counters_.model_fits;
   }
 }
@@ -68,9 +70,15 @@ void CopacAgent::EndEpisode() {
   if (settings_.q_update && episodes_ >= settings_.calibration.first_episode && model_.size() > 0) CalibrationPhase();
 }
 
+long CopacAgent::search_not_converged() const {
+  return search_->not_converged() + target_search_->not_converged();
+}
+
 void CopacAgent::Finish() {
   if (model_.size() > 0) {
-    counters_.last_model_loss = model_.Fit().loss;
+    const FitReport fit = model_.Fit();
+    counters_.last_model_loss = fit.loss;
+    counters_.model_fits_not_converged += !fit.converged;
     ++counters_.model_fits;
   }
 }

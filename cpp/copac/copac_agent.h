@@ -31,6 +31,7 @@ struct CopacSettings {
 struct CopacCounters {
   long real_steps = 0;
   long model_fits = 0;
+  long model_fits_not_converged = 0;  // lm fits Ceres ended without converging (kept their best weights)
   long model_steps = 0;        // M-hat steps
   long calibration_fits = 0;
   double last_model_loss = 0.0;
@@ -57,6 +58,8 @@ class CopacAgent : public StimulationPolicy {
   void Finish();
 
   BrainModel& brain_model() { return model_; }
+  // Searches (acting and Q targets) whose solver ended without converging: L-BFGS only.
+  long search_not_converged() const;
   const nn::Mlp& critic(int i) const { return q_[i]; }
   const CopacCounters& counters() const { return counters_; }
   const CopacSettings& settings() const { return settings_; }

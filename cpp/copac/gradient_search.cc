@@ -20,6 +20,17 @@ void GradientSearchSettings::Validate() const {
   if (!(step > 0)) fail("step", "positive");
 }
 
+nn::Matrix ScreeningPoints(int screen, int stim_dim, double amplitude, uint64_t seed) {
+  nn::Matrix points = nn::Matrix::Zero(screen, stim_dim);
+  rl::Rng rng(seed);
+  for (int i = 1; i < screen; ++i) {
+    for (int k = 0; k < stim_dim; ++k) {
+      points(i, k) = static_cast<float>(amplitude * (2.0 * rl::UniformFloat(rng) - 1.0));
+    }
+  }
+  return points;
+}
+
 GradientSearch::GradientSearch(int obs_dim, int stim_dim, double amplitude, GradientSearchSettings settings)
     : amplitude_(amplitude),
       settings_((settings.Validate(), settings)),
@@ -27,13 +38,7 @@ GradientSearch::GradientSearch(int obs_dim, int stim_dim, double amplitude, Grad
       climb_(obs_dim, stim_dim, settings.starts) {
   if (!(amplitude > 0)) throw std::invalid_argument("GradientSearch needs amplitude > 0");
   // point 0 is no stimulation; the others are fixed uniform points, the same for every decision
-  screen_points_ = nn::Matrix::Zero(settings_.screen, stim_dim);
-  rl::Rng rng(settings_.seed);
-  for (int i = 1; i < settings_.screen; ++i) {
-    for (int k = 0; k < stim_dim; ++k) {
-      screen_points_(i, k) = static_cast<float>(amplitude * (2.0 * rl::UniformFloat(rng) - 1.0));
-    }
-  }
+  screen_points_ = ScreeningPoints(settings_.screen, stim_dim, amplitude, settings_.seed);
   c_.resize(settings_.starts, stim_dim);
   accepted_c_.resize(settings_.starts, stim_dim);
   accepted_grad_.resize(settings_.starts, stim_dim);

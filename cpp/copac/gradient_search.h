@@ -5,6 +5,7 @@
 // grown after an improving step and halved (with the step undone) after a worsening one.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -21,6 +22,10 @@ struct GradientSearchSettings {
   uint64_t seed = 0;       // places the screening points
   void Validate() const;   // throws std::invalid_argument naming the field
 };
+
+// The screening points: row 0 is c = 0, the others uniform over [-amplitude, amplitude]^stim_dim
+// from `seed` (the gradient and L-BFGS searches start from the same ones).
+nn::Matrix ScreeningPoints(int screen, int stim_dim, double amplitude, uint64_t seed);
 
 class GradientSearch : public StimSearch {
  public:

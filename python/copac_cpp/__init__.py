@@ -8,7 +8,7 @@ live in the extension ``copac_cpp._core``.
 from . import _core
 from . import electrodes
 from ._core import (Adam, BrainModel, CemSearch, CopacAgent, CopacSettings, CoprocessorMdp, Cql, CqlSettings,
-                    ElectrodeLayout, ElectrodeSettings, EnvelopeSettings, GradientSearch, GridSearch,
+                    ElectrodeLayout, ElectrodeSettings, EnvelopeSettings, GradientSearch, GridSearch, LbfgsSearch,
                     InverseModelPolicy, Mlp, ModelFileNotFound, ModelMdp, ModularRnn, MujocoError, Sac, SacSettings,
                     SacStimulationPolicy, SacTrainer, StimSearch, StimulatedBrain, StimulationPolicy, Task,
                     ZeroStimulation, collect_rollouts, evaluate, run_episode)
@@ -22,7 +22,7 @@ register_envs()
 __all__ = [
     "Adam", "BrainModel", "CemSearch", "CopacAgent", "CopacSettings", "CoprocessorEnv", "CoprocessorMdp", "Cql",
     "CqlSettings", "ElectrodeLayout", "ElectrodeSettings", "EnvelopeSettings", "GradientSearch", "GridSearch",
-    "GymnasiumTask", "InverseModelPolicy", "Mlp", "ModelFileNotFound", "ModelMdp", "ModularRnn", "MujocoError", "Sac",
+    "GymnasiumTask", "InverseModelPolicy", "LbfgsSearch", "Mlp", "ModelFileNotFound", "ModelMdp", "ModularRnn", "MujocoError", "Sac",
     "SacSettings", "SacStimulationPolicy", "SacTrainer", "StimSearch", "StimulatedBrain", "StimulationPolicy", "Task",
     "TaskEnv", "ZeroStimulation", "collect_rollouts", "coprocessor_env", "evaluate", "make_task", "model_env",
     "register_envs", "run_episode", "task_ids", "_core", "electrodes",

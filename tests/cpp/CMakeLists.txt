@@ -24,6 +24,7 @@ copac_add_test(brain_test
   brain/mrnn_brain_test.cc)
 copac_add_test(copac_test
   copac/brain_model_test.cc
+  copac/lm_fit_test.cc
   copac/copac_agent_test.cc
   copac/oracle_policy_test.cc
   copac/coprocessor_test.cc

@@ -40,13 +40,14 @@ METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse", "sac", "mbpo"
 # Options that change only the learner (or how the run is set up), not the patient and its
 # evaluation episodes: the oracle bound of an injury ignores them. An option left out of here
 # only costs the sweep extra oracle runs; one wrongly put here would share a bound between injuries.
-LEARNER_ONLY_OPTIONS = ("method", "episodes", "learner_seed", "search", "calibration_fit_period",
+LEARNER_ONLY_OPTIONS = ("method", "episodes", "learner_seed", "search", "fitter", "calibration_fit_period",
                         "calibration_episodes", "train_missing", "out", "mbpo_rollouts_per_step",
                         "mbpo_updates_per_step", "mbpo_sac_hidden", "mbpo_model_hidden", "mbpo_train_period")
 # CopAC's variants as CopacSettings knows them: copac-offline is copac with the offline critic
 COPAC_SETTINGS_METHOD = {"copac-offline": "copac"}
 PROGRESS_FIELDS = ["episode", "train_return", "eval_mean", "eval_std", "env_steps", "wall_s",
-                   "envelope_events", "model_steps", "dropped_nonfinite"]
+                   "envelope_events", "model_steps", "dropped_nonfinite", "model_fits_not_converged",
+                   "search_not_converged"]
 
 
 def eval_seed(seed: int) -> int:
@@ -71,8 +72,12 @@ def build_parser() -> argparse.ArgumentParser:
                         "(the icml and bryan presets are fixed) (default: --seed)")
     p.add_argument("--learner-seed", type=int, default=None,
                    help="f-hat's initialisation, the search and the agent, SAC's networks (default: --seed)")
-    p.add_argument("--search", choices=("gradient", "grid", "cem"), default="gradient",
-                   help="stimulation argmax (grid: the reference's, 100 per dimension; 50 for Q targets)")
+    p.add_argument("--search", choices=("gradient", "grid", "cem", "lbfgs"), default="gradient",
+                   help="stimulation argmax (grid: the reference's, 100 per dimension; 50 for Q targets; "
+                        "lbfgs: Ceres' L-BFGS, the analysis path, allocates per decision)")
+    p.add_argument("--fitter", choices=("adam", "lm"), default="adam",
+                   help="how CopAC fits f-hat: Adam minibatches (docs/spec.md §5) or Ceres' Levenberg-Marquardt "
+                        "with a held-out early stop")
     p.add_argument("--calibration-fit-period", type=int, default=1000,
                    help="M-hat steps between Q calibration fits (docs/spec.md §7 and the reference: 50, which over-trains)")
     p.add_argument("--calibration-episodes", type=int, default=5,
@@ -152,7 +157,9 @@ def check_args(args, method_rules: bool = True) -> None:
         if value is not None and not 0 <= value < 2**63:
             raise ValueError(f"--{name.replace('_', '-')} should be in [0, 2^63), got {value}")
     if method_rules and args.search == "grid" and args.stim_dim > 3:
-        raise ValueError(f"a grid over {args.stim_dim} channels is infeasible; use --search gradient or cem")
+        raise ValueError(f"a grid over {args.stim_dim} channels is infeasible; use --search gradient, cem or lbfgs")
+    if method_rules and getattr(args, "fitter", "adam") != "adam" and not args.method.startswith("copac"):
+        raise ValueError(f"--fitter {args.fitter} fits CopAC's f-hat; --method {args.method} does not use it")
 
 
 def warn_if_stimulation_cannot_act(mdp) -> list[int]:
@@ -192,6 +199,7 @@ def make_policy(args, q1, q2, envelope, task):
                                                             envelope.amplitude, actor, learner_seed)
         return _core.InverseModelPolicy(args.task, root, args.stim_dim, envelope.amplitude, actor, learner_seed)
     settings = _core.CopacSettings(COPAC_SETTINGS_METHOD.get(args.method, args.method), args.search)
+    settings.fitter = args.fitter
     settings.calibration_fit_period = args.calibration_fit_period
     settings.calibration_episodes = args.calibration_episodes
     if task is not None:
@@ -330,7 +338,8 @@ def run(args) -> dict:
     mean, std, _ = evaluate(eval_mdp, policy, n, first)
     eval_means, eval_stds, train_returns, env_steps, events = [mean], [std], [], probe_steps, 0
     run_dir.log(dict(episode=0, train_return="", eval_mean=mean, eval_std=std, env_steps=env_steps, wall_s=0.0,
-                     envelope_events=0, model_steps=0, dropped_nonfinite=0))
+                     envelope_events=0, model_steps=0, dropped_nonfinite=0, model_fits_not_converged=0,
+                     search_not_converged=0))
     with progress_bar(args.episodes, f"{args.method} {args.task}", unit="episode") as bar:
         for episode in range(1, args.episodes + 1):
             result = run_episode(train_mdp, policy, 100_003 * args.seed + episode, True)
@@ -345,14 +354,16 @@ def run(args) -> dict:
                              env_steps=env_steps, wall_s=round(time.perf_counter() - start, 3),
                              envelope_events=result["envelope_events"],
                              model_steps=counters.get("model_steps", 0),
-                             dropped_nonfinite=counters.get("dropped_nonfinite", 0)))
+                             dropped_nonfinite=counters.get("dropped_nonfinite", 0),
+                             model_fits_not_converged=counters.get("model_fits_not_converged", 0),
+                             search_not_converged=counters.get("search_not_converged", 0)))
             bar.set_postfix(eval=f"{mean:.1f}", train=f"{result['return']:.1f}")
             bar.update(1)
     policy.finish()
     wall = time.perf_counter() - start
     deficit = healthy - injured
     summary = dict(task=args.task, method=args.method, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed,
-                   **seeds(args), search=args.search, brain=brain, eval_episodes=n, perturbation=perturbation(args),
+                   **seeds(args), search=args.search, fitter=args.fitter, brain=brain, eval_episodes=n, perturbation=perturbation(args),
                    eval_returns=eval_means, eval_stds=eval_stds, train_returns=train_returns,
                    healthy_return=healthy, injured_return=injured,
                    recovered_fraction=[(r - injured) / deficit if deficit != 0 else None for r in eval_means],

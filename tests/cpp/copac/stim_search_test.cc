@@ -1,5 +1,6 @@
 #include <cmath>
 #include <memory>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -7,6 +8,7 @@
 #include "copac/cem_search.h"
 #include "copac/gradient_search.h"
 #include "copac/grid_search.h"
+#include "copac/lbfgs_search.h"
 #include "copac/stim_objective.h"
 #include "support/alloc_counter.h"
 
@@ -100,6 +102,14 @@ TEST(GradientSearch, MatchesTheGridOnTwoChannels) {
   EXPECT_GE(matched, 297) << matched << " of 300";
 }
 
+TEST(LbfgsSearch, MatchesTheGridOnTwoChannels) {
+  Problem p;
+  LbfgsSearch search(3, 2, 5.0);
+  const int matched = MatchesTheGrid(search, p);
+  EXPECT_GE(matched, 297) << matched << " of 300";
+  RecordProperty("matched", matched);
+}
+
 TEST(CemSearch, MatchesTheGridOnTwoChannels) {
   Problem p;
   CemSearch search(3, 2, 5.0);
@@ -108,7 +118,7 @@ TEST(CemSearch, MatchesTheGridOnTwoChannels) {
 }
 
 // sixteen channels (the bryan preset): 100^16 grid points are out of the question
-void WorksOnSixteenChannels(StimSearch& search) {
+void WorksOnSixteenChannels(StimSearch& search, bool allocation_free = true) {
   BrainModel model(3, 16, {-1.0}, {1.0}, BrainModelSettings{}, 1);
   nn::Mlp q(nn::MlpSettings{{4, 32, 32, 1}});
   std::mt19937_64 init(3);
@@ -122,6 +132,7 @@ void WorksOnSixteenChannels(StimSearch& search) {
   at_zero.SetState(obs);
   at_zero.Evaluate(Eigen::Map<const Eigen::RowVectorXd>(zero, 16).cast<float>(), model.net(), q, q, false);
   EXPECT_GE(best, at_zero.value()[0]);
+  if (!allocation_free) return;
   testing::AllocationCounter counter;
   search.Argmax(obs, model.net(), q, q, stim);
   EXPECT_EQ(counter.count(), 0u);
@@ -140,9 +151,51 @@ TEST(CemSearch, WorksOnSixteenChannelsWithoutAllocating) {
   EXPECT_THROW(CemSearch(3, 2, 5.0, CemSearchSettings{64, 65}), std::invalid_argument);
 }
 
+// the analysis path: it allocates (Ceres), so only the result is checked
+TEST(LbfgsSearch, WorksOnSixteenChannelsAndBeatsItsScreening) {
+  LbfgsSearch search(3, 16, 5.0);
+  WorksOnSixteenChannels(search, /*allocation_free=*/false);
+  EXPECT_THROW(LbfgsSearch(3, 2, 5.0, LbfgsSearchSettings{8, 9}), std::invalid_argument);
+  EXPECT_THROW(LbfgsSearch(3, 2, -1.0), std::invalid_argument);
+  // never below the best screening point, from which it starts
+  BrainModel model(3, 16, {-1.0}, {1.0}, BrainModelSettings{}, 2);
+  nn::Mlp q(nn::MlpSettings{{4, 32, 32, 1}});
+  std::mt19937_64 init(4);
+  q.InitUniform(init);
+  StimObjective screen(3, 16, 128);
+  const nn::Matrix points = ScreeningPoints(128, 16, 5.0, 0);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> o(-1, 1);
+  int better = 0;
+  for (int s = 0; s < 20; ++s) {
+    const double obs[3] = {o(rng), o(rng), o(rng)};
+    double stim[16];
+    const double v = search.Argmax(obs, model.net(), q, q, stim);
+    screen.SetState(obs);
+    screen.Evaluate(points, model.net(), q, q, false);
+    EXPECT_GE(v, screen.value().maxCoeff());
+    better += v > screen.value().maxCoeff() + 1e-4;
+  }
+  EXPECT_GE(better, 15) << "L-BFGS should climb from the screening points";
+  EXPECT_EQ(search.counters().solves, 2 * 21);
+}
+
 TEST(StimSearch, ParsesItsKinds) {
   EXPECT_EQ(ParseStimSearchKind("cem"), StimSearchKind::kCem);
+  EXPECT_EQ(ParseStimSearchKind("lbfgs"), StimSearchKind::kLbfgs);
+  for (auto kind : {StimSearchKind::kGrid, StimSearchKind::kGradient, StimSearchKind::kCem, StimSearchKind::kLbfgs}) {
+    EXPECT_EQ(ParseStimSearchKind(StimSearchName(kind)), kind);
+  }
   EXPECT_THROW(ParseStimSearchKind("annealing"), std::invalid_argument);
+  try {
+    ParseStimSearchKind("annealing");
+  } catch (const std::invalid_argument& e) {
+    const std::string message = e.what();
+    for (const char* name : {"'grid'", "'gradient'", "'cem'", "'lbfgs'", "'annealing'"}) {
+      EXPECT_NE(message.find(name), std::string::npos) << message;
+    }
+  }
+  EXPECT_EQ(MakeStimSearch(StimSearchKind::kLbfgs, 3, 2, 5.0, 50)->stim_dim(), 2);
   EXPECT_EQ(MakeStimSearch(StimSearchKind::kGrid, 3, 2, 5.0, 50)->stim_dim(), 2);
 }
 
