@@ -65,7 +65,7 @@ int main() {
   double stim[16];
   GridSearch grid(3, 2, 100, 5.0);
   GradientSearch gradient(3, 2, 5.0, GradientSearchSettings{});
-  Report("Pendulum d=2 grid 100x100", 3, 300,
+  Report("Pendulum d=2 grid 100x100", 3, 1000,
          [&](const double* obs) { return grid.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
   Report("Pendulum d=2 gradient", 3, 1000,
          [&](const double* obs) { return gradient.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
@@ -86,6 +86,11 @@ int main() {
   LbfgsSearch lbfgs16(9, 16, 5.0);
   Report("elbow d=16 L-BFGS (Ceres, 2 starts)", 9, 1000,
          [&](const double* obs) { return lbfgs16.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
+  LbfgsSearchSettings four;
+  four.starts = 4;
+  LbfgsSearch lbfgs16_four(9, 16, 5.0, four);
+  Report("elbow d=16 L-BFGS (Ceres, 4 starts)", 9, 1000,
+         [&](const double* obs) { return lbfgs16_four.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
   // the other searches given L-BFGS's time: more starts and steps, a larger population
   GradientSearch gradient16_long(9, 16, 5.0, GradientSearchSettings{128, 4, 40, 0.1, 0});
   Report("elbow d=16 gradient 4 starts x 40 steps", 9, 1000,

@@ -71,7 +71,8 @@ void CopacAgent::EndEpisode() {
 }
 
 long CopacAgent::search_not_converged() const {
-  return search_->not_converged() + target_search_->not_converged();
+  // without Q calibration there is no target search
+  return search_->not_converged() + (target_search_ ? target_search_->not_converged() : 0);
 }
 
 void CopacAgent::Finish() {
