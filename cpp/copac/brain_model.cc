@@ -10,6 +10,16 @@
 
 namespace copac {
 
+BrainModelFitter ParseBrainModelFitter(const std::string& name) {
+  if (name == "adam") return BrainModelFitter::kAdam;
+  if (name == "lm") return BrainModelFitter::kLm;
+  throw std::invalid_argument("brain-model fitter should be one of 'adam', 'lm', got '" + name + "'");
+}
+
+const char* BrainModelFitterName(BrainModelFitter fitter) {
+  return fitter == BrainModelFitter::kLm ? "lm" : "adam";
+}
+
 void BrainModelSettings::Validate() const {
   const FieldCheck check("BrainModelSettings");
   check.Require(!hidden.empty(), "hidden", "at least one layer width", "none");
@@ -21,6 +31,7 @@ void BrainModelSettings::Validate() const {
   check.Require(min_improvement >= 0, "min_improvement", ">= 0", min_improvement);
   check.Require(fit_period >= 1, "fit_period", ">= 1", fit_period);
   check.Require(min_transitions >= 1, "min_transitions", ">= 1", min_transitions);
+  lm.Validate();
 }
 
 BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, std::vector<double> act_high,
@@ -95,6 +106,14 @@ FitReport BrainModel::Fit() {
   const long n = static_cast<long>(size());
   if (n == 0) throw std::logic_error("BrainModel::Fit without data");
   const int in = obs_dim_ + stim_dim_;
+  if (settings_.fitter == BrainModelFitter::kLm) {
+    last_lm_ = FitLevenbergMarquardt(net_, inputs_.data(), targets_.data(), n, settings_.lm, rng_);
+    FitReport report;
+    report.epochs = last_lm_.iterations;
+    report.loss = last_lm_.train_loss;
+    report.converged = last_lm_.converged;
+    return report;
+  }
   nn::Adam adam(nn::AdamSettings{settings_.lr}, net_.parameters().size());
   const FitSchedule schedule{settings_.batch_size, settings_.max_epochs, settings_.patience, settings_.min_improvement};
   return FitMinibatches(n, schedule, rng_, [&](const long* rows, long b) {

@@ -65,7 +65,9 @@ void CopacAgent::Observe(const Transition& step) {
   model_.Add(step.obs, step.applied_stim, step.world_action);
   ++counters_.real_steps;
   if (model_.FitDue(++step_in_episode_)) {
-    counters_.last_model_loss = model_.Fit().loss;
+    const FitReport fit = model_.Fit();
+    counters_.last_model_loss = fit.loss;
+    counters_.model_fits_not_converged += !fit.converged;
     ++counters_.model_fits;
   }
 }
@@ -114,12 +116,8 @@ void CopacAgent::LoadState(nn::BinaryReader& in) {
                              ", this one " + now);
   };
   auto search_name = [](int32_t kind) -> std::string {
-    switch (kind) {
-      case static_cast<int32_t>(StimSearchKind::kGrid): return "grid";
-      case static_cast<int32_t>(StimSearchKind::kGradient): return "gradient";
-      case static_cast<int32_t>(StimSearchKind::kCem): return "cem";
-      default: return "unknown (" + std::to_string(kind) + ")";
-    }
+    const bool known = kind >= 0 && kind <= static_cast<int32_t>(StimSearchKind::kLbfgs);
+    return known ? StimSearchName(static_cast<StimSearchKind>(kind)) : "unknown (" + std::to_string(kind) + ")";
   };
   if (search != static_cast<int32_t>(settings_.search)) {
     differs("search", search_name(search), search_name(static_cast<int32_t>(settings_.search)));
@@ -151,9 +149,16 @@ void CopacAgent::LoadState(nn::BinaryReader& in) {
   }
 }
 
+long CopacAgent::search_not_converged() const {
+  // without Q calibration there is no target search
+  return search_->not_converged() + (target_search_ ? target_search_->not_converged() : 0);
+}
+
 void CopacAgent::Finish() {
   if (model_.size() > 0) {
-    counters_.last_model_loss = model_.Fit().loss;
+    const FitReport fit = model_.Fit();
+    counters_.last_model_loss = fit.loss;
+    counters_.model_fits_not_converged += !fit.converged;
     ++counters_.model_fits;
   }
 }

@@ -41,6 +41,12 @@ ScreenedAscentShape Shape(const GradientSearchSettings& settings) {
 
 }  // namespace
 
+nn::Matrix ScreeningPoints(int screen, int stim_dim, double amplitude, uint64_t seed) {
+  nn::Matrix points(screen, stim_dim);
+  FillScreenPoints(seed, amplitude, points);
+  return points;
+}
+
 GradientSearch::GradientSearch(int obs_dim, int stim_dim, double amplitude, GradientSearchSettings settings)
     : amplitude_(amplitude),
       settings_((settings.Validate(), settings)),
