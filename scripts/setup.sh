@@ -6,7 +6,8 @@ cd "$(dirname "$0")/.."
 
 APT_PACKAGES=(build-essential cmake ninja-build pkg-config python3-dev python3-venv
               libmujoco-dev libqhull-dev libeigen3-dev libceres-dev libgtest-dev libbenchmark-dev
-              libopenblas-dev)
+              libopenblas-dev
+              clang libclang-rt-14-dev)  # clang + its sanitizer and libFuzzer runtimes: scripts/test_sanitized.sh, test_fuzz.sh
 missing=()
 for pkg in "${APT_PACKAGES[@]}"; do
   dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")

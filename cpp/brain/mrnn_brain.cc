@@ -1,6 +1,7 @@
 #include "brain/mrnn_brain.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -68,14 +69,17 @@ void MrnnBrain::CheckState(const double* state) const {
   };
   for (int i = 0; i < units; ++i) {
     const double x = state[i], r = state[units + i];
-    if (!std::isfinite(x)) reject("x", i, x, "finite");
+    // the brain runs in float: a finite double past float's range would become inf there
+    if (!(std::abs(x) <= std::numeric_limits<float>::max())) reject("x", i, x, "finite in float");
     if (!(r >= 0.0 && r <= 1.0)) reject("r", i, r, "in [0, 1] (a rectified tanh rate)");
     if (mask[i] == 0.0f && (x != 0.0 || r != 0.0)) {
       reject(x != 0.0 ? "x" : "r", i, x != 0.0 ? x : r, "0 (the unit is silenced)");
     }
   }
   for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(state[2 * units + i])) reject("electrode buffer", i, state[2 * units + i], "finite");
+    if (!(std::abs(state[2 * units + i]) <= std::numeric_limits<float>::max())) {
+      reject("electrode buffer", i, state[2 * units + i], "finite in float");
+    }
   }
 }
 

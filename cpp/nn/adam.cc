@@ -71,9 +71,22 @@ void Adam::Deserialize(BinaryReader& in) {
     throw std::runtime_error(in.context() + ": Adam state holds " + std::to_string(n) +
                              " moments, the network has " + std::to_string(m_.size()) + " parameters");
   }
-  t_ = static_cast<long>(in.ReadU64());
-  in.ReadFloats(m_.data(), n);
-  in.ReadFloats(v_.data(), n);
+  // a step count past 2^53 is no run's (and t + 1 must not overflow on the next step)
+  const uint64_t t = in.ReadU64();
+  if (t > (1ULL << 53)) {
+    throw std::runtime_error(in.context() + ": Adam step count should be in [0, 2^53], got " + std::to_string(t));
+  }
+  // read into copies, so that a rejected state leaves the optimiser as it was
+  Vector m(m_.size()), v(v_.size());
+  in.ReadFloats(m.data(), n);
+  in.ReadFloats(v.data(), n);
+  if (!m.allFinite()) throw std::runtime_error(in.context() + ": Adam first moment is not finite");
+  if (!v.allFinite() || (v.array() < 0.0f).any()) {
+    throw std::runtime_error(in.context() + ": Adam second moment should be finite and >= 0");
+  }
+  m_ = m;
+  v_ = v;
+  t_ = static_cast<long>(t);
 }
 
 }  // namespace copac::nn

@@ -121,7 +121,12 @@ std::string ReadChecksummedFile(const std::string& path, const char (&magic)[9],
   }
   std::ifstream file(path, std::ios::binary);
   if (!file) throw std::runtime_error("cannot open '" + path + "': no such file or unreadable");
-  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  return ParseChecksummedBytes(bytes, path, magic, max_version, version);
+}
+
+std::string ParseChecksummedBytes(const std::string& bytes, const std::string& path, const char (&magic)[9],
+                                  uint32_t max_version, uint32_t* version) {
   const std::string what = "file '" + path + "'";
   if (bytes.size() < kHeaderSize + 4) {
     throw std::runtime_error(what + " is truncated (" + std::to_string(bytes.size()) +

@@ -278,9 +278,17 @@ void Sac::Deserialize(nn::BinaryReader& in) {
   }
   actor_adam_.Deserialize(in);
   for (int c = 0; c < 2; ++c) critic_adam_[c].Deserialize(in);
-  log_alpha_[0] = static_cast<float>(in.ReadF64());
+  const double log_alpha = in.ReadF64();
+  if (!(std::abs(log_alpha) <= 80.0)) {  // alpha = exp(log_alpha) finite and nonzero in float
+    throw std::runtime_error(in.context() + ": log_alpha should be in [-80, 80], got " + std::to_string(log_alpha));
+  }
+  log_alpha_[0] = static_cast<float>(log_alpha);
   alpha_adam_.Deserialize(in);
-  updates_ = static_cast<long>(in.ReadU64());
+  const uint64_t updates = in.ReadU64();
+  if (updates > (1ULL << 53)) {
+    throw std::runtime_error(in.context() + ": update count should be in [0, 2^53], got " + std::to_string(updates));
+  }
+  updates_ = static_cast<long>(updates);
   rng_ = LoadRng(in.ReadString(), in.context());
   if (in.ReadU32() != 0) buffer_.Deserialize(in);
 }

@@ -132,23 +132,85 @@ std::unique_ptr<SacTrainer> SacTrainer::Load(const std::string& path, std::uniqu
   uint32_t version = 0;
   nn::BinaryReader in(nn::ReadChecksummedFile(path, kMagic, kVersion, &version),
                       "SAC checkpoint '" + path + "'");
+  return Restore(in, std::move(task), options);
+}
+
+namespace {
+// A checkpoint asks for a replay buffer of its own capacity; 4 GiB holds the paper's 10^6
+// transitions of the largest task (myoHandReach) four times over.
+constexpr long long kMaxCheckpointBufferBytes = 4LL << 30;
+
+// The settings come from the file: before a learner of that size is built, its networks must be
+// within the MLP bounds and their parameters (which the checkpoint stores: actor, two critics,
+// two targets and the Adam moments of actor and critics) present in the bytes left, and the
+// replay buffer the file asks for must be of a sane size.
+void CheckCheckpointSizes(const nn::BinaryReader& in, const SacSettings& s, int obs_dim, int act_dim) {
+  long long actor = 0, critic = 0;
+  try {
+    // Validate bounds every width before the parameter count is formed
+    const nn::MlpSettings actor_settings =
+        nn::StackedMlp(obs_dim, s.hidden, 2 * act_dim, nn::Activation::kRelu, nn::Activation::kIdentity);
+    const nn::MlpSettings critic_settings =
+        nn::StackedMlp(obs_dim + act_dim, s.hidden, 1, nn::Activation::kRelu, nn::Activation::kIdentity);
+    actor_settings.Validate();
+    critic_settings.Validate();
+    actor = actor_settings.ParameterCount();
+    critic = critic_settings.ParameterCount();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(in.context() + ": the saved hidden sizes make networks out of bounds: " + e.what());
+  }
+  const long long floats = 3 * actor + 8 * critic;  // actor + its moments, 4 critics + their moments
+  if (static_cast<unsigned long long>(floats) * sizeof(float) > in.remaining()) {
+    throw std::runtime_error(in.context() + ": truncated: the saved hidden sizes need " +
+                             std::to_string(floats * sizeof(float)) + " bytes of network parameters, " +
+                             std::to_string(in.remaining()) + " remain");
+  }
+  const long long row_bytes = sizeof(float) * (2LL * obs_dim + act_dim + 2);
+  if (s.buffer_size > kMaxCheckpointBufferBytes / row_bytes) {
+    throw std::runtime_error(in.context() + ": buffer_size should be at most " +
+                             std::to_string(kMaxCheckpointBufferBytes / row_bytes) + " transitions (" +
+                             std::to_string(kMaxCheckpointBufferBytes >> 30) + " GiB) for this task, got " +
+                             std::to_string(s.buffer_size));
+  }
+}
+}  // namespace
+
+std::unique_ptr<SacTrainer> SacTrainer::Restore(nn::BinaryReader& in, std::unique_ptr<sim::Task> task,
+                                                const ResumeOptions& options) {
   const std::string id = in.ReadString();
   if (id != task->spec().id) {
     throw std::runtime_error(in.context() + " is for task '" + id + "', not '" + task->spec().id + "'");
   }
   SacSettings settings = ReadSacSettings(in);
+  CheckCheckpointSizes(in, settings, task->spec().obs_dim, task->spec().act_dim);
   settings.threads = options.threads;
   settings.buffer_size = std::max(settings.buffer_size, options.buffer_size);
   settings.Validate();
   auto trainer = std::make_unique<SacTrainer>(std::move(task), settings);
   trainer->sac_.Deserialize(in);
   trainer->episode_rng_ = LoadRng(in.ReadString(), in.context());
-  trainer->env_steps_ = static_cast<long>(in.ReadU64());
-  trainer->episodes_ = static_cast<long>(in.ReadU64());
-  trainer->needs_reset_ = in.ReadU32() != 0;
-  trainer->episode_return_ = in.ReadF64();
-  trainer->episode_length_ = static_cast<long>(in.ReadU64());
+  const long env_steps = static_cast<long>(in.ReadU64()), episodes = static_cast<long>(in.ReadU64());
+  const bool needs_reset = in.ReadU32() != 0;
+  const double episode_return = in.ReadF64();
+  const long episode_length = static_cast<long>(in.ReadU64());
+  auto check = [&in](bool ok, const char* field, const std::string& bound, const std::string& value) {
+    if (!ok) throw std::runtime_error(in.context() + ": " + field + " should be " + bound + ", got " + value);
+  };
+  check(env_steps >= 0, "env_steps", ">= 0", std::to_string(env_steps));
+  check(episodes >= 0 && episodes <= env_steps, "episodes", "in [0, env_steps]", std::to_string(episodes));
+  check(std::isfinite(episode_return), "episode_return", "finite", std::to_string(episode_return));
+  check(episode_length >= 0 && episode_length <= env_steps, "episode_length", "in [0, env_steps]",
+        std::to_string(episode_length));
+  trainer->env_steps_ = env_steps;
+  trainer->episodes_ = episodes;
+  trainer->needs_reset_ = needs_reset;
+  trainer->episode_return_ = episode_return;
+  trainer->episode_length_ = episode_length;
   in.ReadDoubles(trainer->obs_.data(), trainer->obs_.size());
+  for (size_t i = 0; i < trainer->obs_.size(); ++i) {
+    check(std::isfinite(trainer->obs_[i]), "the current observation", "finite",
+          "entry " + std::to_string(i) + " = " + std::to_string(trainer->obs_[i]));
+  }
   trainer->task_->LoadState(in);
   in.ExpectEnd();
   return trainer;

@@ -49,6 +49,11 @@ class SacTrainer {
   // Restores a run saved by Save; `task` must be a fresh task of the same id.
   static std::unique_ptr<SacTrainer> Load(const std::string& path, std::unique_ptr<sim::Task> task,
                                           const ResumeOptions& options = {});
+  // Load on a checkpoint's payload already in memory (what follows the file header; the
+  // fuzz target drives this). Every size read is bounded and checked against the bytes left
+  // before the trainer is built; errors are std::runtime_error naming in.context().
+  static std::unique_ptr<SacTrainer> Restore(nn::BinaryReader& in, std::unique_ptr<sim::Task> task,
+                                             const ResumeOptions& options = {});
 
   Sac& sac() { return sac_; }
   const sim::Task& task() const { return *task_; }

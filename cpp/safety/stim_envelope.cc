@@ -53,10 +53,16 @@ EnvelopeReport StimEnvelope::Compute(const double* in, double* out, double* char
     for (int k = 0; k < dim_; ++k) charge += std::abs(out[k]);
     const double left = std::max(0.0, settings_.charge_budget - charge_used_);
     if (charge > left) {
-      // scale down to what the budget has left (zero once it is spent)
-      const double scale = charge > 0 ? left / charge : 0.0;
-      for (int k = 0; k < dim_; ++k) out[k] *= scale;
-      charge = left;
+      // scale down to what the budget has left (zero once it is spent, and zero if the sum
+      // overflowed, which only an amplitude near the largest double allows)
+      const double scale = charge > 0 && std::isfinite(charge) ? left / charge : 0.0;
+      charge = 0.0;
+      for (int k = 0; k < dim_; ++k) {
+        out[k] *= scale;
+        charge += std::abs(out[k]);
+      }
+      // what was delivered, never counted above what was left (the products round)
+      charge = std::min(charge, left);
       report.changed = true;
     }
     *charge_spent = charge;

@@ -103,7 +103,7 @@ void MujocoTask::DeserializeState(nn::BinaryReader& in) {
   }
   // the counters index the buffer's arrays on the next step: a crafted value would let MuJoCo
   // write outside them, so each must lie in the range this model allows
-  auto check = [&in](bool ok, const char* field, long value) {
+  auto check = [&in](bool ok, const char* field, double value) {
     if (!ok) {
       throw std::runtime_error(in.context() + ": MuJoCo state field " + field + " is out of range (" +
                                std::to_string(value) + ")");
@@ -119,7 +119,7 @@ void MujocoTask::DeserializeState(nn::BinaryReader& in) {
   check(saved->nefc >= 0 && saved->nefc <= model_->njmax, "nefc", saved->nefc);
   check(saved->ne >= 0 && saved->nf >= 0 && 1L * saved->ne + saved->nf <= saved->nefc, "ne + nf",
         1L * saved->ne + saved->nf);
-  check(std::isfinite(saved->time), "time", static_cast<long>(saved->time));
+  check(std::isfinite(saved->time), "time", saved->time);
   in.ReadRaw(data_->buffer, data_->nbuffer);
   std::memcpy(data_.get(), &saved_header, header);
 }

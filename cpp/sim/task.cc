@@ -101,6 +101,11 @@ void Task::LoadState(nn::BinaryReader& in) {
     throw std::runtime_error(in.context() + ": holds the state of task '" + id + "', not '" + spec_.id + "'");
   }
   const int elapsed = in.ReadI32();
+  if (elapsed < 0 || elapsed > spec_.max_episode_steps) {
+    throw std::runtime_error(in.context() + ": elapsed steps should be in [0, " +
+                             std::to_string(spec_.max_episode_steps) + "] for task '" + spec_.id + "', got " +
+                             std::to_string(elapsed));
+  }
   const bool active = in.ReadU32() != 0;
   std::istringstream rng(in.ReadString());
   std::mt19937_64 engine;

@@ -16,7 +16,8 @@ copac_add_test(nn_test
   nn/mlp_test.cc
   nn/adam_test.cc
   nn/binary_io_test.cc
-  nn/gaussian_ensemble_test.cc)
+  nn/gaussian_ensemble_test.cc
+  support/alloc_counter_test.cc)
 copac_add_test(brain_test
   brain/electrodes_test.cc
   brain/mlp_brain_test.cc

@@ -82,8 +82,13 @@ void Pendulum::SerializeState(nn::BinaryWriter& out) const {
 }
 
 void Pendulum::DeserializeState(nn::BinaryReader& in) {
-  theta_ = in.ReadF64();
-  theta_dot_ = in.ReadF64();
+  const double theta = in.ReadF64(), theta_dot = in.ReadF64();
+  if (!std::isfinite(theta) || !std::isfinite(theta_dot)) {
+    throw std::runtime_error(in.context() + ": pendulum state should be finite, got theta " +
+                             std::to_string(theta) + ", theta_dot " + std::to_string(theta_dot));
+  }
+  theta_ = theta;
+  theta_dot_ = theta_dot;
 }
 
 }  // namespace copac::sim

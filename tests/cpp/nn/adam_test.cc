@@ -1,6 +1,9 @@
 #include "nn/adam.h"
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -68,6 +71,42 @@ TEST(Adam, SerializeRoundTrip) {
   Adam wrong(AdamSettings{}, 5);
   BinaryReader again(out.bytes(), "test");
   EXPECT_THROW(wrong.Deserialize(again), std::runtime_error);
+}
+
+
+// A checkpoint's optimiser state is untrusted: absurd step counts, non-finite or negative moments
+// and truncated moments are refused, and a refused state leaves the optimiser as it was.
+TEST(Adam, CraftedStatesAreRefusedAndLeaveTheOptimiserAsItWas) {
+  auto state = [](uint64_t n, uint64_t t, float m, float v, size_t floats) {
+    BinaryWriter out;
+    out.WriteU64(n);
+    out.WriteU64(t);
+    for (size_t i = 0; i < floats; ++i) out.WriteFloats(&m, 1);
+    for (size_t i = 0; i < floats; ++i) out.WriteFloats(&v, 1);
+    return out.bytes();
+  };
+  auto refused = [](const std::string& bytes, const std::string& message) {
+    Adam adam(AdamSettings{}, 3);
+    BinaryReader in(bytes, "file 'x.sac'");
+    try {
+      adam.Deserialize(in);
+      ADD_FAILURE() << "accepted a state that should be refused: " << message;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("file 'x.sac'"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(adam.step_count(), 0);
+    EXPECT_TRUE(adam.first_moment().isZero(0) && adam.second_moment().isZero(0));
+  };
+  refused(state(3, 1ULL << 60, 0.1f, 0.1f, 3), "step count should be in [0, 2^53], got 1152921504606846976");
+  refused(state(3, 2, std::numeric_limits<float>::quiet_NaN(), 0.1f, 3), "first moment is not finite");
+  refused(state(3, 2, 0.1f, -1.0f, 3), "second moment should be finite and >= 0");
+  refused(state(3, 2, 0.1f, 0.1f, 2), "truncated");
+  Adam adam(AdamSettings{}, 3);
+  BinaryReader in(state(3, 2, 0.1f, 0.1f, 3), "ok");
+  adam.Deserialize(in);
+  EXPECT_EQ(adam.step_count(), 2);
+  EXPECT_FLOAT_EQ(adam.second_moment()[2], 0.1f);
 }
 
 }  // namespace

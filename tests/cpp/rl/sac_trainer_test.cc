@@ -2,7 +2,9 @@
 
 #include <cstdio>
 #include <fstream>
+#include <cstring>
 #include <limits>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -114,6 +116,56 @@ TEST(SacTrainer, CorruptTruncatedOrMismatchedCheckpointsAreRejected) {
   EXPECT_THROW(SacTrainer::Load(path, sim::MakeTask("Reacher-v4", sim::DefaultModelRoot())), std::runtime_error);
   EXPECT_NO_THROW(SacTrainer::Load(path, sim::MakeTask("Pendulum-v1", "")));
   std::remove(path.c_str());
+}
+
+// A checkpoint's settings decide how large a learner is built: a crafted file asking for a huge
+// replay buffer or networks whose parameters it does not hold is refused before anything that
+// size is allocated, naming the file and the field.
+TEST(SacTrainer, CheckpointsAskingForHugeBuffersOrNetworksAreRefusedBeforeAllocating) {
+  SacSettings s = Small(2);
+  s.hidden = {8, 8};
+  SacTrainer trainer(sim::MakeTask("Pendulum-v1", ""), s);
+  trainer.Run(20);
+  const std::string path = TempPath("sizes.ckpt");
+  trainer.Save(path, false);
+  std::string file;
+  {
+    std::ifstream in(path, std::ios::binary);
+    file.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  std::remove(path.c_str());
+  uint32_t version = 0;
+  const std::string payload = nn::ParseChecksummedBytes(file, path, "COPACSAC", 1, &version);
+  // the payload starts with the task id (u64 size + 11 bytes), then u32 layer count, the widths,
+  // the learning rate (f64) and the buffer size (u64)
+  const size_t widths = 8 + 11 + 4, buffer_size = widths + 8 + 8;
+  auto restore = [&](const std::string& bytes) {
+    nn::BinaryReader in(bytes, "SAC checkpoint 'crafted.sac'");
+    return SacTrainer::Restore(in, sim::MakeTask("Pendulum-v1", ""));
+  };
+  auto expect_refused = [&](const std::string& bytes, const std::string& message) {
+    try {
+      restore(bytes);
+      ADD_FAILURE() << "accepted: " << message;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("crafted.sac"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  };
+  std::string huge_buffer = payload;
+  const uint64_t capacity = 1ULL << 40;
+  std::memcpy(huge_buffer.data() + buffer_size, &capacity, 8);
+  expect_refused(huge_buffer, "buffer_size should be at most 119304647 transitions (4 GiB) for this task, got 1099511627776");
+  std::string wide = payload;
+  const int32_t width = 60000;
+  std::memcpy(wide.data() + widths, &width, 4);
+  std::memcpy(wide.data() + widths + 4, &width, 4);
+  expect_refused(wide, "truncated: the saved hidden sizes need");
+  std::string too_wide = payload;
+  const int32_t beyond = 100000;
+  std::memcpy(too_wide.data() + widths, &beyond, 4);
+  expect_refused(too_wide, "sizes[1] should be in [1, 65536], got 100000");
+  EXPECT_EQ(restore(payload)->env_steps(), 20);
 }
 
 // A task whose reward turns NaN after a few steps.

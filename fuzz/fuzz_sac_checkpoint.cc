@@ -1,0 +1,32 @@
+// SacTrainer::Restore on an untrusted checkpoint payload (a .sac file after its header) for
+// Pendulum-v1: settings, learner, Adam states, replay buffer, counters, RNGs and the task's saved
+// state. An accepted checkpoint must continue its run for a few steps.
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "fuzz_check.h"
+#include "nn/binary_io.h"
+#include "rl/sac_trainer.h"
+#include "sim/registry.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  copac::nn::BinaryReader in(std::string(reinterpret_cast<const char*>(data), size), "SAC checkpoint 'fuzz.sac'");
+  copac::fuzz::LoadOrRefuse(
+      [&] {
+        auto trainer = copac::rl::SacTrainer::Restore(
+            in, copac::sim::MakeTask("Pendulum-v1", copac::sim::DefaultModelRoot()));
+        const long before = trainer->env_steps();
+        // only small learners continue: a big one is legal but would take the fuzzer's time
+        const auto& hidden = trainer->sac().settings().hidden;
+        long width = 0;
+        for (int h : hidden) width += h;
+        if (width <= 256 && trainer->sac().settings().batch_size <= 256 &&
+            trainer->sac().settings().gradient_steps <= 4) {
+          trainer->Run(3);
+          copac::fuzz::Require(trainer->env_steps() == before + 3, "Run(3) did not take 3 steps");
+        }
+      },
+      "fuzz.sac");
+  return 0;
+}
