@@ -153,5 +153,28 @@ TEST(StimEnvelope, PreviewAndStateRoundTrip) {
   EXPECT_THROW(copy.RestoreState(bad.data()), std::invalid_argument);
 }
 
+// Found by fuzz/fuzz_envelope: with an amplitude near the largest double the charge of one
+// vector overflows to inf; the budget then zeroes the stimulation and counts nothing spent
+// (before the fix it counted the whole remaining budget as spent on an all-zero output).
+TEST(StimEnvelope, ChargeThatOverflowsZeroesTheStimulationAndCountsWhatWasDelivered) {
+  StimEnvelope env(2, EnvelopeSettings{1e308, 0.0, 10.0});
+  const double in[2] = {1e308, 1e308};
+  double out[2];
+  env.Apply(in, out);
+  EXPECT_EQ(out[0], 0.0);
+  EXPECT_EQ(out[1], 0.0);
+  EXPECT_EQ(env.charge_used(), 0.0);
+  const double small[2] = {3.0, -4.0};
+  env.Apply(small, out);  // the whole budget is still there
+  EXPECT_EQ(out[0], 3.0);
+  EXPECT_EQ(out[1], -4.0);
+  EXPECT_EQ(env.charge_used(), 7.0);
+  const double more[2] = {4.0, 4.0};  // 8 asked, 3 left: scaled by 3/8
+  env.Apply(more, out);
+  EXPECT_DOUBLE_EQ(out[0], 1.5);
+  EXPECT_LE(env.charge_used(), 10.0);
+  EXPECT_NEAR(env.charge_used(), 10.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace copac::safety
