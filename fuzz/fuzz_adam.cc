@@ -17,13 +17,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                              "SAC checkpoint 'fuzz.sac'");
   const bool ok = copac::fuzz::LoadOrRefuse([&] { adam.Deserialize(in); }, "fuzz.sac");
   if (!ok) {
-    copac::fuzz::Require(adam.step_count() == 0 && adam.first_moment().isZero(0) && adam.second_moment().isZero(0),
+    COPAC_FUZZ_REQUIRE(adam.step_count() == 0 && adam.first_moment().isZero(0) && adam.second_moment().isZero(0),
                          "a refused state changed the optimiser");
     return 0;
   }
   copac::nn::Vector params = copac::nn::Vector::Constant(n, 0.1f), grads = copac::nn::Vector::Constant(n, 0.01f);
   const long t = adam.step_count();
   adam.Step(params, grads);
-  copac::fuzz::Require(adam.step_count() == t + 1, "the step count did not advance by one");
+  COPAC_FUZZ_REQUIRE(adam.step_count() == t + 1, "the step count did not advance by one");
   return 0;
 }

@@ -52,7 +52,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<double> after(n);
   brain.SaveState(after.data());
   if (!accepted) {
-    copac::fuzz::Require(std::memcmp(before.data(), after.data(), n * sizeof(double)) == 0,
+    COPAC_FUZZ_REQUIRE(std::memcmp(before.data(), after.data(), n * sizeof(double)) == 0,
                          "a refused brain state changed the brain");
     return 0;
   }
@@ -60,8 +60,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   brain.ActFrom(state, obs.data(), stim.data(), from.data());
   brain.Act(obs.data(), stim.data(), acted.data());
   for (int k = 0; k < brain.act_dim(); ++k) {
-    copac::fuzz::Require(acted[k] >= 0.0 && acted[k] <= 1.0, "an action outside the box: " + std::to_string(acted[k]));
-    copac::fuzz::Require(std::memcmp(&from[k], &acted[k], sizeof(double)) == 0,
+    COPAC_FUZZ_REQUIRE(acted[k] >= 0.0 && acted[k] <= 1.0, "an action outside the box: " + std::to_string(acted[k]));
+    COPAC_FUZZ_REQUIRE(std::memcmp(&from[k], &acted[k], sizeof(double)) == 0,
                          "ActFrom(state) differs from Act after RestoreState(state)");
   }
   return 0;

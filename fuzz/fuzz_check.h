@@ -17,9 +17,12 @@ namespace copac::fuzz {
   std::abort();
 }
 
-inline void Require(bool ok, const std::string& what) {
-  if (!ok) Fail(what);
-}
+// COPAC_FUZZ_REQUIRE(condition, message): the message (often built with std::to_string) is
+// only formed when the condition fails, which keeps the checks off the fuzzers' hot path.
+#define COPAC_FUZZ_REQUIRE(condition, message) \
+  do {                                          \
+    if (!(condition)) ::copac::fuzz::Fail(message); \
+  } while (false)
 
 // A refusal must name something: the context (file or field) and at least a few words.
 inline void CheckRefusal(const std::exception& e, const std::string& must_contain) {

@@ -16,8 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const bool ok = copac::fuzz::LoadOrRefuse(
       [&] { payload = copac::nn::ParseChecksummedBytes(bytes, "fuzz.bin", magic, 1, &version); }, "fuzz.bin");
   if (ok) {
-    copac::fuzz::Require(version == 1, "accepted a version other than 1");
-    copac::fuzz::Require(payload.size() + 24 == bytes.size(), "payload size disagrees with the file's size");
+    COPAC_FUZZ_REQUIRE(version == 1, "accepted a version other than 1");
+    COPAC_FUZZ_REQUIRE(payload.size() + 24 == bytes.size(), "payload size disagrees with the file's size");
   }
   return 0;
 }

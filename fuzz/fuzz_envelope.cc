@@ -20,7 +20,6 @@
 
 namespace {
 
-using copac::fuzz::Require;
 
 double Value(FuzzedDataProvider& fdp) {
   // mostly moderate values, sometimes the extremes
@@ -46,11 +45,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     made = std::make_unique<copac::safety::StimEnvelope>(dim, settings);
   } catch (const std::invalid_argument& e) {
-    Require(!valid, std::string("valid settings refused: ") + e.what());
+    COPAC_FUZZ_REQUIRE(!valid, std::string("valid settings refused: ") + e.what());
     copac::fuzz::CheckRefusal(e, "EnvelopeSettings.");
     return 0;
   }
-  Require(valid, "invalid settings accepted");
+  COPAC_FUZZ_REQUIRE(valid, "invalid settings accepted");
   copac::safety::StimEnvelope& envelope = *made;
   const double amp = settings.amplitude, slew = settings.max_slew, budget = settings.charge_budget;
 
@@ -75,29 +74,29 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         copac::fuzz::CheckRefusal(e, "envelope state");
       }
       envelope.SaveState(state.data());
-      for (int k = 0; k < dim; ++k) Require(state[k] == prev[k], "the envelope's previous stimulation is not what it was given");
-      Require(state[dim] == used, "the envelope's charge is not what it was given");
+      for (int k = 0; k < dim; ++k) COPAC_FUZZ_REQUIRE(state[k] == prev[k], "the envelope's previous stimulation is not what it was given");
+      COPAC_FUZZ_REQUIRE(state[dim] == used, "the envelope's charge is not what it was given");
       continue;
     }
     for (double& v : in) v = Value(fdp);
     const copac::safety::EnvelopeReport previewed = envelope.Preview(in.data(), preview.data());
     const copac::safety::EnvelopeReport report = envelope.Apply(in.data(), out.data());
-    Require(std::memcmp(preview.data(), out.data(), dim * sizeof(double)) == 0, "Preview differs from Apply");
-    Require(previewed.changed == report.changed && previewed.non_finite == report.non_finite,
+    COPAC_FUZZ_REQUIRE(std::memcmp(preview.data(), out.data(), dim * sizeof(double)) == 0, "Preview differs from Apply");
+    COPAC_FUZZ_REQUIRE(previewed.changed == report.changed && previewed.non_finite == report.non_finite,
             "Preview's report differs from Apply's");
     bool any_non_finite = false, differs = false;
     for (int k = 0; k < dim; ++k) {
       any_non_finite |= !std::isfinite(in[k]);
       differs |= out[k] != in[k];
-      Require(std::isfinite(out[k]) && std::abs(out[k]) <= amp, "stimulation outside the amplitude box: " +
+      COPAC_FUZZ_REQUIRE(std::isfinite(out[k]) && std::abs(out[k]) <= amp, "stimulation outside the amplitude box: " +
                                                                      std::to_string(out[k]));
     }
-    Require(report.non_finite == any_non_finite, "non_finite report wrong");
-    Require(!differs || report.changed, "a changed stimulation reported as unchanged");
+    COPAC_FUZZ_REQUIRE(report.non_finite == any_non_finite, "non_finite report wrong");
+    COPAC_FUZZ_REQUIRE(!differs || report.changed, "a changed stimulation reported as unchanged");
     // the one over-report allowed: a budget scale so close to 1 that the outputs round to the inputs
-    Require(differs || !report.changed || budget > 0, "an unchanged stimulation reported as changed");
+    COPAC_FUZZ_REQUIRE(differs || !report.changed || budget > 0, "an unchanged stimulation reported as changed");
     if (any_non_finite) {
-      for (int k = 0; k < dim; ++k) Require(out[k] == 0.0, "a non-finite input let stimulation through");
+      for (int k = 0; k < dim; ++k) COPAC_FUZZ_REQUIRE(out[k] == 0.0, "a non-finite input let stimulation through");
     } else {
       // out = s * clamped, with one s in [0, 1] (s = 1 unless the budget scaled it)
       double s_low = 0.0, s_high = 1.0;
@@ -106,28 +105,28 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         if (slew > 0) c = std::clamp(c, prev[k] - slew, prev[k] + slew);
         clamped[k] = c;
         if (c == 0.0) {
-          Require(out[k] == 0.0, "stimulation where the clamped input is zero");
+          COPAC_FUZZ_REQUIRE(out[k] == 0.0, "stimulation where the clamped input is zero");
           continue;
         }
         const double s = out[k] / c;
-        Require(s >= -tol && s <= 1.0 + tol, "stimulation beyond the slew window or the box: " + std::to_string(out[k]) +
+        COPAC_FUZZ_REQUIRE(s >= -tol && s <= 1.0 + tol, "stimulation beyond the slew window or the box: " + std::to_string(out[k]) +
                                                  " for clamped " + std::to_string(c));
         s_low = std::max(s_low, s);
         s_high = std::min(s_high, s);
       }
-      Require(s_low <= s_high + 1e-7 || budget == 0.0, "channels scaled by different factors");
+      COPAC_FUZZ_REQUIRE(s_low <= s_high + 1e-7 || budget == 0.0, "channels scaled by different factors");
       if (budget == 0.0) {
-        for (int k = 0; k < dim; ++k) Require(out[k] == clamped[k], "changed beyond the box and slew without a budget");
+        for (int k = 0; k < dim; ++k) COPAC_FUZZ_REQUIRE(out[k] == clamped[k], "changed beyond the box and slew without a budget");
       }
     }
     double charge = 0.0;
     for (int k = 0; k < dim; ++k) charge += std::abs(out[k]);
     if (budget > 0) {
       const double left = std::max(0.0, budget - used);
-      Require(charge <= left + 1e-12 * std::max(left, 1.0), "the episode's charge exceeded the budget: " +
+      COPAC_FUZZ_REQUIRE(charge <= left + 1e-12 * std::max(left, 1.0), "the episode's charge exceeded the budget: " +
                                                                 std::to_string(charge) + " spent, " + std::to_string(left) + " left");
       used += charge;
-      Require(std::abs(envelope.charge_used() - used) <= 1e-9 * std::max(1.0, used), "the envelope's charge count drifted");
+      COPAC_FUZZ_REQUIRE(std::abs(envelope.charge_used() - used) <= 1e-9 * std::max(1.0, used), "the envelope's charge count drifted");
       used = envelope.charge_used();  // the two sums round differently when the budget scales
     }
     prev = out;

@@ -16,7 +16,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         const int width = mlp.settings().sizes.front();
         copac::nn::Matrix x = copac::nn::Matrix::Constant(1, width, 0.5f);
         const copac::nn::Matrix& y = mlp.Forward(x);
-        copac::fuzz::Require(y.rows() == 1 && y.cols() == mlp.settings().sizes.back(), "forward shape");
+        COPAC_FUZZ_REQUIRE(y.rows() == 1 && y.cols() == mlp.settings().sizes.back(), "forward shape");
       },
       "fuzz.mlp");
   return 0;

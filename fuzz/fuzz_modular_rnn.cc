@@ -21,7 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         rnn.ResetState(x, r);
         for (int t = 0; t < 3; ++t) rnn.Step(x, r, u.data(), s, action.data());
         for (double a : action) {
-          copac::fuzz::Require(!(a < -1.0 || a > 1.0), "an action outside [-1, 1]: " + std::to_string(a));
+          COPAC_FUZZ_REQUIRE(!(a < -1.0 || a > 1.0), "an action outside [-1, 1]: " + std::to_string(a));
         }
       },
       "fuzz.rnn");

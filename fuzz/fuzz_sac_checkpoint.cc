@@ -24,7 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         if (width <= 256 && trainer->sac().settings().batch_size <= 256 &&
             trainer->sac().settings().gradient_steps <= 4) {
           trainer->Run(3);
-          copac::fuzz::Require(trainer->env_steps() == before + 3, "Run(3) did not take 3 steps");
+          COPAC_FUZZ_REQUIRE(trainer->env_steps() == before + 3, "Run(3) did not take 3 steps");
         }
       },
       "fuzz.sac");

@@ -37,7 +37,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       task.Step(action, obs);
     } catch (const std::logic_error& e) {
       // a state saved after its episode ended may not step (std::logic_error: reset first)
-      copac::fuzz::Require(!task.episode_active(), std::string("a step of an active task refused: ") + e.what());
+      COPAC_FUZZ_REQUIRE(!task.episode_active(), std::string("a step of an active task refused: ") + e.what());
     }
   }
   return 0;

@@ -29,10 +29,17 @@ summary=()
 for target in $TARGETS; do
   work=build/asan/corpus/$target findings=build/asan/findings/$target
   mkdir -p "$work" "$findings"
-  echo "== $target (${limit[*]})"
   log=build/asan/$target.log
+  # the packaged networks are hundreds of kilobytes: capped inputs mutate the small seeds and the
+  # large ones' headers many times faster (a MuJoCo task state, megabytes, is left whole)
+  case $target in
+    fuzz_mlp|fuzz_modular_rnn|fuzz_checksummed_file) cap=(-max_len=16384) ;;
+    fuzz_sac_checkpoint) cap=(-max_len=65536) ;;
+    *) cap=() ;;
+  esac
+  echo "== $target (${limit[*]} ${cap[*]:-})"
   # -timeout: one input taking longer than 20 s is a hang; new inputs go to the working corpus
-  if ! build/asan/fuzz/"$target" "${limit[@]}" -timeout=20 -print_final_stats=1 \
+  if ! build/asan/fuzz/"$target" "${limit[@]}" "${cap[@]}" -timeout=20 -print_final_stats=1 \
          -artifact_prefix="$findings/" "$work" "build/asan/seeds/$target" >"$log" 2>&1; then
     tail -n 40 "$log"
     echo "FAILED: $target (input in $findings/, log $log)"
