@@ -23,8 +23,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         for (int h : hidden) width += h;
         if (width <= 256 && trainer->sac().settings().batch_size <= 256 &&
             trainer->sac().settings().gradient_steps <= 4) {
-          trainer->Run(3);
-          COPAC_FUZZ_REQUIRE(trainer->env_steps() == before + 3, "Run(3) did not take 3 steps");
+          try {
+            trainer->Run(3);
+            COPAC_FUZZ_REQUIRE(trainer->env_steps() == before + 3, "Run(3) did not take 3 steps");
+          } catch (const std::runtime_error& e) {
+            // finite but absurd weights may overflow in an update: the NaN guard must stop it
+            COPAC_FUZZ_REQUIRE(std::string(e.what()).find("non-finite") != std::string::npos,
+                               std::string("a resumed run failed: ") + e.what());
+          }
         }
       },
       "fuzz.sac");

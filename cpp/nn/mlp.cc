@@ -209,6 +209,9 @@ Mlp Mlp::Deserialize(BinaryReader& in) {
   }
   Mlp mlp(settings);
   in.ReadFloats(mlp.params_.data(), n);
+  if (!mlp.params_.allFinite()) {
+    throw std::runtime_error(in.context() + ": MLP parameters are not all finite");
+  }
   return mlp;
 }
 

@@ -85,6 +85,13 @@ void ReplayBuffer::Deserialize(nn::BinaryReader& in) {
   in.ReadFloats(action_.data(), size * act_dim_);
   in.ReadFloats(reward_.data(), size);
   in.ReadFloats(not_done_.data(), size);
+  // a NaN or inf in a stored transition would reach the first update's loss
+  auto finite = [size](const auto& m) { return m.topRows(size).allFinite(); };
+  if (!finite(obs_) || !finite(next_obs_) || !finite(action_) || !reward_.head(size).allFinite() ||
+      !not_done_.head(size).allFinite()) {
+    size_ = next_ = 0;  // what was read is not kept
+    throw std::runtime_error(in.context() + ": replay buffer holds a non-finite transition");
+  }
   size_ = size;
   next_ = next % capacity_;
   if (size < capacity_ && next != size) {

@@ -157,7 +157,11 @@ TEST(SacTrainer, CheckpointsAskingForHugeBuffersOrNetworksAreRefusedBeforeAlloca
   std::memcpy(huge_buffer.data() + buffer_size, &capacity, 8);
   expect_refused(huge_buffer, "buffer_size should be at most 119304647 transitions (4 GiB) for this task, got 1099511627776");
   std::string wide = payload;
-  const int32_t width = 60000;
+  int32_t width = 60000;
+  std::memcpy(wide.data() + widths, &width, 4);
+  std::memcpy(wide.data() + widths + 4, &width, 4);
+  expect_refused(wide, "MlpSettings.sizes describe 3600420002 parameters, more than the 134217728 allowed");
+  width = 4000;  // within the bounds, but the file does not hold the parameters
   std::memcpy(wide.data() + widths, &width, 4);
   std::memcpy(wide.data() + widths + 4, &width, 4);
   expect_refused(wide, "truncated: the saved hidden sizes need");
