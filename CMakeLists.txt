@@ -9,6 +9,7 @@ option(COPAC_BUILD_EXAMPLES "Build the examples (the controller's firmware loop)
 # Only what a stimulator needs (copac::controller and its examples): no MuJoCo, no BLAS, no
 # Python, no tests of the core. The aarch64 cross build uses it (cmake/aarch64-toolchain.cmake).
 option(COPAC_CONTROLLER_ONLY "Build only the deployable controller and its examples" OFF)
+option(COPAC_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments the whole build with ASan + UBSan)" OFF)
 option(COPAC_USE_OPENBLAS "The MLP's forward and weight-gradient products through OpenBLAS (single-threaded)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -46,6 +47,15 @@ if(COPAC_USE_OPENBLAS)
   find_package(BLAS REQUIRED)
 endif()
 
+if(COPAC_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "COPAC_BUILD_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # coverage feedback and sanitizers in the library the fuzzers load from, not only in the targets
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 add_subdirectory(cpp)
 if(COPAC_BUILD_PYTHON)
   add_subdirectory(bindings)
@@ -59,4 +69,7 @@ if(COPAC_BUILD_EXAMPLES)
 endif()
 if(COPAC_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(COPAC_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
