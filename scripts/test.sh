@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Sets everything up (scripts/setup.sh), then builds and runs the C++ tests (ctest) and the
-# Python tests (pytest).
+# Sets everything up (scripts/setup.sh), then builds and runs the C++ tests (ctest), the Python
+# tests (pytest), the controller's aarch64 build under emulation, the C++ tests under ASan + UBSan
+# and a short fuzz run of every loader.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -21,3 +22,13 @@ echo "== C++ tests"
 ctest --test-dir build/cpp --output-on-failure -j2
 echo "== Python tests"
 .venv/bin/python -m pytest -q tests/python
+echo "== the controller for aarch64, under qemu"
+bash scripts/test_cross.sh
+echo "== C++ tests under ASan + UBSan"
+# Left out: four learning tests (thousands of SAC/CQL updates or searches, 5-12 min each under the
+# sanitizers); the same update and search code runs in the faster tests of these classes.
+ASAN_SKIP="Cql.OutOfDataQIsBelowPlainSacOnTheSameData|SacTrainer.LearnsPendulumInAFewThousandSteps|\
+GreedyOraclePolicy.RecoversAnInjuryTheElectrodesCanReach|CopacAgent.CalibratesQOnModelRolloutsFromTheFourthEpisode"
+bash scripts/test_sanitized.sh -E "$ASAN_SKIP"
+echo "== short fuzz run (every loader and the envelope)"
+FUZZ_SECONDS=${FUZZ_SECONDS:-15} bash scripts/test_fuzz.sh
