@@ -9,6 +9,10 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+namespace copac::sim {
+class Task;
+}  // namespace copac::sim
+
 namespace copac::bindings {
 
 using DoubleArray = pybind11::array_t<double, pybind11::array::c_style | pybind11::array::forcecast>;
@@ -24,6 +28,23 @@ inline double Decimal(float value) {
   char text[32];
   std::snprintf(text, sizeof text, "%.7g", value);
   return std::strtod(text, nullptr);
+}
+
+// Adds the last step's named terms of `task` to a step's info dict, under the peer's names:
+// Gymnasium's keys as they are; for a MyoSuite task (its terms include "dense") MyoSuite's
+// env_info layout: rwd_dict, rwd_dense, rwd_sparse, solved, done and time at the top level.
+void AddTaskInfo(const sim::Task& task, pybind11::dict& info);
+
+// copy.copy and copy.deepcopy of a bound value type through its C++ copy constructor (the
+// settings structs), added to the class `name` already bound in `m`.
+template <typename T>
+void AddCopy(pybind11::module_& m, const char* name) {
+  pybind11::object cls = m.attr(name);
+  cls.attr("__copy__") = pybind11::cpp_function([](const T& self) { return T(self); }, pybind11::is_method(cls),
+                                                pybind11::name("__copy__"));
+  cls.attr("__deepcopy__") = pybind11::cpp_function([](const T& self, pybind11::dict) { return T(self); },
+                                                    pybind11::is_method(cls), pybind11::name("__deepcopy__"),
+                                                    pybind11::arg("memo"));
 }
 
 void BindNn(pybind11::module_& m);

@@ -347,6 +347,7 @@ void BindAgent(py::module_& m) {
       },
       py::arg("mdp"), py::arg("policy"), py::arg("episodes"), py::arg("first_seed"),
       "deterministic episodes with seeds first_seed.. -> (mean, std, returns)");
+  AddCopy<CopacSettings>(m, "CopacSettings");
 }
 
 }  // namespace copac::bindings

@@ -137,8 +137,28 @@ void BindBrainStateApi(Class& cls, Get get) {
       .def("recorded_activity", [get](typename Class::type& self) { return RecordedActivity(get(self)); }, kRecordedDoc);
 }
 
-py::tuple StepTuple(const CoprocessorStep& s, sim::Vec obs, sim::Vec action, sim::Vec applied, long events) {
+template <typename Mdp>
+py::bytes MdpStateBytes(const Mdp& mdp) {
+  nn::BinaryWriter out;
+  mdp.SaveState(out);
+  return py::bytes(out.bytes());
+}
+
+template <typename Mdp>
+void LoadMdpState(Mdp& mdp, const py::bytes& state) {
+  nn::BinaryReader in(std::string(state), "coprocessor MDP state");
+  mdp.LoadState(in);
+}
+
+constexpr const char* kSaveMdpStateDoc =
+    "-> bytes: everything that changes while the MDP runs (the task's state, the last observation, the "
+    "brain's and the envelope's state, the envelope events); load_state on an MDP built the same way "
+    "continues bit for bit (copac_cpp.coprocessor pickles its envs this way)";
+
+py::tuple StepTuple(const CoprocessorStep& s, const sim::Task& task, sim::Vec obs, sim::Vec action, sim::Vec applied,
+                    long events) {
   py::dict info;
+  AddTaskInfo(task, info);
   info["world_action"] = action;
   info["applied_stimulation"] = applied;
   info["envelope_changed"] = s.envelope.changed;
@@ -185,7 +205,19 @@ void BindCopac(py::module_& m) {
            py::arg("amplitude") = 5.0, py::arg("max_slew") = 0.0, py::arg("charge_budget") = 0.0)
       .def_readonly("amplitude", &safety::EnvelopeSettings::amplitude)
       .def_readonly("max_slew", &safety::EnvelopeSettings::max_slew)
-      .def_readonly("charge_budget", &safety::EnvelopeSettings::charge_budget);
+      .def_readonly("charge_budget", &safety::EnvelopeSettings::charge_budget)
+      .def(py::pickle(
+          [](const safety::EnvelopeSettings& s) { return py::make_tuple(s.amplitude, s.max_slew, s.charge_budget); },
+          [](const py::tuple& t) {
+            safety::EnvelopeSettings s{t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>()};
+            s.Validate();
+            return s;
+          }))
+      .def("__repr__", [](const safety::EnvelopeSettings& s) {
+        return "EnvelopeSettings(amplitude=" + py::repr(py::float_(s.amplitude)).cast<std::string>() +
+               ", max_slew=" + py::repr(py::float_(s.max_slew)).cast<std::string>() +
+               ", charge_budget=" + py::repr(py::float_(s.charge_budget)).cast<std::string>() + ")";
+      });
 
   py::class_<brain::ElectrodeSettings>(m, "ElectrodeSettings")
       .def(py::init([](int count, double sigma, double decay) {
@@ -197,7 +229,14 @@ void BindCopac(py::module_& m) {
       .def_static("preset", &brain::ElectrodePreset, py::arg("name"), py::arg("stim_dim"))
       .def_readonly("count", &brain::ElectrodeSettings::count)
       .def_readonly("sigma", &brain::ElectrodeSettings::sigma)
-      .def_readonly("decay", &brain::ElectrodeSettings::decay);
+      .def_readonly("decay", &brain::ElectrodeSettings::decay)
+      .def(py::pickle(
+          [](const brain::ElectrodeSettings& s) { return py::make_tuple(s.count, s.sigma, s.decay); },
+          [](const py::tuple& t) {
+            brain::ElectrodeSettings s{t[0].cast<int>(), t[1].cast<double>(), t[2].cast<double>()};
+            s.Validate();
+            return s;
+          }));
 
   py::class_<brain::ElectrodeLayout>(
       m, "ElectrodeLayout",
@@ -227,6 +266,17 @@ void BindCopac(py::module_& m) {
       .def_readonly("decay", &brain::ElectrodeLayout::decay)
       .def_property_readonly("count", &brain::ElectrodeLayout::count)
       .def_property_readonly("units", &brain::ElectrodeLayout::units)
+      // the weights as they are (already normalised: not scaled again, so the copy is bit for bit)
+      .def(py::pickle(
+          [](const brain::ElectrodeLayout& l) { return py::make_tuple(nn::Matrix(l.weights), l.gain, l.decay); },
+          [](const py::tuple& t) {
+            brain::ElectrodeLayout l;
+            l.weights = t[0].cast<nn::Matrix>();
+            l.gain = t[1].cast<double>();
+            l.decay = t[2].cast<double>();
+            l.Validate();
+            return l;
+          }))
       .def("__repr__", [](const brain::ElectrodeLayout& l) {
         return "ElectrodeLayout(" + std::to_string(l.count()) + " electrodes on " + std::to_string(l.units()) +
                " units, gain " + std::to_string(l.gain) + ", decay " + std::to_string(l.decay) + ")";
@@ -279,6 +329,18 @@ void BindCopac(py::module_& m) {
       .def_property_readonly("obs_dim", &brain::ModularRnn::obs_dim)
       .def_property_readonly("act_dim", &brain::ModularRnn::act_dim)
       .def("save", &brain::ModularRnn::Save, py::arg("path"))
+      .def(py::pickle(
+          [](const brain::ModularRnn& self) {
+            nn::BinaryWriter out;
+            self.Serialize(out);
+            return py::bytes(out.bytes());
+          },
+          [](const py::bytes& state) {
+            nn::BinaryReader in(std::string(state), "pickled ModularRnn");
+            brain::ModularRnn rnn = brain::ModularRnn::Deserialize(in);
+            in.ExpectEnd();
+            return rnn;
+          }))
       .def_static("load", &brain::ModularRnn::Load, py::arg("path"));
 
   // dynamic_attr: Python keeps what it knows about the M-bar on it (the electrode placement)
@@ -323,12 +385,14 @@ void BindCopac(py::module_& m) {
            [](CoprocessorMdp& self, const DoubleArray& stim) {
              sim::Vec obs(self.task().spec().obs_dim), action(self.task().spec().act_dim), applied(self.stim_dim());
              const CoprocessorStep s = self.Step(Vector1d(stim, "stimulation"), obs, action, applied);
-             return StepTuple(s, obs, action, applied, self.envelope_events());
+             return StepTuple(s, self.task(), obs, action, applied, self.envelope_events());
            },
            py::arg("stimulation"), "-> (obs, reward, terminated, truncated, info with world_action, envelope_events)")
       .def_property_readonly("task", [](CoprocessorMdp& self) -> sim::Task& { return self.task(); },
                              py::return_value_policy::reference_internal)
       .def_property_readonly("stim_dim", &CoprocessorMdp::stim_dim)
+      .def("save_state", &MdpStateBytes<CoprocessorMdp>, kSaveMdpStateDoc)
+      .def("load_state", &LoadMdpState<CoprocessorMdp>, py::arg("state"))
       .def_property_readonly("envelope_events", &CoprocessorMdp::envelope_events)
       .def("brain_state", [](CoprocessorMdp& self) { return BrainState(self.brain().brain()); },
            "the brain's inspection arrays (lesion mask, stimulated units or electrodes, RNN state and rates)");
@@ -431,12 +495,14 @@ void BindCopac(py::module_& m) {
            [](ModelMdp& self, const DoubleArray& stim) {
              sim::Vec obs(self.task().spec().obs_dim), action(self.task().spec().act_dim), applied(self.stim_dim());
              const CoprocessorStep s = self.Step(Vector1d(stim, "stimulation"), obs, action, applied);
-             return StepTuple(s, obs, action, applied, 0);
+             return StepTuple(s, self.task(), obs, action, applied, 0);
            },
            py::arg("stimulation"))
       .def_property_readonly("task", [](ModelMdp& self) -> sim::Task& { return self.task(); },
                              py::return_value_policy::reference_internal)
-      .def_property_readonly("stim_dim", &ModelMdp::stim_dim);
+      .def_property_readonly("stim_dim", &ModelMdp::stim_dim)
+      .def("save_state", &MdpStateBytes<ModelMdp>, kSaveMdpStateDoc)
+      .def("load_state", &LoadMdpState<ModelMdp>, py::arg("state"));
 }
 
 }  // namespace copac::bindings

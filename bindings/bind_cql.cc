@@ -178,6 +178,7 @@ void BindCql(py::module_& m) {
              if (i < 0 || i > 1) throw py::index_error("critic index should be 0 or 1");
              return s.critic(i);
            }, py::arg("index"), "a copy of critic 0 or 1");
+  AddCopy<rl::CqlSettings>(m, "CqlSettings");
 }
 
 }  // namespace copac::bindings

@@ -122,6 +122,7 @@ void BindMbpo(py::module_& m) {
         out["actor_loss"] = c.last_update.actor_loss;
         return out;
       }, "counts (dropped_nonfinite: model predictions never stored), the last fit's and SAC step's losses");
+  AddCopy<MbpoSettings>(m, "MbpoSettings");
 }
 
 }  // namespace copac::bindings

@@ -84,7 +84,21 @@ void BindNn(py::module_& m) {
              return self.bias(layer);
            })
       .def("save", &nn::Mlp::Save, py::arg("path"), "checksummed file, written atomically")
-      .def_static("load", &nn::Mlp::Load, py::arg("path"));
+      .def_static("load", &nn::Mlp::Load, py::arg("path"))
+      // pickle, copy and deepcopy: the architecture and every parameter bit for bit (what save
+      // writes); the gradients and forward caches start empty in the copy
+      .def(py::pickle(
+          [](const nn::Mlp& self) {
+            nn::BinaryWriter out;
+            self.Serialize(out);
+            return py::bytes(out.bytes());
+          },
+          [](const py::bytes& state) {
+            nn::BinaryReader in(std::string(state), "pickled Mlp");
+            nn::Mlp mlp = nn::Mlp::Deserialize(in);
+            in.ExpectEnd();
+            return mlp;
+          }));
 
   py::class_<nn::Adam>(m, "Adam", "Adam with torch.optim.Adam semantics over one Mlp.")
       .def(py::init([](const nn::Mlp& mlp, float lr, float beta1, float beta2, float eps,

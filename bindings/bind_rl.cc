@@ -204,6 +204,7 @@ void BindRl(py::module_& m) {
       .def_property_readonly("episodes", &rl::SacTrainer::episodes)
       .def_property_readonly("sac", [](rl::SacTrainer& t) -> rl::Sac& { return t.sac(); },
                              py::return_value_policy::reference_internal);
+  AddCopy<rl::SacSettings>(m, "SacSettings");
 }
 
 }  // namespace copac::bindings

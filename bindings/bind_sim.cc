@@ -3,6 +3,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+
 #include "bind.h"
 #include "sim/mujoco_guard.h"
 #include "sim/registry.h"
@@ -28,7 +30,42 @@ Eigen::Map<const Vec> AsVector(const DoubleArray& array, const char* what) {
 
 Vec ToVec(const std::vector<double>& v) { return Eigen::Map<const Vec>(v.data(), v.size()); }
 
+py::bytes TaskStateBytes(const sim::Task& t) {
+  nn::BinaryWriter out;
+  t.SaveState(out);
+  return py::bytes(out.bytes());
+}
+
+bool IsMyoSuiteFlag(const std::string& name) { return name == "solved" || name == "done"; }
+
 }  // namespace
+
+void AddTaskInfo(const sim::Task& task, py::dict& info) {
+  const std::vector<std::string>& names = task.info_names();
+  const Vec& values = task.info_values();
+  const bool myosuite = std::find(names.begin(), names.end(), "dense") != names.end();
+  if (!myosuite) {
+    for (size_t i = 0; i < names.size(); ++i) info[py::str(names[i])] = values[static_cast<Eigen::Index>(i)];
+    return;
+  }
+  py::dict rwd_dict;
+  for (size_t i = 0; i < names.size(); ++i) {
+    const double v = values[static_cast<Eigen::Index>(i)];
+    if (names[i] == "time") {
+      info["time"] = v;
+      continue;
+    }
+    if (IsMyoSuiteFlag(names[i])) {
+      rwd_dict[py::str(names[i])] = v != 0.0;
+      info[py::str(names[i])] = v != 0.0;
+    } else {
+      rwd_dict[py::str(names[i])] = v;
+    }
+    if (names[i] == "dense") info["rwd_dense"] = v;
+    if (names[i] == "sparse") info["rwd_sparse"] = v;
+  }
+  info["rwd_dict"] = rwd_dict;
+}
 
 void BindSim(py::module_& m) {
   py::register_exception<sim::ModelFileNotFound>(m, "ModelFileNotFound", PyExc_FileNotFoundError);
@@ -60,12 +97,44 @@ void BindSim(py::module_& m) {
              Vec obs(t.spec().obs_dim);
              const sim::StepResult r = t.Step(AsVector(action, "action"), obs);
              py::dict info;
+             AddTaskInfo(t, info);
              if (r.unstable) info["unstable"] = true;
              return py::make_tuple(obs, r.reward, r.terminated, r.truncated, info);
            },
            py::arg("action"),
-           "-> (obs, reward, terminated, truncated, info); info['unstable'] marks a step where "
-           "MuJoCo reset a bad state (the episode is then truncated)")
+           "-> (obs, reward, terminated, truncated, info); info holds the step's reward terms under the "
+           "peer's names (Gymnasium's reward_dist, reward_ctrl, ...; MyoSuite's rwd_dict, rwd_dense, "
+           "rwd_sparse, solved, done, time); info['unstable'] marks a step where MuJoCo reset a bad state "
+           "(the episode is then truncated)")
+      .def_property_readonly("info_names", &sim::Task::info_names, "the names of the step's reward terms")
+      .def_property_readonly("episode_active", &sim::Task::episode_active)
+      .def("set_time_limit", &sim::Task::SetTimeLimit, py::arg("max_episode_steps"),
+           "the step that reaches max_episode_steps is truncated (from the next step on); "
+           "Task.NO_TIME_LIMIT leaves truncation to the caller")
+      .def_property_readonly_static("NO_TIME_LIMIT", [](py::object) { return sim::Task::kNoTimeLimit; })
+      .def("continue_episode", &sim::Task::ContinueEpisode,
+           "re-opens an episode that ended so that step goes on from its last state (Gymnasium's envs "
+           "step on when asked to); the step counter keeps counting")
+      .def("save_state", &TaskStateBytes,
+           "-> bytes: the episode clock, the reset RNG and the simulator's whole state (not the perturbation "
+           "nor the time limit); load_state on a task of the same id continues bit for bit")
+      .def("load_state",
+           [](sim::Task& t, const py::bytes& state) {
+             nn::BinaryReader in(std::string(state), t.spec().id + " state");
+             t.LoadState(in);
+             in.ExpectEnd();
+           },
+           py::arg("state"))
+      // pickle, copy and deepcopy: the task rebuilt by id from the installed model files, then its
+      // perturbation, time limit and state restored (copac_cpp.tasks.restore_task)
+      .def("__reduce__",
+           [](const sim::Task& t) {
+             py::object restore = py::module_::import("copac_cpp.tasks").attr("restore_task");
+             py::dict perturbation(py::arg("gravity_scale") = t.perturbation().gravity_scale,
+                                   py::arg("obs_scale") = t.perturbation().obs_scale);
+             return py::make_tuple(restore, py::make_tuple(t.spec().id, TaskStateBytes(t), perturbation,
+                                                           t.spec().max_episode_steps));
+           })
       .def("get_state",
            [](const sim::Task& t) {
              Vec qpos(t.nq()), qvel(t.nv());

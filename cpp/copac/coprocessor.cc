@@ -50,6 +50,72 @@ CoprocessorStep CoprocessorMdp::Step(const Eigen::Ref<const sim::Vec>& stim, Eig
   return step;
 }
 
+namespace {
+
+void WriteVector(nn::BinaryWriter& out, const sim::Vec& v) {
+  out.WriteU64(static_cast<uint64_t>(v.size()));
+  out.WriteDoubles(v.data(), static_cast<size_t>(v.size()));
+}
+
+// Reads a vector written by WriteVector that should have `size` entries.
+sim::Vec ReadVector(nn::BinaryReader& in, Eigen::Index size, const char* what) {
+  const uint64_t n = in.ReadU64();
+  if (n != static_cast<uint64_t>(size)) {
+    throw std::runtime_error(in.context() + ": " + what + " has " + std::to_string(n) + " entries, expected " +
+                             std::to_string(size));
+  }
+  sim::Vec v(size);
+  in.ReadDoubles(v.data(), static_cast<size_t>(size));
+  return v;
+}
+
+sim::Vec EnvelopeState(const safety::StimEnvelope& envelope) {
+  sim::Vec state(envelope.state_size());
+  envelope.SaveState(state.data());
+  return state;
+}
+
+}  // namespace
+
+void CoprocessorMdp::SaveState(nn::BinaryWriter& out) const {
+  task_->SaveState(out);
+  WriteVector(out, obs_);
+  sim::Vec brain_state(brain_.brain().state_size());
+  brain_.brain().SaveState(brain_state.data());
+  WriteVector(out, brain_state);
+  WriteVector(out, EnvelopeState(brain_.envelope()));
+  out.WriteU64(static_cast<uint64_t>(episode_events_));
+}
+
+void CoprocessorMdp::LoadState(nn::BinaryReader& in) {
+  // read and check everything before changing anything but the task
+  task_->LoadState(in);
+  const sim::Vec obs = ReadVector(in, obs_.size(), "the observation");
+  const sim::Vec brain_state = ReadVector(in, brain_.brain().state_size(), "the brain state");
+  const sim::Vec envelope_state = ReadVector(in, brain_.envelope().state_size(), "the envelope state");
+  const uint64_t events = in.ReadU64();
+  in.ExpectEnd();
+  brain_.brain().RestoreState(brain_state.data());
+  brain_.envelope().RestoreState(envelope_state.data());
+  obs_ = obs;
+  episode_events_ = static_cast<long>(events);
+}
+
+void ModelMdp::SaveState(nn::BinaryWriter& out) const {
+  task_->SaveState(out);
+  WriteVector(out, obs_);
+  WriteVector(out, EnvelopeState(envelope_));
+}
+
+void ModelMdp::LoadState(nn::BinaryReader& in) {
+  task_->LoadState(in);
+  const sim::Vec obs = ReadVector(in, obs_.size(), "the observation");
+  const sim::Vec envelope_state = ReadVector(in, envelope_.state_size(), "the envelope state");
+  in.ExpectEnd();
+  envelope_.RestoreState(envelope_state.data());
+  obs_ = obs;
+}
+
 ModelMdp::ModelMdp(std::unique_ptr<sim::Task> task, nn::Mlp brain_model, safety::EnvelopeSettings envelope)
     : task_(std::move(task)),
       model_(std::move(brain_model)),

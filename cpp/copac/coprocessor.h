@@ -35,6 +35,13 @@ class CoprocessorMdp {
   // Stimulations the envelope changed in the current episode.
   long envelope_events() const { return episode_events_; }
 
+  // Everything that changes while the M-bar runs (the task's SaveState, the last observation, the
+  // brain's state, the envelope's state and the episode's envelope events), so that an M-bar built
+  // the same way (same task, brain and envelope) continues bit for bit, e.g. a copied Gymnasium
+  // env. LoadState checks sizes and values and throws std::runtime_error / std::invalid_argument.
+  void SaveState(nn::BinaryWriter& out) const;
+  void LoadState(nn::BinaryReader& in);
+
  private:
   std::unique_ptr<sim::Task> task_;
   StimulatedBrain brain_;
@@ -55,6 +62,10 @@ class ModelMdp {
   sim::Task& task() { return *task_; }
   nn::Mlp& brain_model() { return model_; }
   int stim_dim() const { return envelope_.dim(); }
+
+  // The task's SaveState, the last observation and the envelope's state (f-hat is fixed).
+  void SaveState(nn::BinaryWriter& out) const;
+  void LoadState(nn::BinaryReader& in);
 
  private:
   std::unique_ptr<sim::Task> task_;

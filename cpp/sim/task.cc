@@ -53,6 +53,26 @@ void Task::Reset(uint64_t seed, Eigen::Ref<Vec> obs) {
   if (perturbation_.obs_scale != 1.0) obs *= perturbation_.obs_scale;
   elapsed_steps_ = 0;
   active_ = true;
+  started_ = true;
+}
+
+void Task::SetTimeLimit(int max_episode_steps) {
+  if (max_episode_steps < 1) {
+    throw std::invalid_argument("max_episode_steps should be >= 1, got " + std::to_string(max_episode_steps));
+  }
+  spec_.max_episode_steps = max_episode_steps;
+}
+
+void Task::ContinueEpisode() {
+  if (!started_) {
+    throw std::logic_error(spec_.id + ": no episode to continue; call Reset first");
+  }
+  active_ = true;
+}
+
+void Task::DeclareInfo(std::vector<std::string> names) {
+  info_names_ = std::move(names);
+  info_values_ = Vec::Zero(static_cast<Eigen::Index>(info_names_.size()));
 }
 
 StepResult Task::Step(const Eigen::Ref<const Vec>& action, Eigen::Ref<Vec> obs) {
@@ -83,6 +103,7 @@ void Task::SetState(const Eigen::Ref<const Vec>& qpos, const Eigen::Ref<const Ve
   DoSetState(qpos.data(), qvel.data(), obs.data());
   if (perturbation_.obs_scale != 1.0) obs *= perturbation_.obs_scale;
   active_ = true;
+  started_ = true;
 }
 
 void Task::SaveState(nn::BinaryWriter& out) const {
@@ -109,6 +130,7 @@ void Task::LoadState(nn::BinaryReader& in) {
   DeserializeState(in);
   elapsed_steps_ = elapsed;
   active_ = active;
+  started_ = active || elapsed > 0;
   rng_ = engine;
 }
 

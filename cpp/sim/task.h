@@ -87,6 +87,23 @@ class Task {
   int elapsed_steps() const { return elapsed_steps_; }
   bool episode_active() const { return active_; }
 
+  // Changes the time limit from the next step on (spec().max_episode_steps follows); kNoTimeLimit
+  // leaves the truncation to the caller (Gymnasium's TimeLimit wrapper). Throws
+  // std::invalid_argument unless max_episode_steps >= 1. Not part of SaveState.
+  static constexpr int kNoTimeLimit = 2147483647;
+  void SetTimeLimit(int max_episode_steps);
+
+  // Re-opens an episode that ended (terminated or truncated) so that Step continues from its last
+  // state, as a Gymnasium env steps on when asked to; the step counter keeps counting. Throws
+  // std::logic_error before the first Reset.
+  void ContinueEpisode();
+
+  // The named terms of the last Step (the peer's info keys: Gymnasium's reward_dist, reward_ctrl,
+  // ...; MyoSuite's rwd_dict keys and its sim time), fixed per task and written by Step without
+  // allocating. Empty for a task whose peer reports no terms (Pendulum, InvertedDoublePendulum).
+  const std::vector<std::string>& info_names() const { return info_names_; }
+  const Vec& info_values() const { return info_values_; }
+
  protected:
   virtual void DoReset(std::mt19937_64& rng, double* obs) = 0;
   // Fills reward, terminated and unstable; the base class adds the time limit.
@@ -97,6 +114,10 @@ class Task {
   // Gravity = nominal gravity x scale; the default is a task without gravity (throws unless 1).
   virtual void ScaleGravity(double scale);
 
+  // Called once by a subclass constructor: the names of the terms its DoStep writes to info().
+  void DeclareInfo(std::vector<std::string> names);
+  double* info() { return info_values_.data(); }
+
   // Throws std::invalid_argument unless `v` has `size` finite entries.
   static void CheckVector(const Eigen::Ref<const Vec>& v, int size, const char* what);
 
@@ -105,7 +126,10 @@ class Task {
   std::mt19937_64 rng_;
   int elapsed_steps_ = 0;
   bool active_ = false;
+  bool started_ = false;  // Reset (or LoadState of a started episode) happened
   Perturbation perturbation_;
+  std::vector<std::string> info_names_;
+  Vec info_values_;
 };
 
 }  // namespace copac::sim

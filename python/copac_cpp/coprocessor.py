@@ -18,7 +18,7 @@ from gymnasium import spaces
 from . import _core, assets, brains
 from . import electrodes as electrode_placements
 from .envs import SteppedEnv, task_observation_space
-from .tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS, make_task
+from .tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS, GymnasiumTask, make_task
 
 
 class _PythonCoprocessorMdp:
@@ -176,13 +176,61 @@ def make_coprocessor_mdp(task_id: str, brain: str = "mlp", lesion: float = 0.0, 
     raise ValueError(f"brain should be 'mlp' or 'mrnn', got {brain!r}")
 
 
-class CoprocessorEnv(SteppedEnv):
-    """An M-bar or M-hat as a Gymnasium env: actions are stimulations in the envelope's box."""
+def _build_mdp(recipe: tuple):
+    """The M-bar or M-hat a recipe of coprocessor_env / model_env describes, freshly built."""
+    kind, arguments = recipe
+    if kind == "coprocessor":
+        return make_coprocessor_mdp(**arguments)
+    if kind == "model":
+        return _make_model_mdp(**arguments)
+    raise ValueError(f"unknown coprocessor MDP recipe {kind!r}")
 
-    def __init__(self, mdp, task_id: str, amplitude: float):
+
+def _mdp_state(mdp, task_id: str):
+    """What changes while ``mdp`` runs, as bytes (None for a Gymnasium-backed task outside an episode)."""
+    if task_id in PYTHON_TASK_IDS:
+        task = mdp.task  # the GymnasiumTask, or for M-hat the C++ face of it
+        started = task._started if isinstance(task, GymnasiumTask) else task.episode_active or task.elapsed_steps > 0
+        if started:
+            raise TypeError(f"{task_id}: a Box2D world cannot be pickled or copied once reset (its state cannot "
+                            "be saved); copy the env before its first reset")
+        return None
+    return mdp.save_state()
+
+
+class CoprocessorEnv(SteppedEnv):
+    """An M-bar or M-hat as a Gymnasium env: actions are stimulations in the envelope's box.
+
+    Made by coprocessor_env or model_env, it pickles and copies: the copy rebuilds the MDP from the
+    same arguments (the same task, the same injured brain with its lesion and electrodes, the same
+    envelope; a placement that was chosen, say by probing, is kept as it is rather than chosen again)
+    and loads the state the original had (task, last observation, brain, envelope, envelope events),
+    so both continue alike and independently.
+    """
+
+    def __init__(self, mdp, task_id: str, amplitude: float, recipe: tuple | None = None):
         self.mdp = mdp
+        self.task_id = task_id
+        self._recipe = recipe
         action_space = spaces.Box(-amplitude, amplitude, shape=(mdp.stim_dim,), dtype=np.float32)
         super().__init__(mdp, task_observation_space(make_task(task_id)), action_space)
+
+    def __getstate__(self):
+        if self._recipe is None:
+            raise TypeError("this CoprocessorEnv wraps an MDP built by hand; make it with coprocessor_env or "
+                            "model_env to pickle or copy it")
+        state = {k: v for k, v in self.__dict__.items() if k not in ("mdp", "_stepped")}
+        state["_mdp_state"] = _mdp_state(self.mdp, self.task_id)
+        return state
+
+    def __setstate__(self, state):
+        state = dict(state)
+        mdp_state = state.pop("_mdp_state")
+        self.__dict__.update(state)
+        mdp = _build_mdp(self._recipe)
+        if mdp_state is not None:
+            mdp.load_state(mdp_state)
+        self.mdp = self._stepped = mdp
 
     def brain_state(self) -> dict:
         return self.mdp.brain_state()
@@ -210,15 +258,23 @@ def coprocessor_env(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_
     envelope = envelope or _core.EnvelopeSettings()
     mdp = make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, envelope,
                                injury_seed=injury_seed, stim_seed=stim_seed)
-    return CoprocessorEnv(mdp, task_id, envelope.amplitude)
+    # how to build it again (for pickle and copy): the placement as chosen, not its name
+    recipe = ("coprocessor", dict(task_id=task_id, brain=brain, lesion=lesion, stim_dim=stim_dim, seed=seed,
+                                  electrodes=getattr(mdp, "placement", electrodes), envelope=envelope,
+                                  injury_seed=injury_seed, stim_seed=stim_seed))
+    return CoprocessorEnv(mdp, task_id, envelope.amplitude, recipe)
 
 
 def model_env(task_id: str, brain_model: _core.Mlp, envelope=None) -> CoprocessorEnv:
     """M-hat as a ``gymnasium.Env``: the task stepped with f-hat(obs, stimulation) rescaled to its box."""
     envelope = envelope or _core.EnvelopeSettings()
+    mdp = _make_model_mdp(task_id, brain_model, envelope)
+    recipe = ("model", dict(task_id=task_id, brain_model=brain_model, envelope=envelope))
+    return CoprocessorEnv(mdp, task_id, envelope.amplitude, recipe)
+
+
+def _make_model_mdp(task_id: str, brain_model: _core.Mlp, envelope):
     task = make_task(task_id)
     if task_id in PYTHON_TASK_IDS:  # the Gymnasium-backed task, stepped from C++
-        mdp = _core.ModelMdp.for_python_task(task, brain_model, envelope)
-    else:
-        mdp = _core.ModelMdp(task_id, str(assets.model_root()), brain_model, envelope)
-    return CoprocessorEnv(mdp, task_id, envelope.amplitude)
+        return _core.ModelMdp.for_python_task(task, brain_model, envelope)
+    return _core.ModelMdp(task_id, str(assets.model_root()), brain_model, envelope)

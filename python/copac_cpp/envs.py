@@ -6,16 +6,19 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from .tasks import make_task, task_ids
+from . import _core, gym_plugin
+from .tasks import make_task
 
 
 class SteppedEnv(gymnasium.Env):
     """A ``gymnasium.Env`` over any object with ``reset(seed) -> obs`` and
     ``step(action) -> (obs, reward, terminated, truncated, info)`` (a task, an M-bar, an M-hat).
 
-    The object truncates at its own time limit, so no TimeLimit wrapper is needed. Each reset
-    draws the C++ seed from ``self.np_random``: ``reset(seed=s)`` is reproducible and later
-    unseeded resets continue the same random stream, as in Gymnasium's own envs.
+    Each reset draws the C++ seed from ``self.np_random``: ``reset(seed=s)`` is reproducible and
+    later unseeded resets continue the same random stream, as in Gymnasium's own envs. ``reset``
+    takes no options (ValueError naming them otherwise). Stepping on after an episode ended
+    continues from its last state, as Gymnasium's own envs do (their wrappers keep reporting
+    ``truncated`` past the time limit; ``terminated`` is the task's rule on the new state).
     """
 
     metadata = {"render_modes": []}
@@ -26,13 +29,26 @@ class SteppedEnv(gymnasium.Env):
         self._obs_dtype = observation_space.dtype
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if options:
+            raise ValueError(f"{self._name()}: reset takes no options, got {sorted(options)} (the start state "
+                             "comes from the seed; set a state with the task's set_state)")
         super().reset(seed=seed)
         obs = self._stepped.reset(int(self.np_random.integers(0, 2**63 - 1)))
         return obs.astype(self._obs_dtype), {}
 
     def step(self, action):
+        task = self._episode_task()
+        if not task.episode_active and task.elapsed_steps > 0:
+            task.continue_episode()  # after the end: go on from the last state, as Gymnasium's envs do
         obs, reward, terminated, truncated, info = self._stepped.step(np.asarray(action, dtype=np.float64))
         return obs.astype(self._obs_dtype), float(reward), bool(terminated), bool(truncated), info
+
+    def _episode_task(self):
+        """The task whose episode the stepped object runs (itself, or an MDP's task)."""
+        return getattr(self._stepped, "task", self._stepped)
+
+    def _name(self) -> str:
+        return self.spec.id if self.spec is not None else type(self).__name__
 
 
 def task_observation_space(task) -> spaces.Box:
@@ -41,20 +57,28 @@ def task_observation_space(task) -> spaces.Box:
 
 
 class TaskEnv(SteppedEnv):
-    """One copac task (C++ or Gymnasium-backed) as a Gymnasium env."""
+    """One copac task (C++ or Gymnasium-backed) as a Gymnasium env.
 
-    def __init__(self, task_id: str, render_mode: str | None = None):
+    own_time_limit=True: the task truncates at its own limit (``task.max_episode_steps``), for a
+    TaskEnv used bare. The registered ``copac/<id>`` envs pass False and leave the limit to the
+    TimeLimit wrapper gymnasium.make adds from the spec, as Gymnasium's envs do, so that
+    ``gymnasium.make(id, max_episode_steps=n)`` is honoured for any n.
+
+    Pickle, copy and deepcopy give an independent env in the same state (the C++ task's full
+    state; LunarLander only outside an episode, see GymnasiumTask).
+    """
+
+    def __init__(self, task_id: str, render_mode: str | None = None, own_time_limit: bool = True):
         if render_mode is not None:
             raise ValueError(f"copac tasks do not render (render_mode={render_mode!r})")
         self.task = make_task(task_id)
         action_space = spaces.Box(np.asarray(self.task.act_low, dtype=np.float32),
                                   np.asarray(self.task.act_high, dtype=np.float32), dtype=np.float32)
         super().__init__(self.task, task_observation_space(self.task), action_space)
+        if not own_time_limit:
+            self.task.set_time_limit(_core.Task.NO_TIME_LIMIT)
 
 
 def register_envs() -> None:
-    """Registers ``copac/<id>`` for every task id (idempotent)."""
-    for task_id in task_ids():
-        env_id = f"copac/{task_id}"
-        if env_id not in gymnasium.registry:
-            gymnasium.register(id=env_id, entry_point=TaskEnv, kwargs={"task_id": task_id})
+    """Registers ``copac/<id>`` for every task id (idempotent); see gym_plugin.register_envs."""
+    gym_plugin.register_envs()

@@ -20,12 +20,15 @@ def task_ids() -> list[str]:
 class GymnasiumTask:
     """A task backed by a Gymnasium env, with the same methods as the C++ ``Task``.
 
-    Used for LunarLander-v2 (continuous), which stays on Gymnasium's own Box2D code.
+    Used for LunarLander-v2 (continuous), which stays on Gymnasium's own Box2D code. Box2D's
+    world cannot be saved, so pickle and copy work outside an episode only (before the first
+    reset or after an episode ended); mid-episode they raise TypeError.
     """
 
     def __init__(self, task_id: str, **kwargs):
         if task_id != "LunarLander-v2":
             raise ValueError(f"no Gymnasium-backed task {task_id!r}")
+        self._kwargs = dict(kwargs)
         self._env = gymnasium.make("LunarLander-v2", continuous=True, **kwargs)
         self.id = task_id
         self.obs_dim = int(self._env.observation_space.shape[0])
@@ -39,7 +42,43 @@ class GymnasiumTask:
         self.obs_float32 = True
         self.elapsed_steps = 0
         self._active = False
+        self._started = False
         self.perturbation = dict(gravity_scale=1.0, obs_scale=1.0)
+
+    @property
+    def episode_active(self) -> bool:
+        return self._active
+
+    def set_time_limit(self, max_episode_steps: int) -> None:
+        """As the C++ Task's: the step that reaches the limit is truncated (Gymnasium's env rebuilt
+        with that TimeLimit, so only outside an episode)."""
+        if max_episode_steps < 1:
+            raise ValueError(f"max_episode_steps should be >= 1, got {max_episode_steps}")
+        if self._started:
+            raise RuntimeError(f"{self.id}: set the time limit before the first reset")
+        self._env = gymnasium.make("LunarLander-v2", continuous=True, max_episode_steps=int(max_episode_steps),
+                                   **self._kwargs)
+        self.max_episode_steps = int(max_episode_steps)
+        self.set_perturbation(**self.perturbation)
+
+    def continue_episode(self) -> None:
+        """Re-opens an ended episode; Gymnasium's LunarLander steps on from its last state."""
+        if not self._started:
+            raise RuntimeError(f"{self.id}: no episode to continue; call reset first")
+        self._active = True
+
+    def __getstate__(self):
+        if self._started:
+            raise TypeError(f"{self.id}: a Box2D world cannot be pickled or copied once reset (its state cannot be "
+                            "saved); copy the env before its first reset")
+        return dict(task_id=self.id, kwargs=self._kwargs, perturbation=self.perturbation,
+                    max_episode_steps=self.max_episode_steps)
+
+    def __setstate__(self, state):
+        self.__init__(state["task_id"], **state["kwargs"])
+        if state["max_episode_steps"] != self.max_episode_steps:
+            self.set_time_limit(state["max_episode_steps"])
+        self.set_perturbation(**state["perturbation"])
 
     def set_perturbation(self, gravity_scale: float = 1.0, obs_scale: float = 1.0) -> None:
         """A sim-to-real perturbation from the next step on, like the C++ tasks': the Box2D world's
@@ -54,6 +93,7 @@ class GymnasiumTask:
         obs, _ = self._env.reset(seed=int(seed) % (2**32))
         self.elapsed_steps = 0
         self._active = True
+        self._started = True
         return obs.astype(np.float64) * self.perturbation["obs_scale"]
 
     def step(self, action):
@@ -73,6 +113,16 @@ class GymnasiumTask:
             self._active = False
         obs = obs.astype(np.float64) * self.perturbation["obs_scale"]
         return obs, float(reward), bool(terminated), bool(truncated), dict(info)
+
+
+def restore_task(task_id: str, state: bytes, perturbation: dict, max_episode_steps: int):
+    """A C++ task rebuilt from the installed model files in the state ``Task.save_state`` gave: how
+    tasks pickle and copy (``Task.__reduce__``)."""
+    task = make_task(task_id)
+    task.set_perturbation(**perturbation)
+    task.set_time_limit(max_episode_steps)
+    task.load_state(state)
+    return task
 
 
 def make_task(task_id: str):

@@ -80,3 +80,48 @@ def test_pendulum_single_step_parity():
 def test_time_limits_match_gymnasium():
     for task_id in ["Pendulum-v1", "InvertedDoublePendulum-v4", "Reacher-v4", "Swimmer-v4"]:
         assert copac_cpp.make_task(task_id).max_episode_steps == gymnasium.spec(task_id).max_episode_steps
+
+
+@pytest.mark.parametrize("task_id", ["InvertedDoublePendulum-v4", "Reacher-v4", "Swimmer-v4"])
+def test_step_info_matches_gymnasium(task_id):
+    """The info of a step has Gymnasium's keys and values (its reward terms, Swimmer's positions)."""
+    gym_env = gymnasium.make(task_id).unwrapped
+    ours = copac_cpp.make_task(task_id)
+    ours.reset(0)
+    rng = np.random.default_rng(2)
+    for qpos, qvel in _random_states(gym_env, rng, 40):
+        action = rng.uniform(-1, 1, size=ours.act_dim)
+        gym_env.set_state(qpos, qvel)
+        ours.set_state(qpos, qvel)
+        info_g = gym_env.step(action)[4]
+        info_o = ours.step(action)[4]
+        assert sorted(info_o) == sorted(info_g)
+        for key, value in info_g.items():
+            assert abs(info_o[key] - value) <= MUJOCO_TOL, (key, info_o[key], value)
+
+
+@pytest.mark.parametrize("task_id,limit,steps", [("Reacher-v4", 5, 9), ("InvertedDoublePendulum-v4", 1000, 40)])
+def test_stepping_after_the_end_as_gymnasium(task_id, limit, steps):
+    """Past truncation (Reacher, limit 5) or termination (the pendulum falls), Gymnasium's env steps
+    on from its last state; ours does the same, step for step, flags included."""
+    gym_env = gymnasium.make(task_id, max_episode_steps=limit)
+    ours = gymnasium.make(f"copac/{task_id}", max_episode_steps=limit)
+    gym_env.reset(seed=0)
+    ours.reset(seed=0)
+    qpos, qvel = gym_env.unwrapped.data.qpos.copy(), gym_env.unwrapped.data.qvel.copy()
+    qpos[1] += 0.3  # the pendulum leaning: it falls within the run
+    gym_env.unwrapped.set_state(qpos, qvel)
+    ours.unwrapped.task.set_state(qpos, qvel)
+    rng = np.random.default_rng(0)
+    ended_at = None
+    for t in range(steps):
+        action = rng.uniform(-0.2, 0.2, size=ours.action_space.shape).astype(np.float32)
+        obs_g, rew_g, term_g, trunc_g, info_g = gym_env.step(action)
+        obs_o, rew_o, term_o, trunc_o, info_o = ours.step(action)
+        np.testing.assert_allclose(obs_o, obs_g, atol=MUJOCO_TOL, rtol=0)
+        assert abs(rew_o - rew_g) <= MUJOCO_TOL
+        assert (term_o, trunc_o) == (term_g, trunc_g)
+        assert sorted(info_o) == sorted(info_g)
+        if (term_g or trunc_g) and ended_at is None:
+            ended_at = t
+    assert ended_at is not None and ended_at < steps - 3, "the run should go on past the end"

@@ -152,3 +152,52 @@ def test_target_and_activation_validation():
         task.set_activation(np.zeros(6))
     with pytest.raises(ValueError, match="not finite"):
         task.set_activation(np.full(39, np.nan))
+
+
+def _peer_rwd_dict(task_id, peer, target):
+    """MyoSuite's get_reward_dict (pose_v0 / reach_v0) on the peer's state after its step."""
+    obs = peer.obs(target)
+    if task_id == "myoElbowPose1D6MRandom-v0":
+        d = np.linalg.norm(target - peer.data.qpos)
+        far = d > 2 * np.pi
+        terms = dict(pose=-d, bonus=1.0 * (d < 0.175) + 1.0 * (d < 1.5 * 0.175), penalty=-1.0 * far,
+                     act_reg=-np.linalg.norm(peer.data.act) / peer.model.na, sparse=-d, solved=d < 0.175, done=far)
+        weights = dict(pose=1.0, bonus=4.0, penalty=50.0, act_reg=1.0)
+    else:
+        d = np.linalg.norm(obs[61:76])
+        far = d > (0.22 if peer.data.time > 2 * peer.dt else np.inf)
+        terms = dict(reach=-d, bonus=1.0 * (d < 2 * 0.0625) + 1.0 * (d < 0.0625), penalty=-1.0 * far, sparse=-d,
+                     solved=d < 0.0625, done=far)
+        weights = dict(reach=1.0, bonus=4.0, penalty=50.0)
+    terms["dense"] = sum(w * terms[k] for k, w in weights.items())
+    return terms
+
+
+@pytest.mark.parametrize("task_id,peer_type", [
+    ("myoElbowPose1D6MRandom-v0", ElbowPeer), ("myoHandReachFixed-v0", HandPeer),
+])
+def test_step_info_has_myosuite_terms(task_id, peer_type):
+    """info: MyoSuite's env_info keys (rwd_dict, rwd_dense, rwd_sparse, solved, done, time) with the
+    values of its reward dict, from identical states."""
+    ours, peer = copac_cpp.make_task(task_id), peer_type()
+    rng = np.random.default_rng(1)
+    for episode in range(4):
+        ours.reset(episode)
+        target = np.asarray(ours.target)
+        for _ in range(10):
+            qpos, qvel = ours.get_state()
+            peer.set(qpos, qvel, np.asarray(ours.activation))
+            peer.data.time = ours.elapsed_steps * peer.dt
+            ours.set_state(qpos, qvel)
+            action = rng.uniform(-1, 1, size=ours.act_dim)
+            _, reward, terminated, _, info = ours.step(action)
+            peer.step(action, target)
+            expected = _peer_rwd_dict(task_id, peer, target)
+            assert sorted(info["rwd_dict"]) == sorted(expected)
+            for key, value in expected.items():
+                assert abs(float(info["rwd_dict"][key]) - float(value)) <= TOL, (key, info["rwd_dict"][key], value)
+            assert info["solved"] is bool(expected["solved"]) and info["done"] is bool(expected["done"]) is terminated
+            assert abs(info["rwd_dense"] - reward) <= 1e-12 and info["rwd_sparse"] == info["rwd_dict"]["sparse"]
+            assert abs(info["time"] - peer.data.time) <= 1e-12
+            if terminated:
+                break

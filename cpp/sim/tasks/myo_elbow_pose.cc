@@ -28,7 +28,10 @@ TaskSpec Spec() {
 }  // namespace
 
 MyoElbowPose::MyoElbowPose(const std::string& myosuite_dir)
-    : MyoTask(Spec(), myosuite_dir + "/envs/myo/assets/elbow/myoelbow_1dof6muscles.xml") {}
+    : MyoTask(Spec(), myosuite_dir + "/envs/myo/assets/elbow/myoelbow_1dof6muscles.xml") {
+  // MyoSuite's rwd_dict of the pose task (unweighted terms; dense is the reward), then its sim time
+  DeclareInfo({"pose", "bonus", "penalty", "act_reg", "sparse", "solved", "done", "dense", "time"});
+}
 
 // [qpos, qvel * dt, target - qpos, act(6)]
 void MyoElbowPose::Observe(double* obs) const {
@@ -58,6 +61,16 @@ StepResult MyoElbowPose::DoStep(const double* action, double* obs) {
   const bool far = dist > kFarThreshold;
   result.reward = -dist + 4.0 * bonus - act_norm - (far ? 50.0 : 0.0);
   result.terminated = far;
+  double* terms = info();
+  terms[0] = -dist;
+  terms[1] = bonus;
+  terms[2] = far ? -1.0 : 0.0;
+  terms[3] = -act_norm;
+  terms[4] = -dist;
+  terms[5] = dist < kPoseThreshold ? 1.0 : 0.0;
+  terms[6] = far ? 1.0 : 0.0;
+  terms[7] = result.reward;
+  terms[8] = d()->time;
   return result;
 }
 

@@ -35,6 +35,8 @@ const std::array<double, 15> MyoHandReach::kFixedTargets = {
 MyoHandReach::MyoHandReach(const std::string& myosuite_dir)
     : MyoTask(Spec(), myosuite_dir + "/envs/myo/assets/hand/myohand_pose.xml"),
       target_(kFixedTargets) {
+  // MyoSuite's rwd_dict of the reach task (unweighted terms; dense is the reward), then its sim time
+  DeclareInfo({"reach", "bonus", "penalty", "sparse", "solved", "done", "dense", "time"});
   for (int k = 0; k < 5; ++k) {
     tip_sites_[k] = SiteId(kTips[k]);
     target_sites_[k] = SiteId((std::string(kTips[k]) + "_target").c_str());
@@ -88,6 +90,15 @@ StepResult MyoHandReach::DoStep(const double* action, double* obs) {
   const double bonus = (dist < 2.0 * kNearThreshold ? 1.0 : 0.0) + (dist < kNearThreshold ? 1.0 : 0.0);
   result.reward = -dist + 4.0 * bonus - (far ? 50.0 : 0.0);
   result.terminated = far;
+  double* terms = info();
+  terms[0] = -dist;
+  terms[1] = bonus;
+  terms[2] = far ? -1.0 : 0.0;
+  terms[3] = -dist;
+  terms[4] = dist < kNearThreshold ? 1.0 : 0.0;
+  terms[5] = far ? 1.0 : 0.0;
+  terms[6] = result.reward;
+  terms[7] = d()->time;
   return result;
 }
 

@@ -26,7 +26,9 @@ TaskSpec Spec() {
 Reacher::Reacher(const std::string& model_dir)
     : MujocoTask(Spec(), model_dir + "/reacher.xml", 2),
       fingertip_(BodyId("fingertip")),
-      target_(BodyId("target")) {}
+      target_(BodyId("target")) {
+  DeclareInfo({"reward_dist", "reward_ctrl"});  // Gymnasium's info keys
+}
 
 // [cos(arm angles), sin(arm angles), target xy, arm velocities, fingertip - target (xyz)]
 void Reacher::Observe(double* obs) const {
@@ -73,6 +75,8 @@ StepResult Reacher::DoStep(const double* action, double* obs) {
   const double ctrl_cost = action[0] * action[0] + action[1] * action[1];
   StepResult result;
   result.reward = -std::sqrt(dist2) - ctrl_cost;
+  info()[0] = -std::sqrt(dist2);
+  info()[1] = -ctrl_cost;
   result.unstable = !Simulate(action);
   Observe(obs);
   return result;

@@ -1,5 +1,6 @@
 #include "sim/tasks/swimmer.h"
 
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -27,7 +28,11 @@ TaskSpec Spec() {
 }  // namespace
 
 Swimmer::Swimmer(const std::string& model_dir)
-    : MujocoTask(Spec(), model_dir + "/swimmer.xml", 4) {}
+    : MujocoTask(Spec(), model_dir + "/swimmer.xml", 4) {
+  // Gymnasium's info keys (forward_reward repeats reward_fwd there too)
+  DeclareInfo({"reward_fwd", "reward_ctrl", "x_position", "y_position", "distance_from_origin", "x_velocity",
+               "y_velocity", "forward_reward"});
+}
 
 // [qpos without the root x, y; qvel]
 void Swimmer::Observe(double* obs) const {
@@ -46,12 +51,21 @@ void Swimmer::DoReset(std::mt19937_64& rng, double* obs) {
 }
 
 StepResult Swimmer::DoStep(const double* action, double* obs) {
-  const double x_before = d()->qpos[0];
+  const double x_before = d()->qpos[0], y_before = d()->qpos[1];
   StepResult result;
   result.unstable = !Simulate(action);
   const double x_velocity = (d()->qpos[0] - x_before) / spec().dt;
   const double ctrl_cost = kCtrlCostWeight * (action[0] * action[0] + action[1] * action[1]);
   result.reward = kForwardRewardWeight * x_velocity - ctrl_cost;
+  const double x = d()->qpos[0], y = d()->qpos[1];
+  double* terms = info();
+  terms[0] = terms[7] = kForwardRewardWeight * x_velocity;
+  terms[1] = -ctrl_cost;
+  terms[2] = x;
+  terms[3] = y;
+  terms[4] = std::sqrt(x * x + y * y);
+  terms[5] = x_velocity;
+  terms[6] = (y - y_before) / spec().dt;
   Observe(obs);
   return result;
 }
