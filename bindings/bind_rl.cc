@@ -119,7 +119,25 @@ void BindRl(py::module_& m) {
         d["threads"] = s.threads;
         d["target_update_interval"] = s.target_update_interval;
         return d;
-      }, "the settings for config files (float32 values as the decimals they were written as)");
+      }, "the settings for config files (float32 values as the decimals they were written as)")
+      // pickle: the checkpoint record, then the two fields checkpoints leave out
+      .def(py::pickle(
+          [](const rl::SacSettings& s) {
+            nn::BinaryWriter out;
+            rl::WriteSacSettings(out, s);
+            out.WriteI32(s.target_update_interval);
+            out.WriteI32(s.threads);
+            return py::bytes(out.bytes());
+          },
+          [](const py::bytes& state) {
+            nn::BinaryReader in(std::string(state), "pickled SacSettings");
+            rl::SacSettings s = rl::ReadSacSettings(in);
+            s.target_update_interval = in.ReadI32();
+            s.threads = in.ReadI32();
+            in.ExpectEnd();
+            s.Validate();
+            return s;
+          }));
 
   py::class_<rl::Sac>(m, "Sac", "SAC learner in [-1, 1] action units, for loops driven from Python.")
       .def(py::init<int, int, rl::SacSettings>(), py::arg("obs_dim"), py::arg("act_dim"), py::arg("settings"))

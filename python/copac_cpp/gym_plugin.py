@@ -33,11 +33,12 @@ def register_envs() -> None:
     own ids; the env itself then never truncates on time (``own_time_limit=False``), so that
     ``gymnasium.make(id, max_episode_steps=n)`` gives episodes of n steps, shorter or longer.
     """
-    import gymnasium
+    # from the registration module: when Gymnasium calls this it has not bound gymnasium.register yet
+    from gymnasium.envs.registration import register, registry
 
     for task_id, (max_episode_steps, reward_threshold) in ENVS.items():
         env_id = f"copac/{task_id}"
-        if env_id not in gymnasium.registry:
-            gymnasium.register(id=env_id, entry_point=ENTRY_POINT,
-                               kwargs={"task_id": task_id, "own_time_limit": False},
-                               max_episode_steps=max_episode_steps, reward_threshold=reward_threshold)
+        if env_id not in registry:
+            register(id=env_id, entry_point=ENTRY_POINT,
+                     kwargs={"task_id": task_id, "own_time_limit": False},
+                     max_episode_steps=max_episode_steps, reward_threshold=reward_threshold)

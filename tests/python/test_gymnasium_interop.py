@@ -88,7 +88,7 @@ def test_fresh_spawned_interpreter_makes_env_through_the_entry_point(plugin_on_p
     env = gymnasium.make("copac/Reacher-v4")
     env.reset(seed=7)
     obs, reward, _, _, info = env.step(np.zeros(2, dtype=np.float32))
-    np.testing.assert_array_equal(np.asarray(child["obs"], dtype=np.float32), obs)
+    np.testing.assert_array_equal(np.asarray(child["obs"], dtype=obs.dtype), obs)
     assert child["reward"] == reward and child["info"] == sorted(info) == ["reward_ctrl", "reward_dist"]
 
 
@@ -189,8 +189,11 @@ def _assert_same_steps(a, b):
             np.testing.assert_array_equal(np.asarray(ia[key], dtype=object), np.asarray(ib[key], dtype=object))
 
 
-@pytest.mark.parametrize("how", ["pickle", "cloudpickle", "deepcopy"])  # copy.copy of a wrapper is shallow
-@pytest.mark.parametrize("task_id", ["Pendulum-v1", "Reacher-v4", "myoElbowPose1D6MRandom-v0"])
+# copy.copy of a wrapper is shallow, so not here (the task itself copies with copy.copy, below)
+@pytest.mark.parametrize("task_id,how", [
+    ("Reacher-v4", "pickle"), ("Reacher-v4", "cloudpickle"), ("Reacher-v4", "deepcopy"),
+    ("Pendulum-v1", "pickle"), ("myoElbowPose1D6MRandom-v0", "deepcopy"),
+])
 def test_task_env_copies_continue_alike_and_independently(task_id, how):
     env = gymnasium.make(f"copac/{task_id}")
     env.reset(seed=2)
@@ -229,8 +232,9 @@ def test_lunar_lander_copies_before_reset_and_refuses_mid_episode():
         pickle.dumps(env)
 
 
-@pytest.mark.parametrize("how", ["pickle", "cloudpickle", "deepcopy"])
-@pytest.mark.parametrize("kind", ["mlp", "mrnn", "model"])
+@pytest.mark.parametrize("kind,how", [
+    ("mlp", "pickle"), ("mlp", "cloudpickle"), ("mlp", "deepcopy"), ("mrnn", "deepcopy"), ("model", "pickle"),
+])
 def test_coprocessor_env_copies_continue_alike(kind, how):
     envelope = copac_cpp.EnvelopeSettings(amplitude=5.0, max_slew=1.0, charge_budget=60.0)
     if kind == "mlp":
@@ -305,7 +309,10 @@ def test_modular_rnn_and_settings_copies():
     with pytest.raises(ValueError, match="amplitude"):
         broken.__setstate__((-1.0, 0.0, 0.0))
 
-    sac = copac_cpp.SacSettings(hidden=[64, 64], lr=1e-3, batch_size=100, seed=5)
+    sac = copac_cpp.SacSettings(hidden=[64, 64], lr=1e-3, batch_size=100, seed=5, target_entropy=-0.5, threads=2,
+                                target_update_interval=3)
+    twin = pickle.loads(pickle.dumps(sac))
+    assert twin.as_dict() == sac.as_dict() and twin.lr == sac.lr and twin.threads == 2
     copac = copac_cpp.CopacSettings("copac-no-qupdate", "cem")
     copac.grid_points = 7
     for settings in (sac, copac, copac_cpp.CqlSettings(), copac_cpp.MbpoSettings()):

@@ -115,7 +115,7 @@ def test_stepping_after_the_end_as_gymnasium(task_id, limit, steps):
     rng = np.random.default_rng(0)
     ended_at = None
     for t in range(steps):
-        action = rng.uniform(-0.2, 0.2, size=ours.action_space.shape).astype(np.float32)
+        action = rng.uniform(-0.2, 0.2, size=ours.action_space.shape)  # float64: Reacher squares it as given
         obs_g, rew_g, term_g, trunc_g, info_g = gym_env.step(action)
         obs_o, rew_o, term_o, trunc_o, info_o = ours.step(action)
         np.testing.assert_allclose(obs_o, obs_g, atol=MUJOCO_TOL, rtol=0)
