@@ -123,6 +123,9 @@ def make_coprocessor_mdp(task_id: str, brain: str = "mlp", lesion: float = 0.0, 
                          stim_seed: int | None = None):
     """The M-bar object behind ``coprocessor_env`` (C++ for C++ tasks).
 
+    It pickles and copies: ``mdp.recipe`` holds these arguments (with the electrode placement as
+    chosen), from which a copy is built again before it loads the original's state.
+
     Two seeds, each ``seed`` unless given, so that they can vary alone: ``injury_seed`` picks what
     the lesion takes, ``stim_seed`` what is stimulated (an MLP brain's layer-2 units; a modular
     RNN's placement seed, which the fixed presets ignore).
@@ -141,6 +144,15 @@ def make_coprocessor_mdp(task_id: str, brain: str = "mlp", lesion: float = 0.0, 
     the envelope's own state separately (``get_envelope_state``, ``set_envelope_state``).
     """
     envelope = envelope or _core.EnvelopeSettings()
+    mdp = _make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, envelope, injury_seed, stim_seed)
+    # how to build it again (pickle and copy): the placement as chosen, not its name
+    mdp.recipe = ("coprocessor", dict(task_id=task_id, brain=brain, lesion=lesion, stim_dim=stim_dim, seed=seed,
+                                      electrodes=getattr(mdp, "placement", electrodes), envelope=envelope,
+                                      injury_seed=injury_seed, stim_seed=stim_seed))
+    return mdp
+
+
+def _make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, envelope, injury_seed, stim_seed):
     if not 0.0 <= lesion <= 1.0:
         raise ValueError(f"lesion should be in [0, 1], got {lesion}")
     injury_seed = seed if injury_seed is None else injury_seed
@@ -196,6 +208,25 @@ def _mdp_state(mdp, task_id: str):
                             "be saved); copy the env before its first reset")
         return None
     return mdp.save_state()
+
+
+def _restore_mdp(recipe: tuple, state):
+    mdp = _build_mdp(recipe)
+    if state is not None:
+        mdp.load_state(state)
+    return mdp
+
+
+def _reduce_mdp(mdp):
+    """pickle / copy of an M-bar from make_coprocessor_mdp: its recipe and its state."""
+    recipe = getattr(mdp, "recipe", None)
+    if recipe is None:
+        raise TypeError("this M-bar was built by hand; make it with make_coprocessor_mdp to pickle or copy it")
+    return _restore_mdp, (recipe, _mdp_state(mdp, recipe[1]["task_id"]))
+
+
+_core.CoprocessorMdp.__reduce__ = _reduce_mdp
+_PythonCoprocessorMdp.__reduce__ = _reduce_mdp
 
 
 class CoprocessorEnv(SteppedEnv):
@@ -258,11 +289,7 @@ def coprocessor_env(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_
     envelope = envelope or _core.EnvelopeSettings()
     mdp = make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, envelope,
                                injury_seed=injury_seed, stim_seed=stim_seed)
-    # how to build it again (for pickle and copy): the placement as chosen, not its name
-    recipe = ("coprocessor", dict(task_id=task_id, brain=brain, lesion=lesion, stim_dim=stim_dim, seed=seed,
-                                  electrodes=getattr(mdp, "placement", electrodes), envelope=envelope,
-                                  injury_seed=injury_seed, stim_seed=stim_seed))
-    return CoprocessorEnv(mdp, task_id, envelope.amplitude, recipe)
+    return CoprocessorEnv(mdp, task_id, envelope.amplitude, mdp.recipe)
 
 
 def model_env(task_id: str, brain_model: _core.Mlp, envelope=None) -> CoprocessorEnv:

@@ -366,3 +366,19 @@ def test_step_info_of_the_myosuite_tasks_has_myosuite_keys():
                                                "dense"])
     assert info["rwd_dense"] == reward and info["done"] is terminated and isinstance(info["solved"], bool)
     assert info["rwd_sparse"] == info["rwd_dict"]["pose"] and info["time"] == pytest.approx(0.02)
+
+
+def test_the_mbar_object_itself_copies():
+    mdp = copac_cpp.coprocessor.make_coprocessor_mdp("Pendulum-v1", brain="mlp", lesion=0.5, stim_dim=2, seed=2)
+    mdp.reset(4)
+    mdp.step(np.array([1.0, -1.0]))
+    twin = copy.deepcopy(mdp)
+    for t in range(5):
+        stim = np.array([0.5 * t, -2.0])
+        a, b = mdp.step(stim), twin.step(stim)
+        np.testing.assert_array_equal(a[0], b[0])
+        np.testing.assert_array_equal(a[4]["world_action"], b[4]["world_action"])
+    with pytest.raises(TypeError, match="built by hand"):
+        pickle.dumps(copac_cpp.CoprocessorMdp.with_mlp_brain(
+            "Pendulum-v1", str(copac_cpp.assets.model_root()), copac_cpp.brains.world_actor("Pendulum-v1"), 0.5, 0, 2,
+            0, copac_cpp.EnvelopeSettings()))
