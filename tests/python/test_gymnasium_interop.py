@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 
 import copac_cpp
-from copac_cpp import gym_plugin
+from copac_cpp import task_table
 
 REPO = Path(__file__).resolve().parents[2]
 COPIES = {
@@ -67,8 +67,7 @@ def _spawn(target, *args):
 # --- 3. registration through the plugin entry point ---
 
 def test_registry_table_matches_gymnasium_and_the_tasks():
-    assert list(gym_plugin.ENVS) == copac_cpp.task_ids()
-    for task_id, (max_steps, threshold) in gym_plugin.ENVS.items():
+    for task_id, max_steps, threshold in ((t.id, t.max_episode_steps, t.reward_threshold) for t in task_table.TASKS):
         spec = gymnasium.spec(f"copac/{task_id}")
         assert (spec.max_episode_steps, spec.reward_threshold) == (max_steps, threshold)
         assert copac_cpp.make_task(task_id).max_episode_steps == max_steps
