@@ -97,43 +97,6 @@ TEST(ModelMdp, StepsTheTaskWithTheRescaledModelAction) {
   EXPECT_THROW(ModelMdp(sim::MakeTask("Pendulum-v1", ""), wrong, safety::EnvelopeSettings{}), std::invalid_argument);
 }
 
-TEST(CoprocessorMdp, SaveStateContinuesExactlyOnAnMdpBuiltAlike) {
-  brain::ModularRnnSettings rnn_settings;
-  rnn_settings.head_hidden = {32};
-  brain::ModularRnn rnn(3, 1, rnn_settings);
-  auto make = [&] {
-    return CoprocessorMdp(sim::MakeTask("Pendulum-v1", ""),
-                          std::make_unique<brain::MrnnBrain>(rnn, std::vector<double>{-2.0}, std::vector<double>{2.0},
-                                                             brain::ElectrodePreset("bryan", 4)),
-                          safety::EnvelopeSettings{5.0, 1.0, 40.0});
-  };
-  CoprocessorMdp a = make(), b = make();
-  sim::Vec obs_a(3), obs_b(3), stim(4), act_a(1), act_b(1), applied_a(4), applied_b(4);
-  a.Reset(3, obs_a);
-  for (int t = 0; t < 7; ++t) {
-    stim.setConstant(t % 2 ? 4.0 : -4.0);  // slewing: the envelope changes most of them
-    a.Step(stim, obs_a, act_a, applied_a);
-  }
-  nn::BinaryWriter out;
-  a.SaveState(out);
-  nn::BinaryReader in(out.bytes(), "state");
-  b.LoadState(in);
-  EXPECT_EQ(b.envelope_events(), a.envelope_events());
-  for (int t = 0; t < 20; ++t) {
-    stim.setConstant(std::sin(t) * 5.0);
-    const CoprocessorStep sa = a.Step(stim, obs_a, act_a, applied_a);
-    const CoprocessorStep sb = b.Step(stim, obs_b, act_b, applied_b);
-    ASSERT_EQ(obs_a, obs_b);
-    ASSERT_EQ(act_a, act_b);
-    ASSERT_EQ(applied_a, applied_b);
-    ASSERT_EQ(sa.result.reward, sb.result.reward);
-  }
-  EXPECT_EQ(a.envelope_events(), b.envelope_events());
-  // a record cut short is rejected
-  nn::BinaryReader cut(out.bytes().substr(0, out.bytes().size() - 4), "cut");
-  EXPECT_THROW(b.LoadState(cut), std::runtime_error);
-}
-
 }  // namespace
 }  // namespace copac
 
@@ -173,11 +136,11 @@ TEST(CoprocessorMdp, SaveStateContinuesExactlyOnAnMdpBuiltAlike) {
   auto make = [&] {
     return CoprocessorMdp(sim::MakeTask("Pendulum-v1", ""),
                           std::make_unique<brain::MrnnBrain>(rnn, std::vector<double>{-2.0}, std::vector<double>{2.0},
-                                                             brain::ElectrodePreset("bryan", 4)),
+                                                             brain::ElectrodePreset("bryan", 16)),
                           safety::EnvelopeSettings{5.0, 1.0, 40.0});
   };
   CoprocessorMdp a = make(), b = make();
-  sim::Vec obs_a(3), obs_b(3), stim(4), act_a(1), act_b(1), applied_a(4), applied_b(4);
+  sim::Vec obs_a(3), obs_b(3), stim(16), act_a(1), act_b(1), applied_a(16), applied_b(16);
   a.Reset(3, obs_a);
   for (int t = 0; t < 7; ++t) {
     stim.setConstant(t % 2 ? 4.0 : -4.0);  // slewing: the envelope changes most of them

@@ -66,46 +66,6 @@ TEST(MyoTask, HandStartsAtQpos0WithFixedTargetsAndZeroActivation) {
   }
 }
 
-TEST(TaskTimeLimit, ChangesTruncationAndStepsOnAfterTheEnd) {
-  auto task = MakeTask("Reacher-v4", DefaultModelRoot());
-  Vec obs(11), action = Vec::Zero(2);
-  EXPECT_THROW(task->ContinueEpisode(), std::logic_error);
-  EXPECT_THROW(task->SetTimeLimit(0), std::invalid_argument);
-  task->SetTimeLimit(3);
-  task->Reset(0, obs);
-  EXPECT_FALSE(task->Step(action, obs).truncated);
-  EXPECT_FALSE(task->Step(action, obs).truncated);
-  EXPECT_TRUE(task->Step(action, obs).truncated);
-  EXPECT_THROW(task->Step(action, obs), std::logic_error);
-  task->ContinueEpisode();
-  EXPECT_TRUE(task->Step(action, obs).truncated);  // past the limit, as Gymnasium's TimeLimit
-  EXPECT_EQ(task->elapsed_steps(), 4);
-  task->SetTimeLimit(Task::kNoTimeLimit);
-  task->Reset(0, obs);
-  for (int t = 0; t < 200; ++t) ASSERT_FALSE(task->Step(action, obs).truncated);
-}
-
-TEST(TaskInfo, TermsAreWrittenWithoutAllocating) {
-  for (const char* id : {"Reacher-v4", "Swimmer-v4", "myoElbowPose1D6MRandom-v0", "myoHandReachFixed-v0"}) {
-    auto task = MakeTask(id, DefaultModelRoot());
-    ASSERT_FALSE(task->info_names().empty()) << id;
-    ASSERT_EQ(task->info_values().size(), static_cast<Eigen::Index>(task->info_names().size()));
-    Vec obs(task->spec().obs_dim), action = Vec::Constant(task->spec().act_dim, 0.3);
-    task->Reset(1, obs);
-    const StepResult first = task->Step(action, obs);
-    // the terms add up to the reward: Reacher's two terms, MyoSuite's dense
-    if (std::string(id) == "Reacher-v4") EXPECT_DOUBLE_EQ(task->info_values().sum(), first.reward);
-    if (std::string(id).rfind("myo", 0) == 0) {
-      const auto& names = task->info_names();
-      const auto dense = std::find(names.begin(), names.end(), "dense") - names.begin();
-      EXPECT_EQ(task->info_values()[dense], first.reward);
-    }
-    testing::AllocationCounter counter;
-    for (int t = 0; t < 20; ++t) task->Step(action, obs);
-    EXPECT_EQ(counter.count(), 0u) << id;
-  }
-}
-
 }  // namespace
 }  // namespace copac::sim
 
@@ -180,6 +140,7 @@ TEST(TaskInfo, TermsAreWrittenWithoutAllocating) {
     Vec obs(task->spec().obs_dim), action = Vec::Constant(task->spec().act_dim, 0.3);
     task->Reset(1, obs);
     const StepResult first = task->Step(action, obs);
+    if (!task->episode_active()) task->ContinueEpisode();
     // the terms add up to the reward: Reacher's two terms, MyoSuite's dense
     if (std::string(id) == "Reacher-v4") EXPECT_DOUBLE_EQ(task->info_values().sum(), first.reward);
     if (std::string(id).rfind("myo", 0) == 0) {
@@ -188,7 +149,10 @@ TEST(TaskInfo, TermsAreWrittenWithoutAllocating) {
       EXPECT_EQ(task->info_values()[dense], first.reward);
     }
     testing::AllocationCounter counter;
-    for (int t = 0; t < 20; ++t) task->Step(action, obs);
+    for (int t = 0; t < 20; ++t) {
+      if (!task->episode_active()) task->ContinueEpisode();  // the hand ends early (far), and steps on
+      task->Step(action, obs);
+    }
     EXPECT_EQ(counter.count(), 0u) << id;
   }
 }
