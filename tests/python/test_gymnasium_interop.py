@@ -16,8 +16,6 @@ import copy
 import functools
 import multiprocessing
 import pickle
-import sys
-import tomllib
 from pathlib import Path
 
 import cloudpickle
@@ -41,6 +39,7 @@ COPIES = {
 def plugin_on_path(tmp_path, monkeypatch):
     """A distribution on sys.path declaring pyproject.toml's gymnasium.envs entry point, as an
     installed copac_cpp does; spawned children inherit sys.path, so they see it too."""
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
     entry_points = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["entry-points"]["gymnasium.envs"]
     info = tmp_path / "copac_cpp_plugin_under_test-0.0.0.dist-info"
     info.mkdir()
