@@ -1,11 +1,12 @@
 #include "brain/modular_rnn.h"
+#include "base/field_check.h"
 
 #include <cmath>
 #include <stdexcept>
 
 #include "brain/lesion.h"
 #include "nn/gemm.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac::brain {
 
@@ -17,12 +18,12 @@ Module ParseModule(const std::string& name) {
 }
 
 void ModularRnnSettings::Validate() const {
-  if (units_per_module < 1) throw std::invalid_argument("ModularRnnSettings.units_per_module should be >= 1");
-  if (!(alpha > 0 && alpha <= 1)) throw std::invalid_argument("ModularRnnSettings.alpha should be in (0, 1]");
-  if (!(inter_density >= 0 && inter_density <= 1)) {
-    throw std::invalid_argument("ModularRnnSettings.inter_density should be in [0, 1]");
-  }
-  if (head_hidden.empty()) throw std::invalid_argument("ModularRnnSettings.head_hidden should not be empty");
+  const FieldCheck check("ModularRnnSettings");
+  check.Require(units_per_module >= 1, "units_per_module", ">= 1", units_per_module);
+  check.Require(alpha > 0 && alpha <= 1, "alpha", "in (0, 1]", alpha);
+  check.Require(inter_density >= 0 && inter_density <= 1, "inter_density", "in [0, 1]", inter_density);
+  check.Require(!head_hidden.empty(), "head_hidden", "at least one layer width", "none");
+  for (int h : head_hidden) check.Require(h >= 1, "head_hidden", "positive widths", h);
 }
 
 ModularRnn::ModularRnn(int obs_dim, int act_dim, ModularRnnSettings settings)
@@ -39,7 +40,7 @@ ModularRnn::ModularRnn(int obs_dim, int act_dim, ModularRnnSettings settings)
       adam_head_(nn::AdamSettings{1e-3f}, head_.parameters().size()) {
   if (obs_dim < 1 || act_dim < 1) throw std::invalid_argument("ModularRnn needs obs_dim and act_dim >= 1");
   const int n = settings_.units_per_module;
-  rl::Rng rng(settings_.seed);
+  copac::Rng rng(settings_.seed);
   // topology: dense within modules, a seeded fraction of each AIP<->F5 and F5<->M1 block
   topology_ = nn::Matrix::Zero(n_total_, n_total_);
   for (int m = 0; m < 3; ++m) topology_.block(m * n, m * n, n, n).setOnes();
@@ -56,7 +57,7 @@ ModularRnn::ModularRnn(int obs_dim, int act_dim, ModularRnnSettings settings)
   mask_ = topology_;
   // weights: N(0, 1.2^2 / n) within modules, N(0, 1 / n) between, I ~ N(0, 1 / n_in), b ~ U(-1, 1)
   std::vector<float> normal(static_cast<size_t>(n_total_) * n_total_);
-  rl::FillStandardNormal(rng, normal.data(), static_cast<long>(normal.size()));
+  copac::FillStandardNormal(rng, normal.data(), static_cast<long>(normal.size()));
   auto j = J();
   for (int r = 0; r < n_total_; ++r) {
     for (int c = 0; c < n_total_; ++c) {
@@ -68,7 +69,7 @@ ModularRnn::ModularRnn(int obs_dim, int act_dim, ModularRnnSettings settings)
   input_mask_ = nn::Matrix::Zero(n_total_, obs_dim_);
   input_mask_.middleRows(ModuleBegin(settings_.input_module), n).setOnes();
   std::vector<float> in_normal(static_cast<size_t>(n_total_) * obs_dim_);
-  rl::FillStandardNormal(rng, in_normal.data(), static_cast<long>(in_normal.size()));
+  copac::FillStandardNormal(rng, in_normal.data(), static_cast<long>(in_normal.size()));
   auto input = I();
   for (int r = 0; r < n_total_; ++r) {
     for (int c = 0; c < obs_dim_; ++c) {
@@ -76,7 +77,7 @@ ModularRnn::ModularRnn(int obs_dim, int act_dim, ModularRnnSettings settings)
     }
   }
   auto bias_vec = b();
-  for (int r = 0; r < n_total_; ++r) bias_vec[r] = 2.0f * rl::UniformFloat(rng) - 1.0f;
+  for (int r = 0; r < n_total_; ++r) bias_vec[r] = 2.0f * copac::UniformFloat(rng) - 1.0f;
   x0_ = Eigen::VectorXf::Zero(n_total_);
   unit_mask_ = Eigen::VectorXf::Ones(n_total_);
   std::mt19937_64 head_rng(rng());

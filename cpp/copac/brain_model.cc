@@ -1,4 +1,5 @@
 #include "copac/brain_model.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,17 +11,16 @@
 namespace copac {
 
 void BrainModelSettings::Validate() const {
-  auto fail = [](const char* field, const std::string& expected) {
-    throw std::invalid_argument(std::string("BrainModelSettings.") + field + " should be " + expected);
-  };
-  if (hidden.empty()) fail("hidden", "non-empty");
-  if (!(lr > 0)) fail("lr", "positive");
-  if (batch_size < 1) fail("batch_size", ">= 1");
-  if (max_epochs < 1) fail("max_epochs", ">= 1");
-  if (patience < 1) fail("patience", ">= 1");
-  if (!(min_improvement >= 0)) fail("min_improvement", ">= 0");
-  if (fit_period < 1) fail("fit_period", ">= 1");
-  if (min_transitions < 1) fail("min_transitions", ">= 1");
+  const FieldCheck check("BrainModelSettings");
+  check.Require(!hidden.empty(), "hidden", "at least one layer width", "none");
+  for (int h : hidden) check.Require(h >= 1, "hidden", "positive widths", h);
+  check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
+  check.Require(batch_size >= 1, "batch_size", ">= 1", batch_size);
+  check.Require(max_epochs >= 1, "max_epochs", ">= 1", max_epochs);
+  check.Require(patience >= 1, "patience", ">= 1", patience);
+  check.Require(min_improvement >= 0, "min_improvement", ">= 0", min_improvement);
+  check.Require(fit_period >= 1, "fit_period", ">= 1", fit_period);
+  check.Require(min_transitions >= 1, "min_transitions", ">= 1", min_transitions);
 }
 
 BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, std::vector<double> act_high,
@@ -40,6 +40,37 @@ BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, s
   std::mt19937_64 init(rng_());
   net_.InitUniform(init);
   one_.resize(1, obs_dim + stim_dim);
+}
+
+void BrainModel::Serialize(nn::BinaryWriter& out) const {
+  out.WriteI32(obs_dim_);
+  out.WriteI32(stim_dim_);
+  out.WriteI32(act_dim_);
+  net_.Serialize(out);
+  out.WriteString(copac::SaveRng(rng_));
+  out.WriteFloatVector(inputs_);
+  out.WriteFloatVector(targets_);
+}
+
+void BrainModel::Deserialize(nn::BinaryReader& in) {
+  const int obs_dim = in.ReadI32(), stim_dim = in.ReadI32(), act_dim = in.ReadI32();
+  if (obs_dim != obs_dim_ || stim_dim != stim_dim_ || act_dim != act_dim_) {
+    throw std::runtime_error(in.context() + ": the saved brain model maps (obs " + std::to_string(obs_dim) +
+                             ", stim " + std::to_string(stim_dim) + ") -> act " + std::to_string(act_dim) +
+                             ", this one (obs " + std::to_string(obs_dim_) + ", stim " + std::to_string(stim_dim_) +
+                             ") -> act " + std::to_string(act_dim_));
+  }
+  net_.DeserializeParameters(in, "brain model");
+  rng_ = copac::LoadRng(in.ReadString(), in.context());
+  in.ReadFloatVector(inputs_, "the brain model's inputs");
+  in.ReadFloatVector(targets_, "the brain model's targets");
+  const size_t in_dim = static_cast<size_t>(obs_dim_ + stim_dim_);
+  if (inputs_.size() % in_dim != 0 || targets_.size() % act_dim_ != 0 ||
+      inputs_.size() / in_dim != targets_.size() / act_dim_) {
+    throw std::runtime_error(in.context() + ": the brain model's inputs (" + std::to_string(inputs_.size()) +
+                             " values) and targets (" + std::to_string(targets_.size()) +
+                             ") are not whole transitions of the same count");
+  }
 }
 
 void BrainModel::Add(const double* obs, const double* stim, const double* world_action) {

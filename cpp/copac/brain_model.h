@@ -2,12 +2,13 @@
 // output, fitted to every real transition (world action scaled to [-1, 1] by the task's box).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "copac/minibatch_fit.h"
 #include "nn/adam.h"
 #include "nn/mlp.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac {
 
@@ -42,6 +43,16 @@ class BrainModel {
   // f-hat(obs, stim) in [-1, 1] units (act_dim), for one input. No allocation.
   void PredictUnit(const double* obs, const double* stim, double* unit_action);
 
+  // f-hat as a standalone MLP file (nn::Mlp::Save: checksummed, written atomically); the file
+  // copac::controller::Controller loads. The critics read f-hat's [-1, 1] units, so the action
+  // box is not needed to act and is not stored.
+  void Save(const std::string& path) const { net_.Save(path); }
+  // The parameters, the RNG and every kept transition (checkpoints; the optimiser is fresh
+  // for every fit, so there is none to keep). Deserialize checks the dimensions and layer sizes
+  // against this model's and throws std::runtime_error naming what differs.
+  void Serialize(nn::BinaryWriter& out) const;
+  void Deserialize(nn::BinaryReader& in);
+
   nn::Mlp& net() { return net_; }
   const nn::Mlp& net() const { return net_; }
   int obs_dim() const { return obs_dim_; }
@@ -53,7 +64,7 @@ class BrainModel {
   std::vector<double> low_, high_;
   BrainModelSettings settings_;
   nn::Mlp net_;
-  rl::Rng rng_;
+  copac::Rng rng_;
   std::vector<float> inputs_, targets_;  // row-major, one transition per row
   nn::MlpWorkspace ws_, predict_ws_;
   nn::Matrix batch_in_, batch_target_, grad_, one_;

@@ -1,9 +1,18 @@
 #include "copac/copac_agent.h"
+#include "base/field_check.h"
 
 #include <stdexcept>
 #include <string>
 
 namespace copac {
+
+void CopacSettings::Validate() const {
+  model.Validate();
+  calibration.Validate();
+  const FieldCheck check("CopacSettings");
+  check.Require(grid_points >= 2, "grid_points", ">= 2", grid_points);
+  check.Require(target_grid_points >= 2, "target_grid_points", ">= 2", target_grid_points);
+}
 
 CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q1, const nn::Mlp& q2,
                        std::unique_ptr<sim::Task> model_task, safety::EnvelopeSettings envelope,
@@ -11,7 +20,7 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
     : spec_(spec),
       stim_dim_(stim_dim),
       amplitude_((envelope.Validate(), envelope.amplitude)),
-      settings_(std::move(settings)),
+      settings_((settings.Validate(), std::move(settings))),
       rng_(seed),
       model_(spec.obs_dim, stim_dim, spec.act_low, spec.act_high, settings_.model, rng_()),
       q_{q1, q2} {
@@ -23,7 +32,6 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
                                   std::to_string(spec.obs_dim + spec.act_dim) + " (obs, act) -> 1");
     }
   }
-  settings_.calibration.Validate();
   const int target_points = settings_.search == StimSearchKind::kGrid ? settings_.target_grid_points : settings_.grid_points;
   search_ = MakeStimSearch(settings_.search, spec.obs_dim, stim_dim, amplitude_, settings_.grid_points);
   if (settings_.q_update) {
@@ -47,7 +55,7 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
 
 void CopacAgent::Act(const double* obs, bool training, double* stim) {
   if (training && settings_.random_collection) {
-    for (int k = 0; k < stim_dim_; ++k) stim[k] = amplitude_ * (2.0 * rl::UniformFloat(rng_) - 1.0);
+    for (int k = 0; k < stim_dim_; ++k) stim[k] = amplitude_ * (2.0 * copac::UniformFloat(rng_) - 1.0);
     return;
   }
   search_->Argmax(obs, model_.net(), q_[0], q_[1], stim);
@@ -66,6 +74,81 @@ void CopacAgent::EndEpisode() {
   ++episodes_;
   step_in_episode_ = 0;
   if (settings_.q_update && episodes_ >= settings_.calibration.first_episode && model_.size() > 0) CalibrationPhase();
+}
+
+namespace {
+constexpr char kCopacStateTag[] = "CopacAgent/1";
+}  // namespace
+
+void CopacAgent::SaveState(nn::BinaryWriter& out) const {
+  out.WriteString(kCopacStateTag);
+  // the options that change what the state means: a resumed agent must have the same ones
+  out.WriteI32(static_cast<int32_t>(settings_.search));
+  out.WriteU32(settings_.q_update ? 1 : 0);
+  out.WriteU32(settings_.random_collection ? 1 : 0);
+  out.WriteString(copac::SaveRng(rng_));
+  model_.Serialize(out);
+  for (const nn::Mlp& q : q_) q.Serialize(out);
+  out.WriteU32(calibration_ ? 1 : 0);
+  if (calibration_) calibration_->Serialize(out);
+  out.WriteI32(step_in_episode_);
+  out.WriteI32(episodes_);
+  out.WriteU32(warmed_up_ ? 1 : 0);
+  for (long count : {counters_.real_steps, counters_.model_fits, counters_.model_steps, counters_.calibration_fits}) {
+    out.WriteU64(static_cast<uint64_t>(count));
+  }
+  out.WriteF64(counters_.last_model_loss);
+  out.WriteF64(counters_.last_calibration_loss);
+}
+
+void CopacAgent::LoadState(nn::BinaryReader& in) {
+  const std::string tag = in.ReadString();
+  if (tag != kCopacStateTag) {
+    throw std::runtime_error(in.context() + ": holds the state of '" + tag + "', not of a CopAC agent ('" +
+                             kCopacStateTag + "')");
+  }
+  const int32_t search = in.ReadI32();
+  const bool q_update = in.ReadU32() != 0, random_collection = in.ReadU32() != 0;
+  auto differs = [&in](const char* option, const std::string& saved, const std::string& now) {
+    throw std::runtime_error(in.context() + ": the checkpoint's agent has " + option + " = " + saved +
+                             ", this one " + now);
+  };
+  auto search_name = [](int32_t kind) -> std::string {
+    switch (kind) {
+      case static_cast<int32_t>(StimSearchKind::kGrid): return "grid";
+      case static_cast<int32_t>(StimSearchKind::kGradient): return "gradient";
+      case static_cast<int32_t>(StimSearchKind::kCem): return "cem";
+      default: return "unknown (" + std::to_string(kind) + ")";
+    }
+  };
+  if (search != static_cast<int32_t>(settings_.search)) {
+    differs("search", search_name(search), search_name(static_cast<int32_t>(settings_.search)));
+  }
+  if (q_update != settings_.q_update) differs("q_update", q_update ? "true" : "false", settings_.q_update ? "true" : "false");
+  if (random_collection != settings_.random_collection) {
+    differs("random_collection", random_collection ? "true" : "false", settings_.random_collection ? "true" : "false");
+  }
+  rng_ = copac::LoadRng(in.ReadString(), in.context());
+  model_.Deserialize(in);
+  for (nn::Mlp& q : q_) q.DeserializeParameters(in, "critic");
+  const bool has_calibration = in.ReadU32() != 0;
+  if (has_calibration != static_cast<bool>(calibration_)) {
+    throw std::runtime_error(in.context() + ": the checkpoint's agent " + (has_calibration ? "has" : "has no") +
+                             " Q calibration state, this one " + (calibration_ ? "calibrates" : "does not"));
+  }
+  if (calibration_) calibration_->Deserialize(in);
+  step_in_episode_ = in.ReadI32();
+  episodes_ = in.ReadI32();
+  warmed_up_ = in.ReadU32() != 0;
+  for (long* count : {&counters_.real_steps, &counters_.model_fits, &counters_.model_steps,
+                      &counters_.calibration_fits}) {
+    *count = static_cast<long>(in.ReadU64());
+  }
+  counters_.last_model_loss = in.ReadF64();
+  counters_.last_calibration_loss = in.ReadF64();
+  if (step_in_episode_ < 0 || episodes_ < 0) {
+    throw std::runtime_error(in.context() + ": negative episode counters");
+  }
 }
 
 void CopacAgent::Finish() {

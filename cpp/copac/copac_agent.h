@@ -13,7 +13,7 @@
 #include "copac/q_calibration.h"
 #include "copac/stim_search.h"
 #include "copac/stimulation_policy.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac {
 
@@ -25,6 +25,7 @@ struct CopacSettings {
   bool random_collection = false;
   BrainModelSettings model;
   QCalibrationSettings calibration;
+  void Validate() const;  // this struct's fields and the nested settings; names the field
 };
 
 // What the agent has done, for logs and tests.
@@ -52,6 +53,12 @@ class CopacAgent : public StimulationPolicy {
   void EndEpisode() override;
   int obs_dim() const override { return spec_.obs_dim; }
   int stim_dim() const override { return stim_dim_; }
+  // f-hat (parameters, RNG, transitions), both critics as calibrated, the calibration's target
+  // critics, RNG and data, the agent's RNG, episode count, warm-up flag and counters. M-hat
+  // needs nothing: each calibration phase copies f-hat into it and resets its task from a seed
+  // drawn from the agent's RNG. The searches keep no state between decisions.
+  void SaveState(nn::BinaryWriter& out) const override;
+  void LoadState(nn::BinaryReader& in) override;
 
   // The fit after the last episode (docs/spec.md §5).
   void Finish();
@@ -72,7 +79,7 @@ class CopacAgent : public StimulationPolicy {
   int stim_dim_;
   double amplitude_;
   CopacSettings settings_;
-  rl::Rng rng_;
+  copac::Rng rng_;
   BrainModel model_;
   nn::Mlp q_[2];
   std::unique_ptr<StimSearch> search_, target_search_;

@@ -1,4 +1,5 @@
 #include "copac/mbpo_model.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,10 +10,6 @@
 
 namespace copac {
 namespace {
-
-void Fail(const std::string& field, const std::string& expected, const std::string& got) {
-  throw std::invalid_argument("MbpoModelSettings." + field + " should be " + expected + ", got " + got);
-}
 
 nn::GaussianEnsembleSettings EnsembleShape(int obs_dim, int act_dim, const MbpoModelSettings& s) {
   nn::GaussianEnsembleSettings e;
@@ -32,21 +29,19 @@ int CheckedDim(int dim, const char* name) {
 }  // namespace
 
 void MbpoModelSettings::Validate() const {
-  if (members < 1 || members > 64) Fail("members", "in [1, 64]", std::to_string(members));
-  if (elites < 1 || elites > members) Fail("elites", "in [1, members = " + std::to_string(members) + "]", std::to_string(elites));
-  if (hidden.empty()) Fail("hidden", "at least one layer width", "none");
-  for (int h : hidden) {
-    if (h < 1) Fail("hidden", "positive widths", std::to_string(h));
-  }
-  if (!(lr > 0) || !std::isfinite(lr)) Fail("lr", "positive", std::to_string(lr));
-  if (!(weight_decay >= 0) || !std::isfinite(weight_decay)) Fail("weight_decay", ">= 0", std::to_string(weight_decay));
-  if (batch_size < 1) Fail("batch_size", ">= 1", std::to_string(batch_size));
-  if (!(holdout_ratio > 0 && holdout_ratio < 1)) Fail("holdout_ratio", "in (0, 1)", std::to_string(holdout_ratio));
-  if (patience < 1) Fail("patience", ">= 1", std::to_string(patience));
-  if (!(improvement_threshold >= 0) || !std::isfinite(improvement_threshold)) {
-    Fail("improvement_threshold", ">= 0", std::to_string(improvement_threshold));
-  }
-  if (max_epochs < 1) Fail("max_epochs", ">= 1", std::to_string(max_epochs));
+  const FieldCheck check("MbpoModelSettings");
+  check.Require(members >= 1 && members <= 64, "members", "in [1, 64]", members);
+  check.Require(elites >= 1 && elites <= members, "elites", "in [1, members = " + std::to_string(members) + "]", elites);
+  check.Require(!hidden.empty(), "hidden", "at least one layer width", "none");
+  for (int h : hidden) check.Require(h >= 1, "hidden", "positive widths", h);
+  check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
+  check.Require(std::isfinite(weight_decay) && weight_decay >= 0, "weight_decay", ">= 0", weight_decay);
+  check.Require(batch_size >= 1, "batch_size", ">= 1", batch_size);
+  check.Require(holdout_ratio > 0 && holdout_ratio < 1, "holdout_ratio", "in (0, 1)", holdout_ratio);
+  check.Require(patience >= 1, "patience", ">= 1", patience);
+  check.Require(std::isfinite(improvement_threshold) && improvement_threshold >= 0, "improvement_threshold", ">= 0",
+                improvement_threshold);
+  check.Require(max_epochs >= 1, "max_epochs", ">= 1", max_epochs);
 }
 
 MbpoModel::MbpoModel(int obs_dim, int act_dim, long capacity, MbpoModelSettings settings, uint64_t seed)
@@ -73,8 +68,8 @@ MbpoModel::MbpoModel(int obs_dim, int act_dim, long capacity, MbpoModelSettings 
   best_mse_.assign(m, 0.0);
   mse_.assign(m, 0.0);
   for (int e = 0; e < settings_.elites; ++e) elites_.push_back(e);
-  norm_mean_.resize(obs_dim + act_dim);
-  norm_std_.resize(obs_dim + act_dim);
+  norm_mean_.setZero(obs_dim + act_dim);  // set by every fit; defined before for checkpoints
+  norm_std_.setOnes(obs_dim + act_dim);
 }
 
 void MbpoModel::Add(const double* obs, const double* action, double reward, const double* next_obs) {
@@ -92,10 +87,86 @@ void MbpoModel::Add(const double* obs, const double* action, double reward, cons
   if (size_ < capacity_) ++size_;
 }
 
-void MbpoModel::SampleStartStates(int rows, rl::Rng& rng, Eigen::Ref<nn::Matrix> obs) const {
+void MbpoModel::Serialize(nn::BinaryWriter& out) const {
+  out.WriteI32(obs_dim_);
+  out.WriteI32(act_dim_);
+  out.WriteI32(settings_.members);
+  out.WriteU64(static_cast<uint64_t>(capacity_));
+  out.WriteU64(static_cast<uint64_t>(size_));
+  out.WriteU64(static_cast<uint64_t>(next_));
+  // rows fill from 0 and wrap at capacity, so the first size_ rows are the stored ones
+  out.WriteFloats(inputs_.data(), static_cast<size_t>(size_ * inputs_.cols()));
+  out.WriteFloats(targets_.data(), static_cast<size_t>(size_ * targets_.cols()));
+  out.WriteU64(static_cast<uint64_t>(ensemble_.parameters().size()));
+  out.WriteFloats(ensemble_.parameters().data(), ensemble_.parameters().size());
+  out.WriteFloats(norm_mean_.data(), norm_mean_.size());
+  out.WriteFloats(norm_std_.data(), norm_std_.size());
+  adam_.Serialize(out);
+  out.WriteString(SaveRng(rng_));
+  out.WriteU64(static_cast<uint64_t>(fits_));
+  for (int e : elites_) out.WriteI32(e);
+  out.WriteDoubles(best_mse_.data(), best_mse_.size());
+  out.WriteI32(last_fit_.epochs);
+  out.WriteF64(last_fit_.train_loss);
+  out.WriteF64(last_fit_.holdout_mse);
+  out.WriteI32(last_fit_.train_rows);
+  out.WriteI32(last_fit_.holdout_rows);
+}
+
+void MbpoModel::Deserialize(nn::BinaryReader& in) {
+  const int obs_dim = in.ReadI32(), act_dim = in.ReadI32(), members = in.ReadI32();
+  const uint64_t capacity = in.ReadU64(), size = in.ReadU64(), next = in.ReadU64();
+  const std::string& where = in.context();
+  if (obs_dim != obs_dim_ || act_dim != act_dim_ || members != settings_.members) {
+    throw std::runtime_error(where + ": the saved MBPO model has obs_dim " + std::to_string(obs_dim) + ", act_dim " +
+                             std::to_string(act_dim) + ", " + std::to_string(members) + " members; this one " +
+                             std::to_string(obs_dim_) + ", " + std::to_string(act_dim_) + ", " +
+                             std::to_string(settings_.members));
+  }
+  if (capacity != static_cast<uint64_t>(capacity_)) {
+    throw std::runtime_error(where + ": the saved MBPO model holds " + std::to_string(capacity) +
+                             " real transitions, this one " + std::to_string(capacity_) + " (real_buffer_size)");
+  }
+  if (size > capacity || next >= capacity || (size < capacity && next != size)) {
+    throw std::runtime_error(where + ": the saved MBPO model's buffer (" + std::to_string(size) + " rows, next " +
+                             std::to_string(next) + ") is inconsistent");
+  }
+  // the rows are preallocated (capacity_); ReadFloats checks that the bytes are there
+  in.ReadFloats(inputs_.data(), static_cast<size_t>(size * inputs_.cols()));
+  in.ReadFloats(targets_.data(), static_cast<size_t>(size * targets_.cols()));
+  const uint64_t params = in.ReadU64();
+  if (params != static_cast<uint64_t>(ensemble_.parameters().size())) {
+    throw std::runtime_error(where + ": the saved MBPO ensemble has " + std::to_string(params) +
+                             " parameters, this one " + std::to_string(ensemble_.parameters().size()) +
+                             " (other hidden sizes?)");
+  }
+  in.ReadFloats(ensemble_.parameters().data(), params);
+  in.ReadFloats(norm_mean_.data(), norm_mean_.size());
+  in.ReadFloats(norm_std_.data(), norm_std_.size());
+  adam_.Deserialize(in);
+  rng_ = LoadRng(in.ReadString(), where);
+  fits_ = static_cast<long>(in.ReadU64());
+  for (int& e : elites_) {
+    e = in.ReadI32();
+    if (e < 0 || e >= settings_.members) {
+      throw std::runtime_error(where + ": elite index " + std::to_string(e) + " outside the ensemble");
+    }
+  }
+  in.ReadDoubles(best_mse_.data(), best_mse_.size());
+  last_fit_.epochs = in.ReadI32();
+  last_fit_.train_loss = in.ReadF64();
+  last_fit_.holdout_mse = in.ReadF64();
+  last_fit_.train_rows = in.ReadI32();
+  last_fit_.holdout_rows = in.ReadI32();
+  size_ = static_cast<long>(size);
+  next_ = static_cast<long>(next);
+  if (fits_ > 0) ensemble_.SetInputNormalisation(norm_mean_, norm_std_);
+}
+
+void MbpoModel::SampleStartStates(int rows, copac::Rng& rng, Eigen::Ref<nn::Matrix> obs) const {
   if (size_ == 0) throw std::logic_error("MbpoModel::SampleStartStates with no stored transitions");
   for (int i = 0; i < rows; ++i) {
-    const long k = static_cast<long>(rl::UniformIndex(rng, static_cast<uint64_t>(size_)));
+    const long k = static_cast<long>(copac::UniformIndex(rng, static_cast<uint64_t>(size_)));
     obs.row(i) = inputs_.row(k).head(obs_dim_);
   }
 }
@@ -146,7 +217,7 @@ ModelFitStats MbpoModel::Fit() {
   // a fresh split: Fisher-Yates over [0, n)
   for (long i = 0; i < n; ++i) perm_[i] = i;
   for (long i = n - 1; i > 0; --i) {
-    const long j = static_cast<long>(rl::UniformIndex(rng_, static_cast<uint64_t>(i + 1)));
+    const long j = static_cast<long>(copac::UniformIndex(rng_, static_cast<uint64_t>(i + 1)));
     std::swap(perm_[i], perm_[j]);
   }
   UpdateNormalisation();
@@ -158,7 +229,7 @@ ModelFitStats MbpoModel::Fit() {
   while (epoch < settings_.max_epochs && epochs_since_improvement < settings_.patience) {
     for (int e = 0; e < m; ++e) {
       for (long i = 0; i < n_train; ++i) {
-        boot_[e][i] = perm_[n_val + static_cast<long>(rl::UniformIndex(rng_, static_cast<uint64_t>(n_train)))];
+        boot_[e][i] = perm_[n_val + static_cast<long>(copac::UniformIndex(rng_, static_cast<uint64_t>(n_train)))];
       }
     }
     double loss_sum = 0.0;

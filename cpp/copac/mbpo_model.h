@@ -17,8 +17,9 @@
 #include <vector>
 
 #include "nn/adam.h"
+#include "nn/binary_io.h"
 #include "nn/gaussian_ensemble.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac {
 
@@ -58,7 +59,14 @@ class MbpoModel {
 
   // Writes `rows` observations drawn uniformly from the stored transitions' start states into
   // the first rows of obs (rows x obs_dim at least).
-  void SampleStartStates(int rows, rl::Rng& rng, Eigen::Ref<nn::Matrix> obs) const;
+  void SampleStartStates(int rows, copac::Rng& rng, Eigen::Ref<nn::Matrix> obs) const;
+
+  // Everything later fits depend on (checkpoints): the stored transitions, the ensemble's
+  // parameters and input normalisation, Adam's moments, the RNG, the fit count, the elites and
+  // their errors. Deserialize checks dimensions, capacity and architecture first and throws
+  // std::runtime_error naming what differs.
+  void Serialize(nn::BinaryWriter& out) const;
+  void Deserialize(nn::BinaryReader& in);
 
   int obs_dim() const { return obs_dim_; }
   int act_dim() const { return act_dim_; }
@@ -86,7 +94,7 @@ class MbpoModel {
   nn::Matrix targets_;  // capacity x (obs + 1): [next_obs - obs, reward]
   nn::GaussianEnsemble ensemble_;
   nn::Adam adam_;
-  rl::Rng rng_;
+  copac::Rng rng_;
   long fits_ = 0;
   std::vector<int> elites_;
   std::vector<double> best_mse_, mse_;

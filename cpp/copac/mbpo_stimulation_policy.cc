@@ -1,16 +1,15 @@
 #include "copac/mbpo_stimulation_policy.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include "copac/sac_stimulation_policy.h"
+
 namespace copac {
 namespace {
-
-void Fail(const std::string& field, const std::string& expected, const std::string& got) {
-  throw std::invalid_argument("MbpoSettings." + field + " should be " + expected + ", got " + got);
-}
 
 // distinct streams from one run seed
 constexpr uint64_t kModelStream = 0x9e3779b97f4a7c15ULL;
@@ -38,18 +37,16 @@ rl::SacSettings MbpoSacSettings() {
 void MbpoSettings::Validate() const {
   model.Validate();
   sac.Validate();
-  if (model_train_period < 5) Fail("model_train_period", ">= 5", std::to_string(model_train_period));
-  if (rollouts_per_step < 0) Fail("rollouts_per_step", ">= 0", std::to_string(rollouts_per_step));
-  if (updates_per_step < 0) Fail("updates_per_step", ">= 0", std::to_string(updates_per_step));
-  if (horizon_min < 1) Fail("horizon_min", ">= 1", std::to_string(horizon_min));
-  if (horizon_max < horizon_min) Fail("horizon_max", ">= horizon_min", std::to_string(horizon_max));
-  if (horizon_max_epoch <= horizon_min_epoch) {
-    Fail("horizon_max_epoch", "> horizon_min_epoch (" + std::to_string(horizon_min_epoch) + ")",
-         std::to_string(horizon_max_epoch));
-  }
-  if (real_buffer_size < model_train_period) {
-    Fail("real_buffer_size", ">= model_train_period", std::to_string(real_buffer_size));
-  }
+  const FieldCheck check("MbpoSettings");
+  check.Require(model_train_period >= 5, "model_train_period", ">= 5", model_train_period);
+  check.Require(rollouts_per_step >= 0, "rollouts_per_step", ">= 0", rollouts_per_step);
+  check.Require(updates_per_step >= 0, "updates_per_step", ">= 0", updates_per_step);
+  check.Require(horizon_min >= 1, "horizon_min", ">= 1", horizon_min);
+  check.Require(horizon_max >= horizon_min, "horizon_max", ">= horizon_min = " + std::to_string(horizon_min), horizon_max);
+  check.Require(horizon_max_epoch > horizon_min_epoch, "horizon_max_epoch",
+                "> horizon_min_epoch = " + std::to_string(horizon_min_epoch), horizon_max_epoch);
+  check.Require(real_buffer_size >= model_train_period, "real_buffer_size",
+                ">= model_train_period = " + std::to_string(model_train_period), real_buffer_size);
 }
 
 int MbpoStimulationPolicy::CheckedDim(int dim, const char* name) {
@@ -137,19 +134,19 @@ void MbpoStimulationPolicy::Rollouts() {
   // a uniform elite per rollout: with i.i.d. start states only the counts matter, so the rows are
   // laid out grouped by member (the ensemble's batched layout) and each group gets its starts
   std::fill(counts_.begin(), counts_.end(), 0);
-  for (int i = 0; i < r; ++i) ++counts_[elites[rl::UniformIndex(rng_, elites.size())]];
+  for (int i = 0; i < r; ++i) ++counts_[elites[copac::UniformIndex(rng_, elites.size())]];
   offsets_[0] = 0;
   for (int e = 0; e < m; ++e) offsets_[e + 1] = offsets_[e] + counts_[e];
   model_.SampleStartStates(r, rng_, obs_);
   std::fill(alive_.begin(), alive_.end(), 1);
   const nn::GaussianEnsemble& ensemble = model_.ensemble();
   for (int h = 0; h < counters_.horizon; ++h) {
-    rl::FillStandardNormal(rng_, sample_.noise.data(), sample_.noise.size());
+    copac::FillStandardNormal(rng_, sample_.noise.data(), sample_.noise.size());
     sac_.actor().Sample(obs_, sample_);
     x_.leftCols(d) = obs_;
     x_.rightCols(stim_dim_) = sample_.action;
     ensemble.Forward(x_, offsets_, ws_);
-    rl::FillStandardNormal(rng_, eps_.data(), eps_.size());
+    copac::FillStandardNormal(rng_, eps_.data(), eps_.size());
     bool any_alive = false;
     for (int i = 0; i < r; ++i) {
       if (!alive_[i]) continue;
@@ -188,6 +185,52 @@ void MbpoStimulationPolicy::Updates() {
     counters_.last_update = sac_.Update();
     ++counters_.updates;
   }
+}
+
+namespace {
+constexpr char kMbpoStateTag[] = "MbpoStimulationPolicy/1";
+}  // namespace
+
+void MbpoStimulationPolicy::SaveState(nn::BinaryWriter& out) const {
+  out.WriteString(kMbpoStateTag);
+  out.WriteF64(amplitude_);
+  model_.Serialize(out);
+  sac_.Serialize(out, /*with_buffer=*/true);
+  out.WriteString(copac::SaveRng(rng_));
+  for (long count : {counters_.real_steps, counters_.episodes, counters_.model_fits, counters_.model_steps,
+                     counters_.dropped_nonfinite, counters_.updates}) {
+    out.WriteU64(static_cast<uint64_t>(count));
+  }
+  out.WriteI32(counters_.horizon);
+  WriteSacUpdateStats(out, counters_.last_update);
+}
+
+void MbpoStimulationPolicy::LoadState(nn::BinaryReader& in) {
+  const std::string tag = in.ReadString();
+  if (tag != kMbpoStateTag) {
+    throw std::runtime_error(in.context() + ": holds the state of '" + tag + "', not of an MBPO policy ('" +
+                             kMbpoStateTag + "')");
+  }
+  const double amplitude = in.ReadF64();
+  if (amplitude != amplitude_) {
+    throw std::runtime_error(in.context() + ": the checkpoint's policy has amplitude " + std::to_string(amplitude) +
+                             ", this one " + std::to_string(amplitude_));
+  }
+  model_.Deserialize(in);
+  sac_.Deserialize(in);
+  rng_ = copac::LoadRng(in.ReadString(), in.context());
+  for (long* count : {&counters_.real_steps, &counters_.episodes, &counters_.model_fits, &counters_.model_steps,
+                      &counters_.dropped_nonfinite, &counters_.updates}) {
+    *count = static_cast<long>(in.ReadU64());
+  }
+  counters_.horizon = in.ReadI32();
+  if (counters_.episodes < 0 || counters_.horizon != HorizonAt(counters_.episodes + 1)) {
+    throw std::runtime_error(in.context() + ": the saved rollout horizon " + std::to_string(counters_.horizon) +
+                             " is not the schedule's after " + std::to_string(counters_.episodes) +
+                             " episodes (other horizon settings?)");
+  }
+  ReadSacUpdateStats(in, counters_.last_update);
+  counters_.last_fit = model_.last_fit();
 }
 
 }  // namespace copac

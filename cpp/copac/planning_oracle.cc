@@ -1,4 +1,5 @@
 #include "copac/planning_oracle.h"
+#include "base/field_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,16 +11,11 @@
 namespace copac {
 
 void PlanningOracleSettings::Validate() const {
-  auto check = [](bool ok, const char* field, const char* bound, long value) {
-    if (!ok) {
-      throw std::invalid_argument(std::string("PlanningOracleSettings.") + field + " should be " + bound + ", got " +
-                                  std::to_string(value));
-    }
-  };
-  check(horizon >= 1, "horizon", ">= 1", horizon);
-  check(population >= 2, "population", ">= 2", population);
-  check(elites >= 1 && elites <= population, "elites", "in [1, population]", elites);
-  check(iterations >= 1, "iterations", ">= 1", iterations);
+  const FieldCheck check("PlanningOracleSettings");
+  check.Require(horizon >= 1, "horizon", ">= 1", horizon);
+  check.Require(population >= 2, "population", ">= 2", population);
+  check.Require(elites >= 1 && elites <= population, "elites", "in [1, population]", elites);
+  check.Require(iterations >= 1, "iterations", ">= 1", iterations);
 }
 
 PlanningOraclePolicy::PlanningOraclePolicy(CoprocessorMdp& world, std::unique_ptr<sim::Task> planner,
@@ -87,7 +83,7 @@ void PlanningOraclePolicy::Act(const double* obs, bool, double* stim) {
   nn::RowVector best_sequence = mean_;
   double best = -INFINITY;
   for (int it = 0; it < settings_.iterations; ++it) {
-    rl::FillStandardNormal(rng_, noise_.data(), noise_.size());
+    copac::FillStandardNormal(rng_, noise_.data(), noise_.size());
     samples_ = (noise_.array().rowwise() * std_.array()).rowwise() + mean_.array();
     samples_.row(0) = mean_;  // the warm-started plan always competes
     samples_ = samples_.cwiseMax(-amp).cwiseMin(amp);

@@ -8,7 +8,7 @@
 
 #include "copac/brain_model.h"
 #include "nn/mlp.h"
-#include "rl/random.h"
+#include "base/random.h"
 
 namespace copac {
 
@@ -46,6 +46,11 @@ class QCalibration {
   // Fits q1 and q2 on the kept transitions; returns epochs run and the last epoch's mean loss.
   FitReport Fit(nn::Mlp& q1, nn::Mlp& q2);
 
+  // The target critics, the RNG and the kept transitions (checkpoints; the optimiser is fresh
+  // for every fit). Deserialize throws std::runtime_error on other dimensions or layer sizes.
+  void Serialize(nn::BinaryWriter& out) const;
+  void Deserialize(nn::BinaryReader& in);
+
   const QCalibrationSettings& settings() const { return settings_; }
   const nn::Mlp& target(int i) const { return target_[i]; }
 
@@ -53,7 +58,7 @@ class QCalibration {
   QCalibrationSettings settings_;
   int obs_dim_, act_dim_;
   nn::Mlp target_[2];
-  rl::Rng rng_;
+  copac::Rng rng_;
   std::vector<float> inputs_, next_inputs_, rewards_, not_done_;  // row-major per transition
   nn::Matrix batch_in_, batch_next_, y_, grad_;
   nn::MlpWorkspace ws_[2], target_ws_[2];

@@ -1,4 +1,5 @@
 #include "nn/mlp.h"
+#include "base/field_check.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -9,20 +10,14 @@ namespace copac::nn {
 
 
 void MlpSettings::Validate() const {
-  if (sizes.size() < 2) {
-    throw std::invalid_argument("MlpSettings.sizes should list at least input and output widths, got " +
-                                std::to_string(sizes.size()) + " entries");
-  }
+  const FieldCheck check("MlpSettings");
+  check.Require(sizes.size() >= 2, "sizes", "at least input and output widths", std::to_string(sizes.size()) + " entries");
   for (size_t i = 0; i < sizes.size(); ++i) {
-    if (sizes[i] <= 0 || sizes[i] > kMaxMlpWidth) {
-      throw std::invalid_argument("MlpSettings.sizes[" + std::to_string(i) + "] should be in [1, " +
-                                  std::to_string(kMaxMlpWidth) + "], got " + std::to_string(sizes[i]));
-    }
+    check.Require(sizes[i] >= 1 && sizes[i] <= kMaxMlpWidth, "sizes[" + std::to_string(i) + "]",
+                  "in [1, " + std::to_string(kMaxMlpWidth) + "]", sizes[i]);
   }
-  if (ParameterCount() > kMaxMlpParameters) {
-    throw std::invalid_argument("MlpSettings.sizes describe " + std::to_string(ParameterCount()) +
-                                " parameters, more than the " + std::to_string(kMaxMlpParameters) + " allowed");
-  }
+  check.Require(ParameterCount() <= kMaxMlpParameters, "sizes",
+                "at most " + std::to_string(kMaxMlpParameters) + " parameters", std::to_string(ParameterCount()) + " parameters");
 }
 
 long long MlpSettings::ParameterCount() const {
@@ -210,6 +205,21 @@ Mlp Mlp::Deserialize(BinaryReader& in) {
   Mlp mlp(settings);
   in.ReadFloats(mlp.params_.data(), n);
   return mlp;
+}
+
+void Mlp::DeserializeParameters(BinaryReader& in, const char* what) {
+  const Mlp loaded = Deserialize(in);
+  const MlpSettings& saved = loaded.settings();
+  if (saved.sizes != settings_.sizes || saved.hidden != settings_.hidden || saved.output != settings_.output) {
+    auto sizes = [](const std::vector<int>& v) {
+      std::string text;
+      for (int n : v) text += (text.empty() ? "" : "-") + std::to_string(n);
+      return text;
+    };
+    throw std::runtime_error(in.context() + ": the saved " + what + " has layers " + sizes(saved.sizes) +
+                             " (or other activations), this one " + sizes(settings_.sizes));
+  }
+  params_ = loaded.params_;
 }
 
 namespace {

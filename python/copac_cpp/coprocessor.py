@@ -239,14 +239,18 @@ class CoprocessorEnv(SteppedEnv):
     so both continue alike and independently.
     """
 
-    def __init__(self, mdp, task_id: str, amplitude: float, recipe: tuple | None = None):
+    def __init__(self, mdp, task_id: str, amplitude: float, recipe: tuple | None = None,
+                 render_mode: str | None = None):
         self.mdp = mdp
         self.task_id = task_id
         self._recipe = recipe
         action_space = spaces.Box(-amplitude, amplitude, shape=(mdp.stim_dim,), dtype=np.float32)
-        super().__init__(mdp, task_observation_space(make_task(task_id)), action_space)
+        # frames are drawn from the world the MDP steps (its task), never from a copy
+        super().__init__(mdp, task_observation_space(make_task(task_id)), action_space,
+                         render_mode=render_mode, task=mdp.task if render_mode else None, task_id=task_id)
 
     def __getstate__(self):
+        super().__getstate__()  # refuses an env that renders
         if self._recipe is None:
             raise TypeError("this CoprocessorEnv wraps an MDP built by hand; make it with coprocessor_env or "
                             "model_env to pickle or copy it")
@@ -284,20 +288,21 @@ class CoprocessorEnv(SteppedEnv):
 
 def coprocessor_env(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_dim: int = 2, seed: int = 0,
                     electrodes="icml", envelope=None, *, injury_seed: int | None = None,
-                    stim_seed: int | None = None) -> CoprocessorEnv:
-    """M-bar as a ``gymnasium.Env`` over stimulations in [-5, 5]^stim_dim (see make_coprocessor_mdp)."""
+                    stim_seed: int | None = None, render_mode: str | None = None) -> CoprocessorEnv:
+    """M-bar as a ``gymnasium.Env`` over stimulations in [-5, 5]^stim_dim (see make_coprocessor_mdp);
+    ``render_mode`` "rgb_array" or "human" draws the world (see copac_cpp.rendering)."""
     envelope = envelope or _core.EnvelopeSettings()
     mdp = make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, envelope,
                                injury_seed=injury_seed, stim_seed=stim_seed)
-    return CoprocessorEnv(mdp, task_id, envelope.amplitude, mdp.recipe)
+    return CoprocessorEnv(mdp, task_id, envelope.amplitude, mdp.recipe, render_mode=render_mode)
 
 
-def model_env(task_id: str, brain_model: _core.Mlp, envelope=None) -> CoprocessorEnv:
+def model_env(task_id: str, brain_model: _core.Mlp, envelope=None, render_mode: str | None = None) -> CoprocessorEnv:
     """M-hat as a ``gymnasium.Env``: the task stepped with f-hat(obs, stimulation) rescaled to its box."""
     envelope = envelope or _core.EnvelopeSettings()
     mdp = _make_model_mdp(task_id, brain_model, envelope)
     recipe = ("model", dict(task_id=task_id, brain_model=brain_model, envelope=envelope))
-    return CoprocessorEnv(mdp, task_id, envelope.amplitude, recipe)
+    return CoprocessorEnv(mdp, task_id, envelope.amplitude, recipe, render_mode=render_mode)
 
 
 def _make_model_mdp(task_id: str, brain_model: _core.Mlp, envelope):

@@ -26,6 +26,7 @@ copac_add_test(copac_test
   copac/brain_model_test.cc
   copac/copac_agent_test.cc
   copac/oracle_policy_test.cc
+  copac/policy_checkpoint_test.cc
   copac/coprocessor_test.cc
   copac/q_calibration_test.cc
   copac/mbpo_test.cc
@@ -35,6 +36,10 @@ copac_add_test(copac_test
 target_compile_definitions(copac_test PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 copac_add_test(safety_test
   safety/stim_envelope_test.cc)
+# every policy against the envelope, on the packaged Pendulum brain and critics
+copac_add_test(envelope_property_test
+  safety/envelope_property_test.cc)
+target_compile_definitions(envelope_property_test PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 copac_add_test(rl_test
   rl/cql_loss_test.cc
   rl/cql_test.cc
@@ -46,3 +51,24 @@ copac_add_test(sim_test
   sim/pendulum_test.cc
   sim/mujoco_task_test.cc
   sim/registry_test.cc)
+copac_add_test(controller_test
+  controller/controller_test.cc)
+# against the agent, with the packaged critics and f-hats
+target_link_libraries(controller_test PRIVATE copac::controller)
+target_compile_definitions(controller_test PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+# the controller's binaries link no MuJoCo, Python, BLAS or training code
+if(COPAC_BUILD_EXAMPLES)
+  add_test(NAME controller_link_line
+           COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DREADELF=${CMAKE_READELF}
+                   "-DBINARIES=$<TARGET_FILE:firmware_loop>;$<TARGET_FILE:controller_decisions>"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/controller/check_link.cmake)
+endif()
+# ... and the check itself can fail: a binary with the core (MuJoCo, OpenBLAS) must not pass it
+add_test(NAME controller_link_line_rejects_the_core
+         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DREADELF=${CMAKE_READELF}
+                 "-DBINARIES=$<TARGET_FILE:controller_test>"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/controller/check_link.cmake)
+set_tests_properties(controller_link_line_rejects_the_core PROPERTIES WILL_FAIL TRUE)
+copac_add_test(render_test
+  render/mujoco_renderer_test.cc)
+target_link_libraries(render_test PRIVATE copac::render)

@@ -36,11 +36,14 @@ def test_runner_writes_config_progress_and_summary(tmp_path, method):
     assert summary["wall_s"] > 0 and summary["envelope_events"] == 0
     if method in ("copac", "copac-no-qupdate"):  # the argmax collects near-healthy returns from episode 2 on
         assert summary["train_returns"][-1] > summary["injured_return"]
+    if method.startswith("copac"):  # the fitted f-hat, for the deployable controller (cpp/controller)
+        f_hat = copac_cpp.Mlp.load(str(out / "f_hat.mlp"))
+        assert f_hat.sizes == [3 + 2, 64, 32, 8, 1]
 
 
 def test_runner_is_deterministic_under_a_seed(tmp_path):
-    a = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1"))
-    b = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1"))
+    a = run.run(run_args(tmp_path / "a", "--method", "copac-no-qupdate", "--seed", "1"))
+    b = run.run(run_args(tmp_path / "b", "--method", "copac-no-qupdate", "--seed", "1"))
     assert a["eval_returns"] == b["eval_returns"] and a["train_returns"] == b["train_returns"]
 
 
@@ -173,13 +176,15 @@ def test_injury_stimulation_and_learner_seeds_vary_alone(tmp_path):
     same_mask, other_units = brain(stim_seed=7)
     assert np.array_equal(same_mask, mask) and other_units != units
 
-    base = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1"))
+    base = run.run(run_args(tmp_path / "base", "--method", "copac-no-qupdate", "--seed", "1"))
     assert (base["injury_seed"], base["stim_seed"], base["learner_seed"]) == (1, 1, 1)
-    learner = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1", "--learner-seed", "7"))
+    learner = run.run(run_args(tmp_path / "learner", "--method", "copac-no-qupdate", "--seed", "1",
+                               "--learner-seed", "7"))
     assert learner["learner_seed"] == 7 and learner["injury_seed"] == 1
     assert learner["injured_return"] == base["injured_return"]  # the same patient, the same episodes
     assert learner["eval_returns"] != base["eval_returns"]      # another f-hat
-    injury = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--seed", "1", "--injury-seed", "7"))
+    injury = run.run(run_args(tmp_path / "injury", "--method", "copac-no-qupdate", "--seed", "1",
+                              "--injury-seed", "7"))
     assert injury["healthy_return"] == base["healthy_return"] and injury["injured_return"] != base["injured_return"]
-    config = yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())
+    config = yaml.safe_load((tmp_path / "injury" / "run" / "config.yaml").read_text())
     assert (config["injury_seed"], config["stim_seed"], config["learner_seed"]) == (7, 1, 1)

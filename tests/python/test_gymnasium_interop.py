@@ -123,8 +123,8 @@ def _serial_trace(env_id, seeds, steps):
 
 
 def test_sb3_style_vector_env_with_spawn_workers(plugin_on_path):
-    # make_vec_env calls gymnasium.make(id, render_mode=...); render_mode="rgb_array" (its default)
-    # needs the renderer, so this passes None as SB3 users do with env_kwargs={"render_mode": None}
+    # make_vec_env calls gymnasium.make(id, render_mode=...); its default "rgb_array" would open a
+    # renderer in each worker (test_render.py covers rendering), so this passes None
     env_fns = [functools.partial(gymnasium.make, "copac/Reacher-v4", render_mode=None) for _ in range(2)]
     vec = gymnasium.vector.AsyncVectorEnv(env_fns, context="spawn")
     try:
@@ -380,3 +380,13 @@ def test_the_mbar_object_itself_copies():
         pickle.dumps(copac_cpp.CoprocessorMdp.with_mlp_brain(
             "Pendulum-v1", str(copac_cpp.assets.model_root()), copac_cpp.brains.world_actor("Pendulum-v1"), 0.5, 0, 2,
             0, copac_cpp.EnvelopeSettings()))
+
+
+def test_an_env_that_renders_refuses_to_pickle():
+    try:
+        env = gymnasium.make("copac/Pendulum-v1", render_mode="rgb_array")
+    except Exception as error:  # no GL on this machine: test_render.py says so
+        pytest.skip(f"no renderer: {error}")
+    with pytest.raises(TypeError, match="renders does not pickle"):
+        pickle.dumps(env)
+    env.close()
