@@ -13,8 +13,9 @@ cd "$(dirname "$0")"
 PYTHON=${PYTHON:-python3}
 [ -x .venv-peers/bin/python ] || "$PYTHON" -m venv .venv-peers
 .venv-peers/bin/python -m pip install -q --upgrade pip
-# moviepy: Gymnasium 0.29.1's RecordVideo writes its mp4 files with it
-.venv-peers/bin/python -m pip install -q stable-baselines3 "gymnasium==0.29.1" "numpy<2" "moviepy<2"
+# moviepy: Gymnasium 0.29.1's RecordVideo writes its mp4 files with it; pygame: the renderer of the
+# classic-control tasks (Pendulum), as in the project's own dependencies
+.venv-peers/bin/python -m pip install -q stable-baselines3 "gymnasium==0.29.1" "numpy<2" "moviepy<2" "pygame>=2.1"
 
 if compgen -G "../python/copac_cpp/_core*.so" > /dev/null; then default=link; else default=pip; fi
 case "${COPAC_PEER_INSTALL:-$default}" in
