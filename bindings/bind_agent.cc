@@ -163,6 +163,37 @@ void BindAgent(py::module_& m) {
       .def_property(
           "calibration_min_improvement", [](const CopacSettings& s) { return s.calibration.min_improvement; },
           [](CopacSettings& s, double v) { s.calibration.min_improvement = v; })
+      // pickle: the fields Python can set (every other field keeps its default), floats unrounded
+      .def(py::pickle(
+          [](const CopacSettings& s) {
+            const QCalibrationSettings& c = s.calibration;
+            return py::make_tuple(StimSearchName(s.search), BrainModelFitterName(s.model.fitter), s.grid_points,
+                                  s.target_grid_points, s.q_update, s.random_collection, s.model.fit_period,
+                                  c.warmup_steps, c.episodes_per_phase, c.fit_period, c.gamma, c.lr, c.max_epochs,
+                                  c.patience, c.min_improvement);
+          },
+          [](const py::tuple& t) {
+            if (t.size() != 15) throw std::runtime_error("a pickled CopacSettings has 15 fields, got " + std::to_string(t.size()));
+            CopacSettings s;
+            s.search = ParseStimSearchKind(t[0].cast<std::string>());
+            s.model.fitter = ParseBrainModelFitter(t[1].cast<std::string>());
+            s.grid_points = t[2].cast<int>();
+            s.target_grid_points = t[3].cast<int>();
+            s.q_update = t[4].cast<bool>();
+            s.random_collection = t[5].cast<bool>();
+            s.model.fit_period = t[6].cast<int>();
+            QCalibrationSettings& c = s.calibration;
+            c.warmup_steps = t[7].cast<int>();
+            c.episodes_per_phase = t[8].cast<int>();
+            c.fit_period = t[9].cast<int>();
+            c.gamma = t[10].cast<double>();
+            c.lr = t[11].cast<float>();
+            c.max_epochs = t[12].cast<int>();
+            c.patience = t[13].cast<int>();
+            c.min_improvement = t[14].cast<double>();
+            s.Validate();
+            return s;
+          }))
       .def("as_dict", [](const CopacSettings& s) {
         py::dict d;
         d["search"] = StimSearchName(s.search);
