@@ -160,7 +160,7 @@ TEST(SacTrainer, CheckpointsAskingForHugeBuffersOrNetworksAreRefusedBeforeAlloca
   int32_t width = 60000;
   std::memcpy(wide.data() + widths, &width, 4);
   std::memcpy(wide.data() + widths + 4, &width, 4);
-  expect_refused(wide, "MlpSettings.sizes describe 3600420002 parameters, more than the 134217728 allowed");
+  expect_refused(wide, "MlpSettings.sizes should be at most 134217728 parameters, got 3600420002 parameters");
   width = 4000;  // within the bounds, but the file does not hold the parameters
   std::memcpy(wide.data() + widths, &width, 4);
   std::memcpy(wide.data() + widths + 4, &width, 4);
