@@ -48,23 +48,13 @@ constexpr char kInverseStateTag[] = "InverseModelPolicy/1";
 }  // namespace
 
 void InverseModelPolicy::SaveState(nn::BinaryWriter& out) const {
-  out.WriteString(kInverseStateTag);
-  out.WriteF64(amplitude_);
+  WriteStateHead(out, kInverseStateTag, amplitude_);
   inverse_.Serialize(out);
   out.WriteI32(step_in_episode_);
 }
 
 void InverseModelPolicy::LoadState(nn::BinaryReader& in) {
-  const std::string tag = in.ReadString();
-  if (tag != kInverseStateTag) {
-    throw std::runtime_error(in.context() + ": holds the state of '" + tag + "', not of an inverse-model policy ('" +
-                             kInverseStateTag + "')");
-  }
-  const double amplitude = in.ReadF64();
-  if (amplitude != amplitude_) {
-    throw std::runtime_error(in.context() + ": the checkpoint's policy has amplitude " + std::to_string(amplitude) +
-                             ", this one " + std::to_string(amplitude_));
-  }
+  ReadStateHead(in, kInverseStateTag, "an inverse-model policy", amplitude_);
   inverse_.Deserialize(in);
   step_in_episode_ = in.ReadI32();
 }

@@ -192,8 +192,7 @@ constexpr char kMbpoStateTag[] = "MbpoStimulationPolicy/1";
 }  // namespace
 
 void MbpoStimulationPolicy::SaveState(nn::BinaryWriter& out) const {
-  out.WriteString(kMbpoStateTag);
-  out.WriteF64(amplitude_);
+  WriteStateHead(out, kMbpoStateTag, amplitude_);
   model_.Serialize(out);
   sac_.Serialize(out, /*with_buffer=*/true);
   out.WriteString(copac::SaveRng(rng_));
@@ -206,16 +205,7 @@ void MbpoStimulationPolicy::SaveState(nn::BinaryWriter& out) const {
 }
 
 void MbpoStimulationPolicy::LoadState(nn::BinaryReader& in) {
-  const std::string tag = in.ReadString();
-  if (tag != kMbpoStateTag) {
-    throw std::runtime_error(in.context() + ": holds the state of '" + tag + "', not of an MBPO policy ('" +
-                             kMbpoStateTag + "')");
-  }
-  const double amplitude = in.ReadF64();
-  if (amplitude != amplitude_) {
-    throw std::runtime_error(in.context() + ": the checkpoint's policy has amplitude " + std::to_string(amplitude) +
-                             ", this one " + std::to_string(amplitude_));
-  }
+  ReadStateHead(in, kMbpoStateTag, "an MBPO policy", amplitude_);
   model_.Deserialize(in);
   sac_.Deserialize(in);
   rng_ = copac::LoadRng(in.ReadString(), in.context());

@@ -60,8 +60,7 @@ void ReadSacUpdateStats(nn::BinaryReader& in, rl::SacUpdateStats& stats) {
 }
 
 void SacStimulationPolicy::SaveState(nn::BinaryWriter& out) const {
-  out.WriteString(kSacStateTag);
-  out.WriteF64(amplitude_);
+  WriteStateHead(out, kSacStateTag, amplitude_);
   sac_.Serialize(out, /*with_buffer=*/true);
   for (long count : {counters_.real_steps, counters_.updates, counters_.episodes}) {
     out.WriteU64(static_cast<uint64_t>(count));
@@ -70,16 +69,7 @@ void SacStimulationPolicy::SaveState(nn::BinaryWriter& out) const {
 }
 
 void SacStimulationPolicy::LoadState(nn::BinaryReader& in) {
-  const std::string tag = in.ReadString();
-  if (tag != kSacStateTag) {
-    throw std::runtime_error(in.context() + ": holds the state of '" + tag + "', not of a SAC stimulation policy ('" +
-                             kSacStateTag + "')");
-  }
-  const double amplitude = in.ReadF64();
-  if (amplitude != amplitude_) {
-    throw std::runtime_error(in.context() + ": the checkpoint's policy has amplitude " + std::to_string(amplitude) +
-                             ", this one " + std::to_string(amplitude_));
-  }
+  ReadStateHead(in, kSacStateTag, "a SAC stimulation policy", amplitude_);
   sac_.Deserialize(in);
   for (long* count : {&counters_.real_steps, &counters_.updates, &counters_.episodes}) {
     *count = static_cast<long>(in.ReadU64());

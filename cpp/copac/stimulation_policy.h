@@ -3,6 +3,7 @@
 #pragma once
 
 #include <stdexcept>
+#include <string>
 
 #include "nn/binary_io.h"
 
@@ -50,6 +51,26 @@ class StimulationPolicy {
     throw std::logic_error("this stimulation policy cannot be checkpointed");
   }
 };
+
+// The head of a policy state (SaveState): the policy kind's tag, then the stimulation amplitude,
+// which every policy's state depends on. ReadStateHead throws std::runtime_error naming the
+// kind or the amplitude the file holds when they are not `tag` (described as `kind`) and `amplitude`.
+inline void WriteStateHead(nn::BinaryWriter& out, const char* tag, double amplitude) {
+  out.WriteString(tag);
+  out.WriteF64(amplitude);
+}
+inline void ReadStateHead(nn::BinaryReader& in, const char* tag, const char* kind, double amplitude) {
+  const std::string saved_tag = in.ReadString();
+  if (saved_tag != tag) {
+    throw std::runtime_error(in.context() + ": holds the state of '" + saved_tag + "', not of " + kind + " ('" + tag +
+                             "')");
+  }
+  const double saved = in.ReadF64();
+  if (saved != amplitude) {
+    throw std::runtime_error(in.context() + ": the checkpoint's policy has amplitude " + std::to_string(saved) +
+                             ", this one " + std::to_string(amplitude));
+  }
+}
 
 // No stimulation: the healthy and injured reference lines.
 class ZeroStimulation : public StimulationPolicy {
