@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 namespace copac {
 
@@ -23,6 +24,12 @@ class FieldCheck {
   template <class T>
   void Require(bool ok, const std::string& field, const std::string& bound, const T& value) const {
     if (!ok) Fail(field, bound, Format(value));
+  }
+
+  // Hidden layer widths: at least one, each >= 1 (the networks' own bounds come later, in MlpSettings).
+  void RequireWidths(const std::string& field, const std::vector<int>& widths) const {
+    Require(!widths.empty(), field, "at least one layer width", "none");
+    for (int w : widths) Require(w >= 1, field, "positive widths", w);
   }
 
   [[noreturn]] void Fail(const std::string& field, const std::string& bound, const std::string& got) const {

@@ -22,8 +22,7 @@ void ModularRnnSettings::Validate() const {
   check.Require(units_per_module >= 1, "units_per_module", ">= 1", units_per_module);
   check.Require(alpha > 0 && alpha <= 1, "alpha", "in (0, 1]", alpha);
   check.Require(inter_density >= 0 && inter_density <= 1, "inter_density", "in [0, 1]", inter_density);
-  check.Require(!head_hidden.empty(), "head_hidden", "at least one layer width", "none");
-  for (int h : head_hidden) check.Require(h >= 1, "head_hidden", "positive widths", h);
+  check.RequireWidths("head_hidden", head_hidden);
 }
 
 ModularRnn::ModularRnn(int obs_dim, int act_dim, ModularRnnSettings settings)

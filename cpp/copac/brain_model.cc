@@ -22,8 +22,7 @@ const char* BrainModelFitterName(BrainModelFitter fitter) {
 
 void BrainModelSettings::Validate() const {
   const FieldCheck check("BrainModelSettings");
-  check.Require(!hidden.empty(), "hidden", "at least one layer width", "none");
-  for (int h : hidden) check.Require(h >= 1, "hidden", "positive widths", h);
+  check.RequireWidths("hidden", hidden);
   check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
   check.Require(batch_size >= 1, "batch_size", ">= 1", batch_size);
   check.Require(max_epochs >= 1, "max_epochs", ">= 1", max_epochs);

@@ -32,8 +32,7 @@ void MbpoModelSettings::Validate() const {
   const FieldCheck check("MbpoModelSettings");
   check.Require(members >= 1 && members <= 64, "members", "in [1, 64]", members);
   check.Require(elites >= 1 && elites <= members, "elites", "in [1, members = " + std::to_string(members) + "]", elites);
-  check.Require(!hidden.empty(), "hidden", "at least one layer width", "none");
-  for (int h : hidden) check.Require(h >= 1, "hidden", "positive widths", h);
+  check.RequireWidths("hidden", hidden);
   check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
   check.Require(std::isfinite(weight_decay) && weight_decay >= 0, "weight_decay", ">= 0", weight_decay);
   check.Require(batch_size >= 1, "batch_size", ">= 1", batch_size);

@@ -47,8 +47,7 @@ void GaussianEnsembleSettings::Validate() const {
   check.Require(members >= 1, "members", ">= 1", members);
   check.Require(input_size >= 1, "input_size", ">= 1", input_size);
   check.Require(output_size >= 1, "output_size", ">= 1", output_size);
-  check.Require(!hidden.empty(), "hidden", "at least one layer width", "none");
-  for (int h : hidden) check.Require(h >= 1, "hidden", "positive widths", h);
+  check.RequireWidths("hidden", hidden);
   check.Require(std::isfinite(init_max_logvar) && std::isfinite(init_min_logvar) && init_min_logvar < init_max_logvar,
                 "init_min_logvar", "finite and below init_max_logvar (" + FieldCheck::Format(init_max_logvar) + ")",
                 init_min_logvar);

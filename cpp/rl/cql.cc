@@ -11,8 +11,7 @@ namespace copac::rl {
 
 void CqlSettings::Validate() const {
   const FieldCheck check("CqlSettings");
-  check.Require(!hidden.empty(), "hidden", "at least one layer width", "none");
-  for (int h : hidden) check.Require(h >= 1, "hidden", "positive widths", h);
+  check.RequireWidths("hidden", hidden);
   check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
   check.Require(batch_size >= 1, "batch_size", ">= 1", batch_size);
   check.Require(tau > 0 && tau <= 1, "tau", "in (0, 1]", tau);

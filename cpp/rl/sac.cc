@@ -11,8 +11,7 @@ namespace copac::rl {
 
 void SacSettings::Validate() const {
   const FieldCheck check("SacSettings");
-  check.Require(!hidden.empty(), "hidden", "at least one layer width", "none");
-  for (int h : hidden) check.Require(h >= 1, "hidden", "positive widths", h);
+  check.RequireWidths("hidden", hidden);
   check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
   check.Require(buffer_size >= 1, "buffer_size", ">= 1", buffer_size);
   check.Require(learning_starts >= 0, "learning_starts", ">= 0", learning_starts);
