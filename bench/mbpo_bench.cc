@@ -3,13 +3,20 @@
 // ensemble, 5 elites, SAC's actor), and the model fits amortised over the 250 real steps between
 // them; each against single-core sgemm (OpenBLAS through nn::Gemm*) measured in the same run.
 // The model's data are real M-bar transitions (the packaged brain, lesion 0.5, random stimulation).
+// The updates' share of the sgemm rate is measured in process CPU time, round by round with an
+// sgemm reference timed just before each round, so other processes on the machine slow both
+// alike instead of skewing the ratio; wall times are printed beside. A second learner with
+// sac.threads = 2, restored from the first one's state, times the two-thread updates and checks
+// that they leave bitwise the same networks.
 //   build/<dir>/bench/mbpo_bench [real steps = 5000]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "brain/mlp_brain.h"
@@ -25,20 +32,37 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
+// CPU seconds of this process (all its threads) since some fixed point.
+double CpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+// Wall and process CPU seconds of fn().
+template <typename Fn>
+std::pair<double, double> Time(Fn&& fn) {
+  const auto wall0 = Clock::now();
+  const double cpu0 = CpuSeconds();
+  fn();
+  return {Seconds(wall0), CpuSeconds() - cpu0};
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
 }
 
-// GFLOP/s of c = a b^T at m x k x n (a: m x k, b: n x k), median of 5 batches of `reps`.
+// GFLOP/s of c = a b^T at m x k x n (a: m x k, b: n x k) in CPU time, median of 5 batches of `reps`.
 double GemmRate(int m, int k, int n, int reps) {
   Matrix a = Matrix::Random(m, k), b = Matrix::Random(n, k), c(m, n);
   copac::nn::GemmTransB(a, b, c);
   std::vector<double> rates;
   for (int r = 0; r < 5; ++r) {
-    const auto start = Clock::now();
-    for (int i = 0; i < reps; ++i) copac::nn::GemmTransB(a, b, c);
-    rates.push_back(2.0 * m * k * n * reps / Seconds(start) * 1e-9);
+    const double cpu = Time([&] {
+      for (int i = 0; i < reps; ++i) copac::nn::GemmTransB(a, b, c);
+    }).second;
+    rates.push_back(2.0 * m * k * n * reps / cpu * 1e-9);
   }
   return Median(rates);
 }
@@ -70,7 +94,7 @@ int main(int argc, char** argv) {
   const double sac_layer = GemmRate(256, 512, 512, 300);
   const double model_layer = GemmRate(256, 200, 200, 2000);
   const double elite_layer = GemmRate(80, 200, 200, 5000);
-  std::printf("single-core sgemm: 1024^3 %.1f GFLOP/s; 256x512x512 %.1f; 256x200x200 %.1f; 80x200x200 %.1f\n\n",
+  std::printf("single-core sgemm (CPU time): 1024^3 %.1f GFLOP/s; 256x512x512 %.1f; 256x200x200 %.1f; 80x200x200 %.1f\n\n",
               peak, sac_layer, model_layer, elite_layer);
 
   // the model fits a run makes, every 250 real steps up to the budget, each continuing from the
@@ -94,9 +118,10 @@ int main(int argc, char** argv) {
   std::uniform_real_distribution<double> u(-5.0, 5.0);
   copac::sim::Vec o(3), next(3), c(2), a(1), applied(2);
   mdp.Reset(0, o);
-  std::printf("model fits (every 4th printed):\n%8s %7s %9s %10s %10s %12s\n", "rows", "epochs", "s", "GFLOP/s",
+  std::printf("model fits, in CPU time (every 4th printed):\n%8s %7s %9s %10s %10s %12s\n", "rows", "epochs", "s", "GFLOP/s",
               "of 1024^3", "holdout MSE");
   double fit_seconds_total = 0.0, fit_flops_total = 0.0;
+  double train_row_epochs = 0.0, holdout_row_epochs = 0.0;  // for the peer's fits (bench/mbpo_torch_peer.py)
   int fits_total = 0, epochs_total = 0;
   for (int i = 0; i < budget; ++i) {
     c << u(rng), u(rng);
@@ -106,12 +131,13 @@ int main(int argc, char** argv) {
     o = next;
     if ((i + 1) % 200 == 0) mdp.Reset(i, o);
     if ((i + 1) % settings.model_train_period != 0) continue;
-    const auto t0 = Clock::now();
-    const copac::ModelFitStats f = model.Fit();
-    const double s_fit = Seconds(t0);
+    copac::ModelFitStats f;
+    const double s_fit = Time([&] { f = model.Fit(); }).second;
     fit_seconds_total += s_fit;
     fit_flops_total += fit_flops(f);
     epochs_total += f.epochs;
+    train_row_epochs += double(f.train_rows) * f.epochs;
+    holdout_row_epochs += double(f.holdout_rows) * (f.epochs + 1);
     if (++fits_total % 4 == 1) {
       std::printf("%8ld %7d %9.2f %10.1f %9.0f%% %12.4f\n", model.size(), f.epochs, s_fit,
                   fit_flops(f) / s_fit * 1e-9, 100 * fit_flops(f) / s_fit * 1e-9 / peak, f.holdout_mse);
@@ -130,31 +156,55 @@ int main(int argc, char** argv) {
     const double actor = double(obs) * width + double(width) * width + double(width) * 2 * stim;
     return 2.0 * (actor + row_macs) * settings.rollouts_per_step * horizon;
   };
-  std::vector<double> t_roll, t_upd;
-  for (int r = 0; r < 7; ++r) {
-    auto t0 = Clock::now();
-    policy.Rollouts();
-    t_roll.push_back(Seconds(t0));
-    t0 = Clock::now();
-    policy.Updates();
-    t_upd.push_back(Seconds(t0));
+  // the two-thread learner, restored from the same state, runs the same rounds
+  copac::MbpoSettings two = settings;
+  two.sac.threads = 2;
+  copac::MbpoStimulationPolicy policy2("Pendulum-v1", obs, stim, copac::safety::EnvelopeSettings{}, two);
+  {
+    copac::nn::BinaryWriter out;
+    policy.SaveState(out);
+    copac::nn::BinaryReader in(out.bytes(), "the one-thread learner's state");
+    policy2.LoadState(in);
   }
-  const double roll = Median(t_roll), upd = Median(t_upd);
   const double upd_flops = SacUpdateFlops(obs, stim, width, settings.sac.batch_size) * settings.updates_per_step;
-  std::printf("\nper real step (median of 7):\n");
-  std::printf("  %2d SAC updates      %8.1f ms  %6.1f GFLOP  %6.1f GFLOP/s  %4.0f%% of 1024^3, %4.0f%% of 256x512x512\n",
-              settings.updates_per_step, upd * 1e3, upd_flops * 1e-9, upd_flops / upd * 1e-9,
-              100 * upd_flops / upd * 1e-9 / peak, 100 * upd_flops / upd * 1e-9 / sac_layer);
-  std::printf("  %3d rollouts (h=1)  %8.1f ms  %6.2f GFLOP  %6.1f GFLOP/s\n", settings.rollouts_per_step, roll * 1e3,
+  std::vector<double> t_roll, upd_wall, upd_cpu, of_peak, of_layer, upd2_wall;
+  for (int r = 0; r < 7; ++r) {
+    const double peak_now = GemmRate(1024, 1024, 1024, 3), layer_now = GemmRate(256, 512, 512, 100);
+    t_roll.push_back(Time([&] { policy.Rollouts(); }).second);
+    const auto [wall, cpu] = Time([&] { policy.Updates(); });
+    upd_wall.push_back(wall);
+    upd_cpu.push_back(cpu);
+    of_peak.push_back(upd_flops / cpu * 1e-9 / peak_now);
+    of_layer.push_back(upd_flops / cpu * 1e-9 / layer_now);
+    policy2.Rollouts();
+    upd2_wall.push_back(Time([&] { policy2.Updates(); }).first);
+  }
+  bool same = true;
+  for (int c = 0; c < 2; ++c) same = same && policy.sac().critic(c).parameters() == policy2.sac().critic(c).parameters();
+  same = same && policy.sac().actor().net().parameters() == policy2.sac().actor().net().parameters();
+  const double roll = Median(t_roll), upd = Median(upd_wall), upd_c = Median(upd_cpu), upd2 = Median(upd2_wall);
+  std::printf("\nper real step (median of 7 rounds, each after its own sgemm reference):\n");
+  std::printf("  %2d SAC updates      %8.1f ms wall, %.1f ms CPU  %6.1f GFLOP  %6.1f GFLOP/s (CPU)  "
+              "%4.0f%% of 1024^3, %4.0f%% of 256x512x512 sgemm\n",
+              settings.updates_per_step, upd * 1e3, upd_c * 1e3, upd_flops * 1e-9, upd_flops / upd_c * 1e-9,
+              100 * Median(of_peak), 100 * Median(of_layer));
+  std::printf("  the same on 2 threads %5.1f ms wall (%.2fx), networks bitwise %s\n", upd2 * 1e3, upd / upd2,
+              same ? "equal" : "DIFFERENT");
+  std::printf("  %3d rollouts (h=1)  %8.1f ms CPU  %6.2f GFLOP  %6.1f GFLOP/s\n", settings.rollouts_per_step, roll * 1e3,
               rollout_flops(1) * 1e-9, rollout_flops(1) / roll * 1e-9);
-  std::printf("  model fits (amort.) %8.1f ms  %6.2f GFLOP\n", fit_per_step * 1e3, fit_flops_total / budget * 1e-9);
-  const double step = upd + roll + fit_per_step;
+  std::printf("  model fits (amort.) %8.1f ms CPU  %6.2f GFLOP\n", fit_per_step * 1e3, fit_flops_total / budget * 1e-9);
+  const double step = upd_c + roll + fit_per_step;  // CPU time
   const double step_flops = upd_flops + rollout_flops(1) + fit_flops_total / budget;
-  std::printf("  total               %8.1f ms  %6.1f GFLOP  %6.1f GFLOP/s (%.0f%% of 1024^3 sgemm)\n", step * 1e3,
+  std::printf("  total (one thread)  %8.1f ms CPU  %6.1f GFLOP  %6.1f GFLOP/s (%.0f%% of 1024^3 sgemm)\n", step * 1e3,
               step_flops * 1e-9, step_flops / step * 1e-9, 100 * step_flops / step * 1e-9 / peak);
   std::printf("  a %d-step run (25 Pendulum episodes, horizon 1 throughout): %.0f s = %.2f h measured rate; "
               "%.0f s at the 1024^3 sgemm rate\n",
               budget, step * budget, step * budget / 3600, step_flops * budget / (peak * 1e9));
+
+  // one line for bench/mbpo_torch_peer.py, which times the same shapes in torch
+  std::printf("RESULT updates_cpu_ms=%.3f updates_wall_ms=%.3f rollouts_cpu_ms=%.3f fit_cpu_ms_per_step=%.3f "
+              "train_row_epochs=%.0f holdout_row_epochs=%.0f budget=%d sgemm_gflops=%.2f\n",
+              upd_c * 1e3, upd * 1e3, roll * 1e3, fit_per_step * 1e3, train_row_epochs, holdout_row_epochs, budget, peak);
 
   // the batched ensemble: one product per member over its group, against one product over all
   // 400 rows (what a single stacked kernel could at best reach at these shapes)

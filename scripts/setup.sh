@@ -26,7 +26,8 @@ if [ ! -x .venv/bin/python ]; then
   "$PYTHON" -m venv .venv
 fi
 .venv/bin/python -m pip install -q --upgrade pip
-.venv/bin/python -m pip install -q "scikit-build-core>=0.8" "pybind11>=2.12"
+# wheel: moviepy 1.0.3 (a test extra) is an sdist, built without isolation by the line below
+.venv/bin/python -m pip install -q "scikit-build-core>=0.8" "pybind11>=2.12" wheel
 echo "== building and installing copac_cpp"
 .venv/bin/python -m pip install -q --no-build-isolation ".[test]"
 echo "== installing task models"

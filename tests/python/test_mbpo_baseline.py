@@ -29,9 +29,9 @@ def test_defaults_are_the_specs():
     assert [settings.horizon_at(e) for e in (1, 20, 25, 85, 150, 400)] == [1, 1, 1, 8, 15, 15]
 
 
-def test_runner_mbpo_is_deterministic_and_logs_its_counters(tmp_path):
+def test_runner_mbpo_is_deterministic_on_one_or_two_threads_and_logs_its_counters(tmp_path):
     a = run.run(mbpo_args(tmp_path, "a", "--seed", "1"))
-    b = run.run(mbpo_args(tmp_path, "b", "--seed", "1"))
+    b = run.run(mbpo_args(tmp_path, "b", "--seed", "1", "--threads", "2"))
     on_disk = [json.loads((tmp_path / d / "summary.json").read_text()) for d in ("a", "b")]
     for s in (a, b, *on_disk):
         assert s.pop("wall_s") > 0

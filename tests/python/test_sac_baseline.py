@@ -46,9 +46,9 @@ def test_sac_on_mbar_recovers_most_of_the_pendulum_deficit_within_twelve_episode
     assert policy.counters["updates"] == 2400 - 100
 
 
-def test_runner_sac_is_deterministic_under_a_seed(tmp_path):
+def test_runner_sac_is_deterministic_under_a_seed_on_one_or_two_threads(tmp_path):
     a = run.run(sac_args(tmp_path, "a", "--seed", "1"))
-    b = run.run(sac_args(tmp_path, "b", "--seed", "1"))
+    b = run.run(sac_args(tmp_path, "b", "--seed", "1", "--threads", "2"))
     c = run.run(sac_args(tmp_path, "c", "--seed", "2", "--episodes", "1"))
     on_disk = [json.loads((tmp_path / d / "summary.json").read_text()) for d in ("a", "b")]
     for s in (a, b, c, *on_disk):

@@ -52,9 +52,9 @@ METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse", "sac", "mbpo"
 LEARNER_ONLY_OPTIONS = ("method", "episodes", "learner_seed", "search", "fitter", "calibration_fit_period",
                         "calibration_episodes", "train_missing", "out", "mbpo_rollouts_per_step",
                         "mbpo_updates_per_step", "mbpo_sac_hidden", "mbpo_model_hidden", "mbpo_train_period",
-                        "resume")
-# What a resumed run may change: how it is launched, not what it computes
-RESUME_FREE_OPTIONS = ("resume", "out", "train_missing")
+                        "resume", "threads")
+# What a resumed run may change: how it is launched, not what it computes (--threads is bitwise)
+RESUME_FREE_OPTIONS = ("resume", "out", "train_missing", "threads")
 # The files a run writes in its directory (a directory holding any of them holds a run)
 RUN_FILES = ("config.yaml", "progress.csv", "summary.json", "f_hat.mlp", "checkpoint")
 # CopAC's variants as CopacSettings knows them: copac-offline is copac with the offline critic
@@ -108,6 +108,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="sim-to-real: gravity=SCALE and/or obs_scale=SCALE change the world of the online phase "
                         "(M-bar and the reference lines); the world critic and M-hat keep the nominal one")
     add_mbpo_arguments(p)
+    p.add_argument("--threads", type=int, choices=(1, 2), default=1,
+                   help="sac, mbpo: 2 runs SAC's twin critics (and the two actor samples) on two cores, with bitwise "
+                        "the same result")
     p.add_argument("--out", required=True, help="run directory")
     p.add_argument("--resume", action="store_true",
                    help="continue the run in --out from its last checkpoint (one after every online episode) with "
@@ -137,7 +140,8 @@ def mbpo_settings(args, max_episode_steps: int):
                                   updates_per_step=args.mbpo_updates_per_step, sac_hidden=args.mbpo_sac_hidden,
                                   model_hidden=args.mbpo_model_hidden, model_train_period=args.mbpo_train_period,
                                   real_buffer_size=max(budget, args.mbpo_train_period),
-                                  model_buffer_size=buffer_size, seed=seeds(args)["learner_seed"])
+                                  model_buffer_size=buffer_size, threads=args.threads,
+                                  seed=seeds(args)["learner_seed"])
 
     budget = args.episodes * max_episode_steps
     horizon = max(make(1).horizon_at(epoch) for epoch in range(1, args.episodes + 1))
@@ -210,7 +214,7 @@ def make_policy(args, q1, q2, envelope, task):
         # docs/spec.md §9: SB3's defaults; the replay buffer holds the whole budget when that is below 1e6
         spec = task if task is not None else make_task(args.task)
         settings = _core.SacSettings(buffer_size=min(1_000_000, args.episodes * spec.max_episode_steps),
-                                     seed=learner_seed)
+                                     seed=learner_seed, threads=args.threads)
         return _core.SacStimulationPolicy(spec.obs_dim, args.stim_dim, envelope, settings)
     if args.method == "mbpo":
         spec = task if task is not None else make_task(args.task)
@@ -355,7 +359,7 @@ def option_differences(saved: dict, args, settings: dict | None) -> list[str]:
     if settings is not None:
         saved_settings = saved.get("settings") or {}
         for key in sorted(set(saved_settings) | set(settings)):
-            if saved_settings.get(key) != settings.get(key):
+            if key not in RESUME_FREE_OPTIONS and saved_settings.get(key) != settings.get(key):
                 out.append(f"settings.{key}: {saved_settings.get(key)!r} in the checkpoint's run, "
                            f"{settings.get(key)!r} now")
     return out
