@@ -24,9 +24,30 @@ def main() -> None:
     print(f"{'search':>9} {'wall s':>8} {'x peer':>7} {'eval ep 25':>11}")
     for search in args.searches:
         with tempfile.TemporaryDirectory() as out:
-            s = run.run(run.parse_args(["--task", "Pendulum-v1", "--method", "copac", "--lesion", "0.5",
-                                        "--stim-dim", "2", "--episodes", "25", "--eval-episodes", "10",
-                                        "--seed", str(args.seed), "--search", search, "--out", out]))
+            s = run.run(
+                run.parse_args(
+                    [
+                        "--task",
+                        "Pendulum-v1",
+                        "--method",
+                        "copac",
+                        "--lesion",
+                        "0.5",
+                        "--stim-dim",
+                        "2",
+                        "--episodes",
+                        "25",
+                        "--eval-episodes",
+                        "10",
+                        "--seed",
+                        str(args.seed),
+                        "--search",
+                        search,
+                        "--out",
+                        out,
+                    ]
+                )
+            )
         print(f"{search:>9} {s['wall_s']:8.1f} {QUOTED_PEER_S / s['wall_s']:7.1f} {s['eval_returns'][-1]:11.1f}")
 
 

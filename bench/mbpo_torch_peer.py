@@ -15,6 +15,7 @@ on one thread (TORCH_THREADS to change). Run in the peer environment (bench/setu
 
     bench/.venv-peers/bin/python bench/mbpo_torch_peer.py build/cpp/bench/mbpo_bench [real steps]
 """
+
 import os
 import re
 import subprocess
@@ -40,8 +41,9 @@ def median(values):
 
 
 def mlp(inputs: int, outputs: int) -> nn.Sequential:
-    return nn.Sequential(nn.Linear(inputs, WIDTH), nn.ReLU(), nn.Linear(WIDTH, WIDTH), nn.ReLU(),
-                         nn.Linear(WIDTH, outputs))
+    return nn.Sequential(
+        nn.Linear(inputs, WIDTH), nn.ReLU(), nn.Linear(WIDTH, WIDTH), nn.ReLU(), nn.Linear(WIDTH, outputs)
+    )
 
 
 class Sac:
@@ -75,8 +77,13 @@ class Sac:
 
     def update(self, alpha: float = 0.2, gamma: float = 0.99, tau: float = 0.005):
         idx = torch.randint(0, self.obs.shape[0], (BATCH,))
-        obs, act, rew, next_obs, not_done = (self.obs[idx], self.act[idx], self.rew[idx], self.next_obs[idx],
-                                             self.not_done[idx])
+        obs, act, rew, next_obs, not_done = (
+            self.obs[idx],
+            self.act[idx],
+            self.rew[idx],
+            self.next_obs[idx],
+            self.not_done[idx],
+        )
         with torch.no_grad():
             next_act, next_log_prob = self.sample(next_obs)
             sa_next = torch.cat([next_obs, next_act], dim=1)
@@ -113,7 +120,8 @@ class Ensemble(nn.Module):
         super().__init__()
         sizes = [OBS + STIM] + [MODEL_WIDTH] * MODEL_LAYERS + [2 * (OBS + 1)]
         self.weights = nn.ParameterList(
-            [nn.Parameter(torch.randn(MEMBERS, i, o) / i ** 0.5) for i, o in zip(sizes, sizes[1:])])
+            [nn.Parameter(torch.randn(MEMBERS, i, o) / i**0.5) for i, o in zip(sizes, sizes[1:])]
+        )
         self.biases = nn.ParameterList([nn.Parameter(torch.zeros(MEMBERS, 1, o)) for o in sizes[1:]])
         self.max_logvar = nn.Parameter(torch.full((OBS + 1,), 0.5))
         self.min_logvar = nn.Parameter(torch.full((OBS + 1,), -10.0))
@@ -151,7 +159,7 @@ def fit_costs(rows: int = 4000):
     def epoch():
         boot = torch.randint(0, rows, (MEMBERS, rows))
         for start in range(0, rows, 256):
-            idx = boot[:, start:start + 256]
+            idx = boot[:, start : start + 256]
             mean, logvar = model(x[idx])
             loss = ((mean - y[idx]).pow(2) * (-logvar).exp() + logvar).mean(dim=(1, 2)).sum()
             loss = loss + 0.01 * (model.max_logvar.sum() - model.min_logvar.sum())
@@ -162,8 +170,8 @@ def fit_costs(rows: int = 4000):
     def holdout():
         with torch.no_grad():
             for start in range(0, rows, 256):
-                mean, _ = model(x[start:start + 256].expand(MEMBERS, -1, -1))
-                (mean - y[start:start + 256]).pow(2).mean(dim=(1, 2))
+                mean, _ = model(x[start : start + 256].expand(MEMBERS, -1, -1))
+                (mean - y[start : start + 256]).pow(2).mean(dim=(1, 2))
 
     epoch()
     train = median([cpu_seconds(epoch) for _ in range(3)]) / rows
@@ -193,8 +201,11 @@ def main():
     roll = median([cpu_seconds(lambda: rollouts(sac, model, elites)) for _ in range(ROUNDS)])
     train_row, hold_row = fit_costs()
     fit = (train_row * result["train_row_epochs"] + hold_row * result["holdout_row_epochs"]) / result["budget"]
-    ours = {"updates": result["updates_cpu_ms"] / 1e3, "rollouts": result["rollouts_cpu_ms"] / 1e3,
-            "fits": result["fit_cpu_ms_per_step"] / 1e3}
+    ours = {
+        "updates": result["updates_cpu_ms"] / 1e3,
+        "rollouts": result["rollouts_cpu_ms"] / 1e3,
+        "fits": result["fit_cpu_ms_per_step"] / 1e3,
+    }
     theirs = {"updates": upd, "rollouts": roll, "fits": fit}
     print(f"{'per real step':22s} {'copac ms':>10s} {'torch ms':>10s} {'torch / copac':>14s}")
     for name in ours:

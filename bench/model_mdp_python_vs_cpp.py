@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 import copac_cpp
-from copac_cpp import _core, assets, brains
+from copac_cpp import assets, brains
 from copac_cpp.coprocessor import make_coprocessor_mdp
 from copac_cpp.tasks import PYTHON_TASK_IDS, GymnasiumTask, make_task
 
@@ -41,8 +41,18 @@ def make_agent(task_id: str, episodes: int, seed: int):
     envelope = copac_cpp.EnvelopeSettings()
     if task_id in PYTHON_TASK_IDS:
         model_task = make_task(task_id)
-        return copac_cpp.CopacAgent.for_python_task(model_task.obs_dim, model_task.act_low, model_task.act_high, 2,
-                                                    q1, q2, envelope, s, seed, model_task=model_task)
+        return copac_cpp.CopacAgent.for_python_task(
+            model_task.obs_dim,
+            model_task.act_low,
+            model_task.act_high,
+            2,
+            q1,
+            q2,
+            envelope,
+            s,
+            seed,
+            model_task=model_task,
+        )
     return copac_cpp.CopacAgent(task_id, str(assets.model_root()), 2, q1, q2, envelope, s, seed)
 
 
@@ -135,24 +145,36 @@ def main(argv=None) -> None:
         per_step[task_id], best[task_id] = statistics.median(step_us), min(step_us)
         episode_ms = statistics.median(1e3 * s / args.episodes for s, _ in phases[task_id])
         steps_per_episode = statistics.median(n / args.episodes for _, n in phases[task_id])
-        rows.append((task_id, episode_ms, steps_per_episode, per_step[task_id], best[task_id]) +
-                    task_step_us(task_id, args.steps, args.repeats))
-    print(f"M-hat rollouts in Q calibration phases: {args.episodes} episodes per phase, 3 phases x {args.repeats} "
-          "agents per task, medians, no Q fit; bare task steps from a Python loop, random actions; CPU time")
-    print(f"{'task':16s} {'critic':>7s} {'ms/episode':>11s} {'steps/ep':>9s} {'us/M-hat step':>14s} {'(min)':>7s} "
-          f"{'task.step us':>13s} {'via C++ us':>11s}")
+        rows.append(
+            (task_id, episode_ms, steps_per_episode, per_step[task_id], best[task_id])
+            + task_step_us(task_id, args.steps, args.repeats)
+        )
+    print(
+        f"M-hat rollouts in Q calibration phases: {args.episodes} episodes per phase, 3 phases x {args.repeats} "
+        "agents per task, medians, no Q fit; bare task steps from a Python loop, random actions; CPU time"
+    )
+    print(
+        f"{'task':16s} {'critic':>7s} {'ms/episode':>11s} {'steps/ep':>9s} {'us/M-hat step':>14s} {'(min)':>7s} "
+        f"{'task.step us':>13s} {'via C++ us':>11s}"
+    )
     for task_id, episode_ms, steps, step_us, min_us, direct_us, adapted_us in rows:
         critic = "-".join(str(n) for n in brains.world_critics(task_id)[0].sizes[1:-1])
         via = f"{adapted_us:11.1f}" if adapted_us is not None else f"{'':11s}"
-        print(f"{task_id:16s} {critic:>7s} {episode_ms:11.2f} {steps:9.0f} {step_us:14.1f} {min_us:7.1f} "
-              f"{direct_us:13.1f} {via}")
+        print(
+            f"{task_id:16s} {critic:>7s} {episode_ms:11.2f} {steps:9.0f} {step_us:14.1f} {min_us:7.1f} "
+            f"{direct_us:13.1f} {via}"
+        )
     lunar = rows[0]
-    print(f"LunarLander's step through the C++ adapter costs {lunar[6] - lunar[5]:.1f} us more than called directly "
-          f"({lunar[6] / lunar[5]:.2f}x); the Python task is {lunar[6] / lunar[3]:.0%} of its M-hat step")
+    print(
+        f"LunarLander's step through the C++ adapter costs {lunar[6] - lunar[5]:.1f} us more than called directly "
+        f"({lunar[6] / lunar[5]:.2f}x); the Python task is {lunar[6] / lunar[3]:.0%} of its M-hat step"
+    )
     for task_id in TASKS[1:]:
-        print(f"per M-hat step, LunarLander-v2 (Python) / {task_id} (C++): "
-              f"{per_step['LunarLander-v2'] / per_step[task_id]:.2f}x (median), "
-              f"{best['LunarLander-v2'] / best[task_id]:.2f}x (min)")
+        print(
+            f"per M-hat step, LunarLander-v2 (Python) / {task_id} (C++): "
+            f"{per_step['LunarLander-v2'] / per_step[task_id]:.2f}x (median), "
+            f"{best['LunarLander-v2'] / best[task_id]:.2f}x (min)"
+        )
 
 
 if __name__ == "__main__":

@@ -46,8 +46,12 @@ def ours(hidden, batch, steps, seed) -> float:
 
 
 def peer(python, hidden, batch, steps, seed) -> tuple[float, str]:
-    out = subprocess.run([python, "-c", PEER_SNIPPET, json.dumps([hidden, batch, steps, seed])],
-                         check=True, capture_output=True, text=True).stdout
+    out = subprocess.run(
+        [python, "-c", PEER_SNIPPET, json.dumps([hidden, batch, steps, seed])],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
     result = json.loads(out.strip().splitlines()[-1])
     return result["wall"], result["torch"]
 

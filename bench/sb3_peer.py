@@ -69,9 +69,22 @@ def run(name: str, algo_name: str, vec_env, eval_fn, steps: int, episodes: int, 
     wall = time.perf_counter() - start
     after = mean_return(model, eval_fn, episodes, seed + 1000)
     vec_env.close()
-    print(json.dumps({"run": name, "algo": algo_name, "vec_env": type(vec_env).__name__, "n_envs": vec_env.num_envs,
-                      "steps": steps, "return_before": round(before, 2), "return_after": round(after, 2),
-                      "wall_s": round(wall, 1), "steps_per_s": round(steps / wall, 1)}), flush=True)
+    print(
+        json.dumps(
+            {
+                "run": name,
+                "algo": algo_name,
+                "vec_env": type(vec_env).__name__,
+                "n_envs": vec_env.num_envs,
+                "steps": steps,
+                "return_before": round(before, 2),
+                "return_after": round(after, 2),
+                "wall_s": round(wall, 1),
+                "steps_per_s": round(steps / wall, 1),
+            }
+        ),
+        flush=True,
+    )
     return model
 
 
@@ -92,11 +105,23 @@ def main(argv=None) -> int:
 
     torch.set_num_threads(1)
     scale = 0.1 if args.quick else 1.0
-    print(json.dumps({"sb3": stable_baselines3.__version__, "torch": torch.__version__,
-                      "gymnasium": gymnasium.__version__, "python": sys.version.split()[0]}), flush=True)
+    print(
+        json.dumps(
+            {
+                "sb3": stable_baselines3.__version__,
+                "torch": torch.__version__,
+                "gymnasium": gymnasium.__version__,
+                "python": sys.version.split()[0],
+            }
+        ),
+        flush=True,
+    )
     if not plugin_registered():
-        print("copac_cpp's gymnasium.envs entry point is not installed in this environment, so SubprocVecEnv "
-              "workers cannot make copac/* ids; install copac_cpp here (bench/setup_peers.sh does)", file=sys.stderr)
+        print(
+            "copac_cpp's gymnasium.envs entry point is not installed in this environment, so SubprocVecEnv "
+            "workers cannot make copac/* ids; install copac_cpp here (bench/setup_peers.sh does)",
+            file=sys.stderr,
+        )
         return 2
     renders, why = rendering_available("copac/Pendulum-v1")
     print(json.dumps({"render_mode_rgb_array": renders, "detail": why}), flush=True)
@@ -104,22 +129,46 @@ def main(argv=None) -> int:
     env_kwargs = {} if renders else {"render_mode": None}
 
     def vec(env_id, n_envs, **kwargs):
-        return make_vec_env(env_id, n_envs=n_envs, seed=args.seed, vec_env_cls=SubprocVecEnv,
-                            env_kwargs=kwargs or env_kwargs)
+        return make_vec_env(
+            env_id, n_envs=n_envs, seed=args.seed, vec_env_cls=SubprocVecEnv, env_kwargs=kwargs or env_kwargs
+        )
 
     pendulum_eval = functools.partial(gymnasium.make, "copac/Pendulum-v1", render_mode=None)
     reacher_eval = functools.partial(gymnasium.make, "copac/Reacher-v4", render_mode=None)
     mbar = functools.partial(copac_cpp.coprocessor_env, "Pendulum-v1", brain="mlp", lesion=0.5, stim_dim=2, seed=0)
 
-    pendulum_sac = run("copac/Pendulum-v1", "SAC", vec("copac/Pendulum-v1", 2), pendulum_eval,
-                       int(6000 * scale), 5, args.seed, learning_starts=500)
+    pendulum_sac = run(
+        "copac/Pendulum-v1",
+        "SAC",
+        vec("copac/Pendulum-v1", 2),
+        pendulum_eval,
+        int(6000 * scale),
+        5,
+        args.seed,
+        learning_starts=500,
+    )
     run("copac/Reacher-v4", "PPO", vec("copac/Reacher-v4", 4), reacher_eval, int(40960 * scale), 10, args.seed)
-    run("coprocessor_env Pendulum-v1 mlp lesion 0.5 (make_vec_env)", "SAC",
-        make_vec_env(mbar, n_envs=2, seed=args.seed, vec_env_cls=SubprocVecEnv), mbar, int(4000 * scale), 5,
-        args.seed, learning_starts=500)
+    run(
+        "coprocessor_env Pendulum-v1 mlp lesion 0.5 (make_vec_env)",
+        "SAC",
+        make_vec_env(mbar, n_envs=2, seed=args.seed, vec_env_cls=SubprocVecEnv),
+        mbar,
+        int(4000 * scale),
+        5,
+        args.seed,
+        learning_starts=500,
+    )
     built = mbar()  # built first, then shipped to the worker inside the closure: it has to pickle
-    run("coprocessor_env Pendulum-v1 mlp lesion 0.5 (SubprocVecEnv([lambda: env]))", "PPO",
-        SubprocVecEnv([lambda: built]), mbar, int(8192 * scale), 5, args.seed, n_steps=1024)
+    run(
+        "coprocessor_env Pendulum-v1 mlp lesion 0.5 (SubprocVecEnv([lambda: env]))",
+        "PPO",
+        SubprocVecEnv([lambda: built]),
+        mbar,
+        int(8192 * scale),
+        5,
+        args.seed,
+        n_steps=1024,
+    )
 
     if not renders:
         print(json.dumps({"video": None, "why": "copac envs do not render here (" + why + ")"}), flush=True)
@@ -127,8 +176,12 @@ def main(argv=None) -> int:
     from gymnasium.wrappers import RecordVideo
 
     folder = args.out / "video"
-    env = RecordVideo(gymnasium.make("copac/Pendulum-v1", render_mode="rgb_array"), str(folder),
-                      episode_trigger=lambda episode: episode == 0, name_prefix="sac-pendulum")
+    env = RecordVideo(
+        gymnasium.make("copac/Pendulum-v1", render_mode="rgb_array"),
+        str(folder),
+        episode_trigger=lambda episode: episode == 0,
+        name_prefix="sac-pendulum",
+    )
     obs, _ = env.reset(seed=args.seed)
     done = False
     while not done:

@@ -51,8 +51,10 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
     warnings.simplefilter("ignore")
-    print(f"{'task':28s} {'gymnasium us/step':>18s} {'copac task':>11s} {'ratio':>7s} "
-          f"{'copac env':>10s} {'ratio':>7s}")
+    print(
+        f"{'task':28s} {'gymnasium us/step':>18s} {'copac task':>11s} {'ratio':>7s} "
+        f"{'copac env':>10s} {'ratio':>7s}"
+    )
     for task_id in TASKS:
         peer = gymnasium.make(task_id)
         ours_task = copac_cpp.make_task(task_id)
@@ -67,8 +69,10 @@ def main() -> None:
             runs["task"].append(time_task(ours_task, actions64))
             runs["env"].append(time_env(ours_env, actions32))
         us = {k: statistics.median(v) / args.steps * 1e6 for k, v in runs.items()}
-        print(f"{task_id:28s} {us['peer']:18.2f} {us['task']:11.2f} {us['peer'] / us['task']:6.1f}x "
-              f"{us['env']:10.2f} {us['peer'] / us['env']:6.1f}x")
+        print(
+            f"{task_id:28s} {us['peer']:18.2f} {us['task']:11.2f} {us['peer'] / us['task']:6.1f}x "
+            f"{us['env']:10.2f} {us['peer'] / us['env']:6.1f}x"
+        )
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sets everything up (scripts/setup.sh), then builds and runs the C++ tests (ctest), the Python
-# tests (pytest), the controller's aarch64 build under emulation, the C++ tests under ASan + UBSan
-# and a short fuzz run of every loader.
+# tests (pytest) and ruff's checks, the controller's aarch64 build under emulation, the C++ tests
+# under ASan + UBSan and a short fuzz run of every loader.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -22,6 +22,9 @@ echo "== C++ tests"
 ctest --test-dir build/cpp --output-on-failure -j2
 echo "== Python tests"
 .venv/bin/python -m pytest -q tests/python
+echo "== Python house rules (pyproject.toml's ruff configuration)"
+.venv/bin/ruff check python tests bench
+.venv/bin/ruff format --check python tests bench
 echo "== the controller for aarch64, under qemu"
 bash scripts/test_cross.sh
 echo "== C++ tests under ASan + UBSan"

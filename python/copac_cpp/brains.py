@@ -17,11 +17,15 @@ from . import _core
 
 MODELS = Path(__file__).resolve().parent / "models"
 TRAINED = Path(os.environ.get("COPAC_TRAINED_MODELS", Path.home() / ".cache" / "copac" / "trained"))
-WORLD_HOW = ("train it with python -m copac_cpp.experiments.train_world_sac --install models/world "
-             "(then reinstall the package), or run with --train-missing")
+WORLD_HOW = (
+    "train it with python -m copac_cpp.experiments.train_world_sac --install models/world "
+    "(then reinstall the package), or run with --train-missing"
+)
 
-OFFLINE_HOW = ("train it with python -m copac_cpp.experiments.train_offline_q --task {task} --episodes 1000 "
-               "--out runs/offline/{task} --install models/offline (then reinstall the package)")
+OFFLINE_HOW = (
+    "train it with python -m copac_cpp.experiments.train_offline_q --task {task} --episodes 1000 "
+    "--out runs/offline/{task} --install models/offline (then reinstall the package)"
+)
 
 
 def _need(relative: str, how: str) -> Path:
@@ -49,5 +53,6 @@ def offline_critics(task_id: str) -> tuple[_core.Mlp, _core.Mlp]:
 
 def healthy_mrnn(task_id: str) -> _core.ModularRnn:
     """The healthy modular RNN brain of a MyoSuite task."""
-    return _core.ModularRnn.load(str(_need(f"mrnn/{task_id}.rnn",
-                                           "train it with python -m copac_cpp.experiments.train_mrnn")))
+    return _core.ModularRnn.load(
+        str(_need(f"mrnn/{task_id}.rnn", "train it with python -m copac_cpp.experiments.train_mrnn"))
+    )

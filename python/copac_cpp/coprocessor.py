@@ -44,8 +44,12 @@ class _PythonCoprocessorMdp:
         self.envelope_events += int(changed)
         obs, reward, terminated, truncated, info = self.task.step(action)
         self._obs = obs
-        info.update(world_action=action, applied_stimulation=applied, envelope_changed=changed,
-                    envelope_events=self.envelope_events)
+        info.update(
+            world_action=action,
+            applied_stimulation=applied,
+            envelope_changed=changed,
+            envelope_events=self.envelope_events,
+        )
         return obs, reward, terminated, truncated, info
 
     def brain_state(self):
@@ -92,8 +96,16 @@ def injured_mrnn(task_id: str, lesion: float, seed: int) -> _core.ModularRnn:
     return rnn
 
 
-def place_electrodes(task_id: str, placement: str, lesion: float, stim_dim: int, seed: int, envelope=None,
-                     injury_seed: int | None = None, **options) -> electrode_placements.Placement:
+def place_electrodes(
+    task_id: str,
+    placement: str,
+    lesion: float,
+    stim_dim: int,
+    seed: int,
+    envelope=None,
+    injury_seed: int | None = None,
+    **options,
+) -> electrode_placements.Placement:
     """Electrodes for the modular RNN brain of ``task_id`` injured with (lesion, injury_seed, which
     defaults to ``seed``); see ``copac_cpp.electrodes`` for the placements. K = stim_dim.
     ``perilesional`` and ``probe`` are chosen on the injured brain with placement seed ``seed``;
@@ -115,12 +127,25 @@ def place_electrodes(task_id: str, placement: str, lesion: float, stim_dim: int,
     options.setdefault("first_episode_seed", probe_first_seed(seed))
     return electrode_placements.probe_layout(
         lambda layout: _core.CoprocessorMdp.with_mrnn_brain(task_id, root, rnn, layout, envelope),
-        stim_dim, seed, envelope.amplitude, **options)
+        stim_dim,
+        seed,
+        envelope.amplitude,
+        **options,
+    )
 
 
-def make_coprocessor_mdp(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_dim: int = 2,
-                         seed: int = 0, electrodes="icml", envelope=None, *, injury_seed: int | None = None,
-                         stim_seed: int | None = None):
+def make_coprocessor_mdp(
+    task_id: str,
+    brain: str = "mlp",
+    lesion: float = 0.0,
+    stim_dim: int = 2,
+    seed: int = 0,
+    electrodes="icml",
+    envelope=None,
+    *,
+    injury_seed: int | None = None,
+    stim_seed: int | None = None,
+):
     """The M-bar object behind ``coprocessor_env`` (C++ for C++ tasks).
 
     It pickles and copies: ``mdp.recipe`` holds these arguments (with the electrode placement as
@@ -146,9 +171,20 @@ def make_coprocessor_mdp(task_id: str, brain: str = "mlp", lesion: float = 0.0, 
     envelope = envelope or _core.EnvelopeSettings()
     mdp = _make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, envelope, injury_seed, stim_seed)
     # how to build it again (pickle and copy): the placement as chosen, not its name
-    mdp.recipe = ("coprocessor", dict(task_id=task_id, brain=brain, lesion=lesion, stim_dim=stim_dim, seed=seed,
-                                      electrodes=getattr(mdp, "placement", electrodes), envelope=envelope,
-                                      injury_seed=injury_seed, stim_seed=stim_seed))
+    mdp.recipe = (
+        "coprocessor",
+        dict(
+            task_id=task_id,
+            brain=brain,
+            lesion=lesion,
+            stim_dim=stim_dim,
+            seed=seed,
+            electrodes=getattr(mdp, "placement", electrodes),
+            envelope=envelope,
+            injury_seed=injury_seed,
+            stim_seed=stim_seed,
+        ),
+    )
     return mdp
 
 
@@ -162,23 +198,28 @@ def _make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, en
         if task_id in PYTHON_TASK_IDS:
             task = make_task(task_id)
             stimulated = _core.StimulatedBrain.with_mlp_brain(
-                actor, task.act_low, task.act_high, lesion, injury_seed, stim_dim, stim_seed, envelope)
+                actor, task.act_low, task.act_high, lesion, injury_seed, stim_dim, stim_seed, envelope
+            )
             return _PythonCoprocessorMdp(task, stimulated)
         make_task(task_id)  # validates the id and installs the model files
-        return _core.CoprocessorMdp.with_mlp_brain(task_id, str(assets.model_root()), actor, lesion,
-                                                   injury_seed, stim_dim, stim_seed, envelope)
+        return _core.CoprocessorMdp.with_mlp_brain(
+            task_id, str(assets.model_root()), actor, lesion, injury_seed, stim_dim, stim_seed, envelope
+        )
     if brain == "mrnn":
         rnn = injured_mrnn(task_id, lesion, injury_seed)
         if isinstance(electrodes, str):
-            placement = place_electrodes(task_id, electrodes, lesion, stim_dim, stim_seed, envelope,
-                                         injury_seed=injury_seed)
+            placement = place_electrodes(
+                task_id, electrodes, lesion, stim_dim, stim_seed, envelope, injury_seed=injury_seed
+            )
         elif isinstance(electrodes, electrode_placements.Placement):
             placement = electrodes
         elif isinstance(electrodes, _core.ElectrodeLayout):
             placement = electrode_placements.Placement("layout", electrodes, stim_seed)
         else:
-            raise ValueError(f"electrodes should be a placement name ({', '.join(electrode_placements.PLACEMENTS)}), "
-                             f"a Placement or an ElectrodeLayout, got {electrodes!r}")
+            raise ValueError(
+                f"electrodes should be a placement name ({', '.join(electrode_placements.PLACEMENTS)}), "
+                f"a Placement or an ElectrodeLayout, got {electrodes!r}"
+            )
         if placement.layout.count != stim_dim:
             raise ValueError(f"the electrode layout has {placement.layout.count} electrodes; stim_dim is {stim_dim}")
         make_task(task_id)
@@ -204,8 +245,10 @@ def _mdp_state(mdp, task_id: str):
         task = mdp.task  # the GymnasiumTask, or for M-hat the C++ face of it
         started = task._started if isinstance(task, GymnasiumTask) else task.episode_active or task.elapsed_steps > 0
         if started:
-            raise TypeError(f"{task_id}: a Box2D world cannot be pickled or copied once reset (its state cannot "
-                            "be saved); copy the env before its first reset")
+            raise TypeError(
+                f"{task_id}: a Box2D world cannot be pickled or copied once reset (its state cannot "
+                "be saved); copy the env before its first reset"
+            )
         return None
     return mdp.save_state()
 
@@ -239,21 +282,30 @@ class CoprocessorEnv(SteppedEnv):
     so both continue alike and independently.
     """
 
-    def __init__(self, mdp, task_id: str, amplitude: float, recipe: tuple | None = None,
-                 render_mode: str | None = None):
+    def __init__(
+        self, mdp, task_id: str, amplitude: float, recipe: tuple | None = None, render_mode: str | None = None
+    ):
         self.mdp = mdp
         self.task_id = task_id
         self._recipe = recipe
         action_space = spaces.Box(-amplitude, amplitude, shape=(mdp.stim_dim,), dtype=np.float32)
         # frames are drawn from the world the MDP steps (its task), never from a copy
-        super().__init__(mdp, task_observation_space(make_task(task_id)), action_space,
-                         render_mode=render_mode, task=mdp.task if render_mode else None, task_id=task_id)
+        super().__init__(
+            mdp,
+            task_observation_space(make_task(task_id)),
+            action_space,
+            render_mode=render_mode,
+            task=mdp.task if render_mode else None,
+            task_id=task_id,
+        )
 
     def __getstate__(self):
         super().__getstate__()  # refuses an env that renders
         if self._recipe is None:
-            raise TypeError("this CoprocessorEnv wraps an MDP built by hand; make it with coprocessor_env or "
-                            "model_env to pickle or copy it")
+            raise TypeError(
+                "this CoprocessorEnv wraps an MDP built by hand; make it with coprocessor_env or "
+                "model_env to pickle or copy it"
+            )
         state = {k: v for k, v in self.__dict__.items() if k not in ("mdp", "_stepped")}
         state["_mdp_state"] = _mdp_state(self.mdp, self.task_id)
         return state
@@ -286,14 +338,25 @@ class CoprocessorEnv(SteppedEnv):
         return self.mdp.recorded_activity()
 
 
-def coprocessor_env(task_id: str, brain: str = "mlp", lesion: float = 0.0, stim_dim: int = 2, seed: int = 0,
-                    electrodes="icml", envelope=None, *, injury_seed: int | None = None,
-                    stim_seed: int | None = None, render_mode: str | None = None) -> CoprocessorEnv:
+def coprocessor_env(
+    task_id: str,
+    brain: str = "mlp",
+    lesion: float = 0.0,
+    stim_dim: int = 2,
+    seed: int = 0,
+    electrodes="icml",
+    envelope=None,
+    *,
+    injury_seed: int | None = None,
+    stim_seed: int | None = None,
+    render_mode: str | None = None,
+) -> CoprocessorEnv:
     """M-bar as a ``gymnasium.Env`` over stimulations in [-5, 5]^stim_dim (see make_coprocessor_mdp);
     ``render_mode`` "rgb_array" or "human" draws the world (see copac_cpp.rendering)."""
     envelope = envelope or _core.EnvelopeSettings()
-    mdp = make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, envelope,
-                               injury_seed=injury_seed, stim_seed=stim_seed)
+    mdp = make_coprocessor_mdp(
+        task_id, brain, lesion, stim_dim, seed, electrodes, envelope, injury_seed=injury_seed, stim_seed=stim_seed
+    )
     return CoprocessorEnv(mdp, task_id, envelope.amplitude, mdp.recipe, render_mode=render_mode)
 
 

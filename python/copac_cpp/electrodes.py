@@ -45,7 +45,7 @@ class Placement:
     name: str
     layout: _core.ElectrodeLayout
     seed: int = 0
-    probe_steps: int = 0          # patient (M-bar) steps the placement protocol used
+    probe_steps: int = 0  # patient (M-bar) steps the placement protocol used
     details: dict = field(default_factory=dict)
 
 
@@ -75,8 +75,9 @@ def silenced_electrodes(weights, unit_mask, tolerance: float = SILENCED_TOLERANC
     return [int(k) for k in np.nonzero(living_fraction(weights, unit_mask) < tolerance)[0]]
 
 
-def perilesional_layout(unit_mask, k: int, seed: int, sigma: float = BRYAN_SIGMA,
-                        decay: float = BRYAN_DECAY, n_units: int = 100) -> _core.ElectrodeLayout:
+def perilesional_layout(
+    unit_mask, k: int, seed: int, sigma: float = BRYAN_SIGMA, decay: float = BRYAN_DECAY, n_units: int = 100
+) -> _core.ElectrodeLayout:
     """K Gaussian electrodes (width ``sigma``, kernel ``decay``) centred on surviving M1 units.
 
     The surviving units (unit_mask[:n_units] > 0), in line order, are split into K contiguous
@@ -88,15 +89,18 @@ def perilesional_layout(unit_mask, k: int, seed: int, sigma: float = BRYAN_SIGMA
     if k < 1:
         raise ValueError(f"the perilesional placement needs k >= 1 electrodes, got {k}")
     if len(alive) < k:
-        raise ValueError(f"the perilesional placement of {k} electrodes needs at least {k} surviving M1 units; "
-                         f"{len(alive)} survive")
+        raise ValueError(
+            f"the perilesional placement of {k} electrodes needs at least {k} surviving M1 units; "
+            f"{len(alive)} survive"
+        )
     rng = np.random.default_rng(seed)
     centres = [float(rng.choice(group)) for group in np.array_split(alive, k)]
     return _core.ElectrodeLayout.gaussian(n_units, centres, sigma, 1.0, decay)
 
 
-def probe_candidates(n_candidates: int, sigma: float = BRYAN_SIGMA, decay: float = BRYAN_DECAY,
-                     n_units: int = 100) -> _core.ElectrodeLayout:
+def probe_candidates(
+    n_candidates: int, sigma: float = BRYAN_SIGMA, decay: float = BRYAN_DECAY, n_units: int = 100
+) -> _core.ElectrodeLayout:
     """The probe's candidate sites: ``n_candidates`` electrodes evenly spaced over the whole M1 line
     (centres (j + 1) n / (C + 1)), placed without knowing the lesion."""
     if not 1 <= n_candidates <= n_units:
@@ -105,10 +109,21 @@ def probe_candidates(n_candidates: int, sigma: float = BRYAN_SIGMA, decay: float
     return _core.ElectrodeLayout.gaussian(n_units, centres, sigma, 1.0, decay)
 
 
-def probe_layout(make_mdp: Callable[[_core.ElectrodeLayout], object], k: int, seed: int, amplitude: float,
-                 candidates: int = 50, repeats: int = 2, period: int = 3, warmup: int = 25,
-                 min_separation: float = 0.0, sigma: float = BRYAN_SIGMA, decay: float = BRYAN_DECAY,
-                 first_episode_seed: int = 0, n_units: int = 100) -> Placement:
+def probe_layout(
+    make_mdp: Callable[[_core.ElectrodeLayout], object],
+    k: int,
+    seed: int,
+    amplitude: float,
+    candidates: int = 50,
+    repeats: int = 2,
+    period: int = 3,
+    warmup: int = 25,
+    min_separation: float = 0.0,
+    sigma: float = BRYAN_SIGMA,
+    decay: float = BRYAN_DECAY,
+    first_episode_seed: int = 0,
+    n_units: int = 100,
+) -> Placement:
     """The K most responsive of ``candidates`` sites, found from stimulation and observed actions only.
 
     make_mdp(layout) builds the patient's M-bar (the injured brain behind its safety envelope)
@@ -143,8 +158,9 @@ def probe_layout(make_mdp: Callable[[_core.ElectrodeLayout], object], k: int, se
     if repeats < 1:
         raise ValueError(f"probe repeats should be >= 1, got {repeats}")
     if period < 3:
-        raise ValueError(f"the probe period should be >= 3 steps (a pulse needs two unpulsed steps before it), "
-                         f"got {period}")
+        raise ValueError(
+            f"the probe period should be >= 3 steps (a pulse needs two unpulsed steps before it), " f"got {period}"
+        )
     if warmup < 2:
         raise ValueError(f"the probe warmup should be >= 2 steps (the trend before the first pulse), got {warmup}")
     if not (np.isfinite(amplitude) and amplitude > 0):
@@ -153,8 +169,9 @@ def probe_layout(make_mdp: Callable[[_core.ElectrodeLayout], object], k: int, se
     centres = np.array([(j + 1) * n_units / (candidates + 1) for j in range(candidates)])
     mdp = make_mdp(layout)
     rng = np.random.default_rng(seed)
-    pending = [(int(site), float(rng.choice((-1.0, 1.0))))
-               for _ in range(repeats) for site in rng.permutation(candidates)]
+    pending = [
+        (int(site), float(rng.choice((-1.0, 1.0)))) for _ in range(repeats) for site in rng.permutation(candidates)
+    ]
     pending.reverse()  # pop() from the end takes them in order
     responses = [[] for _ in range(candidates)]
     steps = episodes = 0
@@ -174,8 +191,10 @@ def probe_layout(make_mdp: Callable[[_core.ElectrodeLayout], object], k: int, se
             if pulse:
                 applied = abs(float(info["applied_stimulation"][site]))
                 if applied == 0.0:
-                    raise RuntimeError(f"the safety envelope let no probe pulse through at step {steps} "
-                                       f"(charge budget spent?); the probe needs stimulation")
+                    raise RuntimeError(
+                        f"the safety envelope let no probe pulse through at step {steps} "
+                        f"(charge budget spent?); the probe needs stimulation"
+                    )
                 jump = action - 2.0 * history[-1] + history[-2]
                 responses[site].append(float(np.mean(np.abs(jump))) / applied)
                 pending.pop()
@@ -194,6 +213,10 @@ def probe_layout(make_mdp: Callable[[_core.ElectrodeLayout], object], k: int, se
     chosen = sorted(chosen)
     weights = np.asarray(layout.weights)[:, chosen]
     chosen_layout = _core.ElectrodeLayout(weights.astype(np.float32), layout.gain, layout.decay)
-    return Placement("probe", chosen_layout, seed, steps,
-                     dict(candidate_centres=centres.tolist(), responses=score.tolist(), chosen=chosen,
-                          episodes=episodes))
+    return Placement(
+        "probe",
+        chosen_layout,
+        seed,
+        steps,
+        dict(candidate_centres=centres.tolist(), responses=score.tolist(), chosen=chosen, episodes=episodes),
+    )

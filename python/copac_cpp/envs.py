@@ -23,8 +23,15 @@ class SteppedEnv(gymnasium.Env):
 
     metadata = {"render_modes": list(rendering.RENDER_MODES), "render_fps": 50}
 
-    def __init__(self, stepped, observation_space: spaces.Box, action_space: spaces.Box,
-                 render_mode: str | None = None, task=None, task_id: str | None = None):
+    def __init__(
+        self,
+        stepped,
+        observation_space: spaces.Box,
+        action_space: spaces.Box,
+        render_mode: str | None = None,
+        task=None,
+        task_id: str | None = None,
+    ):
         """``render_mode`` (None, "rgb_array" or "human") draws ``task`` (of id ``task_id``), the
         world that ``stepped`` steps; see copac_cpp.rendering."""
         rendering.check_render_mode(render_mode)
@@ -42,8 +49,10 @@ class SteppedEnv(gymnasium.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         if options:
-            raise ValueError(f"{self._name()}: reset takes no options, got {sorted(options)} (the start state "
-                             "comes from the seed; set a state with the task's set_state)")
+            raise ValueError(
+                f"{self._name()}: reset takes no options, got {sorted(options)} (the start state "
+                "comes from the seed; set a state with the task's set_state)"
+            )
         super().reset(seed=seed)
         obs = self._stepped.reset(int(self.np_random.integers(0, 2**63 - 1)))
         return obs.astype(self._obs_dtype), {}
@@ -57,8 +66,10 @@ class SteppedEnv(gymnasium.Env):
 
     def __getstate__(self):
         if self.render_mode is not None:
-            raise TypeError(f"{self._name()}: an env that renders does not pickle or copy (its renderer holds a "
-                            "GL context); copy one made without render_mode")
+            raise TypeError(
+                f"{self._name()}: an env that renders does not pickle or copy (its renderer holds a "
+                "GL context); copy one made without render_mode"
+            )
         return self.__dict__.copy()
 
     def _episode_task(self):
@@ -69,8 +80,9 @@ class SteppedEnv(gymnasium.Env):
         """rgb_array: the current frame, uint8 (height, width, 3); human: shows it. Without a
         render mode: None, with Gymnasium's warning."""
         if self.render_mode is None:
-            gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' "
-                                  "or 'human' when making the env")
+            gymnasium.logger.warn(
+                "render() called without a render_mode; pass render_mode='rgb_array' " "or 'human' when making the env"
+            )
             return None
         frame = self._frames(self._stepped.last_world_action)
         if self._window is not None:
@@ -107,10 +119,19 @@ class TaskEnv(SteppedEnv):
 
     def __init__(self, task_id: str, render_mode: str | None = None, own_time_limit: bool = True):
         self.task = make_task(task_id)
-        action_space = spaces.Box(np.asarray(self.task.act_low, dtype=np.float32),
-                                  np.asarray(self.task.act_high, dtype=np.float32), dtype=np.float32)
-        super().__init__(self.task, task_observation_space(self.task), action_space,
-                         render_mode=render_mode, task=self.task, task_id=task_id)
+        action_space = spaces.Box(
+            np.asarray(self.task.act_low, dtype=np.float32),
+            np.asarray(self.task.act_high, dtype=np.float32),
+            dtype=np.float32,
+        )
+        super().__init__(
+            self.task,
+            task_observation_space(self.task),
+            action_space,
+            render_mode=render_mode,
+            task=self.task,
+            task_id=task_id,
+        )
         if not own_time_limit:
             self.task.set_time_limit(_core.Task.NO_TIME_LIMIT)
 

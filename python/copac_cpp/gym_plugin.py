@@ -28,5 +28,10 @@ def register_envs() -> None:
     for task in TASKS:
         env_id = f"copac/{task.id}"
         if env_id not in registry:
-            register(id=env_id, entry_point=ENTRY_POINT, kwargs={"task_id": task.id, "own_time_limit": False},
-                     max_episode_steps=task.max_episode_steps, reward_threshold=task.reward_threshold)
+            register(
+                id=env_id,
+                entry_point=ENTRY_POINT,
+                kwargs={"task_id": task.id, "own_time_limit": False},
+                max_episode_steps=task.max_episode_steps,
+                reward_threshold=task.reward_threshold,
+            )

@@ -4,9 +4,9 @@ The C++ MuJoCo tasks (Reacher, Swimmer, InvertedDoublePendulum, the two MyoSuite
 by MuJoCo's offscreen renderer on a headless EGL context in C++ (``_core.TaskRenderer``), from
 the cameras Gymnasium's MuJoCo envs draw from (its per-env camera settings, its free camera
 otherwise; the frames are Gymnasium's pixel for pixel), and for the MyoSuite tasks a free camera
-on the moving part (MuJoCo's default free camera frames MyoSuite's whole room). Pendulum-v1 (analytic, no MuJoCo) and LunarLander-v2 (Box2D) are
-drawn by Gymnasium's own pygame renderers from the task's state. ``"human"`` shows the same
-frames in a pygame window and needs a display.
+on the moving part (MuJoCo's default free camera frames MyoSuite's whole room). Pendulum-v1
+(analytic, no MuJoCo) and LunarLander-v2 (Box2D) are drawn by Gymnasium's own pygame renderers
+from the task's state. ``"human"`` shows the same frames in a pygame window and needs a display.
 
 No GL is touched until the first frame: an env made with a render mode steps exactly as one made
 without, and a machine without EGL fails at the first ``render()`` with ``RenderUnavailable``.
@@ -34,8 +34,12 @@ _GYMNASIUM_CAMERAS = {
 # MuJoCo's default free camera frames MyoSuite's whole room, where the arm is a few pixels; a free
 # camera on the moving part (the forearm; the hand's capitate) shows what the brain does.
 _MYOSUITE_CAMERAS = {
-    "myoElbowPose1D6MRandom-v0": {"lookat_body": "r_ulna_radius_hand", "distance": 1.2, "azimuth": 0.0,
-                                  "elevation": -10.0},  # from the side: the elbow's flexion
+    "myoElbowPose1D6MRandom-v0": {
+        "lookat_body": "r_ulna_radius_hand",
+        "distance": 1.2,
+        "azimuth": 0.0,
+        "elevation": -10.0,
+    },  # from the side: the elbow's flexion
     "myoHandReachFixed-v0": {"lookat_body": "capitate", "distance": 0.45, "azimuth": 120.0, "elevation": -20.0},
 }
 CAMERAS = {**_GYMNASIUM_CAMERAS, **_MYOSUITE_CAMERAS}
@@ -57,8 +61,10 @@ def check_render_mode(render_mode) -> None:
     if render_mode not in RENDER_MODES:
         raise ValueError(f"render_mode should be None or one of {RENDER_MODES}, got {render_mode!r}")
     if render_mode == "human" and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-        raise RuntimeError("render_mode='human' needs a display, and neither DISPLAY nor WAYLAND_DISPLAY is set; "
-                           "use render_mode='rgb_array' (e.g. with gymnasium.wrappers.RecordVideo) on a headless machine")
+        raise RuntimeError(
+            "render_mode='human' needs a display, and neither DISPLAY nor WAYLAND_DISPLAY is set; "
+            "use render_mode='rgb_array' (e.g. with gymnasium.wrappers.RecordVideo) on a headless machine"
+        )
 
 
 def render_fps(task) -> int:

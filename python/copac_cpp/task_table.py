@@ -29,14 +29,21 @@ class TaskInfo:
 # The order is docs/spec.md §2's. The zoo table has no SAC row for the MuJoCo Swimmer, Reacher and
 # InvertedDoublePendulum tasks, nor for MyoSuite; its rows used other network sizes and budgets.
 TASKS: tuple[TaskInfo, ...] = (
-    TaskInfo("Pendulum-v1", "cpp", "gym", "mlp", (32, 32), 20_000,
-             "-157.0 ± 88.7 (Pendulum-v0, 20k steps)", 200, None),
-    TaskInfo("LunarLander-v2", "gymnasium", "gym", "mlp", (32, 32), 300_000,
-             "260.4 ± 65.5 (LunarLanderContinuous-v2, 500k steps)", 1000, 200.0),
+    TaskInfo("Pendulum-v1", "cpp", "gym", "mlp", (32, 32), 20_000, "-157.0 ± 88.7 (Pendulum-v0, 20k steps)", 200, None),
+    TaskInfo(
+        "LunarLander-v2",
+        "gymnasium",
+        "gym",
+        "mlp",
+        (32, 32),
+        300_000,
+        "260.4 ± 65.5 (LunarLanderContinuous-v2, 500k steps)",
+        1000,
+        200.0,
+    ),
     TaskInfo("Swimmer-v4", "cpp", "gym", "mlp", (32, 32), 300_000, "none published", 1000, 360.0),
     TaskInfo("Reacher-v4", "cpp", "gym", "mlp", (32, 32), 200_000, "none published", 50, -3.75),
-    TaskInfo("InvertedDoublePendulum-v4", "cpp", "gym", "mlp", (32, 32), 200_000, "none published",
-             1000, 9100.0),
+    TaskInfo("InvertedDoublePendulum-v4", "cpp", "gym", "mlp", (32, 32), 200_000, "none published", 1000, 9100.0),
     TaskInfo("myoElbowPose1D6MRandom-v0", "cpp", "myo", "mrnn", (256, 256), 200_000, "none published", 100, None),
     # The reference trained 5M steps; here training returns levelled off near the task's ceiling by
     # 1.2M. Train it with --threads 2 --eval-every 10000 --keep-best.

@@ -56,8 +56,9 @@ class GymnasiumTask:
             raise ValueError(f"max_episode_steps should be >= 1, got {max_episode_steps}")
         if self._started:
             raise RuntimeError(f"{self.id}: set the time limit before the first reset")
-        self._env = gymnasium.make("LunarLander-v2", continuous=True, max_episode_steps=int(max_episode_steps),
-                                   **self._kwargs)
+        self._env = gymnasium.make(
+            "LunarLander-v2", continuous=True, max_episode_steps=int(max_episode_steps), **self._kwargs
+        )
         self.max_episode_steps = int(max_episode_steps)
         self.set_perturbation(**self.perturbation)
 
@@ -69,10 +70,16 @@ class GymnasiumTask:
 
     def __getstate__(self):
         if self._started:
-            raise TypeError(f"{self.id}: a Box2D world cannot be pickled or copied once reset (its state cannot be "
-                            "saved); copy the env before its first reset")
-        return dict(task_id=self.id, kwargs=self._kwargs, perturbation=self.perturbation,
-                    max_episode_steps=self.max_episode_steps)
+            raise TypeError(
+                f"{self.id}: a Box2D world cannot be pickled or copied once reset (its state cannot be "
+                "saved); copy the env before its first reset"
+            )
+        return dict(
+            task_id=self.id,
+            kwargs=self._kwargs,
+            perturbation=self.perturbation,
+            max_episode_steps=self.max_episode_steps,
+        )
 
     def __setstate__(self, state):
         self.__init__(state["task_id"], **state["kwargs"])

@@ -16,8 +16,15 @@ def make_and_step(env_id, seed, queue):
         env = gymnasium.make(env_id)
         obs, _ = env.reset(seed=seed)
         obs, reward, terminated, truncated, info = env.step(env.action_space.low * 0.0)
-        queue.put(dict(imported_before=imported_before, max_episode_steps=env.spec.max_episode_steps,
-                       reward_threshold=env.spec.reward_threshold, obs=obs.tolist(), reward=float(reward),
-                       info=sorted(info)))
+        queue.put(
+            dict(
+                imported_before=imported_before,
+                max_episode_steps=env.spec.max_episode_steps,
+                reward_threshold=env.spec.reward_threshold,
+                obs=obs.tolist(),
+                reward=float(reward),
+                info=sorted(info),
+            )
+        )
     except Exception as error:  # reported to the parent, which fails the test with it
         queue.put(dict(error=f"{type(error).__name__}: {error}"))

@@ -25,12 +25,23 @@ def install_stand_in_oracle(monkeypatch) -> list:
     def oracle_run(args):
         calls.append(args)
         seeds = run.seeds(args)
-        summary = dict(task=args.task, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed,
-                       injury_seed=seeds["injury_seed"], stim_seed=seeds["stim_seed"],
-                       eval_episodes=args.eval_episodes, eval_first_seed=run.eval_seed(args.seed),
-                       healthy_return=-100.0, injured_return=-1000.0, oracle_return=STAND_IN_ORACLE_RETURN,
-                       oracle_std=1.0, oracle_returns=[STAND_IN_ORACLE_RETURN] * args.eval_episodes,
-                       planning_return=None, wall_s=0.0)
+        summary = dict(
+            task=args.task,
+            lesion=args.lesion,
+            stim_dim=args.stim_dim,
+            seed=args.seed,
+            injury_seed=seeds["injury_seed"],
+            stim_seed=seeds["stim_seed"],
+            eval_episodes=args.eval_episodes,
+            eval_first_seed=run.eval_seed(args.seed),
+            healthy_return=-100.0,
+            injured_return=-1000.0,
+            oracle_return=STAND_IN_ORACLE_RETURN,
+            oracle_std=1.0,
+            oracle_returns=[STAND_IN_ORACLE_RETURN] * args.eval_episodes,
+            planning_return=None,
+            wall_s=0.0,
+        )
         Path(args.out).mkdir(parents=True)
         (Path(args.out) / "summary.json").write_text(json.dumps(summary))
         return summary

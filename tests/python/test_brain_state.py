@@ -26,8 +26,12 @@ def recorded_episode(steps=60, seed=3):
 def stimulated_mrnn():
     task = copac_cpp.make_task(ELBOW)
     return copac_cpp.StimulatedBrain.with_mrnn_brain(
-        injured_mrnn(ELBOW, 0.5, 1), task.act_low, task.act_high, copac_cpp.ElectrodeLayout.preset("bryan", 16),
-        copac_cpp.EnvelopeSettings(max_slew=2.0))
+        injured_mrnn(ELBOW, 0.5, 1),
+        task.act_low,
+        task.act_high,
+        copac_cpp.ElectrodeLayout.preset("bryan", 16),
+        copac_cpp.EnvelopeSettings(max_slew=2.0),
+    )
 
 
 def act_all(brain, observations, stims):
@@ -82,8 +86,9 @@ def test_act_from_equals_the_step_from_that_state_and_changes_nothing():
     mdp.set_brain_state(past)
     np.testing.assert_array_equal(mdp.step(np.zeros(16))[4]["world_action"], answer)
     # non-finite stimulation passes the envelope, as in a step: no stimulation
-    np.testing.assert_array_equal(mdp.brain_act_from(now, obs, np.full(16, np.nan)),
-                                  mdp.brain_act_from(now, obs, np.zeros(16)))
+    np.testing.assert_array_equal(
+        mdp.brain_act_from(now, obs, np.full(16, np.nan)), mdp.brain_act_from(now, obs, np.zeros(16))
+    )
 
 
 def test_stateless_mlp_brains_and_the_gymnasium_env():

@@ -12,14 +12,20 @@ def test_a_config_file_supplies_options_and_flags_override_it(tmp_path):
     path = tmp_path / "run.yaml"
     path.write_text(yaml.safe_dump({"task": "Reacher-v4", "method": "sac", "episodes": 3, "mbpo-sac-hidden": [64]}))
     config = run.parse_args(["--config", str(path), "--episodes", "7", "--out", "x"])
-    assert (config.task, config.method, config.episodes, config.mbpo_sac_hidden, config.out) == \
-        ("Reacher-v4", "sac", 7, [64], "x")
+    assert (config.task, config.method, config.episodes, config.mbpo_sac_hidden, config.out) == (
+        "Reacher-v4",
+        "sac",
+        7,
+        [64],
+        "x",
+    )
     assert config == run.RunConfig(task="Reacher-v4", method="sac", episodes=7, mbpo_sac_hidden=[64], out="x")
 
 
 def test_a_runs_config_yaml_reads_back_as_the_same_configuration(tmp_path):
-    config = run.RunConfig(task="Pendulum-v1", method="copac-no-qupdate", episodes=1, eval_episodes=1,
-                           out=str(tmp_path / "a"))
+    config = run.RunConfig(
+        task="Pendulum-v1", method="copac-no-qupdate", episodes=1, eval_episodes=1, out=str(tmp_path / "a")
+    )
     run.run(config)
     again = run.parse_args(["--config", str(tmp_path / "a" / "config.yaml")])
     seeds = run.seeds(config)
@@ -27,12 +33,15 @@ def test_a_runs_config_yaml_reads_back_as_the_same_configuration(tmp_path):
     assert run.seeds(again) == seeds
 
 
-@pytest.mark.parametrize("content, message", [
-    ({"task": "Pendulum-v1", "out": "x", "lesoin": 0.5}, "unknown option 'lesoin'; options: brain"),
-    ([1, 2], "should be a mapping of option names to values"),
-    ({"task": "Pendulum-v1", "out": "x", "method": "nope"}, "--method: 'nope' is not one of copac"),
-    ({"task": "Pendulum-v1", "out": "x", "episodes": "many"}, "--episodes: invalid int value"),
-])
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        ({"task": "Pendulum-v1", "out": "x", "lesoin": 0.5}, "unknown option 'lesoin'; options: brain"),
+        ([1, 2], "should be a mapping of option names to values"),
+        ({"task": "Pendulum-v1", "out": "x", "method": "nope"}, "--method: 'nope' is not one of copac"),
+        ({"task": "Pendulum-v1", "out": "x", "episodes": "many"}, "--episodes: invalid int value"),
+    ],
+)
 def test_bad_config_files_are_named(tmp_path, capsys, content, message):
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(content))

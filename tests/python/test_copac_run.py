@@ -1,13 +1,13 @@
 """The CopAC runner and demo end to end (small budgets), the searches from Python, and bad input."""
 
 import csv
-from dataclasses import replace
 import json
 import shutil
+from dataclasses import replace
 
 import numpy as np
-import yaml
 import pytest
+import yaml
 
 import copac_cpp
 from copac_cpp import brains, task_table
@@ -15,8 +15,9 @@ from copac_cpp.experiments import demo, run
 
 
 def run_args(tmp_path, *extra):
-    return run.parse_args(["--task", "Pendulum-v1", "--episodes", "3", "--eval-episodes", "2",
-                           "--out", str(tmp_path / "run"), *extra])
+    return run.parse_args(
+        ["--task", "Pendulum-v1", "--episodes", "3", "--eval-episodes", "2", "--out", str(tmp_path / "run"), *extra]
+    )
 
 
 @pytest.mark.parametrize("method", run.METHODS)
@@ -48,8 +49,20 @@ def test_runner_is_deterministic_under_a_seed(tmp_path):
 
 
 def test_runner_on_a_mujoco_task(tmp_path):
-    args = run.parse_args(["--task", "Reacher-v4", "--method", "copac-no-qupdate", "--episodes", "2",
-                           "--eval-episodes", "2", "--out", str(tmp_path / "reacher")])
+    args = run.parse_args(
+        [
+            "--task",
+            "Reacher-v4",
+            "--method",
+            "copac-no-qupdate",
+            "--episodes",
+            "2",
+            "--eval-episodes",
+            "2",
+            "--out",
+            str(tmp_path / "reacher"),
+        ]
+    )
     summary = run.run(args)
     assert summary["env_steps"] == 100 and len(summary["eval_returns"]) == 3
 
@@ -72,10 +85,13 @@ def test_runner_names_a_missing_or_mismatched_critic(tmp_path, monkeypatch):
     with pytest.raises(FileNotFoundError, match="train_world_sac"):
         run.run(run_args(tmp_path))
     # Reacher's critics where Pendulum's belong: the agent refuses them
-    shutil.copytree(brains.Path(copac_cpp.__file__).parent / "models" / "world" / "Reacher-v4",
-                    models / "world" / "Pendulum-v1")
-    shutil.copy(brains.Path(copac_cpp.__file__).parent / "models" / "world" / "Pendulum-v1" / "actor.mlp",
-                models / "world" / "Pendulum-v1" / "actor.mlp")
+    shutil.copytree(
+        brains.Path(copac_cpp.__file__).parent / "models" / "world" / "Reacher-v4", models / "world" / "Pendulum-v1"
+    )
+    shutil.copy(
+        brains.Path(copac_cpp.__file__).parent / "models" / "world" / "Pendulum-v1" / "actor.mlp",
+        models / "world" / "Pendulum-v1" / "actor.mlp",
+    )
     with pytest.raises(ValueError, match="world critic"):
         run.run(run_args(tmp_path))
 
@@ -113,16 +129,42 @@ def test_runner_warns_when_the_lesion_silences_every_electrode():
 
 
 def test_runner_on_lunarlander_steps_the_agent_from_python(tmp_path):
-    args = run.parse_args(["--task", "LunarLander-v2", "--method", "copac-no-qupdate", "--episodes", "2",
-                           "--eval-episodes", "1", "--out", str(tmp_path / "ll")])
+    args = run.parse_args(
+        [
+            "--task",
+            "LunarLander-v2",
+            "--method",
+            "copac-no-qupdate",
+            "--episodes",
+            "2",
+            "--eval-episodes",
+            "1",
+            "--out",
+            str(tmp_path / "ll"),
+        ]
+    )
     summary = run.run(args)
     assert len(summary["eval_returns"]) == 3 and summary["env_steps"] > 0
 
 
 def test_runner_calibrates_q_on_lunarlander(tmp_path):
     # M-hat on a second Gymnasium LunarLander, stepped from C++: phases after episodes 4 and 5
-    args = run.parse_args(["--task", "LunarLander-v2", "--method", "copac", "--episodes", "5", "--eval-episodes", "1",
-                           "--calibration-episodes", "1", "--out", str(tmp_path / "ll")])
+    args = run.parse_args(
+        [
+            "--task",
+            "LunarLander-v2",
+            "--method",
+            "copac",
+            "--episodes",
+            "5",
+            "--eval-episodes",
+            "1",
+            "--calibration-episodes",
+            "1",
+            "--out",
+            str(tmp_path / "ll"),
+        ]
+    )
     summary = run.run(args)
     rows = list(csv.DictReader(open(tmp_path / "ll" / "progress.csv")))
     model_steps = [int(r["model_steps"]) for r in rows]
@@ -134,9 +176,24 @@ def test_results_table_summarises_run_directories(tmp_path, capsys):
     from copac_cpp.experiments import results_table
 
     for seed in (0, 1):
-        run.run(run.parse_args(["--task", "Pendulum-v1", "--method", "copac-no-qupdate", "--episodes", "2",
-                                "--eval-episodes", "1", "--seed", str(seed),
-                                "--out", str(tmp_path / "Pendulum-v1" / "copac-no-qupdate" / f"seed{seed}")]))
+        run.run(
+            run.parse_args(
+                [
+                    "--task",
+                    "Pendulum-v1",
+                    "--method",
+                    "copac-no-qupdate",
+                    "--episodes",
+                    "2",
+                    "--eval-episodes",
+                    "1",
+                    "--seed",
+                    str(seed),
+                    "--out",
+                    str(tmp_path / "Pendulum-v1" / "copac-no-qupdate" / f"seed{seed}"),
+                ]
+            )
+        )
     results_table.main([str(tmp_path), "--episodes", "0", "1", "2"])
     printed = capsys.readouterr().out
     assert "| copac-no-qupdate | 1 |" in printed and "| **copac-no-qupdate** | mean |" in printed
@@ -144,19 +201,24 @@ def test_results_table_summarises_run_directories(tmp_path, capsys):
 
 
 def test_runner_trains_a_missing_world_agent_when_asked(tmp_path, monkeypatch):
-    from copac_cpp.experiments import train_world_sac
-
     monkeypatch.setattr(brains, "MODELS", tmp_path / "models")
     monkeypatch.setattr(brains, "TRAINED", tmp_path / "trained")
-    monkeypatch.setitem(task_table.BY_ID, "Pendulum-v1", replace(task_table.info("Pendulum-v1"), sac_budget=300))  # a short budget for the test
+    monkeypatch.setitem(
+        task_table.BY_ID, "Pendulum-v1", replace(task_table.info("Pendulum-v1"), sac_budget=300)
+    )  # a short budget for the test
     summary = run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--train-missing"))
     assert (tmp_path / "trained" / "world" / "Pendulum-v1" / "critic1.mlp").exists()
     assert len(summary["eval_returns"]) == 4
 
 
-@pytest.mark.parametrize("flags, message", [(["--seed", "-1"], r"--seed should be in \[0, 2\^40\), got -1"),
-                                            (["--seed", str(2**64)], "--seed should be in"),
-                                            (["--stim-dim", "0"], r"--stim-dim \(stimulation channels\)")])
+@pytest.mark.parametrize(
+    "flags, message",
+    [
+        (["--seed", "-1"], r"--seed should be in \[0, 2\^40\), got -1"),
+        (["--seed", str(2**64)], "--seed should be in"),
+        (["--stim-dim", "0"], r"--stim-dim \(stimulation channels\)"),
+    ],
+)
 def test_runner_cli_names_out_of_range_seeds_and_zero_channels(tmp_path, flags, message):
     with pytest.raises(SystemExit, match=message):
         run.main(["--task", "Pendulum-v1", "--out", str(tmp_path / "x"), *flags])
@@ -178,13 +240,13 @@ def test_injury_stimulation_and_learner_seeds_vary_alone(tmp_path):
 
     base = run.run(run_args(tmp_path / "base", "--method", "copac-no-qupdate", "--seed", "1"))
     assert (base["injury_seed"], base["stim_seed"], base["learner_seed"]) == (1, 1, 1)
-    learner = run.run(run_args(tmp_path / "learner", "--method", "copac-no-qupdate", "--seed", "1",
-                               "--learner-seed", "7"))
+    learner = run.run(
+        run_args(tmp_path / "learner", "--method", "copac-no-qupdate", "--seed", "1", "--learner-seed", "7")
+    )
     assert learner["learner_seed"] == 7 and learner["injury_seed"] == 1
     assert learner["injured_return"] == base["injured_return"]  # the same patient, the same episodes
-    assert learner["eval_returns"] != base["eval_returns"]      # another f-hat
-    injury = run.run(run_args(tmp_path / "injury", "--method", "copac-no-qupdate", "--seed", "1",
-                              "--injury-seed", "7"))
+    assert learner["eval_returns"] != base["eval_returns"]  # another f-hat
+    injury = run.run(run_args(tmp_path / "injury", "--method", "copac-no-qupdate", "--seed", "1", "--injury-seed", "7"))
     assert injury["healthy_return"] == base["healthy_return"] and injury["injured_return"] != base["injured_return"]
     config = yaml.safe_load((tmp_path / "injury" / "run" / "config.yaml").read_text())
     assert (config["injury_seed"], config["stim_seed"], config["learner_seed"]) == (7, 1, 1)

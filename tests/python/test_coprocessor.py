@@ -96,10 +96,14 @@ def test_modular_rnn_brain_inspection():
     with pytest.raises(ValueError, match="module"):
         rnn.silence_fraction("V1", 0.5, 3)
     mdp = copac_cpp.CoprocessorMdp.with_mrnn_brain(
-        "myoElbowPose1D6MRandom-v0", str(copac_cpp.assets.model_root()), rnn,
-        copac_cpp.ElectrodeSettings.preset("icml", 2), copac_cpp.EnvelopeSettings())
+        "myoElbowPose1D6MRandom-v0",
+        str(copac_cpp.assets.model_root()),
+        rnn,
+        copac_cpp.ElectrodeSettings.preset("icml", 2),
+        copac_cpp.EnvelopeSettings(),
+    )
     mdp.reset(0)
-    obs, reward, *_ , info = mdp.step(np.array([5.0, 5.0]))
+    obs, reward, *_, info = mdp.step(np.array([5.0, 5.0]))
     state = mdp.brain_state()
     assert state["kind"] == "mrnn"
     np.testing.assert_allclose(state["electrode_weights"].sum(axis=0), [1.0, 1.0], rtol=1e-5)

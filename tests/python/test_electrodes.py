@@ -41,8 +41,9 @@ def test_presets_act_as_the_electrodes_before_layouts(preset, stim_dim):
     rnn = injured_mrnn(ELBOW, 0.5, 1)
     root = str(copac_cpp.assets.model_root())
     envelope = copac_cpp.EnvelopeSettings()
-    old = copac_cpp.CoprocessorMdp.with_mrnn_brain(ELBOW, root, rnn, copac_cpp.ElectrodeSettings.preset(preset, stim_dim),
-                                                   envelope)
+    old = copac_cpp.CoprocessorMdp.with_mrnn_brain(
+        ELBOW, root, rnn, copac_cpp.ElectrodeSettings.preset(preset, stim_dim), envelope
+    )
     np.testing.assert_array_equal(episode_actions(old, stim_dim, 1), by_name)
 
 
@@ -74,8 +75,10 @@ def test_perilesional_placement_is_seeded_and_centred_on_surviving_units():
     assert centres[0] <= alive[len(alive) // 16] and centres[-1] >= alive[-(len(alive) // 16) - 1]
     # more of each electrode on living cortex than the bryan preset's, on average
     bryan = place_electrodes(ELBOW, "bryan", 0.5, 16, 2)
-    assert (electrodes.living_fraction(a.layout.weights, mask).mean()
-            > electrodes.living_fraction(bryan.layout.weights, mask).mean())
+    assert (
+        electrodes.living_fraction(a.layout.weights, mask).mean()
+        > electrodes.living_fraction(bryan.layout.weights, mask).mean()
+    )
     with pytest.raises(ValueError, match="at least 60 surviving M1 units; 50 survive"):
         electrodes.perilesional_layout(mask, 60, 0)
 
@@ -120,6 +123,7 @@ def test_probe_placement_is_seeded_and_counts_its_patient_steps():
 def test_probe_finds_sites_that_move_the_injured_brain():
     """The probe's sites move the action more than the candidates do on average, measured with
     the true brain (one step from its states along an unstimulated episode)."""
+
     def one_step_effect(mdp, stim_dim):
         obs, effect = mdp.reset(1_000_000), np.zeros(stim_dim)
         for _ in range(60):
@@ -145,8 +149,7 @@ def test_recorded_activity_is_the_weighted_m1_rates_at_the_sites():
         mdp.step(rng.uniform(-5, 5, 16))
         state = mdp.brain_state()
         recorded = mdp.recorded_activity()
-        np.testing.assert_allclose(recorded, weights.T.astype(np.float64) @ state["rates"][:100], rtol=1e-6,
-                                   atol=1e-9)
+        np.testing.assert_allclose(recorded, weights.T.astype(np.float64) @ state["rates"][:100], rtol=1e-6, atol=1e-9)
         np.testing.assert_array_equal(recorded, state["recorded_activity"])
     assert recorded.max() > 0.01  # real activity
     # one-unit electrodes record exactly the rate of their unit

@@ -12,8 +12,24 @@ from copac_cpp.experiments import run
 
 def test_runner_with_lbfgs_search_and_lm_fitter(tmp_path):
     out = tmp_path / "run"
-    args = run.parse_args(["--task", "Pendulum-v1", "--method", "copac-no-qupdate", "--search", "lbfgs",
-                           "--fitter", "lm", "--episodes", "1", "--eval-episodes", "1", "--out", str(out)])
+    args = run.parse_args(
+        [
+            "--task",
+            "Pendulum-v1",
+            "--method",
+            "copac-no-qupdate",
+            "--search",
+            "lbfgs",
+            "--fitter",
+            "lm",
+            "--episodes",
+            "1",
+            "--eval-episodes",
+            "1",
+            "--out",
+            str(out),
+        ]
+    )
     summary = run.run(args)
     assert summary["fitter"] == "lm" and summary["search"] == "lbfgs"
     config = yaml.safe_load((out / "config.yaml").read_text())

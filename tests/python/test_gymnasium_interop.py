@@ -45,7 +45,8 @@ def plugin_on_path(tmp_path, monkeypatch):
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: copac_cpp_plugin_under_test\nVersion: 0.0.0\n")
     (info / "entry_points.txt").write_text(
-        "[gymnasium.envs]\n" + "".join(f"{name} = {value}\n" for name, value in entry_points.items()))
+        "[gymnasium.envs]\n" + "".join(f"{name} = {value}\n" for name, value in entry_points.items())
+    )
     monkeypatch.syspath_prepend(str(tmp_path))
     return entry_points
 
@@ -64,6 +65,7 @@ def _spawn(target, *args):
 
 
 # --- 3. registration through the plugin entry point ---
+
 
 def test_registry_table_matches_gymnasium_and_the_tasks():
     for task_id, max_steps, threshold in ((t.id, t.max_episode_steps, t.reward_threshold) for t in task_table.TASKS):
@@ -107,6 +109,7 @@ def test_without_the_entry_point_a_fresh_interpreter_does_not_know_the_ids():
 
 # --- SB3's way of making envs, without SB3 ---
 
+
 def _serial_trace(env_id, seeds, steps):
     envs = [gymnasium.make(env_id, render_mode=None) for _ in seeds]
     obs = [env.reset(seed=s)[0] for env, s in zip(envs, seeds)]
@@ -145,8 +148,9 @@ def test_sb3_style_vector_env_with_spawn_workers(plugin_on_path):
 def _first_steps(env, steps=5):
     out = []
     for t in range(steps):
-        obs, reward, terminated, truncated, info = env.step(np.full(env.action_space.shape, 0.3 * (-1) ** t,
-                                                                    dtype=np.float32))
+        obs, reward, terminated, truncated, info = env.step(
+            np.full(env.action_space.shape, 0.3 * (-1) ** t, dtype=np.float32)
+        )
         out.append((obs, reward, terminated, truncated, info))
     return out
 
@@ -156,17 +160,22 @@ def _ship_built_env(env):
     vec = gymnasium.vector.AsyncVectorEnv([lambda: env], context="spawn")
     try:
         obs, _ = vec.reset(seed=[5])
-        steps = [vec.step(np.full((1, *env.action_space.shape), 0.3 * (-1) ** t, dtype=np.float32))[0]
-                 for t in range(5)]
+        steps = [
+            vec.step(np.full((1, *env.action_space.shape), 0.3 * (-1) ** t, dtype=np.float32))[0] for t in range(5)
+        ]
     finally:
         vec.close()
     return obs[0], [s[0] for s in steps]
 
 
-@pytest.mark.parametrize("make", [
-    lambda: gymnasium.make("copac/Pendulum-v1"),
-    lambda: copac_cpp.coprocessor_env("Pendulum-v1", brain="mlp", lesion=0.5, stim_dim=2, seed=1),
-], ids=["task env", "coprocessor env"])
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: gymnasium.make("copac/Pendulum-v1"),
+        lambda: copac_cpp.coprocessor_env("Pendulum-v1", brain="mlp", lesion=0.5, stim_dim=2, seed=1),
+    ],
+    ids=["task env", "coprocessor env"],
+)
 def test_a_built_env_ships_to_a_spawned_worker(make):
     env = make()
     obs, steps = _ship_built_env(env)
@@ -178,6 +187,7 @@ def test_a_built_env_ships_to_a_spawned_worker(make):
 
 # --- 4. pickle and copy ---
 
+
 def _assert_same_steps(a, b):
     for (oa, ra, ta, ua, ia), (ob, rb, tb, ub, ib) in zip(a, b):
         np.testing.assert_array_equal(oa, ob)
@@ -188,10 +198,16 @@ def _assert_same_steps(a, b):
 
 
 # copy.copy of a wrapper is shallow, so not here (the task itself copies with copy.copy, below)
-@pytest.mark.parametrize("task_id,how", [
-    ("Reacher-v4", "pickle"), ("Reacher-v4", "cloudpickle"), ("Reacher-v4", "deepcopy"),
-    ("Pendulum-v1", "pickle"), ("myoElbowPose1D6MRandom-v0", "deepcopy"),
-])
+@pytest.mark.parametrize(
+    "task_id,how",
+    [
+        ("Reacher-v4", "pickle"),
+        ("Reacher-v4", "cloudpickle"),
+        ("Reacher-v4", "deepcopy"),
+        ("Pendulum-v1", "pickle"),
+        ("myoElbowPose1D6MRandom-v0", "deepcopy"),
+    ],
+)
 def test_task_env_copies_continue_alike_and_independently(task_id, how):
     env = gymnasium.make(f"copac/{task_id}")
     env.reset(seed=2)
@@ -230,16 +246,24 @@ def test_lunar_lander_copies_before_reset_and_refuses_mid_episode():
         pickle.dumps(env)
 
 
-@pytest.mark.parametrize("kind,how", [
-    ("mlp", "pickle"), ("mlp", "cloudpickle"), ("mlp", "deepcopy"), ("mrnn", "deepcopy"), ("model", "pickle"),
-])
+@pytest.mark.parametrize(
+    "kind,how",
+    [
+        ("mlp", "pickle"),
+        ("mlp", "cloudpickle"),
+        ("mlp", "deepcopy"),
+        ("mrnn", "deepcopy"),
+        ("model", "pickle"),
+    ],
+)
 def test_coprocessor_env_copies_continue_alike(kind, how):
     envelope = copac_cpp.EnvelopeSettings(amplitude=5.0, max_slew=1.0, charge_budget=60.0)
     if kind == "mlp":
         env = copac_cpp.coprocessor_env("Reacher-v4", brain="mlp", lesion=0.5, stim_dim=2, seed=3, envelope=envelope)
     elif kind == "mrnn":
-        env = copac_cpp.coprocessor_env("myoElbowPose1D6MRandom-v0", brain="mrnn", lesion=0.5, stim_dim=2, seed=3,
-                                        envelope=envelope)
+        env = copac_cpp.coprocessor_env(
+            "myoElbowPose1D6MRandom-v0", brain="mrnn", lesion=0.5, stim_dim=2, seed=3, envelope=envelope
+        )
     else:
         model = copac_cpp.Mlp([11 + 2, 16, 2], hidden="relu", output="tanh", seed=4)
         env = copac_cpp.model_env("Reacher-v4", model, envelope)
@@ -307,8 +331,9 @@ def test_modular_rnn_and_settings_copies():
     with pytest.raises(ValueError, match="amplitude"):
         broken.__setstate__((-1.0, 0.0, 0.0))
 
-    sac = copac_cpp.SacSettings(hidden=[64, 64], lr=1e-3, batch_size=100, seed=5, target_entropy=-0.5, threads=2,
-                                target_update_interval=3)
+    sac = copac_cpp.SacSettings(
+        hidden=[64, 64], lr=1e-3, batch_size=100, seed=5, target_entropy=-0.5, threads=2, target_update_interval=3
+    )
     twin = pickle.loads(pickle.dumps(sac))
     assert twin.as_dict() == sac.as_dict() and twin.lr == sac.lr and twin.threads == 2
     copac = copac_cpp.CopacSettings("copac-no-qupdate", "cem")
@@ -325,6 +350,7 @@ def test_modular_rnn_and_settings_copies():
 
 
 # --- 5. Gymnasium's semantics ---
+
 
 @pytest.mark.parametrize("limit", [10, 80])
 def test_max_episode_steps_is_honoured_both_ways(limit):
@@ -365,8 +391,9 @@ def test_step_info_of_the_myosuite_tasks_has_myosuite_keys():
     env.reset(seed=0)
     _, reward, terminated, _, info = env.step(np.zeros(6, dtype=np.float32))
     assert {"rwd_dense", "rwd_sparse", "solved", "done", "time", "rwd_dict"} <= set(info)
-    assert sorted(info["rwd_dict"]) == sorted(["pose", "bonus", "penalty", "act_reg", "sparse", "solved", "done",
-                                               "dense"])
+    assert sorted(info["rwd_dict"]) == sorted(
+        ["pose", "bonus", "penalty", "act_reg", "sparse", "solved", "done", "dense"]
+    )
     assert info["rwd_dense"] == reward and info["done"] is terminated and isinstance(info["solved"], bool)
     assert info["rwd_sparse"] == info["rwd_dict"]["pose"] and info["time"] == pytest.approx(0.02)
 
@@ -382,9 +409,18 @@ def test_the_mbar_object_itself_copies():
         np.testing.assert_array_equal(a[0], b[0])
         np.testing.assert_array_equal(a[4]["world_action"], b[4]["world_action"])
     with pytest.raises(TypeError, match="built by hand"):
-        pickle.dumps(copac_cpp.CoprocessorMdp.with_mlp_brain(
-            "Pendulum-v1", str(copac_cpp.assets.model_root()), copac_cpp.brains.world_actor("Pendulum-v1"), 0.5, 0, 2,
-            0, copac_cpp.EnvelopeSettings()))
+        pickle.dumps(
+            copac_cpp.CoprocessorMdp.with_mlp_brain(
+                "Pendulum-v1",
+                str(copac_cpp.assets.model_root()),
+                copac_cpp.brains.world_actor("Pendulum-v1"),
+                0.5,
+                0,
+                2,
+                0,
+                copac_cpp.EnvelopeSettings(),
+            )
+        )
 
 
 def test_an_env_that_renders_refuses_to_pickle():

@@ -9,13 +9,39 @@ import copac_cpp
 from copac_cpp import _core
 from copac_cpp.experiments import run
 
-SMALL = ["--mbpo-rollouts-per-step", "20", "--mbpo-updates-per-step", "2", "--mbpo-sac-hidden", "32", "32",
-         "--mbpo-model-hidden", "32", "32", "--mbpo-train-period", "100"]
+SMALL = [
+    "--mbpo-rollouts-per-step",
+    "20",
+    "--mbpo-updates-per-step",
+    "2",
+    "--mbpo-sac-hidden",
+    "32",
+    "32",
+    "--mbpo-model-hidden",
+    "32",
+    "32",
+    "--mbpo-train-period",
+    "100",
+]
 
 
 def mbpo_args(tmp_path, name, *extra):
-    return run.parse_args(["--task", "Pendulum-v1", "--method", "mbpo", "--episodes", "2", "--eval-episodes", "2",
-                           "--out", str(tmp_path / name), *SMALL, *extra])
+    return run.parse_args(
+        [
+            "--task",
+            "Pendulum-v1",
+            "--method",
+            "mbpo",
+            "--episodes",
+            "2",
+            "--eval-episodes",
+            "2",
+            "--out",
+            str(tmp_path / name),
+            *SMALL,
+            *extra,
+        ]
+    )
 
 
 def test_defaults_are_the_specs():
@@ -49,5 +75,6 @@ def test_mbpo_rejects_bad_settings_and_an_unknown_task():
     with pytest.raises(ValueError, match="elites"):
         copac_cpp.MbpoSettings(elites=9)
     with pytest.raises(ValueError, match="no termination rule"):
-        copac_cpp.MbpoStimulationPolicy("NoSuchTask-v0", 3, 2, _core.EnvelopeSettings(),
-                                        copac_cpp.MbpoSettings(model_hidden=[4], sac_hidden=[4]))
+        copac_cpp.MbpoStimulationPolicy(
+            "NoSuchTask-v0", 3, 2, _core.EnvelopeSettings(), copac_cpp.MbpoSettings(model_hidden=[4], sac_hidden=[4])
+        )

@@ -34,9 +34,22 @@ def test_dataset_round_trips_through_npz(tmp_path):
 
 
 def test_train_offline_q_writes_and_installs_critics(tmp_path):
-    summary = train_offline_q.main(["--task", "Pendulum-v1", "--episodes", "2", "--steps", "3",
-                                    "--eval-episodes", "1", "--out", str(tmp_path / "q"),
-                                    "--install", str(tmp_path / "offline")])
+    summary = train_offline_q.main(
+        [
+            "--task",
+            "Pendulum-v1",
+            "--episodes",
+            "2",
+            "--steps",
+            "3",
+            "--eval-episodes",
+            "1",
+            "--out",
+            str(tmp_path / "q"),
+            "--install",
+            str(tmp_path / "offline"),
+        ]
+    )
     for name in ("actor", "critic0", "critic1"):
         net = copac_cpp.Mlp.load(str(tmp_path / "offline" / "Pendulum-v1" / f"{name}.mlp"))
         assert net.sizes[1:-1] == [256, 256]
@@ -60,16 +73,42 @@ def test_cql_learner_rejects_bad_data():
 def test_copac_offline_needs_an_offline_critic(tmp_path, monkeypatch):
     monkeypatch.setattr(brains, "MODELS", tmp_path / "none")
     monkeypatch.setattr(brains, "TRAINED", tmp_path / "none")
-    args = run.parse_args(["--task", "Pendulum-v1", "--method", "copac-offline", "--episodes", "1",
-                           "--eval-episodes", "1", "--out", str(tmp_path / "run")])
+    args = run.parse_args(
+        [
+            "--task",
+            "Pendulum-v1",
+            "--method",
+            "copac-offline",
+            "--episodes",
+            "1",
+            "--eval-episodes",
+            "1",
+            "--out",
+            str(tmp_path / "run"),
+        ]
+    )
     with pytest.raises(FileNotFoundError, match="train_offline_q --task Pendulum-v1"):
         run.run(args)
 
 
 def test_copac_offline_uses_the_offline_critic(tmp_path, monkeypatch):
     """A tiny end-to-end run on a freshly trained offline critic under TRAINED (packaged ones masked)."""
-    train_offline_q.main(["--task", "Pendulum-v1", "--episodes", "2", "--steps", "2", "--eval-episodes", "1",
-                          "--out", str(tmp_path / "q"), "--install", str(tmp_path / "trained" / "offline")])
+    train_offline_q.main(
+        [
+            "--task",
+            "Pendulum-v1",
+            "--episodes",
+            "2",
+            "--steps",
+            "2",
+            "--eval-episodes",
+            "1",
+            "--out",
+            str(tmp_path / "q"),
+            "--install",
+            str(tmp_path / "trained" / "offline"),
+        ]
+    )
     real_models = brains.MODELS
     monkeypatch.setattr(brains, "TRAINED", tmp_path / "trained")
     critics = {}
@@ -85,8 +124,20 @@ def test_copac_offline_uses_the_offline_critic(tmp_path, monkeypatch):
     (masked).mkdir()
     (masked / "world").symlink_to(real_models / "world")
     monkeypatch.setattr(brains, "MODELS", masked)
-    args = run.parse_args(["--task", "Pendulum-v1", "--method", "copac-offline", "--episodes", "1",
-                           "--eval-episodes", "1", "--out", str(tmp_path / "run")])
+    args = run.parse_args(
+        [
+            "--task",
+            "Pendulum-v1",
+            "--method",
+            "copac-offline",
+            "--episodes",
+            "1",
+            "--eval-episodes",
+            "1",
+            "--out",
+            str(tmp_path / "run"),
+        ]
+    )
     summary = run.run(args)
     assert critics["sizes"] == [4, 256, 256, 1]  # the 256-256 offline critic, not the 32-32 world one
     assert summary["method"] == "copac-offline" and len(summary["eval_returns"]) == 2

@@ -23,8 +23,20 @@ def test_response_network_is_the_injured_brain():
 
 
 def test_oracle_bound_on_the_runs_episodes(tmp_path):
-    args = oracle.parse_args(["--task", "Pendulum-v1", "--lesion", "0.5", "--eval-episodes", "2", "--seed", "0",
-                              "--out", str(tmp_path / "bound")])
+    args = oracle.parse_args(
+        [
+            "--task",
+            "Pendulum-v1",
+            "--lesion",
+            "0.5",
+            "--eval-episodes",
+            "2",
+            "--seed",
+            "0",
+            "--out",
+            str(tmp_path / "bound"),
+        ]
+    )
     summary = oracle.run(args)
     assert json.loads((tmp_path / "bound" / "summary.json").read_text()) == json.loads(json.dumps(summary))
     assert len(summary["oracle_returns"]) == 2
@@ -43,8 +55,19 @@ def test_oracle_on_a_python_task(tmp_path):
 
 def test_oracle_refuses_bad_input(tmp_path):
     with pytest.raises(ValueError, match="memoryless brain"):
-        oracle.run(oracle.parse_args(["--task", "myoElbowPose1D6MRandom-v0", "--eval-episodes", "1", "--planning",
-                                      "--out", str(tmp_path / "rnn")]))
+        oracle.run(
+            oracle.parse_args(
+                [
+                    "--task",
+                    "myoElbowPose1D6MRandom-v0",
+                    "--eval-episodes",
+                    "1",
+                    "--planning",
+                    "--out",
+                    str(tmp_path / "rnn"),
+                ]
+            )
+        )
     with pytest.raises(ValueError, match=r"lesion should be in \[0, 1\]"):
         oracle.run(oracle.parse_args(["--task", "Pendulum-v1", "--lesion", "2", "--out", str(tmp_path / "x")]))
     q1, q2 = brains.world_critics("Reacher-v4")  # critics of another task
@@ -54,16 +77,47 @@ def test_oracle_refuses_bad_input(tmp_path):
 
 
 def test_planning_bound_plans_with_the_true_brain_and_simulator(tmp_path):
-    args = oracle.parse_args(["--task", "Pendulum-v1", "--eval-episodes", "2", "--planning", "--planning-horizon", "20",
-                              "--planning-population", "32", "--planning-iterations", "3", "--out", str(tmp_path / "p")])
+    args = oracle.parse_args(
+        [
+            "--task",
+            "Pendulum-v1",
+            "--eval-episodes",
+            "2",
+            "--planning",
+            "--planning-horizon",
+            "20",
+            "--planning-population",
+            "32",
+            "--planning-iterations",
+            "3",
+            "--out",
+            str(tmp_path / "p"),
+        ]
+    )
     s = oracle.run(args)
     assert s["planning_return"] > s["injured_return"] + 0.8 * (s["healthy_return"] - s["injured_return"])
     with pytest.raises(ValueError, match="horizon should be >= 1, got 0"):
-        oracle.run(oracle.parse_args(["--task", "Pendulum-v1", "--eval-episodes", "1", "--planning",
-                                      "--planning-horizon", "0", "--out", str(tmp_path / "bad")]))
+        oracle.run(
+            oracle.parse_args(
+                [
+                    "--task",
+                    "Pendulum-v1",
+                    "--eval-episodes",
+                    "1",
+                    "--planning",
+                    "--planning-horizon",
+                    "0",
+                    "--out",
+                    str(tmp_path / "bad"),
+                ]
+            )
+        )
     with pytest.raises(ValueError, match="stepped from Python"):
-        oracle.run(oracle.parse_args(["--task", "LunarLander-v2", "--eval-episodes", "1", "--planning",
-                                      "--out", str(tmp_path / "lunar")]))
+        oracle.run(
+            oracle.parse_args(
+                ["--task", "LunarLander-v2", "--eval-episodes", "1", "--planning", "--out", str(tmp_path / "lunar")]
+            )
+        )
 
 
 def test_recurrent_oracle_searches_f_from_the_cloned_brain_state():

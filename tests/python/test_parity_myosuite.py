@@ -78,9 +78,13 @@ class HandPeer(MyoSuitePeer):
         return obs, reward, bool(d > far_th)
 
 
-@pytest.mark.parametrize("task_id,peer_type", [
-    ("myoElbowPose1D6MRandom-v0", ElbowPeer), ("myoHandReachFixed-v0", HandPeer),
-])
+@pytest.mark.parametrize(
+    "task_id,peer_type",
+    [
+        ("myoElbowPose1D6MRandom-v0", ElbowPeer),
+        ("myoHandReachFixed-v0", HandPeer),
+    ],
+)
 def test_single_step_parity_from_identical_states(task_id, peer_type):
     ours, peer = copac_cpp.make_task(task_id), peer_type()
     rng = np.random.default_rng(0)
@@ -160,22 +164,39 @@ def _peer_rwd_dict(task_id, peer, target):
     if task_id == "myoElbowPose1D6MRandom-v0":
         d = np.linalg.norm(target - peer.data.qpos)
         far = d > 2 * np.pi
-        terms = dict(pose=-d, bonus=1.0 * (d < 0.175) + 1.0 * (d < 1.5 * 0.175), penalty=-1.0 * far,
-                     act_reg=-np.linalg.norm(peer.data.act) / peer.model.na, sparse=-d, solved=d < 0.175, done=far)
+        terms = dict(
+            pose=-d,
+            bonus=1.0 * (d < 0.175) + 1.0 * (d < 1.5 * 0.175),
+            penalty=-1.0 * far,
+            act_reg=-np.linalg.norm(peer.data.act) / peer.model.na,
+            sparse=-d,
+            solved=d < 0.175,
+            done=far,
+        )
         weights = dict(pose=1.0, bonus=4.0, penalty=50.0, act_reg=1.0)
     else:
         d = np.linalg.norm(obs[61:76])
         far = d > (0.22 if peer.data.time > 2 * peer.dt else np.inf)
-        terms = dict(reach=-d, bonus=1.0 * (d < 2 * 0.0625) + 1.0 * (d < 0.0625), penalty=-1.0 * far, sparse=-d,
-                     solved=d < 0.0625, done=far)
+        terms = dict(
+            reach=-d,
+            bonus=1.0 * (d < 2 * 0.0625) + 1.0 * (d < 0.0625),
+            penalty=-1.0 * far,
+            sparse=-d,
+            solved=d < 0.0625,
+            done=far,
+        )
         weights = dict(reach=1.0, bonus=4.0, penalty=50.0)
     terms["dense"] = sum(w * terms[k] for k, w in weights.items())
     return terms
 
 
-@pytest.mark.parametrize("task_id,peer_type", [
-    ("myoElbowPose1D6MRandom-v0", ElbowPeer), ("myoHandReachFixed-v0", HandPeer),
-])
+@pytest.mark.parametrize(
+    "task_id,peer_type",
+    [
+        ("myoElbowPose1D6MRandom-v0", ElbowPeer),
+        ("myoHandReachFixed-v0", HandPeer),
+    ],
+)
 def test_step_info_has_myosuite_terms(task_id, peer_type):
     """info: MyoSuite's env_info keys (rwd_dict, rwd_dense, rwd_sparse, solved, done, time) with the
     values of its reward dict, from identical states."""

@@ -27,14 +27,48 @@ def test_runner_and_oracle_run_in_the_perturbed_world(tmp_path):
     heavy = oracle.run(oracle.parse_args([*base, "--perturb", "gravity=1.4", "--out", str(tmp_path / "b")]))
     assert heavy["healthy_return"] != nominal["healthy_return"]
     assert heavy["perturbation"] == {"gravity_scale": 1.4}
-    summary = run.run(run.parse_args([*base, "--method", "copac-no-qupdate", "--episodes", "1",
-                                      "--perturb", "gravity=1.4", "--out", str(tmp_path / "run")]))
+    summary = run.run(
+        run.parse_args(
+            [
+                *base,
+                "--method",
+                "copac-no-qupdate",
+                "--episodes",
+                "1",
+                "--perturb",
+                "gravity=1.4",
+                "--out",
+                str(tmp_path / "run"),
+            ]
+        )
+    )
     assert summary["healthy_return"] == heavy["healthy_return"]
 
 
-@pytest.mark.parametrize("bad, message", [("gravity", "NAME=SCALE"), ("mass=2", "NAME=SCALE"),
-                                          ("gravity=x", "not a number"), ("gravity=-1", "finite and > 0")])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        ("gravity", "NAME=SCALE"),
+        ("mass=2", "NAME=SCALE"),
+        ("gravity=x", "not a number"),
+        ("gravity=-1", "finite and > 0"),
+    ],
+)
 def test_bad_perturbations_are_named(tmp_path, bad, message):
     with pytest.raises(ValueError, match=message):
-        run.run(run.parse_args(["--task", "Pendulum-v1", "--episodes", "1", "--eval-episodes", "1",
-                                "--perturb", bad, "--out", str(tmp_path / "x")]))
+        run.run(
+            run.parse_args(
+                [
+                    "--task",
+                    "Pendulum-v1",
+                    "--episodes",
+                    "1",
+                    "--eval-episodes",
+                    "1",
+                    "--perturb",
+                    bad,
+                    "--out",
+                    str(tmp_path / "x"),
+                ]
+            )
+        )

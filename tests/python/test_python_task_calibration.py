@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import copac_cpp
-from copac_cpp import _core, brains
+from copac_cpp import brains
 from copac_cpp.tasks import GymnasiumTask
 
 ENGINES_OFF = np.array([-0.8, 0.0])  # LunarLander fires its main engine above 0, a side engine beyond +-0.5
@@ -43,8 +43,18 @@ def fast_settings(fit_period: int):
 
 def agent_on(model_task, settings):
     q1, q2 = brains.world_critics("LunarLander-v2")
-    return copac_cpp.CopacAgent.for_python_task(model_task.obs_dim, model_task.act_low, model_task.act_high, 2, q1, q2,
-                                                copac_cpp.EnvelopeSettings(), settings, 0, model_task=model_task)
+    return copac_cpp.CopacAgent.for_python_task(
+        model_task.obs_dim,
+        model_task.act_low,
+        model_task.act_high,
+        2,
+        q1,
+        q2,
+        copac_cpp.EnvelopeSettings(),
+        settings,
+        0,
+        model_task=model_task,
+    )
 
 
 def teach_engines_off(agent, episodes: int) -> None:
@@ -165,18 +175,39 @@ def test_a_python_task_agent_rejects_what_does_not_fit():
     q1, q2 = brains.world_critics("LunarLander-v2")
     task, envelope = GymnasiumTask("LunarLander-v2"), copac_cpp.EnvelopeSettings()
     with pytest.raises(ValueError, match="pass model_task"):
-        copac_cpp.CopacAgent.for_python_task(8, task.act_low, task.act_high, 2, q1, q2, envelope,
-                                             copac_cpp.CopacSettings("copac"), 0)
+        copac_cpp.CopacAgent.for_python_task(
+            8, task.act_low, task.act_high, 2, q1, q2, envelope, copac_cpp.CopacSettings("copac"), 0
+        )
 
     class NoTimeLimit:
         id, obs_dim, act_low, act_high = "bare", 8, task.act_low, task.act_high
 
     with pytest.raises(TypeError, match="needs the attribute 'max_episode_steps'"):
-        copac_cpp.CopacAgent.for_python_task(8, task.act_low, task.act_high, 2, q1, q2, envelope,
-                                             copac_cpp.CopacSettings("copac"), 0, model_task=NoTimeLimit())
+        copac_cpp.CopacAgent.for_python_task(
+            8,
+            task.act_low,
+            task.act_high,
+            2,
+            q1,
+            q2,
+            envelope,
+            copac_cpp.CopacSettings("copac"),
+            0,
+            model_task=NoTimeLimit(),
+        )
     with pytest.raises(ValueError, match=r"model_task LunarLander-v2 \(obs_dim 8, .*\) is not the agent's task"):
-        copac_cpp.CopacAgent.for_python_task(8, task.act_low, 2 * task.act_high, 2, q1, q2, envelope,
-                                             copac_cpp.CopacSettings("copac"), 0, model_task=task)
+        copac_cpp.CopacAgent.for_python_task(
+            8,
+            task.act_low,
+            2 * task.act_high,
+            2,
+            q1,
+            q2,
+            envelope,
+            copac_cpp.CopacSettings("copac"),
+            0,
+            model_task=task,
+        )
 
 
 def test_model_env_on_lunarlander_steps_the_box2d_world_through_f_hat():

@@ -8,8 +8,13 @@ import pytest
 import copac_cpp
 from copac_cpp import _core, rendering
 
-MUJOCO_IDS = ["Swimmer-v4", "Reacher-v4", "InvertedDoublePendulum-v4", "myoElbowPose1D6MRandom-v0",
-              "myoHandReachFixed-v0"]
+MUJOCO_IDS = [
+    "Swimmer-v4",
+    "Reacher-v4",
+    "InvertedDoublePendulum-v4",
+    "myoElbowPose1D6MRandom-v0",
+    "myoHandReachFixed-v0",
+]
 
 
 def changed_fraction(a: np.ndarray, b: np.ndarray) -> float:

@@ -9,12 +9,19 @@ import subprocess
 import tempfile
 
 import pytest
-
-from copac_cpp.experiments import report, sweep
 from conftest import STAND_IN_ORACLE_RETURN, install_stand_in_oracle
 
-GRID = dict(tasks=["Pendulum-v1"], methods=["copac-no-qupdate", "copac-random"], lesions=[0.5, 1.0], seeds=[0, 1],
-            episodes=2, eval_episodes=2, oracle=True)
+from copac_cpp.experiments import report, sweep
+
+GRID = dict(
+    tasks=["Pendulum-v1"],
+    methods=["copac-no-qupdate", "copac-random"],
+    lesions=[0.5, 1.0],
+    seeds=[0, 1],
+    episodes=2,
+    eval_episodes=2,
+    oracle=True,
+)
 
 
 @pytest.fixture(scope="module")
@@ -31,10 +38,24 @@ def chromium_image_check(index) -> str:
     """#image-check as headless Chromium leaves it after loading the page from disk."""
     with tempfile.TemporaryDirectory() as profile:
         dom = subprocess.run(
-            ["chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-             "--disable-component-update", "--disable-sync", "--no-first-run", f"--user-data-dir={profile}",
-             "--dump-dom", index.resolve().as_uri()],
-            capture_output=True, text=True, timeout=120, check=True).stdout
+            [
+                "chromium",
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                "--no-first-run",
+                f"--user-data-dir={profile}",
+                "--dump-dom",
+                index.resolve().as_uri(),
+            ],
+            capture_output=True,
+            text=True,
+            timeout=120,
+            check=True,
+        ).stdout
     match = re.search(r'<p id="image-check" data-status="(\w+)">([^<]*)</p>', dom)
     assert match, "the page's image check did not run"
     return match.group(1) + ": " + match.group(2)
@@ -64,7 +85,7 @@ def test_the_reports_numbers_are_the_runs(built):
     for method, values in finals.items():
         assert f"| {method} | 4 | {statistics.mean(values):.1f} [" in md
     # the oracle line and the recovery relative to it
-    assert f"| 0.5 | 2 | " in md and f"| {STAND_IN_ORACLE_RETURN:.1f} |" in md
+    assert "| 0.5 | 2 | " in md and f"| {STAND_IN_ORACLE_RETURN:.1f} |" in md
     assert "of the oracle bound" in md and "recovered fraction at episode 2" in md
     # the claims table: every claim, each with a verdict; MBPO and SAC are not in this sweep
     claims = [line for line in md.splitlines() if re.search(r"\| (holds|fails|undecided) \|$", line)]
@@ -90,12 +111,22 @@ def test_report_refuses_a_directory_without_runs(tmp_path):
 def studies(tmp_path_factory):
     """A robustness sweep (three gravity levels) and an f-hat seed study (one brain, three learner seeds)."""
     root = tmp_path_factory.mktemp("studies")
-    tiny = dict(tasks=["Pendulum-v1"], methods=["copac-random"], lesions=[0.5], episodes=2, eval_episodes=1,
-                out=str(root / "sweep"))
+    tiny = dict(
+        tasks=["Pendulum-v1"],
+        methods=["copac-random"],
+        lesions=[0.5],
+        episodes=2,
+        eval_episodes=1,
+        out=str(root / "sweep"),
+    )
     with pytest.MonkeyPatch.context() as mp:
         install_stand_in_oracle(mp)
-        assert sweep.run_sweep(dict(tiny, seeds=[0, 1], oracle=True,
-                                    perturb_levels=["gravity=0.6", "none", "gravity=1.4"]), quiet=True)["ran"] == 12
+        assert (
+            sweep.run_sweep(
+                dict(tiny, seeds=[0, 1], oracle=True, perturb_levels=["gravity=0.6", "none", "gravity=1.4"]), quiet=True
+            )["ran"]
+            == 12
+        )
     assert sweep.run_sweep(dict(tiny, seeds=[0, 1, 2], injury_seed=0, stim_seed=0), quiet=True)["ran"] == 3
     index = report.build_report(root / "sweep", root / "report")
     return root, index

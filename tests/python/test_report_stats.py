@@ -44,11 +44,16 @@ def made_up_study(task, method_fractions: dict, seeds=3, episodes=25) -> Study:
     for method, f in method_fractions.items():
         for seed in range(seeds):
             value = -100 + 100 * (f + 0.01 * seed)
-            summary = dict(eval_returns=[-100.0] + [value] * episodes, train_returns=[value] * episodes,
-                           healthy_return=0.0,
-                           injured_return=-100.0, eval_episodes=10)
+            summary = dict(
+                eval_returns=[-100.0] + [value] * episodes,
+                train_returns=[value] * episodes,
+                healthy_return=0.0,
+                injured_return=-100.0,
+                eval_episodes=10,
+            )
             study.runs.setdefault(method, {}).setdefault(0.5, []).append(
-                Run(f"{task}/{method}/{seed}", summary, dict(seed=seed), "abc"))
+                Run(f"{task}/{method}/{seed}", summary, dict(seed=seed), "abc")
+            )
     return study
 
 

@@ -17,8 +17,12 @@ def test_the_paper_budget_is_the_full_grid_and_prints_its_estimate(tmp_path, cap
     config = reproduce.budget_config("paper", tmp_path, 2, "local", None)
     assert config["tasks"] == list(copac_cpp.task_ids()) and len(config["tasks"]) == 7
     assert config["methods"] == list(run.METHODS)
-    assert (config["lesions"], config["seeds"], config["episodes"], config["eval_episodes"]) == \
-           ([0.0, 0.25, 0.5, 0.75, 1.0], [0, 1, 2], 25, 10)
+    assert (config["lesions"], config["seeds"], config["episodes"], config["eval_episodes"]) == (
+        [0.0, 0.25, 0.5, 0.75, 1.0],
+        [0, 1, 2],
+        25,
+        10,
+    )
     runs = sum(15 * len(runnable_tasks(m)) for m in run.METHODS)
     jobs, _ = plan(sweep.complete(config))
     assert sum(j.kind == "run" for j in jobs) == runs
@@ -28,16 +32,25 @@ def test_the_paper_budget_is_the_full_grid_and_prints_its_estimate(tmp_path, cap
     assert not (tmp_path / "sweep").exists()  # --estimate-only starts nothing
 
     e = reproduce.estimate(config)
-    known = sum(15 * reproduce.run_cost(t, m, 25) for m in run.METHODS for t in runnable_tasks(m)
-                if (t, m) in reproduce.TIMINGS)
+    known = sum(
+        15 * reproduce.run_cost(t, m, 25) for m in run.METHODS for t in runnable_tasks(m) if (t, m) in reproduce.TIMINGS
+    )
     assert e["cpu_s"] == pytest.approx(known) and e["cpu_s"] > 3600  # hours, not seconds
     missing = {m for m in run.METHODS for t in runnable_tasks(m) if (t, m) not in reproduce.TIMINGS}
     assert set(e["unknown"]) - {"oracle"} == missing
 
 
 def test_the_estimate_uses_the_sweeps_finished_runs(tmp_path):
-    config = dict(tasks=["Pendulum-v1"], methods=["copac-random"], lesions=[0.5], seeds=[0], episodes=2,
-                  eval_episodes=2, out=str(tmp_path / "sweep"), skip_invalid=True)
+    config = dict(
+        tasks=["Pendulum-v1"],
+        methods=["copac-random"],
+        lesions=[0.5],
+        seeds=[0],
+        episodes=2,
+        eval_episodes=2,
+        out=str(tmp_path / "sweep"),
+        skip_invalid=True,
+    )
     sweep.run_sweep(config, quiet=True)
     origin = json.loads(next((tmp_path / "sweep").glob("runs/**/provenance.json")).read_text())
     e = reproduce.estimate(dict(config, seeds=[0, 1, 2]))

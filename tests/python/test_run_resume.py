@@ -18,15 +18,36 @@ from copac_cpp.experiments.run_checkpoint import RunCheckpoint
 
 BASE = ["--task", "Pendulum-v1", "--lesion", "0.5", "--stim-dim", "2", "--eval-episodes", "2", "--seed", "3"]
 # MBPO at the sizes of docs/spec.md costs seconds per patient step; the checkpoint is the same at small ones
-SMALL_MBPO = ["--mbpo-updates-per-step", "2", "--mbpo-rollouts-per-step", "20", "--mbpo-sac-hidden", "32", "32",
-              "--mbpo-model-hidden", "32", "32", "--mbpo-train-period", "100"]
+SMALL_MBPO = [
+    "--mbpo-updates-per-step",
+    "2",
+    "--mbpo-rollouts-per-step",
+    "20",
+    "--mbpo-sac-hidden",
+    "32",
+    "32",
+    "--mbpo-model-hidden",
+    "32",
+    "32",
+    "--mbpo-train-period",
+    "100",
+]
 # wall-clock time is the only field a resumed run cannot reproduce
 WALL_CLOCK_FIELDS = ("wall_s",)
 
 
 def argv(out, method, episodes, *extra):
-    return [*BASE, "--method", method, "--episodes", str(episodes), *(SMALL_MBPO if method == "mbpo" else []),
-            *extra, "--out", str(out)]
+    return [
+        *BASE,
+        "--method",
+        method,
+        "--episodes",
+        str(episodes),
+        *(SMALL_MBPO if method == "mbpo" else []),
+        *extra,
+        "--out",
+        str(out),
+    ]
 
 
 def without_wall_clock(summary: dict) -> dict:
@@ -37,7 +58,7 @@ def progress_rows(out: Path) -> list[list[str]]:
     """progress.csv without its wall_s column."""
     lines = [line.split(",") for line in (out / "progress.csv").read_text().splitlines()]
     col = lines[0].index("wall_s")
-    return [row[:col] + row[col + 1:] for row in lines]
+    return [row[:col] + row[col + 1 :] for row in lines]
 
 
 def test_a_killed_copac_run_resumes_to_the_uninterrupted_summary(tmp_path):
@@ -47,8 +68,13 @@ def test_a_killed_copac_run_resumes_to_the_uninterrupted_summary(tmp_path):
 
     killed = tmp_path / "killed"
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
-    proc = subprocess.Popen([sys.executable, "-m", "copac_cpp.experiments.run", *argv(killed, "copac", 5, *extra)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, start_new_session=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "copac_cpp.experiments.run", *argv(killed, "copac", 5, *extra)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        env=env,
+        start_new_session=True,
+    )
     try:
         deadline = time.monotonic() + 60
         while not (killed / "checkpoint" / "state.json").exists():
@@ -68,8 +94,9 @@ def test_a_killed_copac_run_resumes_to_the_uninterrupted_summary(tmp_path):
     resumed = run.run(run.parse_args(argv(killed, "copac", 5, *extra, "--resume")))
     assert without_wall_clock(resumed) == without_wall_clock(reference)
     on_disk = json.loads((killed / "summary.json").read_text())
-    assert without_wall_clock(on_disk) == without_wall_clock(json.loads((tmp_path / "reference" / "summary.json")
-                                                                        .read_text()))
+    assert without_wall_clock(on_disk) == without_wall_clock(
+        json.loads((tmp_path / "reference" / "summary.json").read_text())
+    )
     assert progress_rows(killed) == progress_rows(tmp_path / "reference")
     assert not (killed / "checkpoint").exists()
     # --resume of a finished run returns its summary without running again
@@ -153,7 +180,9 @@ def test_a_policy_state_file_that_does_not_fit_is_refused(tmp_path):
         _core.SacStimulationPolicy(3, 2, envelope, _core.SacSettings(buffer_size=600)).load_state(str(corrupt))
     (tmp_path / "short.bin").write_bytes(bytes(data[:40]))
     with pytest.raises(RuntimeError, match="truncated"):
-        _core.SacStimulationPolicy(3, 2, envelope, _core.SacSettings(buffer_size=600)).load_state(str(tmp_path / "short.bin"))
+        _core.SacStimulationPolicy(3, 2, envelope, _core.SacSettings(buffer_size=600)).load_state(
+            str(tmp_path / "short.bin")
+        )
 
 
 def test_a_resume_without_a_checkpoint_starts_clean(tmp_path):

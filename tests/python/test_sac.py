@@ -1,8 +1,8 @@
 """The Python face of SAC: the learner, the C++ trainer, the train_sac command and its files."""
 
 import csv
-from dataclasses import replace
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -100,9 +100,27 @@ def test_resuming_with_a_larger_buffer_keeps_the_saved_transitions(tmp_path):
 
 def test_train_sac_command_writes_its_files(tmp_path, capsys):
     out = tmp_path / "run"
-    summary = train_sac.main(["--task", "Pendulum-v1", "--steps", "600", "--hidden", "16", "16",
-                              "--batch-size", "32", "--seed", "3", "--eval-episodes", "2",
-                              "--chunk", "250", "--out", str(out)])
+    summary = train_sac.main(
+        [
+            "--task",
+            "Pendulum-v1",
+            "--steps",
+            "600",
+            "--hidden",
+            "16",
+            "16",
+            "--batch-size",
+            "32",
+            "--seed",
+            "3",
+            "--eval-episodes",
+            "2",
+            "--chunk",
+            "250",
+            "--out",
+            str(out),
+        ]
+    )
     config = yaml.safe_load((out / "config.yaml").read_text())
     assert config["task"] == "Pendulum-v1" and config["hidden"] == [16, 16]
     rows = list(csv.DictReader(open(out / "progress.csv")))
@@ -121,27 +139,90 @@ def test_train_sac_command_writes_its_files(tmp_path, capsys):
     # (a run stopped between checkpoints) are dropped, since the resumed run repeats them
     with open(out / "progress.csv", "a") as f:
         f.write(",".join(["700"] + ["0"] * (len(train_sac.PROGRESS_FIELDS) - 1)) + "\n")
-    resumed = train_sac.main(["--task", "Pendulum-v1", "--steps", "800", "--hidden", "16", "16",
-                              "--batch-size", "32", "--seed", "3", "--eval-episodes", "1",
-                              "--out", str(out), "--resume"])
+    resumed = train_sac.main(
+        [
+            "--task",
+            "Pendulum-v1",
+            "--steps",
+            "800",
+            "--hidden",
+            "16",
+            "16",
+            "--batch-size",
+            "32",
+            "--seed",
+            "3",
+            "--eval-episodes",
+            "1",
+            "--out",
+            str(out),
+            "--resume",
+        ]
+    )
     assert resumed["updates"] == 700
     # resuming at the budget already reached only evaluates and saves
-    again = train_sac.main(["--task", "Pendulum-v1", "--steps", "800", "--hidden", "16", "16",
-                            "--batch-size", "32", "--seed", "3", "--eval-episodes", "1",
-                            "--out", str(out), "--resume"])
+    again = train_sac.main(
+        [
+            "--task",
+            "Pendulum-v1",
+            "--steps",
+            "800",
+            "--hidden",
+            "16",
+            "16",
+            "--batch-size",
+            "32",
+            "--seed",
+            "3",
+            "--eval-episodes",
+            "1",
+            "--out",
+            str(out),
+            "--resume",
+        ]
+    )
     assert again["updates"] == 700 and again["updates_per_s"] is None
     # ... and its progress rows follow the first run's
     rows = list(csv.DictReader(open(out / "progress.csv")))
     assert [int(r["step"]) for r in rows] == [200, 400, 600, 800]
     # a resume with other network sizes than the checkpoint's refuses and says which
     with pytest.raises(SystemExit, match=r"config.yaml holds networks with hidden sizes \[16, 16\], --hidden asks"):
-        train_sac.main(["--task", "Pendulum-v1", "--steps", "900", "--hidden", "32", "32", "--seed", "3",
-                        "--out", str(out), "--resume"])
+        train_sac.main(
+            [
+                "--task",
+                "Pendulum-v1",
+                "--steps",
+                "900",
+                "--hidden",
+                "32",
+                "32",
+                "--seed",
+                "3",
+                "--out",
+                str(out),
+                "--resume",
+            ]
+        )
 
 
 def test_train_sac_learning_curve_does_not_perturb_training(tmp_path):
-    common = ["--task", "Pendulum-v1", "--steps", "600", "--hidden", "16", "16", "--batch-size", "32",
-              "--seed", "2", "--eval-episodes", "2", "--chunk", "100"]
+    common = [
+        "--task",
+        "Pendulum-v1",
+        "--steps",
+        "600",
+        "--hidden",
+        "16",
+        "16",
+        "--batch-size",
+        "32",
+        "--seed",
+        "2",
+        "--eval-episodes",
+        "2",
+        "--chunk",
+        "100",
+    ]
     plain = train_sac.main(common + ["--out", str(tmp_path / "plain")])
     curved = train_sac.main(common + ["--out", str(tmp_path / "curve"), "--eval-every", "250"])
     rows = list(csv.DictReader(open(tmp_path / "curve" / "evaluations.csv")))
@@ -155,15 +236,15 @@ def test_train_sac_learning_curve_does_not_perturb_training(tmp_path):
     # --keep-best: the best-evaluated networks, which evaluate to the curve's best
     best_run = tmp_path / "best"
     kept = train_sac.main(common + ["--out", str(best_run), "--eval-every", "100", "--keep-best"])
-    curve = {int(r["step"]): float(r["eval_return_mean"])
-             for r in csv.DictReader(open(best_run / "evaluations.csv"))}
+    curve = {int(r["step"]): float(r["eval_return_mean"]) for r in csv.DictReader(open(best_run / "evaluations.csv"))}
     assert kept["best"]["eval_return_mean"] == max(curve.values())
     assert curve[kept["best"]["step"]] == max(curve.values())
     assert copac_cpp.Mlp.load(str(best_run / "best" / "critic0.mlp")).sizes == [4, 16, 16, 1]
     assert not (tmp_path / "best" / "best.new").exists()
     with pytest.raises(SystemExit):
-        train_sac.main(["--task", "LunarLander-v2", "--steps", "10", "--eval-every", "5",
-                        "--out", str(tmp_path / "lander")])
+        train_sac.main(
+            ["--task", "LunarLander-v2", "--steps", "10", "--eval-every", "5", "--out", str(tmp_path / "lander")]
+        )
 
 
 def test_a_resumed_run_keeps_only_a_best_from_before_its_checkpoint(tmp_path):
@@ -174,8 +255,23 @@ def test_a_resumed_run_keeps_only_a_best_from_before_its_checkpoint(tmp_path):
 
 
 def test_train_sac_on_a_python_task(tmp_path):
-    summary = train_sac.main(["--task", "LunarLander-v2", "--steps", "300", "--hidden", "16", "16",
-                              "--batch-size", "32", "--eval-episodes", "1", "--out", str(tmp_path)])
+    summary = train_sac.main(
+        [
+            "--task",
+            "LunarLander-v2",
+            "--steps",
+            "300",
+            "--hidden",
+            "16",
+            "16",
+            "--batch-size",
+            "32",
+            "--eval-episodes",
+            "1",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert summary["updates"] == 200 and summary["eval_return_mean"] is not None
 
 
@@ -188,13 +284,28 @@ def test_train_world_sac_resumes_short_runs_and_installs_the_best(tmp_path, monk
     from copac_cpp.experiments import train_world_sac
 
     monkeypatch.setitem(task_table.BY_ID, "Pendulum-v1", replace(task_table.info("Pendulum-v1"), sac_budget=300))
-    command = ["--suite", "gym", "--tasks", "Pendulum-v1", "--seeds", "0", "--out", str(tmp_path / "runs"),
-               "--eval-every", "100", "--keep-best", "--install", str(tmp_path / "models")]
+    command = [
+        "--suite",
+        "gym",
+        "--tasks",
+        "Pendulum-v1",
+        "--seeds",
+        "0",
+        "--out",
+        str(tmp_path / "runs"),
+        "--eval-every",
+        "100",
+        "--keep-best",
+        "--install",
+        str(tmp_path / "models"),
+    ]
     train_world_sac.main(command)
     run = tmp_path / "runs" / "Pendulum-v1" / "seed0"
     installed = tmp_path / "models" / "Pendulum-v1" / "actor.mlp"
     assert installed.read_bytes() == (run / "best" / "actor.mlp").read_bytes()
-    monkeypatch.setitem(task_table.BY_ID, "Pendulum-v1", replace(task_table.info("Pendulum-v1"), sac_budget=400))  # a larger budget
+    monkeypatch.setitem(
+        task_table.BY_ID, "Pendulum-v1", replace(task_table.info("Pendulum-v1"), sac_budget=400)
+    )  # a larger budget
     train_world_sac.main(command)
     summary = json.loads((run / "summary.json").read_text())
     assert summary["env_steps"] == 400 and summary["updates"] == 300  # resumed, not restarted

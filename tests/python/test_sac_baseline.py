@@ -16,8 +16,21 @@ def pendulum_mdp(seed: int):
 
 
 def sac_args(tmp_path, name, *extra):
-    return run.parse_args(["--task", "Pendulum-v1", "--method", "sac", "--episodes", "2", "--eval-episodes", "2",
-                           "--out", str(tmp_path / name), *extra])
+    return run.parse_args(
+        [
+            "--task",
+            "Pendulum-v1",
+            "--method",
+            "sac",
+            "--episodes",
+            "2",
+            "--eval-episodes",
+            "2",
+            "--out",
+            str(tmp_path / name),
+            *extra,
+        ]
+    )
 
 
 def test_sac_on_mbar_recovers_most_of_the_pendulum_deficit_within_twelve_episodes():
@@ -60,8 +73,16 @@ def test_runner_sac_is_deterministic_under_a_seed_on_one_or_two_threads(tmp_path
 def test_runner_records_sacs_settings(tmp_path):
     run.run(sac_args(tmp_path, "cfg"))
     config = (tmp_path / "cfg" / "config.yaml").read_text()
-    for line in ("buffer_size: 400", "learning_starts: 100", "batch_size: 256", "lr: 0.0003", "tau: 0.005",
-                 "gamma: 0.99", "gradient_steps: 1", "target_entropy: -act_dim"):
+    for line in (
+        "buffer_size: 400",
+        "learning_starts: 100",
+        "batch_size: 256",
+        "lr: 0.0003",
+        "tau: 0.005",
+        "gamma: 0.99",
+        "gradient_steps: 1",
+        "target_entropy: -act_dim",
+    ):
         assert line in config, line
 
 
@@ -70,16 +91,29 @@ def test_python_stepped_episodes_equal_the_cpp_ones():
     results = []
     for episode in (run.python_episode, _core.run_episode):
         mdp, test = pendulum_mdp(3), pendulum_mdp(3)
-        policy = _core.SacStimulationPolicy(3, 2, _core.EnvelopeSettings(),
-                                            _core.SacSettings(hidden=[32, 32], batch_size=32, seed=5))
+        policy = _core.SacStimulationPolicy(
+            3, 2, _core.EnvelopeSettings(), _core.SacSettings(hidden=[32, 32], batch_size=32, seed=5)
+        )
         train = [episode(mdp, policy, e, True)["return"] for e in range(2)]
         results.append((train, _core.evaluate(test, policy, 2, 7)[0], policy.counters["updates"]))
     assert results[0] == results[1]
 
 
 def test_runner_sac_on_lunarlander(tmp_path):
-    args = run.parse_args(["--task", "LunarLander-v2", "--method", "sac", "--episodes", "2", "--eval-episodes", "1",
-                           "--out", str(tmp_path / "ll")])
+    args = run.parse_args(
+        [
+            "--task",
+            "LunarLander-v2",
+            "--method",
+            "sac",
+            "--episodes",
+            "2",
+            "--eval-episodes",
+            "1",
+            "--out",
+            str(tmp_path / "ll"),
+        ]
+    )
     summary = run.run(args)
     assert len(summary["eval_returns"]) == 3 and summary["env_steps"] > 0
     assert summary["envelope_events"] == 0  # SAC's stimulation is inside the box by construction

@@ -13,8 +13,14 @@ import pytest
 
 from copac_cpp.experiments import config, run, sweep, sweep_plan
 
-GRID = dict(tasks=["Pendulum-v1"], methods=["copac-no-qupdate", "copac-random"], lesions=[0.5, 1.0], seeds=[0],
-            episodes=2, eval_episodes=2)
+GRID = dict(
+    tasks=["Pendulum-v1"],
+    methods=["copac-no-qupdate", "copac-random"],
+    lesions=[0.5, 1.0],
+    seeds=[0],
+    episodes=2,
+    eval_episodes=2,
+)
 
 
 def summaries(root: Path) -> dict:
@@ -37,9 +43,28 @@ def test_a_sweep_killed_mid_way_continues_to_the_uninterrupted_result(tmp_path):
     assert sweep.run_sweep(dict(grid, out=str(reference)), quiet=True)["ran"] == 8
 
     killed = tmp_path / "killed"
-    argv = [sys.executable, "-m", "copac_cpp.experiments.sweep", "--tasks", "Pendulum-v1",
-            "--methods", "copac-no-qupdate", "copac-random", "--lesions", "0.5", "1", "--seeds", "0", "1",
-            "--episodes", "2", "--eval-episodes", "2", "--out", str(killed)]
+    argv = [
+        sys.executable,
+        "-m",
+        "copac_cpp.experiments.sweep",
+        "--tasks",
+        "Pendulum-v1",
+        "--methods",
+        "copac-no-qupdate",
+        "copac-random",
+        "--lesions",
+        "0.5",
+        "1",
+        "--seeds",
+        "0",
+        "1",
+        "--episodes",
+        "2",
+        "--eval-episodes",
+        "2",
+        "--out",
+        str(killed),
+    ]
     proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     try:
         deadline = time.monotonic() + 60
@@ -136,8 +161,16 @@ def test_paths_name_the_grid_point_and_hash_the_other_options(tmp_path):
 def test_every_run_option_passes_through_from_runs_parser(tmp_path, monkeypatch):
     sweep_dests = {a.dest for a in sweep.build_parser()._actions}
     # the grid's axes, and --resume, which the sweep decides for each run
-    run_dests = {a.dest for a in run.build_parser()._actions} - {"help", "config", "task", "method", "lesion", "seed",
-                                                                 "out", "resume"}
+    run_dests = {a.dest for a in run.build_parser()._actions} - {
+        "help",
+        "config",
+        "task",
+        "method",
+        "lesion",
+        "seed",
+        "out",
+        "resume",
+    }
     assert run_dests <= sweep_dests
 
     # an option added to run.py reaches the sweep and each run's argv without a change to the sweep
@@ -150,8 +183,9 @@ def test_every_run_option_passes_through_from_runs_parser(tmp_path, monkeypatch)
 
     monkeypatch.setattr(run, "build_parser", with_a_new_option)  # as if declared in run.py: RunConfig has it too
     monkeypatch.setattr(run, "RunConfig", config.config_class(with_a_new_option(), "RunConfig", run.__name__))
-    args = sweep.build_parser().parse_args(["--tasks", "Pendulum-v1", "--out", str(tmp_path), "--new-knob", "2.5",
-                                            "--train-missing"])
+    args = sweep.build_parser().parse_args(
+        ["--tasks", "Pendulum-v1", "--out", str(tmp_path), "--new-knob", "2.5", "--train-missing"]
+    )
     assert args.new_knob == 2.5 and args.train_missing
     jobs, _ = sweep_plan.plan(sweep.complete(args))
     assert " --train-missing --new-knob 2.5" in " ".join(jobs[0].argv)
@@ -181,16 +215,36 @@ def test_one_oracle_job_per_distinct_injury(tmp_path, stand_in_oracle):
     assert oracles == [f"oracle/Pendulum-v1/lesion{p}/seed{s}" for p in ("0.5", "1") for s in (0, 1)]
     assert len(stand_in_oracle) == 4
     first = stand_in_oracle[0]
-    assert (first.task, first.lesion, first.seed, first.injury_seed, first.stim_seed, first.eval_episodes) == \
-           ("Pendulum-v1", 0.5, 0, 0, 0, 2)
+    assert (first.task, first.lesion, first.seed, first.injury_seed, first.stim_seed, first.eval_episodes) == (
+        "Pendulum-v1",
+        0.5,
+        0,
+        0,
+        0,
+        2,
+    )
     # learner options do not change the injury: a learner-seed sweep reuses every bound
     again = sweep.run_sweep(dict(grid, learner_seed=7), quiet=True)
     assert again["jobs"] == 12 and again["finished_before"] == 4 and len(stand_in_oracle) == 4
     # another injury seed is another injury
     sweep.run_sweep(dict(grid, injury_seed=5, seeds=[0], lesions=[0.5]), quiet=True)
     assert len(stand_in_oracle) == 5 and stand_in_oracle[-1].injury_seed == 5
-    run_args = run.parse_args(["--task", "Pendulum-v1", "--lesion", "0.5", "--seed", "0", "--out", "-",
-                               "--episodes", "2", "--eval-episodes", "2"])
+    run_args = run.parse_args(
+        [
+            "--task",
+            "Pendulum-v1",
+            "--lesion",
+            "0.5",
+            "--seed",
+            "0",
+            "--out",
+            "-",
+            "--episodes",
+            "2",
+            "--eval-episodes",
+            "2",
+        ]
+    )
     assert (out / sweep_plan.oracle_path(run_args) / "summary.json").exists()
 
 
@@ -212,8 +266,11 @@ def test_perturbation_levels_are_a_grid_axis_of_distinct_runs_and_oracles(tmp_pa
     base = "runs/Pendulum-v1/copac-random/lesion0.5"
     hashes = {p.rsplit("-", 1)[1] for p in by_path}
     assert len(hashes) == 1  # --perturb is in the path, not the hash
-    assert sorted(p.rsplit("-", 1)[0] for p in by_path) == [f"{base}/gravity0.6/seed0", f"{base}/gravity1.4/seed0",
-                                                            f"{base}/seed0"]
+    assert sorted(p.rsplit("-", 1)[0] for p in by_path) == [
+        f"{base}/gravity0.6/seed0",
+        f"{base}/gravity1.4/seed0",
+        f"{base}/seed0",
+    ]
     worlds = {p.rsplit("-", 1)[0]: s for p, s in by_path.items()}
     assert worlds[f"{base}/gravity0.6/seed0"]["perturbation"] == {"gravity_scale": 0.6}
     assert worlds[f"{base}/gravity1.4/seed0"]["perturbation"] == {"gravity_scale": 1.4}
@@ -232,22 +289,28 @@ def test_perturbation_levels_are_a_grid_axis_of_distinct_runs_and_oracles(tmp_pa
 
 def test_without_the_perturbation_axis_the_layout_is_unchanged(tmp_path):
     plain, _ = sweep_plan.plan(sweep.complete(dict(GRID, episodes=25, eval_episodes=10, out=str(tmp_path))))
-    assert [j.path for j in plain] == ["runs/Pendulum-v1/copac-no-qupdate/lesion0.5/seed0",
-                                       "runs/Pendulum-v1/copac-no-qupdate/lesion1/seed0",
-                                       "runs/Pendulum-v1/copac-random/lesion0.5/seed0",
-                                       "runs/Pendulum-v1/copac-random/lesion1/seed0"]
+    assert [j.path for j in plain] == [
+        "runs/Pendulum-v1/copac-no-qupdate/lesion0.5/seed0",
+        "runs/Pendulum-v1/copac-no-qupdate/lesion1/seed0",
+        "runs/Pendulum-v1/copac-random/lesion0.5/seed0",
+        "runs/Pendulum-v1/copac-random/lesion1/seed0",
+    ]
     # a --perturb passed through to every run stays one hashed option, as before the axis
-    through, _ = sweep_plan.plan(sweep.complete(dict(GRID, episodes=25, eval_episodes=10, perturb=["gravity=1.4"],
-                                                     out=str(tmp_path))))
+    through, _ = sweep_plan.plan(
+        sweep.complete(dict(GRID, episodes=25, eval_episodes=10, perturb=["gravity=1.4"], out=str(tmp_path)))
+    )
     expected = sweep_plan.short_hash({"perturb": ["gravity=1.4"]})
     assert through[0].path == f"runs/Pendulum-v1/copac-no-qupdate/lesion0.5/seed0-{expected}"
 
 
-@pytest.mark.parametrize("extra, message", [
-    (dict(perturb_levels=["gravity=1.4"], perturb=["gravity=0.6"]), "give the levels only"),
-    (dict(perturb_levels=["weight=2"]), "NAME=SCALE"),
-    (dict(perturb_levels=["gravity=heavy"]), "not a number"),
-])
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (dict(perturb_levels=["gravity=1.4"], perturb=["gravity=0.6"]), "give the levels only"),
+        (dict(perturb_levels=["weight=2"]), "NAME=SCALE"),
+        (dict(perturb_levels=["gravity=heavy"]), "not a number"),
+    ],
+)
 def test_bad_perturbation_levels_are_named(tmp_path, extra, message):
     with pytest.raises(ValueError, match=message):
         sweep_plan.plan(sweep.complete(dict(GRID, out=str(tmp_path), **extra)))

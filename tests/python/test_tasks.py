@@ -14,8 +14,13 @@ ALL_IDS = copac_cpp.task_ids()
 
 def test_all_seven_tasks_are_known():
     assert ALL_IDS == [
-        "Pendulum-v1", "LunarLander-v2", "Swimmer-v4", "Reacher-v4", "InvertedDoublePendulum-v4",
-        "myoElbowPose1D6MRandom-v0", "myoHandReachFixed-v0",
+        "Pendulum-v1",
+        "LunarLander-v2",
+        "Swimmer-v4",
+        "Reacher-v4",
+        "InvertedDoublePendulum-v4",
+        "myoElbowPose1D6MRandom-v0",
+        "myoHandReachFixed-v0",
     ]
 
 
@@ -31,9 +36,13 @@ def test_check_env_passes(task_id):
 @pytest.mark.parametrize("task_id", ALL_IDS)
 def test_dimensions_match_spec(task_id):
     expected = {
-        "Pendulum-v1": (3, 1, 200), "LunarLander-v2": (8, 2, 1000), "Swimmer-v4": (8, 2, 1000),
-        "Reacher-v4": (11, 2, 50), "InvertedDoublePendulum-v4": (11, 1, 1000),
-        "myoElbowPose1D6MRandom-v0": (9, 6, 100), "myoHandReachFixed-v0": (115, 39, 100),
+        "Pendulum-v1": (3, 1, 200),
+        "LunarLander-v2": (8, 2, 1000),
+        "Swimmer-v4": (8, 2, 1000),
+        "Reacher-v4": (11, 2, 50),
+        "InvertedDoublePendulum-v4": (11, 1, 1000),
+        "myoElbowPose1D6MRandom-v0": (9, 6, 100),
+        "myoHandReachFixed-v0": (115, 39, 100),
     }[task_id]
     task = copac_cpp.make_task(task_id)
     assert (task.obs_dim, task.act_dim, task.max_episode_steps) == expected

@@ -21,7 +21,9 @@ def mlp_payload(sizes, parameters: int, floats: int = 0) -> bytes:
 
 
 def test_network_sizes_that_would_overflow_are_refused():
-    with pytest.raises(ValueError, match=r"MlpSettings.sizes should be at most 134217728 parameters, got \d+ parameters"):
+    with pytest.raises(
+        ValueError, match=r"MlpSettings.sizes should be at most 134217728 parameters, got \d+ parameters"
+    ):
         copac_cpp.Mlp([65536, 65536])
     with pytest.raises(ValueError, match=r"sizes\[1\] should be in \[1, 65536\], got 100000"):
         copac_cpp.Mlp([4, 100000, 1])
@@ -53,9 +55,11 @@ def test_crafted_modular_rnn_files_are_refused(tmp_path):
         payload = struct.pack("<iiiddiI", 9, 6, units, alpha, 0.1, 2, 1) + struct.pack("<i", 16) + struct.pack("<Q", 0)
         return checksummed(b"COPACRNN", payload + extra)
 
-    for name, data, message in [("big.rnn", rnn_file(100000), "units_per_module should be in"),
-                                ("nan.rnn", rnn_file(10, alpha=float("nan")), "alpha should be in"),
-                                ("short.rnn", rnn_file(100), "truncated: a modular RNN of 300 units")]:
+    for name, data, message in [
+        ("big.rnn", rnn_file(100000), "units_per_module should be in"),
+        ("nan.rnn", rnn_file(10, alpha=float("nan")), "alpha should be in"),
+        ("short.rnn", rnn_file(100), "truncated: a modular RNN of 300 units"),
+    ]:
         path = tmp_path / name
         path.write_bytes(data)
         with pytest.raises(RuntimeError, match=message):

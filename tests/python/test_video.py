@@ -11,8 +11,24 @@ from copac_cpp.experiments import report, report_page, run, video
 
 def test_video_of_a_run_replays_it_and_writes_an_mp4(tmp_path):
     out = tmp_path / "pendulum"
-    summary = run.run(run.parse_args(["--task", "Pendulum-v1", "--method", "copac-no-qupdate", "--episodes", "1",
-                                      "--eval-episodes", "1", "--seed", "2", "--out", str(out)]))
+    summary = run.run(
+        run.parse_args(
+            [
+                "--task",
+                "Pendulum-v1",
+                "--method",
+                "copac-no-qupdate",
+                "--episodes",
+                "1",
+                "--eval-episodes",
+                "1",
+                "--seed",
+                "2",
+                "--out",
+                str(out),
+            ]
+        )
+    )
     video.main([str(out), "--size", "96", "--max-steps", "12"])
     info = json.loads((out / "replay.json").read_text())
     assert info["rerun_matches_summary"] is True and info["saved_last_eval"] == summary["eval_returns"][-1]
@@ -30,13 +46,17 @@ def test_gif_fallback_and_the_report_embeds_replays(tmp_path):
     run_dir.mkdir(parents=True)
     path = video.write_video(frames, run_dir / "replay", fps=10, fmt="gif")
     assert path.name == "replay.gif" and len(imageio.mimread(path)) == 3
-    (run_dir / "replay.json").write_text(json.dumps(dict(episode_seed=5, returns=dict(healthy=-1.0, injured=-9.0,
-                                                                                      stimulated=-2.0))))
+    (run_dir / "replay.json").write_text(
+        json.dumps(dict(episode_seed=5, returns=dict(healthy=-1.0, injured=-9.0, stimulated=-2.0)))
+    )
     out = tmp_path / "report"
     out.mkdir()
     blocks = report.replay_blocks(tmp_path / "sweep", out)
-    assert blocks[-1] == ("video", "videos/Pendulum-v1_copac_seed0.gif",
-                          "Pendulum-v1/copac/seed0: episode seed 5, returns healthy -1.0, injured -9.0, stimulated -2.0")
+    assert blocks[-1] == (
+        "video",
+        "videos/Pendulum-v1_copac_seed0.gif",
+        "Pendulum-v1/copac/seed0: episode seed 5, returns healthy -1.0, injured -9.0, stimulated -2.0",
+    )
     assert (out / "videos" / "Pendulum-v1_copac_seed0.gif").exists()
     assert '<img src="videos/Pendulum-v1_copac_seed0.gif"' in report_page.page("t", blocks)
     mp4 = report_page.page("t", [("video", "videos/a.mp4", "caption")])

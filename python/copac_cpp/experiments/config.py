@@ -52,19 +52,23 @@ def config_class(parser: argparse.ArgumentParser, name: str, module: str) -> typ
             values = value if isinstance(value, (list, tuple)) else [value]
             bad = [v for v in values if v not in action.choices]
             if bad:
-                raise ValueError(f"{action.option_strings[0]}: {bad[0]!r} is not one of "
-                                 f"{', '.join(map(str, action.choices))}")
+                raise ValueError(
+                    f"{action.option_strings[0]}: {bad[0]!r} is not one of " f"{', '.join(map(str, action.choices))}"
+                )
 
-    cls = dataclasses.make_dataclass(name, fields, frozen=True, kw_only=True,
-                                     namespace={"__post_init__": check_choices})
+    cls = dataclasses.make_dataclass(
+        name, fields, frozen=True, kw_only=True, namespace={"__post_init__": check_choices}
+    )
     cls.__module__ = module
     return cls
 
 
 def add_config_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", metavar="FILE.yaml",
-                        help="option values from a YAML mapping (e.g. a run's config.yaml); flags given "
-                             "after it override them")
+    parser.add_argument(
+        "--config",
+        metavar="FILE.yaml",
+        help="option values from a YAML mapping (e.g. a run's config.yaml); flags given " "after it override them",
+    )
 
 
 def _yaml_values(parser: argparse.ArgumentParser, path: str) -> dict:

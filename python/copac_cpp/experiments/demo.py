@@ -52,15 +52,24 @@ def main(argv=None) -> None:
     out = Path(args.out)
     summaries, replay = {}, {}
     for method in METHODS:
-        run_config = run.RunConfig(task="Pendulum-v1", method=method, lesion=0.5, stim_dim=2, episodes=args.episodes,
-                                   eval_episodes=10, seed=args.seed, out=str(out / method),
-                                   resume=True)  # a rerun returns (or continues) the finished runs
+        run_config = run.RunConfig(
+            task="Pendulum-v1",
+            method=method,
+            lesion=0.5,
+            stim_dim=2,
+            episodes=args.episodes,
+            eval_episodes=10,
+            seed=args.seed,
+            out=str(out / method),
+            resume=True,
+        )  # a rerun returns (or continues) the finished runs
 
         def record(policy, placement, brain, envelope, run_config=run_config):
             # the live policy of the last evaluation: no re-run needed
             try:
-                replay.update(video.record(run_config, policy, placement, brain, envelope,
-                                           Path(run_config.out) / "replay"))
+                replay.update(
+                    video.record(run_config, policy, placement, brain, envelope, Path(run_config.out) / "replay")
+                )
             except _core.RenderUnavailable as e:
                 replay["error"] = str(e)
 
@@ -75,14 +84,19 @@ def main(argv=None) -> None:
     for m in METHODS:
         s = summaries[m]
         mean_train = sum(s["train_returns"]) / len(s["train_returns"])
-        print(f"{m}: recovered fraction {s['recovered_fraction'][-1]:.2f} at episode {args.episodes}, "
-              f"mean training return {mean_train:.1f}, {s['wall_s']:.1f} s")
+        print(
+            f"{m}: recovered fraction {s['recovered_fraction'][-1]:.2f} at episode {args.episodes}, "
+            f"mean training return {mean_train:.1f}, {s['wall_s']:.1f} s"
+        )
     plot(summaries, out / "evaluation.png")
     print(f"plot: {out / 'evaluation.png'}")
     if "video" in replay:
         r = replay["returns"]
-        print(f"video: {out / 'copac' / replay['video']} (episode seed {replay['episode_seed']}: healthy {r['healthy']:.1f}, "
-              f"injured {r['injured']:.1f}, CopAC {r['stimulated']:.1f})")
+        print(
+            f"video: {out / 'copac' / replay['video']} (episode seed {replay['episode_seed']}: "
+            f"healthy {r['healthy']:.1f}, "
+            f"injured {r['injured']:.1f}, CopAC {r['stimulated']:.1f})"
+        )
     elif "error" in replay:
         print(f"video: not recorded ({replay['error']})")
 

@@ -54,10 +54,17 @@ def measure(task: str, placement: str, lesion: float, seed: int, stim_dim: int, 
     state = mdp.brain_state()
     living = electrodes.living_fraction(state["electrode_weights"], state["unit_mask"])
     effects = one_step_effects(mdp, amplitudes, episodes, eval_seed(seed))
-    return dict(task=task, placement=placement, lesion=lesion, seed=seed, electrodes=stim_dim,
-                probe_steps=chosen.probe_steps, living_fraction=living.tolist(),
-                silenced_electrodes=electrodes.silenced_electrodes(state["electrode_weights"], state["unit_mask"]),
-                effect_per_unit={str(a): e.tolist() for a, e in effects.items()})
+    return dict(
+        task=task,
+        placement=placement,
+        lesion=lesion,
+        seed=seed,
+        electrodes=stim_dim,
+        probe_steps=chosen.probe_steps,
+        living_fraction=living.tolist(),
+        silenced_electrodes=electrodes.silenced_electrodes(state["electrode_weights"], state["unit_mask"]),
+        effect_per_unit={str(a): e.tolist() for a, e in effects.items()},
+    )
 
 
 def main(argv=None) -> list[dict]:
@@ -82,8 +89,10 @@ def main(argv=None) -> list[dict]:
                 row = measure(task, placement, args.lesion, seed, k, args.amplitudes, args.episodes)
                 rows.append(row)
                 living = np.array(row["living_fraction"])
-                line = (f"{task:27s} {placement:12s} {seed:4d} {k:2d} {row['probe_steps']:6d}  "
-                        f"{living.mean():.2f} [{living.min():.2f}, {living.max():.2f}]")
+                line = (
+                    f"{task:27s} {placement:12s} {seed:4d} {k:2d} {row['probe_steps']:6d}  "
+                    f"{living.mean():.2f} [{living.min():.2f}, {living.max():.2f}]"
+                )
                 for a in args.amplitudes:
                     e = np.array(row["effect_per_unit"][str(a)])
                     line += f"      {e.mean():.4f} [{e.min():.4f}, {e.max():.4f}]"

@@ -89,16 +89,25 @@ def evaluate(net, test, low, high) -> tuple[float, float]:
     mse = float(np.mean((predicted - target) ** 2))
     pred_effect = (predicted - at_zero).ravel()
     true_effect = true_effect.ravel()
-    r = float(np.corrcoef(pred_effect, true_effect)[0, 1]) if np.std(true_effect) > 0 and np.std(pred_effect) > 0 \
+    r = (
+        float(np.corrcoef(pred_effect, true_effect)[0, 1])
+        if np.std(true_effect) > 0 and np.std(pred_effect) > 0
         else float("nan")
+    )
     return mse, r
 
 
 def compare(args) -> list[dict]:
     rows = []
     for seed in args.seeds:
-        mdp = make_coprocessor_mdp(args.task, args.brain, args.lesion, args.stim_dim, seed,
-                                   electrodes=args.electrodes if args.brain == "mrnn" else "icml")
+        mdp = make_coprocessor_mdp(
+            args.task,
+            args.brain,
+            args.lesion,
+            args.stim_dim,
+            seed,
+            electrodes=args.electrodes if args.brain == "mrnn" else "icml",
+        )
         amplitude = _core.EnvelopeSettings().amplitude
         rng = np.random.default_rng(seed)
         train = collect(mdp, args.episodes, 7_000_000 + 1000 * seed, rng, amplitude, counterfactual=False)
@@ -114,15 +123,28 @@ def compare(args) -> list[dict]:
                 iterations, loss = model.fit()
                 wall = time.perf_counter() - start
                 mse, r = evaluate(model.net, test, low, high)
-                row = dict(task=args.task, seed=seed, episodes=episodes, transitions=len(data), fitter=fitter,
-                           iterations=iterations, train_loss=loss, heldout_mse=mse, effect_r=r, fit_s=wall)
+                row = dict(
+                    task=args.task,
+                    seed=seed,
+                    episodes=episodes,
+                    transitions=len(data),
+                    fitter=fitter,
+                    iterations=iterations,
+                    train_loss=loss,
+                    heldout_mse=mse,
+                    effect_r=r,
+                    fit_s=wall,
+                )
                 if fitter == "lm":
                     report = model.last_lm_report
                     row.update(converged=report["converged"], termination=report["termination"])
                 rows.append(row)
-                print(f"{args.task} seed {seed} ep {episodes:>2} ({len(data):>5} transitions) {fitter:>4}: "
-                      f"held-out MSE {mse:.5f}  effect r {r:.3f}  fit {wall:7.2f} s  "
-                      f"({iterations} {'iterations' if fitter == 'lm' else 'epochs'})", flush=True)
+                print(
+                    f"{args.task} seed {seed} ep {episodes:>2} ({len(data):>5} transitions) {fitter:>4}: "
+                    f"held-out MSE {mse:.5f}  effect r {r:.3f}  fit {wall:7.2f} s  "
+                    f"({iterations} {'iterations' if fitter == 'lm' else 'epochs'})",
+                    flush=True,
+                )
     return rows
 
 
@@ -131,9 +153,11 @@ def summarise(rows: list[dict]) -> None:
     keys = sorted({(r["episodes"], r["fitter"]) for r in rows})
     for episodes, fitter in keys:
         sel = [r for r in rows if r["episodes"] == episodes and r["fitter"] == fitter]
-        print(f"  ep {episodes:>2} {fitter:>4}: held-out MSE {np.mean([r['heldout_mse'] for r in sel]):.5f}  "
-              f"effect r {np.nanmean([r['effect_r'] for r in sel]):.3f}  fit {np.mean([r['fit_s'] for r in sel]):.2f} s"
-              f"  (n={len(sel)})")
+        print(
+            f"  ep {episodes:>2} {fitter:>4}: held-out MSE {np.mean([r['heldout_mse'] for r in sel]):.5f}  "
+            f"effect r {np.nanmean([r['effect_r'] for r in sel]):.3f}  fit {np.mean([r['fit_s'] for r in sel]):.2f} s"
+            f"  (n={len(sel)})"
+        )
 
 
 def main(argv=None) -> None:

@@ -53,10 +53,19 @@ def main(argv=None) -> None:
     for task in args.tasks or task_table.ids(default_brain=args.brain):
         results[task] = {}
         for lesion in LESIONS:
-            per_seed = [float(np.mean(unstimulated_returns(
-                make_coprocessor_mdp(task, args.brain, lesion, 2, seed), args.episodes))) for seed in args.seeds]
-            results[task][str(lesion)] = {"mean": float(np.mean(per_seed)), "std": float(np.std(per_seed)),
-                                          "per_seed": per_seed}
+            per_seed = [
+                float(
+                    np.mean(
+                        unstimulated_returns(make_coprocessor_mdp(task, args.brain, lesion, 2, seed), args.episodes)
+                    )
+                )
+                for seed in args.seeds
+            ]
+            results[task][str(lesion)] = {
+                "mean": float(np.mean(per_seed)),
+                "std": float(np.std(per_seed)),
+                "per_seed": per_seed,
+            }
             print(f"{task} p={lesion}: {np.mean(per_seed):.1f} ± {np.std(per_seed):.1f}", flush=True)
     (out / "injury.json").write_text(json.dumps(results, indent=2) + "\n")
     header = "| task | " + " | ".join(f"p = {lesion}" for lesion in LESIONS) + " |"

@@ -29,14 +29,18 @@ def table(run: Path, width: int) -> str:
     if evaluations.exists():
         with open(evaluations, newline="") as f:
             evals = windows(list(csv.DictReader(f)), "eval_return_mean", width)
-    lines = ["| env steps | training episodes | mean training return | evaluations | mean | best |",
-             "|---|---|---|---|---|---|"]
+    lines = [
+        "| env steps | training episodes | mean training return | evaluations | mean | best |",
+        "|---|---|---|---|---|---|",
+    ]
     for k in sorted(train):
         returns, points = train[k], evals.get(k, [])
         mean_eval = f"{sum(points) / len(points):.1f}" if points else ""
         best_eval = f"{max(points):.1f}" if points else ""
-        lines.append(f"| {k * width // 1000}k-{(k + 1) * width // 1000}k | {len(returns)} | "
-                     f"{sum(returns) / len(returns):.1f} | {len(points)} | {mean_eval} | {best_eval} |")
+        lines.append(
+            f"| {k * width // 1000}k-{(k + 1) * width // 1000}k | {len(returns)} | "
+            f"{sum(returns) / len(returns):.1f} | {len(points)} | {mean_eval} | {best_eval} |"
+        )
     return "\n".join(lines)
 
 

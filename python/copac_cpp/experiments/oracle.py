@@ -75,20 +75,38 @@ def run(args) -> dict:
         run_dir.log(dict(episode=i, **{"return": r}))
     planning = None
     if getattr(args, "planning", False):
-        planner = _core.PlanningOraclePolicy(mdp, str(assets.model_root()), horizon=args.planning_horizon,
-                                             population=args.planning_population,
-                                             iterations=args.planning_iterations, seed=args.seed,
-                                             amplitude=envelope.amplitude)
+        planner = _core.PlanningOraclePolicy(
+            mdp,
+            str(assets.model_root()),
+            horizon=args.planning_horizon,
+            population=args.planning_population,
+            iterations=args.planning_iterations,
+            seed=args.seed,
+            amplitude=envelope.amplitude,
+        )
         planning = evaluate(mdp, planner, n, first)[0]
     deficit = healthy - injured
     patient_seeds = {k: v for k, v in run_module.seeds(args).items() if k != "learner_seed"}
-    summary = dict(task=args.task, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed, **patient_seeds,
-                   brain=brain,
-                   electrodes=args.electrodes, perturbation=run_module.perturbation(args), eval_episodes=n, eval_first_seed=first,
-                   healthy_return=healthy, injured_return=injured,
-                   oracle_return=mean, oracle_std=std, oracle_returns=list(returns),
-                   oracle_recovered_fraction=(mean - injured) / deficit if deficit != 0 else None,
-                   planning_return=planning, wall_s=time.perf_counter() - start)
+    summary = dict(
+        task=args.task,
+        lesion=args.lesion,
+        stim_dim=args.stim_dim,
+        seed=args.seed,
+        **patient_seeds,
+        brain=brain,
+        electrodes=args.electrodes,
+        perturbation=run_module.perturbation(args),
+        eval_episodes=n,
+        eval_first_seed=first,
+        healthy_return=healthy,
+        injured_return=injured,
+        oracle_return=mean,
+        oracle_std=std,
+        oracle_returns=list(returns),
+        oracle_recovered_fraction=(mean - injured) / deficit if deficit != 0 else None,
+        planning_return=planning,
+        wall_s=time.perf_counter() - start,
+    )
     run_dir.finish(summary)
     return summary
 
@@ -98,11 +116,13 @@ def main(argv=None) -> None:
         s = run(parse_args(argv))
     except (ValueError, FileNotFoundError) as e:  # bad input: the message, not a traceback
         raise SystemExit(f"oracle: error: {e}") from None
-    print(f"oracle bound on {s['task']} (lesion {s['lesion']}, d = {s['stim_dim']}, seed {s['seed']}): "
-          f"healthy {s['healthy_return']:.1f}, injured {s['injured_return']:.1f}, "
-          f"bound {s['oracle_return']:.1f} (recovers {s['oracle_recovered_fraction']:.2f})"
-          + (f", planning bound {s['planning_return']:.1f}" if s["planning_return"] is not None else "")
-          + f" in {s['wall_s']:.1f} s")
+    print(
+        f"oracle bound on {s['task']} (lesion {s['lesion']}, d = {s['stim_dim']}, seed {s['seed']}): "
+        f"healthy {s['healthy_return']:.1f}, injured {s['injured_return']:.1f}, "
+        f"bound {s['oracle_return']:.1f} (recovers {s['oracle_recovered_fraction']:.2f})"
+        + (f", planning bound {s['planning_return']:.1f}" if s["planning_return"] is not None else "")
+        + f" in {s['wall_s']:.1f} s"
+    )
 
 
 if __name__ == "__main__":

@@ -14,8 +14,9 @@ PACKAGE_DIR = Path(copac_cpp.__file__).resolve().parent
 
 
 def _git(*args: str) -> str:
-    return subprocess.run(["git", *args], cwd=PACKAGE_DIR, capture_output=True, text=True, check=True,
-                          timeout=10).stdout.strip()
+    return subprocess.run(
+        ["git", *args], cwd=PACKAGE_DIR, capture_output=True, text=True, check=True, timeout=10
+    ).stdout.strip()
 
 
 @lru_cache(maxsize=1)

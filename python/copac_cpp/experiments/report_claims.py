@@ -35,6 +35,7 @@ class Claim:
 
 # ----- per-run quantities at the claim episode
 
+
 def final_returns(study: Study, method: str) -> list[float]:
     e = claim_episode(study)
     return [r.summary["eval_returns"][e] for r in study.all_runs(method)]
@@ -55,8 +56,10 @@ def random_stimulation_fractions(study: Study) -> list[float]:
     """Uniform random stimulation's recovered fraction: copac-random collects with it, so its mean
     training return is that policy's return."""
     e = claim_episode(study)
-    values = [fraction(statistics.mean(r.summary["train_returns"][:e]), r.injured, r.healthy)
-              for r in study.all_runs("copac-random")]
+    values = [
+        fraction(statistics.mean(r.summary["train_returns"][:e]), r.injured, r.healthy)
+        for r in study.all_runs("copac-random")
+    ]
     return [v for v in values if v is not None]
 
 
@@ -93,6 +96,7 @@ def p_text(p: float) -> str:
 
 
 # ----- aggregation
+
 
 def too_short(study: Study) -> bool:
     """A study of fewer than 25 episodes cannot show what happens by episode 25."""
@@ -161,8 +165,10 @@ def ranking_claim(studies, method_a, method_b, top_tasks: tuple[str, ...]) -> tu
             if fa and fb:
                 gaps[task] = statistics.mean(fa) - statistics.mean(fb)
                 n += len(fa) + len(fb)
-    text = "; ".join([f"{t}: {g:+.2f}" for t, g in sorted(gaps.items(), key=lambda kv: -kv[1])]
-                     + [f"{len(gaps)} of {len(required)} tasks swept with {method_a} and {method_b}"])
+    text = "; ".join(
+        [f"{t}: {g:+.2f}" for t, g in sorted(gaps.items(), key=lambda kv: -kv[1])]
+        + [f"{len(gaps)} of {len(required)} tasks swept with {method_a} and {method_b}"]
+    )
     if any(too_short(studies[t]) for t in gaps):
         return UNDECIDED, text + f"; fewer than {BAR_EPISODE} episodes", n
     if any(t not in gaps for t in top_tasks):
@@ -174,6 +180,7 @@ def ranking_claim(studies, method_a, method_b, top_tasks: tuple[str, ...]) -> tu
 
 
 # ----- the claims
+
 
 def _effective(study):
     e = claim_episode(study)
@@ -195,8 +202,11 @@ def _sac_vs_random(study):
     if not sac or not rnd:
         return UNDECIDED, "no injured runs", 0
     gap = statistics.mean(sac) - statistics.mean(rnd)
-    return (HOLDS if gap < 0.2 else FAILS), f"SAC {fmt(statistics.mean(sac))} vs random {fmt(statistics.mean(rnd))}", \
-        len(sac) + len(rnd)
+    return (
+        (HOLDS if gap < 0.2 else FAILS),
+        f"SAC {fmt(statistics.mean(sac))} vs random {fmt(statistics.mean(rnd))}",
+        len(sac) + len(rnd),
+    )
 
 
 def _median_episodes(values, budget):
@@ -212,6 +222,7 @@ def _sac_twice(study):
     c, s = _median_episodes(episodes_to_80(study, "copac"), e), _median_episodes(episodes_to_80(study, "sac"), e)
     n = len(episodes_to_80(study, "copac")) + len(episodes_to_80(study, "sac"))
     if c is None or s is None:
+
         def shown(m):
             return f"> {e}" if m is None else f"{m:g}"
 
@@ -226,8 +237,11 @@ def _mbpo_beats_sac(study):
     if not math.isfinite(p):
         return UNDECIDED, "Welch p n/a", len(a) + len(b)
     verdict = HOLDS if p < ALPHA and statistics.mean(a) > statistics.mean(b) else FAILS
-    return verdict, f"MBPO {fmt(statistics.mean(a), 1)} vs SAC {fmt(statistics.mean(b), 1)}, Welch {p_text(p)}", \
-        len(a) + len(b)
+    return (
+        verdict,
+        f"MBPO {fmt(statistics.mean(a), 1)} vs SAC {fmt(statistics.mean(b), 1)}, Welch {p_text(p)}",
+        len(a) + len(b),
+    )
 
 
 def _training_highest(study):
@@ -278,41 +292,64 @@ def check_claims(studies: list[Study]) -> list[Claim]:
         return Claim(text, criterion, statistic, n, verdict)
 
     return [
-        claim("CopAC learns an effective policy within 25 episodes in every task",
-              "per task: episode-25 evaluation above the injured line (one-sided t-test over injured runs, "
-              f"p < {ALPHA}) and mean recovered fraction >= 0.5",
-              every_task(by_task, ("copac",), _effective, early_hold_counts=True)),
-        claim("SAC barely beats random stimulation in that budget",
-              "per task: SAC's episode-25 recovered fraction exceeds uniform random stimulation's "
-              "(copac-random's training episodes) by less than 0.2",
-              every_task(by_task, ("sac", "copac-random"), _sac_vs_random)),
-        claim("SAC needs about twice CopAC's interactions when it gets there",
-              "per task: median episodes to 80% recovery, SAC / CopAC in [1.5, 3] (undecided when the median "
-              "SAC run does not get there within the budget)",
-              every_task(by_task, ("copac", "sac"), _sac_twice)),
-        claim("MBPO beats SAC", f"per task: MBPO's episode-25 evaluation above SAC's (Welch, p < {ALPHA})",
-              every_task(by_task, ("mbpo", "sac"), _mbpo_beats_sac)),
-        claim("MBPO matches CopAC on the elbow task and Pendulum",
-              f"no significant difference at episode 25 on both (Welch, p >= {ALPHA})",
-              _both(difference_claim(by_task, ELBOW, "copac", "mbpo", False),
-                    difference_claim(by_task, "Pendulum-v1", "copac", "mbpo", False))),
-        claim("MBPO does not match CopAC on the 39-muscle hand",
-              f"CopAC's episode-25 evaluation above MBPO's on the hand (Welch, p < {ALPHA})",
-              difference_claim(by_task, HAND, "copac", "mbpo", True)),
-        claim("CopAC's training reward is the highest",
-              "per task: CopAC's mean training return is the highest of the swept methods (fails if another "
-              f"is higher with Welch p < {ALPHA}); needs SAC and MBPO swept",
-              every_task(by_task, ("copac", "sac", "mbpo"), _training_highest)),
-        claim("-Q max (random collection) hurts most on the hand",
-              "recovered fraction at episode 25, copac minus copac-random, is largest on the hand",
-              ranking_claim(by_task, "copac", "copac-random", (HAND,))),
-        claim("Q updates matter most on Swimmer and Reacher",
-              "recovered fraction at episode 25, copac minus copac-no-qupdate, is largest on Swimmer and Reacher",
-              ranking_claim(by_task, "copac", "copac-no-qupdate", ("Swimmer-v4", "Reacher-v4"))),
-        claim("More than 10x sample efficiency",
-              "per task: median episodes to 80% recovery of SAC and MBPO over CopAC's > 10 (a baseline that "
-              "does not get there gives a lower bound: budget / CopAC's)",
-              every_task(by_task, ("copac", "sac", "mbpo"), _efficiency)),
+        claim(
+            "CopAC learns an effective policy within 25 episodes in every task",
+            "per task: episode-25 evaluation above the injured line (one-sided t-test over injured runs, "
+            f"p < {ALPHA}) and mean recovered fraction >= 0.5",
+            every_task(by_task, ("copac",), _effective, early_hold_counts=True),
+        ),
+        claim(
+            "SAC barely beats random stimulation in that budget",
+            "per task: SAC's episode-25 recovered fraction exceeds uniform random stimulation's "
+            "(copac-random's training episodes) by less than 0.2",
+            every_task(by_task, ("sac", "copac-random"), _sac_vs_random),
+        ),
+        claim(
+            "SAC needs about twice CopAC's interactions when it gets there",
+            "per task: median episodes to 80% recovery, SAC / CopAC in [1.5, 3] (undecided when the median "
+            "SAC run does not get there within the budget)",
+            every_task(by_task, ("copac", "sac"), _sac_twice),
+        ),
+        claim(
+            "MBPO beats SAC",
+            f"per task: MBPO's episode-25 evaluation above SAC's (Welch, p < {ALPHA})",
+            every_task(by_task, ("mbpo", "sac"), _mbpo_beats_sac),
+        ),
+        claim(
+            "MBPO matches CopAC on the elbow task and Pendulum",
+            f"no significant difference at episode 25 on both (Welch, p >= {ALPHA})",
+            _both(
+                difference_claim(by_task, ELBOW, "copac", "mbpo", False),
+                difference_claim(by_task, "Pendulum-v1", "copac", "mbpo", False),
+            ),
+        ),
+        claim(
+            "MBPO does not match CopAC on the 39-muscle hand",
+            f"CopAC's episode-25 evaluation above MBPO's on the hand (Welch, p < {ALPHA})",
+            difference_claim(by_task, HAND, "copac", "mbpo", True),
+        ),
+        claim(
+            "CopAC's training reward is the highest",
+            "per task: CopAC's mean training return is the highest of the swept methods (fails if another "
+            f"is higher with Welch p < {ALPHA}); needs SAC and MBPO swept",
+            every_task(by_task, ("copac", "sac", "mbpo"), _training_highest),
+        ),
+        claim(
+            "-Q max (random collection) hurts most on the hand",
+            "recovered fraction at episode 25, copac minus copac-random, is largest on the hand",
+            ranking_claim(by_task, "copac", "copac-random", (HAND,)),
+        ),
+        claim(
+            "Q updates matter most on Swimmer and Reacher",
+            "recovered fraction at episode 25, copac minus copac-no-qupdate, is largest on Swimmer and Reacher",
+            ranking_claim(by_task, "copac", "copac-no-qupdate", ("Swimmer-v4", "Reacher-v4")),
+        ),
+        claim(
+            "More than 10x sample efficiency",
+            "per task: median episodes to 80% recovery of SAC and MBPO over CopAC's > 10 (a baseline that "
+            "does not get there gives a lower bound: budget / CopAC's)",
+            every_task(by_task, ("copac", "sac", "mbpo"), _efficiency),
+        ),
     ]
 
 

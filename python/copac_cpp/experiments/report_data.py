@@ -50,8 +50,9 @@ class Run:
 @dataclass
 class Study:
     """One task under one set of options: runs by method and lesion."""
+
     task: str
-    options: dict                                   # non-default run options shared by its runs
+    options: dict  # non-default run options shared by its runs
     runs: dict = field(default_factory=lambda: defaultdict(lambda: defaultdict(list)))  # method -> lesion -> [Run]
 
     @property
@@ -117,8 +118,13 @@ def load_sweep(root: str | Path) -> list[Study]:
         args = request["args"]
         provenance = _read_json(summary_path.parent / "provenance.json") or {}
         key = oracle_key(argparse.Namespace(**args, out="-"))
-        r = Run(str(summary_path.parent.relative_to(root)), summary, args, provenance.get("commit"),
-                oracles.get(json.dumps(key, sort_keys=True)))
+        r = Run(
+            str(summary_path.parent.relative_to(root)),
+            summary,
+            args,
+            provenance.get("commit"),
+            oracles.get(json.dumps(key, sort_keys=True)),
+        )
         options = non_defaults(actions, args)
         study_key = (args["task"], json.dumps(options, sort_keys=True))
         study = studies.setdefault(study_key, Study(args["task"], options))
@@ -136,8 +142,9 @@ def world(study: Study) -> dict:
 @dataclass
 class RobustnessGroup:
     """One task's studies that differ only in the world: (perturbation, study) by level."""
+
     task: str
-    options: dict                    # the shared options, --perturb left out
+    options: dict  # the shared options, --perturb left out
     levels: list[tuple[dict, Study]]
 
     @property
@@ -173,6 +180,7 @@ def robustness_groups(studies: list[Study]) -> list[RobustnessGroup]:
 @dataclass
 class SeedGroup:
     """Runs of one method, lesion and brain (injury and stimulation seeds) that differ in the learner."""
+
     method: str
     lesion: float
     injury_seed: int

@@ -17,7 +17,12 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from copac_cpp.experiments import report_tables as tables  # noqa: E402
 from copac_cpp.experiments.report_data import (  # noqa: E402
-    RobustnessGroup, SeedGroup, Study, claim_episode, ordered_methods)
+    RobustnessGroup,
+    SeedGroup,
+    Study,
+    claim_episode,
+    ordered_methods,
+)
 from copac_cpp.experiments.report_stats import RECOVERY_TARGET, mean_ci, stars  # noqa: E402
 
 DPI = 110
@@ -85,8 +90,13 @@ def per_episode(study: Study, key: str, path: Path, provenance: str) -> Path:
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, loc="best")
     what = "Evaluation" if key == "eval_returns" else "Training"
-    fig.suptitle(_wrap(f"{study.title}: {what.lower()} return per episode (mean, 95% interval over seeds)",
-                       50 * min(len(lesions), 3)), fontsize=11)
+    fig.suptitle(
+        _wrap(
+            f"{study.title}: {what.lower()} return per episode (mean, 95% interval over seeds)",
+            50 * min(len(lesions), 3),
+        ),
+        fontsize=11,
+    )
     return _save(fig, path, provenance)
 
 
@@ -122,9 +132,15 @@ def bars(study: Study, path: Path, provenance: str) -> Path:
     y = max(tops + [healthy]) + 0.05 * span
     for comp in tables.comparisons(study):
         j = methods.index(comp.other)
-        _bracket(ax, 0, j, y, 0.03 * span,
-                 f"t p={comp.welch_holm:.2g} {stars(comp.welch_holm)} | U p={comp.mann_whitney_holm:.2g} "
-                 f"{stars(comp.mann_whitney_holm)}")
+        _bracket(
+            ax,
+            0,
+            j,
+            y,
+            0.03 * span,
+            f"t p={comp.welch_holm:.2g} {stars(comp.welch_holm)} | U p={comp.mann_whitney_holm:.2g} "
+            f"{stars(comp.mann_whitney_holm)}",
+        )
         y += 0.12 * span
     ax.set_ylim(floor, y + 0.05 * span)
     ax.set_xticks(range(len(methods)), methods, rotation=15, fontsize=8)
@@ -132,9 +148,15 @@ def bars(study: Study, path: Path, provenance: str) -> Path:
     ax.grid(axis="y", alpha=0.3)
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
     lesions = ", ".join(f"{p:g}" for p in study.lesions())
-    ax.set_title(_wrap(f"{study.title}: episode {claim_episode(study)}, lesions {lesions} pooled. Brackets: "
-                       "Welch's t-test (t) and Mann-Whitney U (U), two-sided, Holm-corrected over the "
-                       f"{len(methods) - 1} comparisons with {methods[0]}", 95), fontsize=8)
+    ax.set_title(
+        _wrap(
+            f"{study.title}: episode {claim_episode(study)}, lesions {lesions} pooled. Brackets: "
+            "Welch's t-test (t) and Mann-Whitney U (U), two-sided, Holm-corrected over the "
+            f"{len(methods) - 1} comparisons with {methods[0]}",
+            95,
+        ),
+        fontsize=8,
+    )
     return _save(fig, path, provenance)
 
 
@@ -162,15 +184,31 @@ def recovery(study: Study, path: Path, provenance: str) -> Path:
     for k, m in enumerate(methods):
         mine = [r for r in rows if r.method == m]
         x = [r.lesion + 0.006 * (k - len(methods) / 2) for r in mine]  # a small offset keeps bars apart
-        ax.errorbar(x, [r.recovered.mean for r in mine],
-                    yerr=[[r.recovered.mean - r.recovered.low for r in mine],
-                          [r.recovered.high - r.recovered.mean for r in mine]],
-                    color=colour[m], marker="o", ms=4, capsize=3, label=m)
+        ax.errorbar(
+            x,
+            [r.recovered.mean for r in mine],
+            yerr=[
+                [r.recovered.mean - r.recovered.low for r in mine],
+                [r.recovered.high - r.recovered.mean for r in mine],
+            ],
+            color=colour[m],
+            marker="o",
+            ms=4,
+            capsize=3,
+            label=m,
+        )
     bound = [(p, tables.oracle_recovery(study, p)) for p in study.lesions()]
     bound = [(p, b) for p, b in bound if b is not None and b.n > 0]
     if bound:
-        ax.plot([p for p, _ in bound], [b.mean for _, b in bound], color="darkred", ls="-.", marker="s", ms=4,
-                label="oracle bound")
+        ax.plot(
+            [p for p, _ in bound],
+            [b.mean for _, b in bound],
+            color="darkred",
+            ls="-.",
+            marker="s",
+            ms=4,
+            label="oracle bound",
+        )
     ax.axhline(1.0, color="black", ls="--", lw=1)
     ax.axhline(RECOVERY_TARGET, color="gray", ls=":", lw=1)
     ax.set_xlabel("lesioned fraction p")
@@ -182,17 +220,28 @@ def recovery(study: Study, path: Path, provenance: str) -> Path:
         ax = axes[0][1]
         for m in methods:
             mine = [r for r in rows if r.method == m and r.of_oracle is not None and r.of_oracle.n > 0]
-            ax.errorbar([r.lesion for r in mine], [r.of_oracle.mean for r in mine],
-                        yerr=[[r.of_oracle.mean - r.of_oracle.low for r in mine],
-                              [r.of_oracle.high - r.of_oracle.mean for r in mine]],
-                        color=colour[m], marker="o", ms=4, capsize=3, label=m)
+            ax.errorbar(
+                [r.lesion for r in mine],
+                [r.of_oracle.mean for r in mine],
+                yerr=[
+                    [r.of_oracle.mean - r.of_oracle.low for r in mine],
+                    [r.of_oracle.high - r.of_oracle.mean for r in mine],
+                ],
+                color=colour[m],
+                marker="o",
+                ms=4,
+                capsize=3,
+                label=m,
+            )
         ax.axhline(1.0, color="darkred", ls="-.", lw=1)
         ax.set_xlabel("lesioned fraction p")
         ax.set_ylabel("recovered fraction of the oracle bound")
         ax.set_title("of what the electrodes allow: (R - injured) / (oracle - injured)" + _clip(ax), fontsize=9)
         ax.grid(alpha=0.3)
-    fig.suptitle(_wrap(f"{study.title}: recovery against lesion (mean, 95% interval over seeds)",
-                       100 if with_oracle else 60), fontsize=11)
+    fig.suptitle(
+        _wrap(f"{study.title}: recovery against lesion (mean, 95% interval over seeds)", 100 if with_oracle else 60),
+        fontsize=11,
+    )
     return _save(fig, path, provenance)
 
 
@@ -200,9 +249,15 @@ PARAMETER_NAMES = {"gravity_scale": "gravity scale", "obs_scale": "observation s
 
 
 def _errorbars(ax, x, intervals, **kwargs):
-    ax.errorbar(x, [i.mean for i in intervals], yerr=[[i.mean - i.low for i in intervals],
-                                                      [i.high - i.mean for i in intervals]],
-                marker="o", ms=4, capsize=3, **kwargs)
+    ax.errorbar(
+        x,
+        [i.mean for i in intervals],
+        yerr=[[i.mean - i.low for i in intervals], [i.high - i.mean for i in intervals]],
+        marker="o",
+        ms=4,
+        capsize=3,
+        **kwargs,
+    )
 
 
 def robustness(group: RobustnessGroup, parameter: str, path: Path, provenance: str) -> Path:
@@ -224,26 +279,52 @@ def robustness(group: RobustnessGroup, parameter: str, path: Path, provenance: s
             pm = [p for p in mine if p.method == m]
             if pm:
                 offset = 0.004 * (k - len(methods) / 2)  # keeps the error bars of the methods apart
-                _errorbars(ax, [p.scale + offset for p in pm], [p.final for p in pm], color=colour[m],
-                           label=f"{m} (n={pm[0].final.n})")
+                _errorbars(
+                    ax,
+                    [p.scale + offset for p in pm],
+                    [p.final for p in pm],
+                    color=colour[m],
+                    label=f"{m} (n={pm[0].final.n})",
+                )
         ax.plot(xs, [p.lines.healthy for p in worlds], color="black", ls="--", lw=1, label="healthy")
         ax.plot(xs, [p.lines.injured for p in worlds], color="gray", ls=":", lw=1.2, label="injured, no stimulation")
         bound = [p for p in worlds if p.lines.oracle is not None]
         if bound:
-            ax.plot([p.scale for p in bound], [p.lines.oracle for p in bound], color="darkred", ls="-.", marker="s",
-                    ms=4, lw=1, label="oracle bound")
+            ax.plot(
+                [p.scale for p in bound],
+                [p.lines.oracle for p in bound],
+                color="darkred",
+                ls="-.",
+                marker="s",
+                ms=4,
+                lw=1,
+                label="oracle bound",
+            )
         ax.set_ylabel(f"evaluation return at episode {e}")
         ax.set_title(f"lesion {lesion:g}: evaluation return", fontsize=9)
         ax = row[1]
         for k, m in enumerate(methods):
             pm = [p for p in mine if p.method == m and p.recovered.n > 0]
             if pm:
-                _errorbars(ax, [p.scale + 0.004 * (k - len(methods) / 2) for p in pm], [p.recovered for p in pm],
-                           color=colour[m], label=m)
+                _errorbars(
+                    ax,
+                    [p.scale + 0.004 * (k - len(methods) / 2) for p in pm],
+                    [p.recovered for p in pm],
+                    color=colour[m],
+                    label=m,
+                )
         bound = [p for p in worlds if p.oracle_recovered is not None and p.oracle_recovered.n > 0]
         if bound:
-            ax.plot([p.scale for p in bound], [p.oracle_recovered.mean for p in bound], color="darkred", ls="-.",
-                    marker="s", ms=4, lw=1, label="oracle bound")
+            ax.plot(
+                [p.scale for p in bound],
+                [p.oracle_recovered.mean for p in bound],
+                color="darkred",
+                ls="-.",
+                marker="s",
+                ms=4,
+                lw=1,
+                label="oracle bound",
+            )
         ax.axhline(1.0, color="black", ls="--", lw=1)
         ax.set_ylabel(f"recovered fraction at episode {e}")
         ax.set_title(f"lesion {lesion:g}: of that world's healthy deficit" + _clip(ax), fontsize=9)
@@ -252,9 +333,14 @@ def robustness(group: RobustnessGroup, parameter: str, path: Path, provenance: s
             ax.set_xlabel(PARAMETER_NAMES.get(parameter, parameter) + " (1: the world the critic was trained in)")
             ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=7, loc="best")
-    fig.suptitle(_wrap(f"{group.title}: robustness to the {PARAMETER_NAMES.get(parameter, parameter)} of the online "
-                       "world (mean, 95% interval over seeds; healthy and injured lines measured in each world)", 100),
-                 fontsize=11)
+    fig.suptitle(
+        _wrap(
+            f"{group.title}: robustness to the {PARAMETER_NAMES.get(parameter, parameter)} of the online "
+            "world (mean, 95% interval over seeds; healthy and injured lines measured in each world)",
+            100,
+        ),
+        fontsize=11,
+    )
     return _save(fig, path, provenance)
 
 
@@ -264,25 +350,48 @@ def seed_study(study: Study, groups: list[SeedGroup], path: Path, provenance: st
     fig, axes = _panels(len(groups))
     for ax, g in zip(axes, groups):
         for r in g.runs:
-            ax.plot(range(len(r.summary["eval_returns"])), r.summary["eval_returns"], lw=1.2,
-                    label=f"learner seed {r.summary['learner_seed']}")
+            ax.plot(
+                range(len(r.summary["eval_returns"])),
+                r.summary["eval_returns"],
+                lw=1.2,
+                label=f"learner seed {r.summary['learner_seed']}",
+            )
         patients = tables.injuries(g.runs)
         ax.axhline(sum(r.healthy for r in patients) / len(patients), color="black", ls="--", lw=1, label="healthy")
-        ax.axhline(sum(r.injured for r in patients) / len(patients), color="gray", ls=":", lw=1.2,
-                   label="injured, no stimulation")
+        ax.axhline(
+            sum(r.injured for r in patients) / len(patients),
+            color="gray",
+            ls=":",
+            lw=1.2,
+            label="injured, no stimulation",
+        )
         oracles = [r.oracle_return for r in patients]
         if oracles and all(o is not None for o in oracles):
             ax.axhline(sum(oracles) / len(oracles), color="darkred", ls="-.", lw=1, label="oracle bound")
-        episodes = ("the same evaluation episodes" if g.same_episodes() else
-                    "--seed = learner seed: evaluation episodes and training start states differ too")
-        ax.set_title(_wrap(f"{g.method}, lesion {g.lesion:g}, injury seed {g.injury_seed}, stim seed {g.stim_seed} "
-                           f"({episodes})", 55), fontsize=8)
+        episodes = (
+            "the same evaluation episodes"
+            if g.same_episodes()
+            else "--seed = learner seed: evaluation episodes and training start states differ too"
+        )
+        ax.set_title(
+            _wrap(
+                f"{g.method}, lesion {g.lesion:g}, injury seed {g.injury_seed}, stim seed {g.stim_seed} "
+                f"({episodes})",
+                55,
+            ),
+            fontsize=8,
+        )
         ax.set_xlabel("online episode")
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_ylabel("evaluation return")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6, loc="best")
-    fig.suptitle(_wrap(f"{study.title}: f-hat seed study, one brain, evaluation return per episode per learner seed "
-                       "(reference lines: means over the runs' evaluation episodes)", 50 * min(len(groups), 3)),
-                 fontsize=11)
+    fig.suptitle(
+        _wrap(
+            f"{study.title}: f-hat seed study, one brain, evaluation return per episode per learner seed "
+            "(reference lines: means over the runs' evaluation episodes)",
+            50 * min(len(groups), 3),
+        ),
+        fontsize=11,
+    )
     return _save(fig, path, provenance)

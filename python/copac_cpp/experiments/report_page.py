@@ -50,7 +50,9 @@ def markdown(blocks: list[tuple]) -> str:
             out.append(f"![{block[2]}]({block[1]})")
         elif kind == "video":
             # Markdown has no video element: a GIF shows inline, an MP4 is a link
-            out.append(f"![{block[2]}]({block[1]})" if block[1].endswith(".gif") else f"[video: {block[2]}]({block[1]})")
+            out.append(
+                f"![{block[2]}]({block[1]})" if block[1].endswith(".gif") else f"[video: {block[2]}]({block[1]})"
+            )
         elif kind == "table":
             _, header, rows, caption = block
             lines = ["| " + " | ".join(_md_cell(h) for h in header) + " |", "|" + "---|" * len(header)]
@@ -77,8 +79,10 @@ def page(title: str, blocks: list[tuple]) -> str:
         elif kind == "img" or (kind == "video" and block[1].endswith(".gif")):
             body.append(f'<div><img src="{e(block[1])}" alt="{e(block[2])}"></div>')
         elif kind == "video":
-            body.append(f'<div><video controls preload="metadata" src="{e(block[1])}" style="max-width: 100%"></video>'
-                        f'<div class="caption">{e(block[2])}</div></div>')
+            body.append(
+                f'<div><video controls preload="metadata" src="{e(block[1])}" style="max-width: 100%"></video>'
+                f'<div class="caption">{e(block[2])}</div></div>'
+            )
         elif kind == "table":
             _, header, rows, caption = block
             head = "".join(f"<th>{e(str(h))}</th>" for h in header)
@@ -87,7 +91,11 @@ def page(title: str, blocks: list[tuple]) -> str:
             body.append(f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{cells}</tbody></table>")
         else:
             raise ValueError(f"unknown block kind {kind!r}")
-    return (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{e(title)}</title>"
-            f"<style>{STYLE}</style></head>\n<body>\n" + "\n".join(body) +
-            '\n<p id="image-check" data-status="pending">images: not checked (the page has not finished loading)</p>\n'
-            + IMAGE_CHECK + "\n</body></html>\n")
+    return (
+        f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{e(title)}</title>'
+        f"<style>{STYLE}</style></head>\n<body>\n"
+        + "\n".join(body)
+        + '\n<p id="image-check" data-status="pending">images: not checked (the page has not finished loading)</p>\n'
+        + IMAGE_CHECK
+        + "\n</body></html>\n"
+    )

@@ -20,7 +20,7 @@ RECOVERY_TARGET = 0.8
 @dataclass(frozen=True)
 class Interval:
     mean: float
-    low: float   # the 95% interval (Student's t over the samples); equal to the mean when n = 1
+    low: float  # the 95% interval (Student's t over the samples); equal to the mean when n = 1
     high: float
     n: int
 

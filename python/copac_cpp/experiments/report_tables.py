@@ -20,8 +20,8 @@ def curve(runs: list[Run], key: str) -> list[Interval]:
 class Lines:
     healthy: float
     injured: float
-    oracle: float | None   # the oracle bound's mean, when every injury has one
-    n: int                 # distinct injuries
+    oracle: float | None  # the oracle bound's mean, when every injury has one
+    n: int  # distinct injuries
 
 
 def injuries(runs: list[Run]) -> list[Run]:
@@ -38,8 +38,12 @@ def injuries(runs: list[Run]) -> list[Run]:
 def lines(study: Study, lesion: float) -> Lines:
     patients = injuries([r for m in study.methods() for r in study.runs[m].get(lesion, [])])
     oracles = [r.oracle_return for r in patients]
-    return Lines(statistics.mean(r.healthy for r in patients), statistics.mean(r.injured for r in patients),
-                 statistics.mean(oracles) if oracles and all(o is not None for o in oracles) else None, len(patients))
+    return Lines(
+        statistics.mean(r.healthy for r in patients),
+        statistics.mean(r.injured for r in patients),
+        statistics.mean(oracles) if oracles and all(o is not None for o in oracles) else None,
+        len(patients),
+    )
 
 
 @dataclass
@@ -71,8 +75,21 @@ def comparisons(study: Study) -> list[Comparison]:
     w = [welch(final[ref], final[m]) for m in others]
     u = [mann_whitney(final[ref], final[m]) for m in others]
     wh, uh = holm(w), holm(u)
-    return [Comparison(ref, m, statistics.mean(final[ref]), statistics.mean(final[m]), len(final[ref]), len(final[m]),
-                       w[i], wh[i], u[i], uh[i]) for i, m in enumerate(others)]
+    return [
+        Comparison(
+            ref,
+            m,
+            statistics.mean(final[ref]),
+            statistics.mean(final[m]),
+            len(final[ref]),
+            len(final[m]),
+            w[i],
+            wh[i],
+            u[i],
+            uh[i],
+        )
+        for i, m in enumerate(others)
+    ]
 
 
 def final_by_method(study: Study) -> dict[str, list[float]]:
@@ -84,9 +101,9 @@ def final_by_method(study: Study) -> dict[str, list[float]]:
 class Recovery:
     method: str
     lesion: float
-    recovered: Interval          # of the healthy deficit, at the claim episode
-    of_oracle: Interval | None   # of the oracle's deficit, where the oracle ran
-    to_80: list[int | None]      # episodes to 80% recovery per run (None: not within the run)
+    recovered: Interval  # of the healthy deficit, at the claim episode
+    of_oracle: Interval | None  # of the oracle's deficit, where the oracle ran
+    to_80: list[int | None]  # episodes to 80% recovery per run (None: not within the run)
 
 
 def recovery(study: Study) -> list[Recovery]:
@@ -97,10 +114,14 @@ def recovery(study: Study) -> list[Recovery]:
             runs = study.runs[m][lesion]
             rec = [fraction(r.summary["eval_returns"][e], r.injured, r.healthy) for r in runs]
             orc = [fraction(r.summary["eval_returns"][e], r.injured, r.oracle_return) for r in runs]
-            to_80 = [episodes_to([fraction(v, r.injured, r.healthy) for v in r.summary["eval_returns"][: e + 1]])
-                     for r in runs if abs(r.healthy - r.injured) > 1e-12]
-            rows.append(Recovery(m, lesion, mean_ci(rec),
-                                 mean_ci(orc) if any(v is not None for v in orc) else None, to_80))
+            to_80 = [
+                episodes_to([fraction(v, r.injured, r.healthy) for v in r.summary["eval_returns"][: e + 1]])
+                for r in runs
+                if abs(r.healthy - r.injured) > 1e-12
+            ]
+            rows.append(
+                Recovery(m, lesion, mean_ci(rec), mean_ci(orc) if any(v is not None for v in orc) else None, to_80)
+            )
     return rows
 
 
@@ -114,13 +135,14 @@ def oracle_recovery(study: Study, lesion: float) -> Interval | None:
 @dataclass
 class RobustnessPoint:
     """One method at one lesion in one perturbed world, at the last online episode."""
+
     method: str
     lesion: float
-    level: dict              # the world's perturbation ({}: nominal)
-    scale: float             # the perturbed parameter's scale (1 for the nominal world)
-    final: Interval          # evaluation return over seeds
-    recovered: Interval      # of the healthy deficit (the healthy and injured lines in that world)
-    lines: Lines             # that world's healthy, injured and oracle lines
+    level: dict  # the world's perturbation ({}: nominal)
+    scale: float  # the perturbed parameter's scale (1 for the nominal world)
+    final: Interval  # evaluation return over seeds
+    recovered: Interval  # of the healthy deficit (the healthy and injured lines in that world)
+    lines: Lines  # that world's healthy, injured and oracle lines
     oracle_recovered: Interval | None  # the oracle bound's recovered fraction there, where it ran
 
 
@@ -137,8 +159,18 @@ def robustness(group: RobustnessGroup, parameter: str) -> list[RobustnessPoint]:
                 runs = study.runs[m][lesion]
                 values = [r.summary["eval_returns"][e] for r in runs]
                 rec = [fraction(r.summary["eval_returns"][e], r.injured, r.healthy) for r in runs]
-                points.append(RobustnessPoint(m, lesion, level, level.get(parameter, 1.0), mean_ci(values),
-                                              mean_ci(rec), lines(study, lesion), oracle_recovery(study, lesion)))
+                points.append(
+                    RobustnessPoint(
+                        m,
+                        lesion,
+                        level,
+                        level.get(parameter, 1.0),
+                        mean_ci(values),
+                        mean_ci(rec),
+                        lines(study, lesion),
+                        oracle_recovery(study, lesion),
+                    )
+                )
     return sorted(points, key=lambda p: (p.lesion, p.method, p.scale))
 
 

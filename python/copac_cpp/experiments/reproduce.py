@@ -37,8 +37,7 @@ from copac_cpp.experiments.sweep_plan import KIND_MODULES, plan
 from copac_cpp.tasks import MYOSUITE_TASK_IDS
 
 BUDGETS = {
-    "smoke": dict(tasks=["Pendulum-v1", "Reacher-v4"], lesions=[0.25, 0.75], seeds=[0, 1], episodes=8,
-                  eval_episodes=5),
+    "smoke": dict(tasks=["Pendulum-v1", "Reacher-v4"], lesions=[0.25, 0.75], seeds=[0, 1], episodes=8, eval_episodes=5),
     "paper": dict(tasks=None, lesions=[0.0, 0.25, 0.5, 0.75, 1.0], seeds=[0, 1, 2], episodes=25, eval_episodes=10),
 }
 
@@ -46,19 +45,47 @@ BUDGETS = {
 # grid's options (episodes, evaluation episodes, oracle) unless they set them.
 EXTRA_SWEEPS = {
     "smoke": [
-        ("robustness: Pendulum gravity", dict(tasks=["Pendulum-v1"], methods=["copac", "copac-random"],
-                                              lesions=[0.75], perturb_levels=["none", "gravity=1.4"])),
+        (
+            "robustness: Pendulum gravity",
+            dict(
+                tasks=["Pendulum-v1"],
+                methods=["copac", "copac-random"],
+                lesions=[0.75],
+                perturb_levels=["none", "gravity=1.4"],
+            ),
+        ),
     ],
     "paper": [
-        ("robustness: Pendulum gravity +-40%", dict(tasks=["Pendulum-v1"], lesions=[0.5], perturb_levels=[
-            "gravity=0.6", "gravity=0.8", "none", "gravity=1.2", "gravity=1.4"])),
-        ("robustness: LunarLander gravity +-30%", dict(tasks=["LunarLander-v2"], lesions=[0.5], perturb_levels=[
-            "gravity=0.7", "gravity=0.85", "none", "gravity=1.15", "gravity=1.3"])),
-        ("robustness: MyoSuite observation scale +-40%", dict(tasks=list(MYOSUITE_TASK_IDS), lesions=[0.5],
-                                                              perturb_levels=["obs_scale=0.6", "obs_scale=0.8", "none",
-                                                                              "obs_scale=1.2", "obs_scale=1.4"])),
-        ("f-hat seed study: one brain, five learner seeds", dict(methods=["copac", "copac-no-qupdate"], lesions=[0.5],
-                                                                seeds=[0, 1, 2, 3, 4], injury_seed=0, stim_seed=0)),
+        (
+            "robustness: Pendulum gravity +-40%",
+            dict(
+                tasks=["Pendulum-v1"],
+                lesions=[0.5],
+                perturb_levels=["gravity=0.6", "gravity=0.8", "none", "gravity=1.2", "gravity=1.4"],
+            ),
+        ),
+        (
+            "robustness: LunarLander gravity +-30%",
+            dict(
+                tasks=["LunarLander-v2"],
+                lesions=[0.5],
+                perturb_levels=["gravity=0.7", "gravity=0.85", "none", "gravity=1.15", "gravity=1.3"],
+            ),
+        ),
+        (
+            "robustness: MyoSuite observation scale +-40%",
+            dict(
+                tasks=list(MYOSUITE_TASK_IDS),
+                lesions=[0.5],
+                perturb_levels=["obs_scale=0.6", "obs_scale=0.8", "none", "obs_scale=1.2", "obs_scale=1.4"],
+            ),
+        ),
+        (
+            "f-hat seed study: one brain, five learner seeds",
+            dict(
+                methods=["copac", "copac-no-qupdate"], lesions=[0.5], seeds=[0, 1, 2, 3, 4], injury_seed=0, stim_seed=0
+            ),
+        ),
     ],
 }
 
@@ -116,9 +143,16 @@ TIMINGS: dict[tuple[str, str], tuple[float, float, float]] = {
 def budget_config(budget: str, out: Path, workers: int, backend: str, ray_address: str | None) -> dict:
     grid = dict(BUDGETS[budget])
     grid["tasks"] = grid["tasks"] or list(copac_cpp.task_ids())
-    return dict(grid, methods=list(run.METHODS), out=str(out / "sweep"), workers=workers, backend=backend,
-                ray_address=ray_address, oracle=importlib.util.find_spec(KIND_MODULES["oracle"]) is not None,
-                skip_invalid=True)
+    return dict(
+        grid,
+        methods=list(run.METHODS),
+        out=str(out / "sweep"),
+        workers=workers,
+        backend=backend,
+        ray_address=ray_address,
+        oracle=importlib.util.find_spec(KIND_MODULES["oracle"]) is not None,
+        skip_invalid=True,
+    )
 
 
 def budget_sweeps(budget: str, out: Path, workers: int, backend: str, ray_address: str | None) -> list[tuple]:
@@ -190,9 +224,11 @@ def estimate(configs) -> dict:
 
 
 def describe(budget: str, e: dict, workers: int) -> str:
-    lines = [f"{budget} budget: {e['jobs']} jobs, {e['finished']} finished; the rest is estimated at "
-             f"{e['cpu_s'] / 3600:.2f} CPU-hours ({e['cpu_s'] / 60:.1f} CPU-minutes; about "
-             f"{e['cpu_s'] / 3600 / max(1, workers):.2f} h on {workers} worker{'s' if workers > 1 else ''})"]
+    lines = [
+        f"{budget} budget: {e['jobs']} jobs, {e['finished']} finished; the rest is estimated at "
+        f"{e['cpu_s'] / 3600:.2f} CPU-hours ({e['cpu_s'] / 60:.1f} CPU-minutes; about "
+        f"{e['cpu_s'] / 3600 / max(1, workers):.2f} h on {workers} worker{'s' if workers > 1 else ''})"
+    ]
     for method, s in sorted(e["per_method_s"].items(), key=lambda kv: -kv[1]):
         lines.append(f"  {method}: {s / 3600:.2f} CPU-hours")
     if e["unknown"]:
@@ -224,8 +260,9 @@ def main(argv=None) -> None:
         print(f"{args.budget} budget: {name}", flush=True)
         failed += sweep.run_sweep(config)["failed"]
     report_dir = out / "report"
-    index = report.build_report(out / "sweep", report_dir,
-                                provenance.command(report.MODULE, [str(out / "sweep"), "--out", str(report_dir)]))
+    index = report.build_report(
+        out / "sweep", report_dir, provenance.command(report.MODULE, [str(out / "sweep"), "--out", str(report_dir)])
+    )
     print(f"report: {index}")
     if failed:
         print(f"{len(failed)} jobs failed (DIR/sweep/failures.json); run the command again to retry them")

@@ -37,11 +37,21 @@ def table(task: str, methods: dict, episodes: list[int]) -> str:
     healthy = {seed: some[seed]["healthy_return"] for seed in seeds}
     injured = {seed: some[seed]["injured_return"] for seed in seeds}
     early, last = episodes[1] if len(episodes) > 1 else episodes[0], episodes[-1]
-    lines = [f"{task}: healthy (p = 0, no stimulation) " + " / ".join(f"{healthy[s]:.1f}" for s in seeds) +
-             ", injured (no stimulation) " + " / ".join(f"{injured[s]:.1f}" for s in seeds) +
-             " for seeds " + " / ".join(str(s) for s in seeds) + ".", ""]
-    lines.append("| method | seed | " + " | ".join(f"ep {e}" for e in episodes) +
-                 f" | recovered ep {early} | recovered ep {last} | mean train | wall s |")
+    lines = [
+        f"{task}: healthy (p = 0, no stimulation) "
+        + " / ".join(f"{healthy[s]:.1f}" for s in seeds)
+        + ", injured (no stimulation) "
+        + " / ".join(f"{injured[s]:.1f}" for s in seeds)
+        + " for seeds "
+        + " / ".join(str(s) for s in seeds)
+        + ".",
+        "",
+    ]
+    lines.append(
+        "| method | seed | "
+        + " | ".join(f"ep {e}" for e in episodes)
+        + f" | recovered ep {early} | recovered ep {last} | mean train | wall s |"
+    )
     lines.append("|---" * (len(episodes) + 6) + "|")
 
     def fraction(r, h, i):
@@ -52,18 +62,24 @@ def table(task: str, methods: dict, episodes: list[int]) -> str:
         for seed in sorted(runs):
             s = runs[seed]
             e = s["eval_returns"]
-            lines.append(f"| {method} | {seed} | " + " | ".join(f"{e[k]:.1f}" for k in episodes) +
-                         f" | {fraction(e[early], healthy[seed], injured[seed]):.2f}"
-                         f" | {fraction(e[last], healthy[seed], injured[seed]):.2f}"
-                         f" | {statistics.mean(s['train_returns']):.1f} | {s['wall_s']:.1f} |")
+            lines.append(
+                f"| {method} | {seed} | "
+                + " | ".join(f"{e[k]:.1f}" for k in episodes)
+                + f" | {fraction(e[early], healthy[seed], injured[seed]):.2f}"
+                f" | {fraction(e[last], healthy[seed], injured[seed]):.2f}"
+                f" | {statistics.mean(s['train_returns']):.1f} | {s['wall_s']:.1f} |"
+            )
         if len(runs) > 1:
             mean = {k: statistics.mean(runs[s]["eval_returns"][k] for s in runs) for k in episodes}
             h = statistics.mean(healthy[s] for s in runs)
             i = statistics.mean(injured[s] for s in runs)
             train = statistics.mean(statistics.mean(runs[s]["train_returns"]) for s in runs)
-            lines.append(f"| **{method}** | mean | " + " | ".join(f"{mean[k]:.1f}" for k in episodes) +
-                         f" | {fraction(mean[early], h, i):.2f} | {fraction(mean[last], h, i):.2f}"
-                         f" | {train:.1f} | |")
+            lines.append(
+                f"| **{method}** | mean | "
+                + " | ".join(f"{mean[k]:.1f}" for k in episodes)
+                + f" | {fraction(mean[early], h, i):.2f} | {fraction(mean[last], h, i):.2f}"
+                f" | {train:.1f} | |"
+            )
     return "\n".join(lines)
 
 

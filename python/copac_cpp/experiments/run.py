@@ -13,9 +13,10 @@ Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per online episode) an
 ``DIR/summary.json``, and after every online episode a checkpoint in ``DIR/checkpoint/``
 (run_checkpoint; removed when the run finishes): ``--resume`` continues a killed run from it to the
 summary the uninterrupted run gives (all but ``wall_s``). Without ``--resume`` a directory that
-already holds a run is refused, so no directory mixes two runs' files. Episode 0 is the evaluation before any learning; every evaluation uses the
-same N episodes (seeds), for every method. The healthy line is the unlesioned brain without
-stimulation, the injured line the lesioned brain without stimulation, both on those episodes.
+already holds a run is refused, so no directory mixes two runs' files. Episode 0 is the
+evaluation before any learning; every evaluation uses the same N episodes (seeds), for every
+method. The healthy line is the unlesioned brain without stimulation, the injured line the
+lesioned brain without stimulation, both on those episodes.
 ``--seed`` fixes the episodes' start states (training and evaluation); the injury
 (``--injury-seed``), what is stimulated (``--stim-seed``) and the learner (``--learner-seed``:
 f-hat, the search, the agent) each default to it and can vary alone.
@@ -49,19 +50,43 @@ METHODS = ("copac", "copac-no-qupdate", "copac-random", "inverse", "sac", "mbpo"
 # Options that change only the learner (or how the run is set up), not the patient and its
 # evaluation episodes: the oracle bound of an injury ignores them. An option left out of here
 # only costs the sweep extra oracle runs; one wrongly put here would share a bound between injuries.
-LEARNER_ONLY_OPTIONS = ("method", "episodes", "learner_seed", "search", "fitter", "calibration_fit_period",
-                        "calibration_episodes", "train_missing", "out", "mbpo_rollouts_per_step",
-                        "mbpo_updates_per_step", "mbpo_sac_hidden", "mbpo_model_hidden", "mbpo_train_period",
-                        "resume", "threads")
+LEARNER_ONLY_OPTIONS = (
+    "method",
+    "episodes",
+    "learner_seed",
+    "search",
+    "fitter",
+    "calibration_fit_period",
+    "calibration_episodes",
+    "train_missing",
+    "out",
+    "mbpo_rollouts_per_step",
+    "mbpo_updates_per_step",
+    "mbpo_sac_hidden",
+    "mbpo_model_hidden",
+    "mbpo_train_period",
+    "resume",
+    "threads",
+)
 # What a resumed run may change: how it is launched, not what it computes (--threads is bitwise)
 RESUME_FREE_OPTIONS = ("resume", "out", "train_missing", "threads")
 # The files a run writes in its directory (a directory holding any of them holds a run)
 RUN_FILES = ("config.yaml", "progress.csv", "summary.json", "f_hat.mlp", "checkpoint")
 # CopAC's variants as CopacSettings knows them: copac-offline is copac with the offline critic
 COPAC_SETTINGS_METHOD = {"copac-offline": "copac"}
-PROGRESS_FIELDS = ["episode", "train_return", "eval_mean", "eval_std", "env_steps", "wall_s",
-                   "envelope_events", "model_steps", "dropped_nonfinite", "model_fits_not_converged",
-                   "search_not_converged"]
+PROGRESS_FIELDS = [
+    "episode",
+    "train_return",
+    "eval_mean",
+    "eval_std",
+    "env_steps",
+    "wall_s",
+    "envelope_events",
+    "model_steps",
+    "dropped_nonfinite",
+    "model_fits_not_converged",
+    "search_not_converged",
+]
 
 
 def eval_seed(seed: int) -> int:
@@ -78,44 +103,98 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--stim-dim", type=int, default=2, help="stimulation channels d")
     p.add_argument("--episodes", type=int, default=25, help="online (patient) episodes")
     p.add_argument("--eval-episodes", type=int, default=10, help="evaluation episodes N after each")
-    p.add_argument("--seed", type=int, default=0,
-                   help="the run's seed: the episodes' start states, and each of the three below left unset")
-    p.add_argument("--injury-seed", type=int, default=None, help="which weights or units the lesion takes (default: --seed)")
-    p.add_argument("--stim-seed", type=int, default=None,
-                   help="what is stimulated: an MLP brain's layer-2 units, a modular RNN's electrode placement "
-                        "(the icml and bryan presets are fixed) (default: --seed)")
-    p.add_argument("--learner-seed", type=int, default=None,
-                   help="f-hat's initialisation, the search and the agent, SAC's networks (default: --seed)")
-    p.add_argument("--search", choices=("gradient", "grid", "cem", "lbfgs"), default="gradient",
-                   help="stimulation argmax (grid: the reference's, 100 per dimension; 50 for Q targets; "
-                        "lbfgs: Ceres' L-BFGS, the analysis path, allocates per decision)")
-    p.add_argument("--fitter", choices=("adam", "lm"), default="adam",
-                   help="how CopAC fits f-hat: Adam minibatches (docs/spec.md §5) or Ceres' Levenberg-Marquardt "
-                        "with a held-out early stop")
-    p.add_argument("--calibration-fit-period", type=int, default=1000,
-                   help="M-hat steps between Q calibration fits (docs/spec.md §7 and the reference: 50, which over-trains)")
-    p.add_argument("--calibration-episodes", type=int, default=5,
-                   help="M-hat episodes after each real episode (docs/spec.md §7: 5)")
-    p.add_argument("--brain", choices=("mlp", "mrnn"), default=None,
-                   help="default: mlp for the Gym tasks, mrnn for the MyoSuite tasks")
-    p.add_argument("--electrodes", choices=PLACEMENTS, default="icml",
-                   help="mRNN electrode placement (copac_cpp.electrodes): presets icml, bryan; chosen after the "
-                        "injury: perilesional (on surviving M1), probe (most responsive sites; its patient steps "
-                        "count as env_steps)")
-    p.add_argument("--train-missing", action="store_true",
-                   help="train the task's world SAC agent (train_world_sac's budget, seed 0) if none is saved")
-    p.add_argument("--perturb", nargs="*", default=[], metavar="NAME=SCALE",
-                   help="sim-to-real: gravity=SCALE and/or obs_scale=SCALE change the world of the online phase "
-                        "(M-bar and the reference lines); the world critic and M-hat keep the nominal one")
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="the run's seed: the episodes' start states, and each of the three below left unset",
+    )
+    p.add_argument(
+        "--injury-seed", type=int, default=None, help="which weights or units the lesion takes (default: --seed)"
+    )
+    p.add_argument(
+        "--stim-seed",
+        type=int,
+        default=None,
+        help="what is stimulated: an MLP brain's layer-2 units, a modular RNN's electrode placement "
+        "(the icml and bryan presets are fixed) (default: --seed)",
+    )
+    p.add_argument(
+        "--learner-seed",
+        type=int,
+        default=None,
+        help="f-hat's initialisation, the search and the agent, SAC's networks (default: --seed)",
+    )
+    p.add_argument(
+        "--search",
+        choices=("gradient", "grid", "cem", "lbfgs"),
+        default="gradient",
+        help="stimulation argmax (grid: the reference's, 100 per dimension; 50 for Q targets; "
+        "lbfgs: Ceres' L-BFGS, the analysis path, allocates per decision)",
+    )
+    p.add_argument(
+        "--fitter",
+        choices=("adam", "lm"),
+        default="adam",
+        help="how CopAC fits f-hat: Adam minibatches (docs/spec.md §5) or Ceres' Levenberg-Marquardt "
+        "with a held-out early stop",
+    )
+    p.add_argument(
+        "--calibration-fit-period",
+        type=int,
+        default=1000,
+        help="M-hat steps between Q calibration fits (docs/spec.md §7 and the reference: 50, which over-trains)",
+    )
+    p.add_argument(
+        "--calibration-episodes",
+        type=int,
+        default=5,
+        help="M-hat episodes after each real episode (docs/spec.md §7: 5)",
+    )
+    p.add_argument(
+        "--brain",
+        choices=("mlp", "mrnn"),
+        default=None,
+        help="default: mlp for the Gym tasks, mrnn for the MyoSuite tasks",
+    )
+    p.add_argument(
+        "--electrodes",
+        choices=PLACEMENTS,
+        default="icml",
+        help="mRNN electrode placement (copac_cpp.electrodes): presets icml, bryan; chosen after the "
+        "injury: perilesional (on surviving M1), probe (most responsive sites; its patient steps "
+        "count as env_steps)",
+    )
+    p.add_argument(
+        "--train-missing",
+        action="store_true",
+        help="train the task's world SAC agent (train_world_sac's budget, seed 0) if none is saved",
+    )
+    p.add_argument(
+        "--perturb",
+        nargs="*",
+        default=[],
+        metavar="NAME=SCALE",
+        help="sim-to-real: gravity=SCALE and/or obs_scale=SCALE change the world of the online phase "
+        "(M-bar and the reference lines); the world critic and M-hat keep the nominal one",
+    )
     add_mbpo_arguments(p)
-    p.add_argument("--threads", type=int, choices=(1, 2), default=1,
-                   help="sac, mbpo: 2 runs SAC's twin critics (and the two actor samples) on two cores, with bitwise "
-                        "the same result")
+    p.add_argument(
+        "--threads",
+        type=int,
+        choices=(1, 2),
+        default=1,
+        help="sac, mbpo: 2 runs SAC's twin critics (and the two actor samples) on two cores, with bitwise "
+        "the same result",
+    )
     p.add_argument("--out", required=True, help="run directory")
-    p.add_argument("--resume", action="store_true",
-                   help="continue the run in --out from its last checkpoint (one after every online episode) with "
-                        "the same options; a finished run returns its summary, a directory without a checkpoint "
-                        "starts afresh")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the run in --out from its last checkpoint (one after every online episode) with "
+        "the same options; a finished run returns its summary, a directory without a checkpoint "
+        "starts afresh",
+    )
     config_layer.add_config_option(p)
     return p
 
@@ -126,8 +205,13 @@ def add_mbpo_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--mbpo-rollouts-per-step", type=int, default=400, help="model rollouts per real step")
     g.add_argument("--mbpo-updates-per-step", type=int, default=40, help="SAC updates per real step")
     g.add_argument("--mbpo-sac-hidden", type=int, nargs="+", default=[512, 512], help="SAC's hidden widths")
-    g.add_argument("--mbpo-model-hidden", type=int, nargs="+", default=[200, 200, 200, 200],
-                   help="each ensemble member's hidden widths (SiLU)")
+    g.add_argument(
+        "--mbpo-model-hidden",
+        type=int,
+        nargs="+",
+        default=[200, 200, 200, 200],
+        help="each ensemble member's hidden widths (SiLU)",
+    )
     g.add_argument("--mbpo-train-period", type=int, default=250, help="real steps between model fits")
 
 
@@ -135,13 +219,19 @@ def mbpo_settings(args, max_episode_steps: int):
     """docs/spec.md §9's MBPO with the run's --mbpo-* sizes. The real buffer holds the whole budget; the model
     buffer (SAC's replay, a FIFO) holds 5 epochs (episodes) of rollouts at the longest horizon the
     schedule reaches within the budget."""
+
     def make(buffer_size: int):
-        return _core.MbpoSettings(rollouts_per_step=args.mbpo_rollouts_per_step,
-                                  updates_per_step=args.mbpo_updates_per_step, sac_hidden=args.mbpo_sac_hidden,
-                                  model_hidden=args.mbpo_model_hidden, model_train_period=args.mbpo_train_period,
-                                  real_buffer_size=max(budget, args.mbpo_train_period),
-                                  model_buffer_size=buffer_size, threads=args.threads,
-                                  seed=seeds(args)["learner_seed"])
+        return _core.MbpoSettings(
+            rollouts_per_step=args.mbpo_rollouts_per_step,
+            updates_per_step=args.mbpo_updates_per_step,
+            sac_hidden=args.mbpo_sac_hidden,
+            model_hidden=args.mbpo_model_hidden,
+            model_train_period=args.mbpo_train_period,
+            real_buffer_size=max(budget, args.mbpo_train_period),
+            model_buffer_size=buffer_size,
+            threads=args.threads,
+            seed=seeds(args)["learner_seed"],
+        )
 
     budget = args.episodes * max_episode_steps
     horizon = max(make(1).horizon_at(epoch) for epoch in range(1, args.episodes + 1))
@@ -159,10 +249,13 @@ def parse_args(argv=None) -> RunConfig:
 
 def seeds(args) -> dict:
     """The injury, stimulation and learner seeds: each --seed unless set."""
+
     def pick(value):
         return args.seed if value is None else value
 
-    return dict(injury_seed=pick(args.injury_seed), stim_seed=pick(args.stim_seed), learner_seed=pick(args.learner_seed))
+    return dict(
+        injury_seed=pick(args.injury_seed), stim_seed=pick(args.stim_seed), learner_seed=pick(args.learner_seed)
+    )
 
 
 def check_args(args, method_rules: bool = True) -> None:
@@ -201,8 +294,11 @@ def warn_if_stimulation_cannot_act(mdp) -> list[int]:
     dead = silenced_electrodes(weights, state["unit_mask"])
     if dead:
         sites = ", ".join(f"{k}: unit {int(np.argmax(weights[:, k]))}" for k in dead)
-        warnings.warn(f"electrodes {dead} drive only silenced M1 units: their stimulation cannot reach the brain "
-                      f"({len(dead)} of {weights.shape[1]}; strongest unit of each: {sites})", stacklevel=2)
+        warnings.warn(
+            f"electrodes {dead} drive only silenced M1 units: their stimulation cannot reach the brain "
+            f"({len(dead)} of {weights.shape[1]}; strongest unit of each: {sites})",
+            stacklevel=2,
+        )
     return dead
 
 
@@ -213,18 +309,21 @@ def make_policy(args, q1, q2, envelope, task):
     if args.method == "sac":
         # docs/spec.md §9: SB3's defaults; the replay buffer holds the whole budget when that is below 1e6
         spec = task if task is not None else make_task(args.task)
-        settings = _core.SacSettings(buffer_size=min(1_000_000, args.episodes * spec.max_episode_steps),
-                                     seed=learner_seed, threads=args.threads)
+        settings = _core.SacSettings(
+            buffer_size=min(1_000_000, args.episodes * spec.max_episode_steps), seed=learner_seed, threads=args.threads
+        )
         return _core.SacStimulationPolicy(spec.obs_dim, args.stim_dim, envelope, settings)
     if args.method == "mbpo":
         spec = task if task is not None else make_task(args.task)
-        return _core.MbpoStimulationPolicy(args.task, spec.obs_dim, args.stim_dim, envelope,
-                                           mbpo_settings(args, spec.max_episode_steps))
+        return _core.MbpoStimulationPolicy(
+            args.task, spec.obs_dim, args.stim_dim, envelope, mbpo_settings(args, spec.max_episode_steps)
+        )
     if args.method == "inverse":
         actor = brains.world_actor(args.task)
         if task is not None:
-            return _core.InverseModelPolicy.for_python_task(task.obs_dim, task.act_low, task.act_high, args.stim_dim,
-                                                            envelope.amplitude, actor, learner_seed)
+            return _core.InverseModelPolicy.for_python_task(
+                task.obs_dim, task.act_low, task.act_high, args.stim_dim, envelope.amplitude, actor, learner_seed
+            )
         return _core.InverseModelPolicy(args.task, root, args.stim_dim, envelope.amplitude, actor, learner_seed)
     settings = _core.CopacSettings(COPAC_SETTINGS_METHOD.get(args.method, args.method), args.search)
     settings.fitter = args.fitter
@@ -232,8 +331,18 @@ def make_policy(args, q1, q2, envelope, task):
     settings.calibration_episodes = args.calibration_episodes
     if task is not None:
         model_task = make_task(args.task) if settings.q_update else None  # M-hat's own instance, stepped from C++
-        return _core.CopacAgent.for_python_task(task.obs_dim, task.act_low, task.act_high, args.stim_dim, q1, q2,
-                                                envelope, settings, learner_seed, model_task=model_task)
+        return _core.CopacAgent.for_python_task(
+            task.obs_dim,
+            task.act_low,
+            task.act_high,
+            args.stim_dim,
+            q1,
+            q2,
+            envelope,
+            settings,
+            learner_seed,
+            model_task=model_task,
+        )
     return _core.CopacAgent(args.task, root, args.stim_dim, q1, q2, envelope, settings, learner_seed)
 
 
@@ -247,8 +356,9 @@ def python_episode(mdp, policy, seed: int, training: bool) -> dict:
         total += reward
         steps += 1
         if training:
-            policy.observe(obs, info["applied_stimulation"], info["world_action"], reward, next_obs, terminated,
-                           truncated, act_dim)
+            policy.observe(
+                obs, info["applied_stimulation"], info["world_action"], reward, next_obs, terminated, truncated, act_dim
+            )
         if terminated or truncated:
             break
         obs = next_obs
@@ -273,8 +383,13 @@ def world_critics(args):
     except FileNotFoundError:
         if not args.train_missing:
             raise
-    config = train_world_sac.TrainWorldSacConfig(suite=task_table.info(args.task).suite, tasks=[args.task], seeds=[0],
-                                                 out=str(brains.TRAINED / "runs"), install=str(brains.TRAINED / "world"))
+    config = train_world_sac.TrainWorldSacConfig(
+        suite=task_table.info(args.task).suite,
+        tasks=[args.task],
+        seeds=[0],
+        out=str(brains.TRAINED / "runs"),
+        install=str(brains.TRAINED / "world"),
+    )
     if args.task in MYOSUITE_TASK_IDS:  # 256-256 networks: two cores, and keep the best-evaluated agent
         config = dataclasses.replace(config, threads=2, eval_every=10000, keep_best=True)
     train_world_sac.train(config)
@@ -309,17 +424,26 @@ def electrode_placement(args, brain: str, envelope):
     if brain != "mrnn":
         return None
     s = seeds(args)
-    return place_electrodes(args.task, args.electrodes, args.lesion, args.stim_dim, s["stim_seed"], envelope,
-                            injury_seed=s["injury_seed"])
+    return place_electrodes(
+        args.task, args.electrodes, args.lesion, args.stim_dim, s["stim_seed"], envelope, injury_seed=s["injury_seed"]
+    )
 
 
 def coprocessor_mdp(args, brain: str, lesion: float, envelope, placement=None):
     """An M-bar of this run's injury (at `lesion`; 0 gives the healthy brain) in the run's world
     (perturbed with --perturb), with the electrodes of `placement` (else the --electrodes preset)."""
     s = seeds(args)
-    mdp = make_coprocessor_mdp(args.task, brain, lesion, args.stim_dim, args.seed,
-                               placement if placement is not None else args.electrodes, envelope,
-                               injury_seed=s["injury_seed"], stim_seed=s["stim_seed"])
+    mdp = make_coprocessor_mdp(
+        args.task,
+        brain,
+        lesion,
+        args.stim_dim,
+        args.seed,
+        placement if placement is not None else args.electrodes,
+        envelope,
+        injury_seed=s["injury_seed"],
+        stim_seed=s["stim_seed"],
+    )
     mdp.task.set_perturbation(**perturbation(args))
     return mdp
 
@@ -360,8 +484,10 @@ def option_differences(saved: dict, args, settings: dict | None) -> list[str]:
         saved_settings = saved.get("settings") or {}
         for key in sorted(set(saved_settings) | set(settings)):
             if key not in RESUME_FREE_OPTIONS and saved_settings.get(key) != settings.get(key):
-                out.append(f"settings.{key}: {saved_settings.get(key)!r} in the checkpoint's run, "
-                           f"{settings.get(key)!r} now")
+                out.append(
+                    f"settings.{key}: {saved_settings.get(key)!r} in the checkpoint's run, "
+                    f"{settings.get(key)!r} now"
+                )
     return out
 
 
@@ -373,8 +499,10 @@ def check_resumable(out: Path, args, settings: dict | None) -> None:
         raise ValueError(f"--resume: {out / 'config.yaml'} cannot be read ({e})") from None
     differences = option_differences(saved, args, settings)
     if differences:
-        raise ValueError(f"--resume: {out} was run with other options; resume with the same ones or pick another "
-                         "--out:\n  " + "\n  ".join(differences))
+        raise ValueError(
+            f"--resume: {out} was run with other options; resume with the same ones or pick another "
+            "--out:\n  " + "\n  ".join(differences)
+        )
 
 
 def yaml_load(path: Path) -> dict:
@@ -392,8 +520,10 @@ def prepare_run_dir(args) -> dict | None:
     present = run_files(out)
     if not getattr(args, "resume", False):
         if present:
-            raise ValueError(f"{out} already holds a run ({', '.join(present)}); pass --resume to continue or "
-                             "return it, or choose another --out")
+            raise ValueError(
+                f"{out} already holds a run ({', '.join(present)}); pass --resume to continue or "
+                "return it, or choose another --out"
+            )
         return None
     if (out / "summary.json").is_file():
         check_resumable(out, args, None)
@@ -445,9 +575,21 @@ def run(args, on_last_evaluation=None) -> dict:
         start = time.perf_counter()
         mean, std, _ = evaluate(eval_mdp, policy, n, first)
         eval_means, eval_stds, train_returns, env_steps, events = [mean], [std], [], probe_steps, 0
-        run_dir.log(dict(episode=0, train_return="", eval_mean=mean, eval_std=std, env_steps=env_steps, wall_s=0.0,
-                         envelope_events=0, model_steps=0, dropped_nonfinite=0, model_fits_not_converged=0,
-                         search_not_converged=0))
+        run_dir.log(
+            dict(
+                episode=0,
+                train_return="",
+                eval_mean=mean,
+                eval_std=std,
+                env_steps=env_steps,
+                wall_s=0.0,
+                envelope_events=0,
+                model_steps=0,
+                dropped_nonfinite=0,
+                model_fits_not_converged=0,
+                search_not_converged=0,
+            )
+        )
         done = 0
     else:  # the rows past the checkpoint are repeated below
         done = state["episode"]
@@ -465,16 +607,33 @@ def run(args, on_last_evaluation=None) -> dict:
             eval_means.append(mean)
             eval_stds.append(std)
             counters = getattr(policy, "counters", {})
-            run_dir.log(dict(episode=episode, train_return=result["return"], eval_mean=mean, eval_std=std,
-                             env_steps=env_steps, wall_s=round(time.perf_counter() - start, 3),
-                             envelope_events=result["envelope_events"],
-                             model_steps=counters.get("model_steps", 0),
-                             dropped_nonfinite=counters.get("dropped_nonfinite", 0),
-                             model_fits_not_converged=counters.get("model_fits_not_converged", 0),
-                             search_not_converged=counters.get("search_not_converged", 0)))
-            checkpoint.save(policy, dict(episode=episode, eval_means=eval_means, eval_stds=eval_stds,
-                                         train_returns=train_returns, env_steps=env_steps, envelope_events=events,
-                                         wall_s=time.perf_counter() - start))
+            run_dir.log(
+                dict(
+                    episode=episode,
+                    train_return=result["return"],
+                    eval_mean=mean,
+                    eval_std=std,
+                    env_steps=env_steps,
+                    wall_s=round(time.perf_counter() - start, 3),
+                    envelope_events=result["envelope_events"],
+                    model_steps=counters.get("model_steps", 0),
+                    dropped_nonfinite=counters.get("dropped_nonfinite", 0),
+                    model_fits_not_converged=counters.get("model_fits_not_converged", 0),
+                    search_not_converged=counters.get("search_not_converged", 0),
+                )
+            )
+            checkpoint.save(
+                policy,
+                dict(
+                    episode=episode,
+                    eval_means=eval_means,
+                    eval_stds=eval_stds,
+                    train_returns=train_returns,
+                    env_steps=env_steps,
+                    envelope_events=events,
+                    wall_s=time.perf_counter() - start,
+                ),
+            )
             bar.set_postfix(eval=f"{mean:.1f}", train=f"{result['return']:.1f}")
             bar.update(1)
     hook_s = 0.0
@@ -488,12 +647,29 @@ def run(args, on_last_evaluation=None) -> dict:
         policy.brain_model.save(str(run_dir.path / "f_hat.mlp"))
     wall = time.perf_counter() - start - hook_s
     deficit = healthy - injured
-    summary = dict(task=args.task, method=args.method, lesion=args.lesion, stim_dim=args.stim_dim, seed=args.seed,
-                   **seeds(args), search=args.search, fitter=args.fitter, brain=brain, eval_episodes=n, perturbation=perturbation(args),
-                   eval_returns=eval_means, eval_stds=eval_stds, train_returns=train_returns,
-                   healthy_return=healthy, injured_return=injured,
-                   recovered_fraction=[(r - injured) / deficit if deficit != 0 else None for r in eval_means],
-                   env_steps=env_steps, probe_steps=probe_steps, envelope_events=events, wall_s=wall)
+    summary = dict(
+        task=args.task,
+        method=args.method,
+        lesion=args.lesion,
+        stim_dim=args.stim_dim,
+        seed=args.seed,
+        **seeds(args),
+        search=args.search,
+        fitter=args.fitter,
+        brain=brain,
+        eval_episodes=n,
+        perturbation=perturbation(args),
+        eval_returns=eval_means,
+        eval_stds=eval_stds,
+        train_returns=train_returns,
+        healthy_return=healthy,
+        injured_return=injured,
+        recovered_fraction=[(r - injured) / deficit if deficit != 0 else None for r in eval_means],
+        env_steps=env_steps,
+        probe_steps=probe_steps,
+        envelope_events=events,
+        wall_s=wall,
+    )
     run_dir.finish(summary)
     checkpoint.remove()  # after summary.json: a kill in between resumes to the summary
     return summary
@@ -505,8 +681,10 @@ def main(argv=None) -> None:
         s = run(args)
     except (ValueError, FileNotFoundError) as e:  # bad input: the message, not a traceback
         raise SystemExit(f"run: error: {e}") from None
-    print(f"{s['method']} on {s['task']} (lesion {s['lesion']}, d = {s['stim_dim']}, seed {s['seed']}): "
-          f"healthy {s['healthy_return']:.1f}, injured {s['injured_return']:.1f}")
+    print(
+        f"{s['method']} on {s['task']} (lesion {s['lesion']}, d = {s['stim_dim']}, seed {s['seed']}): "
+        f"healthy {s['healthy_return']:.1f}, injured {s['injured_return']:.1f}"
+    )
     for e in sorted({0, min(5, args.episodes), min(10, args.episodes), args.episodes}):
         print(f"  episode {e:2d}: evaluation {s['eval_returns'][e]:9.1f}  recovered {s['recovered_fraction'][e]:.2f}")
     probe = f" ({s['probe_steps']} of them probing electrode sites)" if s["probe_steps"] else ""

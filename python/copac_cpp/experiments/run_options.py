@@ -18,8 +18,11 @@ GRID_DESTS = ("task", "method", "lesion", "seed", "out", "resume")
 
 def pass_through_actions(run_parser: argparse.ArgumentParser) -> list[argparse.Action]:
     """run.py's options other than --help, --config and the grid's, in declaration order."""
-    return [a for a in run_parser._actions
-            if a.dest not in GRID_DESTS + ("config",) and not isinstance(a, argparse._HelpAction)]
+    return [
+        a
+        for a in run_parser._actions
+        if a.dest not in GRID_DESTS + ("config",) and not isinstance(a, argparse._HelpAction)
+    ]
 
 
 def copy_actions(actions: list[argparse.Action], parser: argparse.ArgumentParser) -> None:
@@ -31,8 +34,11 @@ def copy_actions(actions: list[argparse.Action], parser: argparse.ArgumentParser
     for action in actions:
         cls = type(action)
         params = inspect.signature(cls.__init__).parameters
-        kwargs = {name: getattr(action, name) for name in params
-                  if name not in ("self", "option_strings", "dest") and hasattr(action, name)}
+        kwargs = {
+            name: getattr(action, name)
+            for name in params
+            if name not in ("self", "option_strings", "dest") and hasattr(action, name)
+        }
         kwargs["required"] = False  # the sweep can always fall back on the run's default
         flags = action.option_strings
         if isinstance(action, argparse.BooleanOptionalAction):  # it adds its --no- flags itself

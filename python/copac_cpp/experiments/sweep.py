@@ -44,32 +44,39 @@ from copac_cpp.experiments.sweep_job import REQUEST_FILE
 from copac_cpp.experiments.sweep_plan import KIND_MODULES, Job, plan
 
 MODULE = "copac_cpp.experiments.sweep"
-SCRATCH = ".partial"     # jobs' scratch and staged directories; cleared when a sweep starts
-RESUMABLE = ".resume"    # run jobs' checkpointed directories: kept until installed, so a killed sweep resumes them
-REPLACED = ".replaced"   # finished directories whose request no longer matches, moved aside
+SCRATCH = ".partial"  # jobs' scratch and staged directories; cleared when a sweep starts
+RESUMABLE = ".resume"  # run jobs' checkpointed directories: kept until installed, so a killed sweep resumes them
+REPLACED = ".replaced"  # finished directories whose request no longer matches, moved aside
 
 
 def build_parser() -> argparse.ArgumentParser:
     # allow_abbrev=False: --seed (a run's option) must not be read as an abbreviation of --seeds
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     p.add_argument("--tasks", nargs="+", required=True, help="task ids")
-    p.add_argument("--methods", nargs="+", choices=run.METHODS, default=list(run.METHODS),
-                   help="default: every method")
+    p.add_argument("--methods", nargs="+", choices=run.METHODS, default=list(run.METHODS), help="default: every method")
     p.add_argument("--lesions", nargs="+", type=float, default=[0.0, 0.25, 0.5, 0.75, 1.0])
-    p.add_argument("--perturb-levels", nargs="+", default=None, metavar="LEVEL",
-                   help="a grid axis of worlds: each level one value of a run's --perturb (gravity=1.4; "
-                        "gravity=1.4,obs_scale=0.8 for several; none or 1 for the nominal world); perturbed runs "
-                        "get a directory level, lesion<p>/gravity1.4/seed<s> (default: no axis, every run in "
-                        "--perturb's world)")
+    p.add_argument(
+        "--perturb-levels",
+        nargs="+",
+        default=None,
+        metavar="LEVEL",
+        help="a grid axis of worlds: each level one value of a run's --perturb (gravity=1.4; "
+        "gravity=1.4,obs_scale=0.8 for several; none or 1 for the nominal world); perturbed runs "
+        "get a directory level, lesion<p>/gravity1.4/seed<s> (default: no axis, every run in "
+        "--perturb's world)",
+    )
     p.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2], help="each run's --seed")
     p.add_argument("--out", required=True, help="the sweep's directory")
     p.add_argument("--workers", type=int, default=1, help="jobs at a time (1: in this process)")
     p.add_argument("--backend", choices=BACKENDS, default="local")
     p.add_argument("--ray-address", default=None, help="an existing Ray cluster (default: start a local Ray)")
     p.add_argument("--oracle", action="store_true", help="also run each distinct injury's oracle bound")
-    p.add_argument("--skip-invalid", action="store_true",
-                   help="leave out the grid points a run rejects (run.check_args: a method a task cannot run, "
-                        "say) instead of refusing the sweep")
+    p.add_argument(
+        "--skip-invalid",
+        action="store_true",
+        help="leave out the grid points a run rejects (run.check_args: a method a task cannot run, "
+        "say) instead of refusing the sweep",
+    )
     copy_actions(pass_through_actions(run.build_parser()), p.add_argument_group("each run's options (run.py)"))
     return p
 
@@ -163,8 +170,11 @@ def exclusive(root: Path):
 def record_invocation(root: Path, command: str, config: dict) -> None:
     path = root / "sweep.json"
     history = json.loads(path.read_text()) if path.exists() else []
-    history.append(dict(command=command, commit=provenance.code_version(), started=time.strftime("%Y-%m-%dT%H:%M:%S"),
-                        config=config))
+    history.append(
+        dict(
+            command=command, commit=provenance.code_version(), started=time.strftime("%Y-%m-%dT%H:%M:%S"), config=config
+        )
+    )
     path.write_text(json.dumps(history, indent=2) + "\n")
 
 
@@ -187,22 +197,40 @@ def run_sweep(config, command: str | None = None, quiet: bool = False) -> dict:
         record_invocation(root, command, config)
         todo = [job for job in jobs if not is_finished(root, job)]
         prepare_resumable(root, todo)
-        say(f"sweep {root}: {len(jobs)} jobs, {len(jobs) - len(todo)} finished, {len(todo)} to run"
-            + (f" ({len(invalid)} invalid grid points left out)" if invalid else ""), flush=True)
+        say(
+            f"sweep {root}: {len(jobs)} jobs, {len(jobs) - len(todo)} finished, {len(todo)} to run"
+            + (f" ({len(invalid)} invalid grid points left out)" if invalid else ""),
+            flush=True,
+        )
         origin = dict(commit=provenance.code_version(), command=command)
         failures = []
         with progress_bar(len(todo), "sweep", unit="job") as bar:
-            for k, (job, result) in enumerate(run_jobs(todo, config["backend"], config["workers"],
-                                                       config["ray_address"], str(root / SCRATCH),
-                                                       str(root / RESUMABLE)), 1):
+            for k, (job, result) in enumerate(
+                run_jobs(
+                    todo,
+                    config["backend"],
+                    config["workers"],
+                    config["ray_address"],
+                    str(root / SCRATCH),
+                    str(root / RESUMABLE),
+                ),
+                1,
+            ):
                 if result["ok"]:
                     try:
                         install(root, job, result, origin)
                     except RuntimeError as e:
                         result = dict(result, ok=False, error=str(e))
                 if not result["ok"]:
-                    failures.append(dict(path=job.path, kind=job.kind, argv=list(job.argv), error=result["error"],
-                                         log=result["log"][-4000:]))
+                    failures.append(
+                        dict(
+                            path=job.path,
+                            kind=job.kind,
+                            argv=list(job.argv),
+                            error=result["error"],
+                            log=result["log"][-4000:],
+                        )
+                    )
                     bar.write(f"FAILED {job.path}: {result['error'].strip().splitlines()[-1]}")
                 elif bar.disable and not quiet:
                     print(f"[{k}/{len(todo)}] {job.path} ({result['wall_s']:.1f} s)", flush=True)
@@ -210,8 +238,13 @@ def run_sweep(config, command: str | None = None, quiet: bool = False) -> dict:
         (root / "failures.json").write_text(json.dumps(failures, indent=2) + "\n")
         shutil.rmtree(root / SCRATCH, ignore_errors=True)
     say(f"sweep {root}: {len(todo) - len(failures)} ran, {len(failures)} failed", flush=True)
-    return dict(jobs=len(jobs), finished_before=len(jobs) - len(todo), ran=len(todo) - len(failures),
-                failed=failures, invalid=invalid)
+    return dict(
+        jobs=len(jobs),
+        finished_before=len(jobs) - len(todo),
+        ran=len(todo) - len(failures),
+        failed=failures,
+        invalid=invalid,
+    )
 
 
 def main(argv=None) -> None:

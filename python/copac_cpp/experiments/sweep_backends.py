@@ -11,7 +11,7 @@ import os
 import threading
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from typing import Iterable, Iterator
+from typing import Iterator
 
 from copac_cpp.experiments.sweep_job import execute
 from copac_cpp.experiments.sweep_plan import Job
@@ -19,8 +19,14 @@ from copac_cpp.experiments.sweep_plan import Job
 BACKENDS = ("local", "ray")
 
 
-def run_jobs(jobs: list[Job], backend: str = "local", workers: int = 1, ray_address: str | None = None,
-             scratch: str | None = None, resume_root: str | None = None) -> Iterator[tuple[Job, dict]]:
+def run_jobs(
+    jobs: list[Job],
+    backend: str = "local",
+    workers: int = 1,
+    ray_address: str | None = None,
+    scratch: str | None = None,
+    resume_root: str | None = None,
+) -> Iterator[tuple[Job, dict]]:
     """scratch: the jobs' temporary folder on this machine (see sweep_job.execute); resume_root: where
     each run job keeps its checkpointed directory (resume_root/<job path>) so that a killed sweep's
     runs resume. Neither is used on a Ray cluster given by address, whose nodes may not see them."""

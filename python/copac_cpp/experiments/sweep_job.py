@@ -51,10 +51,25 @@ def _execute_in(kind: str, argv: list[str], out: Path, extra: list[str], start: 
         with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log), warnings.catch_warnings():
             warnings.simplefilter("always")  # a long-lived worker would otherwise warn only for its first job
             module.run(args)
-        files = {p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*"))
-                 if p.is_file() and p.name != REQUEST_FILE}
-        return dict(ok=True, files=files, log=log.getvalue(), error=None, wall_s=time.perf_counter() - start,
-                    cpu_s=time.process_time() - cpu)
+        files = {
+            p.relative_to(out).as_posix(): p.read_bytes()
+            for p in sorted(out.rglob("*"))
+            if p.is_file() and p.name != REQUEST_FILE
+        }
+        return dict(
+            ok=True,
+            files=files,
+            log=log.getvalue(),
+            error=None,
+            wall_s=time.perf_counter() - start,
+            cpu_s=time.process_time() - cpu,
+        )
     except Exception:  # the sweep records the failure and goes on with the other jobs
-        return dict(ok=False, files={}, log=log.getvalue(), error=traceback.format_exc(),
-                    wall_s=time.perf_counter() - start, cpu_s=time.process_time() - cpu)
+        return dict(
+            ok=False,
+            files={},
+            log=log.getvalue(),
+            error=traceback.format_exc(),
+            wall_s=time.perf_counter() - start,
+            cpu_s=time.process_time() - cpu,
+        )

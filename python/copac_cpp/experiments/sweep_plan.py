@@ -29,9 +29,9 @@ KIND_MODULES = {"run": "copac_cpp.experiments.run", "oracle": "copac_cpp.experim
 
 @dataclass(frozen=True)
 class Job:
-    kind: str                # "run" or "oracle" (see KIND_MODULES)
-    path: str                # the job's directory, relative to the sweep's root
-    argv: tuple[str, ...]    # the module's arguments, without --out
+    kind: str  # "run" or "oracle" (see KIND_MODULES)
+    path: str  # the job's directory, relative to the sweep's root
+    argv: tuple[str, ...]  # the module's arguments, without --out
     request: dict = field(compare=False, hash=False)  # what a finished directory must have been asked for
 
 
@@ -87,8 +87,10 @@ def run_path(args, perturbation_axis: bool = False) -> str:
     extra = non_defaults(pass_through_actions(run.build_parser()), vars(args))
     if perturbation_axis:
         extra.pop("perturb", None)  # the level is in the path
-    return (f"runs/{args.task}/{args.method}/lesion{number(args.lesion)}{_level_dir(args, perturbation_axis)}"
-            f"/seed{args.seed}" + _suffix(extra))
+    return (
+        f"runs/{args.task}/{args.method}/lesion{number(args.lesion)}{_level_dir(args, perturbation_axis)}"
+        f"/seed{args.seed}" + _suffix(extra)
+    )
 
 
 def oracle_key(args) -> dict:
@@ -104,19 +106,25 @@ def oracle_key(args) -> dict:
 
 def oracle_path(args, perturbation_axis: bool = False) -> str:
     key = oracle_key(args)
-    plain = oracle_key(run.parse_args(["--task", args.task, "--lesion", number(args.lesion), "--seed", str(args.seed),
-                                       "--out", "-"]))
+    plain = oracle_key(
+        run.parse_args(["--task", args.task, "--lesion", number(args.lesion), "--seed", str(args.seed), "--out", "-"])
+    )
     extra = {k: v for k, v in key.items() if plain.get(k) != v}
     if perturbation_axis:
         extra.pop("perturb", None)
-    return (f"oracle/{args.task}/lesion{number(args.lesion)}{_level_dir(args, perturbation_axis)}/seed{args.seed}"
-            + _suffix(extra))
+    return (
+        f"oracle/{args.task}/lesion{number(args.lesion)}{_level_dir(args, perturbation_axis)}/seed{args.seed}"
+        + _suffix(extra)
+    )
 
 
 def oracle_argv(args) -> list[str]:
     """The oracle's arguments for a run's injury: the run's patient options, its seeds spelled out."""
-    actions = [a for a in pass_through_actions(run.build_parser())
-               if a.dest not in run.LEARNER_ONLY_OPTIONS or a.dest == "train_missing"]
+    actions = [
+        a
+        for a in pass_through_actions(run.build_parser())
+        if a.dest not in run.LEARNER_ONLY_OPTIONS or a.dest == "train_missing"
+    ]
     values = dict(vars(args), **{k: v for k, v in run.seeds(args).items() if k != "learner_seed"})
     return ["--task", args.task, "--lesion", number(args.lesion), "--seed", str(args.seed), *to_argv(actions, values)]
 
@@ -131,17 +139,19 @@ def plan(config: dict) -> tuple[list[Job], list[tuple[list[str], str]]]:
     axis = bool(levels)
     if axis:
         if options.get("perturb"):
-            raise ValueError(f"--perturb {' '.join(options['perturb'])} and --perturb-levels both set the world; "
-                             "give the levels only")
+            raise ValueError(
+                f"--perturb {' '.join(options['perturb'])} and --perturb-levels both set the world; "
+                "give the levels only"
+            )
         options.pop("perturb", None)
     perturbs = [perturbation_level(level) for level in levels] if axis else [None]
     common = to_argv(actions, options)
     jobs, invalid, oracles, paths = [], [], set(), set()
-    for task, method, lesion, perturb, seed in itertools.product(config["tasks"], config["methods"], config["lesions"],
-                                                                 perturbs, config["seeds"]):
+    for task, method, lesion, perturb, seed in itertools.product(
+        config["tasks"], config["methods"], config["lesions"], perturbs, config["seeds"]
+    ):
         level = ["--perturb", *perturb] if perturb else []
-        argv = ["--task", task, "--method", method, "--lesion", number(lesion), "--seed", str(seed),
-                *level, *common]
+        argv = ["--task", task, "--method", method, "--lesion", number(lesion), "--seed", str(seed), *level, *common]
         args = run.parse_args([*argv, "--out", "-"])
         try:
             run.check_args(args)
@@ -153,8 +163,14 @@ def plan(config: dict) -> tuple[list[Job], list[tuple[list[str], str]]]:
             if path not in oracles:
                 oracles.add(path)
                 o_argv = oracle_argv(args)
-                jobs.append(Job("oracle", path, tuple(o_argv),
-                                jsonable({"kind": "oracle", "argv": o_argv, "key": oracle_key(args)})))
+                jobs.append(
+                    Job(
+                        "oracle",
+                        path,
+                        tuple(o_argv),
+                        jsonable({"kind": "oracle", "argv": o_argv, "key": oracle_key(args)}),
+                    )
+                )
         request = {"kind": "run", "argv": argv, "args": {k: v for k, v in vars(args).items() if k != "out"}}
         path = run_path(args, axis)
         if path in paths:  # two spellings of one level (1 and none, say)

@@ -12,7 +12,6 @@ with the healthy RNN's return next to the expert's (deterministic episodes, same
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import time
 from pathlib import Path
@@ -51,8 +50,12 @@ def expert_episode(task, expert, seed):
 def rnn_episode(task_id, rnn, seed):
     """The RNN drives (no stimulation); returns the observations it saw and its return."""
     mdp = copac_cpp.CoprocessorMdp.with_mrnn_brain(
-        task_id, str(assets.model_root()), rnn, copac_cpp.ElectrodeSettings.preset("icml", 2),
-        copac_cpp.EnvelopeSettings())
+        task_id,
+        str(assets.model_root()),
+        rnn,
+        copac_cpp.ElectrodeSettings.preset("icml", 2),
+        copac_cpp.EnvelopeSettings(),
+    )
     obs, seqs, total, done = mdp.reset(seed), [], 0.0, False
     zero = np.zeros(2)
     while not done:
@@ -72,8 +75,10 @@ def fit(rnn, obs_seqs, expert, epochs, batch, rng, run, round_index):
     loss = float("nan")
     for epoch in range(epochs):
         order = rng.permutation(len(obs_seqs))
-        losses = [rnn.train_sequences(flat_obs[idx], flat_targets[idx], steps)
-                  for idx in np.array_split(order, max(1, len(order) // batch))]
+        losses = [
+            rnn.train_sequences(flat_obs[idx], flat_targets[idx], steps)
+            for idx in np.array_split(order, max(1, len(order) // batch))
+        ]
         loss = float(np.mean(losses))
         run.log({"round": round_index, "epoch": epoch, "loss": loss, "sequences": len(obs_seqs)})
     return loss
@@ -127,14 +132,21 @@ def main(argv=None) -> dict:
         Path(args.install).mkdir(parents=True, exist_ok=True)
         shutil.copyfile(path, Path(args.install) / path.name)
     summary = {
-        "task": args.task, "final_loss": loss, "sequences": int(len(data)), "wall_s": train_wall,
-        "healthy_rnn_return_mean": float(np.mean(rnn_returns)), "healthy_rnn_return_std": float(np.std(rnn_returns)),
-        "world_sac_return_mean": float(np.mean(expert_returns)), "world_sac_return_std": float(np.std(expert_returns)),
+        "task": args.task,
+        "final_loss": loss,
+        "sequences": int(len(data)),
+        "wall_s": train_wall,
+        "healthy_rnn_return_mean": float(np.mean(rnn_returns)),
+        "healthy_rnn_return_std": float(np.std(rnn_returns)),
+        "world_sac_return_mean": float(np.mean(expert_returns)),
+        "world_sac_return_std": float(np.std(expert_returns)),
     }
     run.finish(summary)
-    print(f"{args.task}: healthy modular RNN {summary['healthy_rnn_return_mean']:.1f} ± "
-          f"{summary['healthy_rnn_return_std']:.1f}, world SAC policy {summary['world_sac_return_mean']:.1f} ± "
-          f"{summary['world_sac_return_std']:.1f} ({train_wall:.0f} s)")
+    print(
+        f"{args.task}: healthy modular RNN {summary['healthy_rnn_return_mean']:.1f} ± "
+        f"{summary['healthy_rnn_return_std']:.1f}, world SAC policy {summary['world_sac_return_mean']:.1f} ± "
+        f"{summary['world_sac_return_std']:.1f} ({train_wall:.0f} s)"
+    )
     return summary
 
 

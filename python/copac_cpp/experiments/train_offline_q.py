@@ -53,8 +53,7 @@ from copac_cpp.experiments.run_dir import RunDir
 from copac_cpp.tasks import PYTHON_TASK_IDS, make_task
 
 DATASET_FIELDS = ("obs", "action", "reward", "next_obs", "terminated", "truncated")
-PROGRESS_FIELDS = ["steps", "td_loss", "logsumexp", "data_q", "critic_loss", "actor_loss", "alpha", "entropy",
-                   "wall_s"]
+PROGRESS_FIELDS = ["steps", "td_loss", "logsumexp", "data_q", "critic_loss", "actor_loss", "alpha", "entropy", "wall_s"]
 
 
 def python_rollouts(task, actor: _core.Mlp, episodes: int, sample_actions: bool, seed: int) -> dict:
@@ -92,8 +91,9 @@ def collect(task_id: str, episodes: int, sample_actions: bool, seed: int) -> dic
         d = python_rollouts(task, actor, episodes, sample_actions, seed)
     else:
         d = _core.collect_rollouts(task, actor, episodes, sample_actions, seed)
-    data = {k: np.asarray(d[k], dtype=np.bool_ if k in ("terminated", "truncated") else np.float32)
-            for k in DATASET_FIELDS}
+    data = {
+        k: np.asarray(d[k], dtype=np.bool_ if k in ("terminated", "truncated") else np.float32) for k in DATASET_FIELDS
+    }
     data["episode_return"] = np.asarray(d["episode_returns"], dtype=np.float64)
     data["episode_length"] = np.asarray(d["episode_lengths"], dtype=np.int64)
     return data
@@ -156,6 +156,7 @@ def twin_min(critics):
     def q(obs, act):
         x = np.concatenate([obs, act], axis=1).astype(np.float32)
         return np.minimum(critics[0].forward(x)[:, 0], critics[1].forward(x)[:, 0])
+
     return q
 
 
@@ -207,8 +208,10 @@ def main(argv=None) -> dict:
         save_dataset(out / "dataset.npz", data)
     collect_s = time.perf_counter() - start
     n, obs_dim, act_dim = data["obs"].shape[0], data["obs"].shape[1], data["action"].shape[1]
-    print(f"{args.task}: {len(data['episode_length'])} episodes, {n} transitions, behaviour return "
-          f"{data['episode_return'].mean():.1f} +- {data['episode_return'].std():.1f} ({collect_s:.1f} s)")
+    print(
+        f"{args.task}: {len(data['episode_length'])} episodes, {n} transitions, behaviour return "
+        f"{data['episode_return'].mean():.1f} +- {data['episode_return'].std():.1f} ({collect_s:.1f} s)"
+    )
 
     learner = _core.Cql(obs_dim, act_dim, settings)
     learner.set_dataset(data["obs"], data["action"], data["reward"], data["next_obs"], data["terminated"])
@@ -219,8 +222,11 @@ def main(argv=None) -> dict:
         done += chunk
         wall = time.perf_counter() - train_start
         run_dir.log(dict(steps=done, wall_s=round(wall, 2), **{k: stats[k] for k in PROGRESS_FIELDS[1:-1]}))
-        print(f"  {done:6d} steps  td {stats['td_loss']:.3f}  lse-Q {stats['logsumexp'] - stats['data_q']:.3f}  "
-              f"Q {stats['data_q']:.1f}  alpha {stats['alpha']:.3f}  ({wall:.0f} s)", flush=True)
+        print(
+            f"  {done:6d} steps  td {stats['td_loss']:.3f}  lse-Q {stats['logsumexp'] - stats['data_q']:.3f}  "
+            f"Q {stats['data_q']:.1f}  alpha {stats['alpha']:.3f}  ({wall:.0f} s)",
+            flush=True,
+        )
     train_s = time.perf_counter() - train_start
 
     actor, critics = learner.actor_net(), (learner.critic_net(0), learner.critic_net(1))
@@ -228,19 +234,33 @@ def main(argv=None) -> dict:
         net.save(str(out / f"{name}.mlp"))
     returns = evaluate_actor(args.task, learner, args.eval_episodes, args.seed)
     check = value_check(data, twin_min(critics), twin_min(brains.world_critics(args.task)), 0.99)
-    summary = dict(task=args.task, episodes=int(len(data["episode_length"])), transitions=int(n),
-                   sampled_actions=not args.deterministic and not args.dataset,
-                   behaviour_return_mean=float(data["episode_return"].mean()),
-                   behaviour_return_std=float(data["episode_return"].std()),
-                   steps=args.steps, collect_s=collect_s, train_s=train_s, s_per_1k_steps=1000 * train_s / args.steps,
-                   eval_return_mean=float(np.mean(returns)), eval_return_std=float(np.std(returns)),
-                   eval_returns=returns, value_check=check, final=stats)
+    summary = dict(
+        task=args.task,
+        episodes=int(len(data["episode_length"])),
+        transitions=int(n),
+        sampled_actions=not args.deterministic and not args.dataset,
+        behaviour_return_mean=float(data["episode_return"].mean()),
+        behaviour_return_std=float(data["episode_return"].std()),
+        steps=args.steps,
+        collect_s=collect_s,
+        train_s=train_s,
+        s_per_1k_steps=1000 * train_s / args.steps,
+        eval_return_mean=float(np.mean(returns)),
+        eval_return_std=float(np.std(returns)),
+        eval_returns=returns,
+        value_check=check,
+        final=stats,
+    )
     run_dir.finish(summary)
-    print(f"  offline actor: {summary['eval_return_mean']:.1f} +- {summary['eval_return_std']:.1f} "
-          f"(behaviour {summary['behaviour_return_mean']:.1f}); {summary['s_per_1k_steps']:.1f} s per 1k steps")
-    print(f"  Q vs Monte Carlo on {check['states']} states ({check['basis']}): MC {check['mc_mean']:.1f}, "
-          f"offline Q {check['offline_q_mean']:.1f} (corr {check['offline_corr']:.2f}), "
-          f"world Q {check['world_q_mean']:.1f} (corr {check['world_corr']:.2f})")
+    print(
+        f"  offline actor: {summary['eval_return_mean']:.1f} +- {summary['eval_return_std']:.1f} "
+        f"(behaviour {summary['behaviour_return_mean']:.1f}); {summary['s_per_1k_steps']:.1f} s per 1k steps"
+    )
+    print(
+        f"  Q vs Monte Carlo on {check['states']} states ({check['basis']}): MC {check['mc_mean']:.1f}, "
+        f"offline Q {check['offline_q_mean']:.1f} (corr {check['offline_corr']:.2f}), "
+        f"world Q {check['world_q_mean']:.1f} (corr {check['world_corr']:.2f})"
+    )
     if args.install:
         target = Path(args.install) / args.task
         target.mkdir(parents=True, exist_ok=True)

@@ -30,8 +30,16 @@ from copac_cpp.experiments import config as config_layer
 from copac_cpp.experiments.run_dir import RunDir, progress_bar
 from copac_cpp.tasks import PYTHON_TASK_IDS
 
-PROGRESS_FIELDS = ["step", "episode", "episode_return", "episode_length", "critic_loss",
-                   "actor_loss", "alpha", "steps_per_s"]
+PROGRESS_FIELDS = [
+    "step",
+    "episode",
+    "episode_return",
+    "episode_length",
+    "critic_loss",
+    "actor_loss",
+    "alpha",
+    "steps_per_s",
+]
 EVAL_SEED_OFFSET = 1_000_003
 EVALUATION_FIELDS = ["step", "eval_return_mean", "eval_return_std", "eval_wall_s"]
 
@@ -52,14 +60,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--chunk", type=int, default=1000, help="env steps per C++ call (progress granularity)")
     p.add_argument("--out", required=True, help="run directory")
     p.add_argument("--resume", action="store_true", help="continue DIR/sac.ckpt to --steps in total")
-    p.add_argument("--checkpoint-every", type=float, default=600.0, metavar="SECONDS",
-                   help="wall seconds between checkpoints of a C++-task run (and one at the end)")
-    p.add_argument("--eval-every", type=int, default=0,
-                   help="C++ tasks: also evaluate every N env steps into DIR/evaluations.csv (0: only at the end)")
-    p.add_argument("--keep-best", action="store_true",
-                   help="with --eval-every: keep the best-evaluated networks in DIR/best/")
-    p.add_argument("--threads", type=int, choices=[1, 2], default=1,
-                   help="2 runs the twin critics on two cores (same results; pays off at 256-256)")
+    p.add_argument(
+        "--checkpoint-every",
+        type=float,
+        default=600.0,
+        metavar="SECONDS",
+        help="wall seconds between checkpoints of a C++-task run (and one at the end)",
+    )
+    p.add_argument(
+        "--eval-every",
+        type=int,
+        default=0,
+        help="C++ tasks: also evaluate every N env steps into DIR/evaluations.csv (0: only at the end)",
+    )
+    p.add_argument(
+        "--keep-best", action="store_true", help="with --eval-every: keep the best-evaluated networks in DIR/best/"
+    )
+    p.add_argument(
+        "--threads",
+        type=int,
+        choices=[1, 2],
+        default=1,
+        help="2 runs the twin critics on two cores (same results; pays off at 256-256)",
+    )
     config_layer.add_config_option(p)
     return p
 
@@ -93,9 +116,15 @@ def parse_args(argv=None) -> TrainSacConfig:
 
 def make_settings(args) -> copac_cpp.SacSettings:
     return copac_cpp.SacSettings(
-        hidden=args.hidden, lr=args.lr, buffer_size=min(args.buffer_size, args.steps),
-        learning_starts=args.learning_starts, batch_size=args.batch_size, tau=args.tau,
-        gamma=args.gamma, seed=args.seed, threads=args.threads,
+        hidden=args.hidden,
+        lr=args.lr,
+        buffer_size=min(args.buffer_size, args.steps),
+        learning_starts=args.learning_starts,
+        batch_size=args.batch_size,
+        tau=args.tau,
+        gamma=args.gamma,
+        seed=args.seed,
+        threads=args.threads,
     )
 
 
@@ -147,8 +176,9 @@ def train_cpp_task(args, run: RunDir, settings):
 
     if args.resume:
         # a budget raised on resume may let the buffer grow (its cap was min(buffer, steps))
-        trainer = copac_cpp.SacTrainer.load(str(ckpt), args.task, root, threads=args.threads,
-                                            buffer_size=settings.buffer_size)
+        trainer = copac_cpp.SacTrainer.load(
+            str(ckpt), args.task, root, threads=args.threads, buffer_size=settings.buffer_size
+        )
         refuse_other_sizes(args, list(trainer.sac.settings.hidden), ckpt)
         run.keep_rows_up_to("step", trainer.env_steps)
     else:
@@ -164,22 +194,34 @@ def train_cpp_task(args, run: RunDir, settings):
             chunk = trainer.run(n)
             elapsed = time.perf_counter() - start
             wall += elapsed
-            for ret, length, end in zip(chunk["episode_returns"], chunk["episode_lengths"],
-                                        chunk["episode_end_steps"]):
+            for ret, length, end in zip(chunk["episode_returns"], chunk["episode_lengths"], chunk["episode_end_steps"]):
                 episode += 1
-                run.log({"step": end, "episode": episode, "episode_return": ret,
-                         "episode_length": length, "critic_loss": chunk["critic_loss"],
-                         "actor_loss": chunk["actor_loss"], "alpha": chunk["alpha"],
-                         "steps_per_s": n / elapsed})
+                run.log(
+                    {
+                        "step": end,
+                        "episode": episode,
+                        "episode_return": ret,
+                        "episode_length": length,
+                        "critic_loss": chunk["critic_loss"],
+                        "actor_loss": chunk["actor_loss"],
+                        "alpha": chunk["alpha"],
+                        "steps_per_s": n / elapsed,
+                    }
+                )
             bar.update(n)
             bar.set_postfix(ret=f"{chunk['episode_returns'][-1]:.1f}" if chunk["episode_returns"] else "-")
             if curve and trainer.env_steps // args.eval_every > (trainer.env_steps - n) // args.eval_every:
                 start = time.perf_counter()
                 returns = evaluate(args.eval_episodes)
                 mean = float(np.mean(returns))
-                curve.log({"step": trainer.env_steps, "eval_return_mean": mean,
-                           "eval_return_std": float(np.std(returns)),
-                           "eval_wall_s": time.perf_counter() - start})
+                curve.log(
+                    {
+                        "step": trainer.env_steps,
+                        "eval_return_mean": mean,
+                        "eval_return_std": float(np.std(returns)),
+                        "eval_wall_s": time.perf_counter() - start,
+                    }
+                )
                 if args.keep_best and mean > best:
                     best = mean
                     replace_best(trainer.sac, best_dir, {"step": trainer.env_steps, "eval_return_mean": mean})
@@ -221,10 +263,18 @@ def train_python_task(args, run: RunDir, settings):
             if terminated or truncated:
                 episode += 1
                 now = time.perf_counter()
-                run.log({"step": step, "episode": episode, "episode_return": ep_return,
-                         "episode_length": ep_len, "critic_loss": stats.get("critic_loss"),
-                         "actor_loss": stats.get("actor_loss"), "alpha": stats.get("alpha"),
-                         "steps_per_s": (step - last_log[0]) / (now - last_log[1])})
+                run.log(
+                    {
+                        "step": step,
+                        "episode": episode,
+                        "episode_return": ep_return,
+                        "episode_length": ep_len,
+                        "critic_loss": stats.get("critic_loss"),
+                        "actor_loss": stats.get("actor_loss"),
+                        "alpha": stats.get("alpha"),
+                        "steps_per_s": (step - last_log[0]) / (now - last_log[1]),
+                    }
+                )
                 last_log = (step, now)
                 obs, ep_return, ep_len = task.reset(int(rng.integers(2**62))), 0.0, 0
             bar.update(1)
@@ -249,8 +299,10 @@ def train_python_task(args, run: RunDir, settings):
 
 def refuse_other_sizes(args, saved_hidden: list, source) -> None:
     if saved_hidden != list(args.hidden):
-        raise SystemExit(f"train_sac: error: {source} holds networks with hidden sizes {saved_hidden}, "
-                         f"--hidden asks for {list(args.hidden)}; resume with the checkpoint's sizes")
+        raise SystemExit(
+            f"train_sac: error: {source} holds networks with hidden sizes {saved_hidden}, "
+            f"--hidden asks for {list(args.hidden)}; resume with the checkpoint's sizes"
+        )
 
 
 def main(argv=None) -> dict:
@@ -285,8 +337,12 @@ def train(args: TrainSacConfig) -> dict:
     }
     run.finish(summary)
     rate = f" ({summary['updates_per_s']:.0f} updates/s)" if summary["updates_per_s"] else ""
-    evaluation = (f"eval return {summary['eval_return_mean']:.1f} ± {summary['eval_return_std']:.1f} over "
-                  f"{len(returns)} episodes" if returns else "no evaluation")
+    evaluation = (
+        f"eval return {summary['eval_return_mean']:.1f} ± {summary['eval_return_std']:.1f} over "
+        f"{len(returns)} episodes"
+        if returns
+        else "no evaluation"
+    )
     print(f"{args.task} seed {args.seed}: {evaluation}; {args.steps} steps in {wall:.2f} s{rate}")
     return summary
 

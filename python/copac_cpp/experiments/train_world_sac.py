@@ -44,8 +44,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--install", metavar="DIR", help="copy the first seed's networks to DIR/<task>/")
     p.add_argument("--threads", type=int, choices=[1, 2], default=1, help="passed to train_sac")
     p.add_argument("--eval-every", type=int, default=0, help="passed to train_sac: a learning curve")
-    p.add_argument("--keep-best", action="store_true",
-                   help="passed to train_sac; --install then copies the best-evaluated networks")
+    p.add_argument(
+        "--keep-best",
+        action="store_true",
+        help="passed to train_sac; --install then copies the best-evaluated networks",
+    )
     config_layer.add_config_option(p)
     return p
 
@@ -77,15 +80,24 @@ def train(args: TrainWorldSacConfig) -> None:
             summary_path = run / "summary.json"
             summary = json.loads(summary_path.read_text()) if summary_path.exists() else None
             if summary is None or summary["env_steps"] < info.sac_budget:
-                config = train_sac.TrainSacConfig(task=task, steps=info.sac_budget, hidden=list(info.world_hidden),
-                                                  seed=seed, out=str(run), threads=args.threads)
+                config = train_sac.TrainSacConfig(
+                    task=task,
+                    steps=info.sac_budget,
+                    hidden=list(info.world_hidden),
+                    seed=seed,
+                    out=str(run),
+                    threads=args.threads,
+                )
                 if task not in PYTHON_TASK_IDS:  # learning curves and resuming need a C++ task
-                    config = replace(config, eval_every=args.eval_every, keep_best=args.keep_best and args.eval_every > 0,
-                                     resume=(run / "sac.ckpt").exists())  # resume: a run stopped short of its budget
+                    config = replace(
+                        config,
+                        eval_every=args.eval_every,
+                        keep_best=args.keep_best and args.eval_every > 0,
+                        resume=(run / "sac.ckpt").exists(),
+                    )  # resume: a run stopped short of its budget
                 summary = train_sac.train(config)
             means.append(summary["eval_return_mean"])
-            rows.append((task, seed, summary["eval_return_mean"], summary["eval_return_std"],
-                         summary["wall_s"]))
+            rows.append((task, seed, summary["eval_return_mean"], summary["eval_return_std"], summary["wall_s"]))
         if args.install:
             target = Path(args.install) / task
             target.mkdir(parents=True, exist_ok=True)
@@ -95,8 +107,7 @@ def train(args: TrainWorldSacConfig) -> None:
             for name in ("actor.mlp", "critic0.mlp", "critic1.mlp"):
                 shutil.copyfile(source / name, target / name)
         rows.append((task, "all", float(np.mean(means)), float(np.std(means)), None))
-    lines = ["| task | seed | eval return (10 episodes) | train wall s | published SB3 SAC |",
-             "|---|---|---|---|---|"]
+    lines = ["| task | seed | eval return (10 episodes) | train wall s | published SB3 SAC |", "|---|---|---|---|---|"]
     for task, seed, mean, std, wall in rows:
         published = task_table.info(task).published_sb3 if seed == "all" else ""
         wall_text = f"{wall:.0f}" if wall is not None else ""

@@ -38,6 +38,7 @@ STIM_COLOURS = ((40, 80, 190), (230, 140, 20), (120, 60, 160), (20, 150, 150), (
 @dataclass
 class Episode:
     """One recorded episode: frames (uint8 H x W x 3), per-step rewards and applied stimulations."""
+
     frames: list = field(default_factory=list)
     rewards: list = field(default_factory=list)
     stimulation: list = field(default_factory=list)
@@ -123,8 +124,11 @@ def compose(episodes: list[Episode], title: str, size: int, amplitude: float) ->
                 draw.line(points, fill=COLOURS[k], width=2)
         # the learned stimulation (after the envelope), one line per channel, in [-amplitude, amplitude]
         top += plot_h
-        draw.text((4, top + 2), f"learned stimulation, {stim.shape[1]} channel(s), "
-                  f"[-{amplitude:g}, {amplitude:g}] after the envelope", fill=(0, 0, 0))
+        draw.text(
+            (4, top + 2),
+            f"learned stimulation, {stim.shape[1]} channel(s), " f"[-{amplitude:g}, {amplitude:g}] after the envelope",
+            fill=(0, 0, 0),
+        )
         zero = y_in(0.0, -amplitude, amplitude, top)
         draw.line([(x_of(0), zero), (x_of(steps), zero)], fill=(200, 200, 200))
         for c in range(stim.shape[1]):
@@ -160,8 +164,18 @@ def write_video(frames: list[np.ndarray], path_stem: Path, fps: int, fmt: str = 
     return path
 
 
-def record(args, policy, placement, brain: str, envelope, out_stem: Path, size: int = 240,
-           max_steps: int | None = None, fmt: str = "auto", checked: dict | None = None) -> dict:
+def record(
+    args,
+    policy,
+    placement,
+    brain: str,
+    envelope,
+    out_stem: Path,
+    size: int = 240,
+    max_steps: int | None = None,
+    fmt: str = "auto",
+    checked: dict | None = None,
+) -> dict:
     """Records the three episodes of the run ``args`` with ``policy`` and writes the video;
     returns replay.json's content."""
     seed = run_module.eval_seed(args.seed)
@@ -169,14 +183,25 @@ def record(args, policy, placement, brain: str, envelope, out_stem: Path, size: 
     for lesion, acting in ((0.0, None), (args.lesion, None), (args.lesion, policy)):
         mdp = run_module.coprocessor_mdp(args, brain, lesion, envelope, placement)
         episodes.append(record_episode(mdp, args.task, acting, seed, size, max_steps))
-    title = (f"{args.task}, lesion {args.lesion}, d = {args.stim_dim}, {args.method}, "
-             f"seed {args.seed}, episode seed {seed}")
+    title = (
+        f"{args.task}, lesion {args.lesion}, d = {args.stim_dim}, {args.method}, "
+        f"seed {args.seed}, episode seed {seed}"
+    )
     fps = rendering.render_fps(mdp.task)
     path = write_video(compose(episodes, title, size, envelope.amplitude), out_stem, fps, fmt)
-    info = dict(video=path.name, task=args.task, method=args.method, lesion=args.lesion, stim_dim=args.stim_dim,
-                episode_seed=seed, fps=fps, steps=[len(e.rewards) for e in episodes],
-                returns=dict(zip(("healthy", "injured", "stimulated"), (e.total for e in episodes))),
-                truncated_at=max_steps, **(checked or {}))
+    info = dict(
+        video=path.name,
+        task=args.task,
+        method=args.method,
+        lesion=args.lesion,
+        stim_dim=args.stim_dim,
+        episode_seed=seed,
+        fps=fps,
+        steps=[len(e.rewards) for e in episodes],
+        returns=dict(zip(("healthy", "injured", "stimulated"), (e.total for e in episodes))),
+        truncated_at=max_steps,
+        **(checked or {}),
+    )
     (out_stem.parent / "replay.json").write_text(json.dumps(info, indent=2) + "\n")
     return info
 
@@ -201,8 +226,9 @@ def replay_run(run_dir: Path, size: int = 240, max_steps: int | None = None, fmt
         rerun = run_module.run(replace(args, out=scratch), on_last_evaluation=on_last_evaluation)
     same = bool(np.allclose(rerun["eval_returns"], saved["eval_returns"], rtol=1e-9, atol=1e-9))
     info = recorded["info"]
-    info.update(rerun_matches_summary=same, rerun_last_eval=rerun["eval_returns"][-1],
-                saved_last_eval=saved["eval_returns"][-1])
+    info.update(
+        rerun_matches_summary=same, rerun_last_eval=rerun["eval_returns"][-1], saved_last_eval=saved["eval_returns"][-1]
+    )
     (run_dir / "replay.json").write_text(json.dumps(info, indent=2) + "\n")
     return info
 
@@ -224,11 +250,15 @@ def main(argv=None) -> None:
     except _core.RenderUnavailable as e:
         raise SystemExit(f"video: error: {e}") from None
     r = info["returns"]
-    print(f"{run_dir / info['video']}: healthy {r['healthy']:.1f}, injured {r['injured']:.1f}, "
-          f"stimulated {r['stimulated']:.1f} (episode seed {info['episode_seed']}, {max(info['steps'])} steps)")
+    print(
+        f"{run_dir / info['video']}: healthy {r['healthy']:.1f}, injured {r['injured']:.1f}, "
+        f"stimulated {r['stimulated']:.1f} (episode seed {info['episode_seed']}, {max(info['steps'])} steps)"
+    )
     if not info["rerun_matches_summary"]:
-        print(f"warning: the re-run's evaluation returns differ from summary.json (last: "
-              f"{info['rerun_last_eval']:.3f} vs {info['saved_last_eval']:.3f}); the video shows the re-run's policy")
+        print(
+            f"warning: the re-run's evaluation returns differ from summary.json (last: "
+            f"{info['rerun_last_eval']:.3f} vs {info['saved_last_eval']:.3f}); the video shows the re-run's policy"
+        )
     else:
         print("the re-run reproduced summary.json's evaluation returns exactly")
 
