@@ -112,17 +112,8 @@ void BindAgent(py::module_& m) {
   py::class_<CopacSettings>(m, "CopacSettings",
                             "CopAC's settings (docs/spec.md §5-7 defaults); method = copac, copac-no-qupdate or copac-random.")
       .def(py::init([](const std::string& method, const std::string& search) {
-             CopacSettings s;
+             CopacSettings s = CopacSettings::ForMethod(method);
              s.search = ParseStimSearchKind(search);
-             if (method == "copac-no-qupdate") {
-               s.q_update = false;
-             } else if (method == "copac-random") {
-               s.q_update = false;
-               s.random_collection = true;
-             } else if (method != "copac") {
-               throw py::value_error("method should be 'copac', 'copac-no-qupdate' or 'copac-random', got '" + method +
-                                     "'");
-             }
              return s;
            }),
            py::arg("method") = "copac", py::arg("search") = "gradient")

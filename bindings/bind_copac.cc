@@ -39,10 +39,8 @@ sim::Vec GetBrainState(const StimulatedBrain& sb) {
 }
 
 std::string StateLayout(const brain::Brain& b) {
-  if (auto* rnn = dynamic_cast<const brain::MrnnBrain*>(&b)) {
-    return " (x: " + std::to_string(rnn->rnn().units()) + ", r: " + std::to_string(rnn->rnn().units()) +
-           ", electrode buffer: " + std::to_string(rnn->electrodes().units()) + ")";
-  }
+  const std::string layout = b.Describe().state_layout;
+  if (!layout.empty()) return " (" + layout + ")";
   return b.state_size() == 0 ? " (the brain is stateless)" : "";
 }
 
@@ -96,10 +94,10 @@ void SetEnvelopeState(StimulatedBrain& sb, const DoubleArray& state) {
 }
 
 sim::Vec RecordedActivity(const StimulatedBrain& sb) {
-  auto* rnn = dynamic_cast<const brain::MrnnBrain*>(&sb.brain());
-  if (rnn == nullptr) throw py::value_error("recorded activity needs a modular RNN brain (electrodes on M1)");
-  sim::Vec out(rnn->stim_dim());
-  rnn->RecordedActivity(out.data());
+  const brain::Brain& b = sb.brain();
+  if (b.recorded_size() == 0) throw py::value_error("recorded activity needs a modular RNN brain (electrodes on M1)");
+  sim::Vec out(b.recorded_size());
+  b.RecordedActivity(out.data());
   return out;
 }
 
@@ -171,24 +169,10 @@ py::tuple StepTuple(const CoprocessorStep& s, const sim::Task& task, sim::Vec ob
 py::dict BrainState(const brain::Brain& b) {
   py::dict d;
   d["stim_dim"] = b.stim_dim();
-  if (auto* mlp = dynamic_cast<const brain::MlpBrain*>(&b)) {
-    d["kind"] = "mlp";
-    d["stim_units"] = mlp->stim_units();
-    d["lesion_mask"] = nn::Matrix(mlp->lesion_mask());
-  } else if (auto* rnn = dynamic_cast<const brain::MrnnBrain*>(&b)) {
-    d["kind"] = "mrnn";
-    d["electrode_weights"] = nn::Matrix(rnn->electrodes().weights());
-    d["unit_mask"] = Eigen::VectorXf(rnn->rnn().unit_mask());
-    d["connection_mask"] = nn::Matrix(rnn->rnn().connection_mask());
-    d["state"] = Eigen::VectorXf(rnn->state());
-    d["rates"] = Eigen::VectorXf(rnn->rates());
-    d["current"] = Eigen::VectorXf(rnn->current());
-    d["electrode_buffer"] = Eigen::VectorXf(rnn->electrodes().buffer());
-    d["electrode_gain"] = rnn->electrodes().layout().gain;
-    d["electrode_decay"] = rnn->electrodes().layout().decay;
-    sim::Vec recorded(rnn->stim_dim());
-    rnn->RecordedActivity(recorded.data());
-    d["recorded_activity"] = recorded;
+  const brain::BrainDescription description = b.Describe();
+  if (!description.kind.empty()) d["kind"] = description.kind;
+  for (const auto& [name, value] : description.parts) {
+    std::visit([&d, &name = name](const auto& v) { d[name.c_str()] = v; }, value);
   }
   return d;
 }

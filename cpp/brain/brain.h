@@ -5,11 +5,23 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "nn/mlp.h"
 
 namespace copac::brain {
+
+// A brain's parts, for inspection (Python's brain_state()) and error messages: its kind, how
+// its state vector is laid out, and its masks, weights and activity as named values.
+struct BrainDescription {
+  using Value = std::variant<nn::Matrix, Eigen::VectorXf, Eigen::VectorXd, std::vector<int>, double>;
+  std::string kind;          // "mlp", "mrnn"; empty for a brain that does not describe itself
+  std::string state_layout;  // the parts of the state vector, e.g. "x: 300, r: 300, ..."; empty if stateless
+  std::vector<std::pair<std::string, Value>> parts;
+};
 
 class Brain {
  public:
@@ -49,6 +61,13 @@ class Brain {
   virtual void ActFrom(const double*, const double* obs, const double* stim, double* action) {
     Act(obs, stim, action);
   }
+
+  // --- inspection -----------------------------------------------------------------------
+  virtual BrainDescription Describe() const { return {}; }
+  // What the stimulation electrodes record, recorded_size() values (0: the brain has no
+  // recording sites). An extension of the paper, which only stimulates. No allocation.
+  virtual int recorded_size() const { return 0; }
+  virtual void RecordedActivity(double*) const {}
 
   const std::vector<double>& act_low() const { return act_low_; }
   const std::vector<double>& act_high() const { return act_high_; }

@@ -65,6 +65,13 @@ void MlpBrain::Act(const double* obs, const double* stim, double* action) {
   for (int j = 0; j < act_dim_; ++j) action[j] = Rescale(j, std::tanh(static_cast<double>(out_[j])));
 }
 
+BrainDescription MlpBrain::Describe() const {
+  BrainDescription d;
+  d.kind = "mlp";
+  d.parts = {{"stim_units", stim_units_}, {"lesion_mask", lesion_mask_}};
+  return d;
+}
+
 std::unique_ptr<nn::Mlp> MlpBrain::ResponseNetwork() const {
   // h2 + E c feeds the heads; c = relu(c) - relu(-c) passes both ReLU layers unchanged
   const std::vector<int>& sizes = net_.settings().sizes;

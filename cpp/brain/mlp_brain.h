@@ -35,6 +35,8 @@ class MlpBrain : public Brain {
   // [obs, stim] -> obs_dim + 2d ReLU -> ... -> tanh(mean): the stimulation enters as the pair
   // (relu(c), relu(-c)) carried through both hidden layers to the output weights.
   std::unique_ptr<nn::Mlp> ResponseNetwork() const override;
+  // kind "mlp": the stimulated units and the lesion mask.
+  BrainDescription Describe() const override;
 
   // The hidden-2 units that receive stimulation, sorted.
   const std::vector<int>& stim_units() const { return stim_units_; }

@@ -100,6 +100,26 @@ void MrnnBrain::ActFrom(const double* state, const double* obs, const double* st
   ActOn(x_from_, r_from_, buffer_from_, s_from_, obs, stim, action);
 }
 
+BrainDescription MrnnBrain::Describe() const {
+  BrainDescription d;
+  d.kind = "mrnn";
+  d.state_layout = "x: " + std::to_string(rnn_.units()) + ", r: " + std::to_string(rnn_.units()) +
+                   ", electrode buffer: " + std::to_string(electrodes_.units());
+  Eigen::VectorXd recorded(recorded_size());
+  RecordedActivity(recorded.data());
+  d.parts = {{"electrode_weights", electrodes_.weights()},
+             {"unit_mask", Eigen::VectorXf(rnn_.unit_mask())},
+             {"connection_mask", nn::Matrix(rnn_.connection_mask())},
+             {"state", x_},
+             {"rates", r_},
+             {"current", s_},
+             {"electrode_buffer", Eigen::VectorXf(electrodes_.buffer())},
+             {"electrode_gain", electrodes_.layout().gain},
+             {"electrode_decay", electrodes_.layout().decay},
+             {"recorded_activity", recorded}};
+  return d;
+}
+
 void MrnnBrain::RecordedActivity(double* out) const {
   const nn::Matrix& w = electrodes_.weights();
   for (int k = 0; k < electrodes_.count(); ++k) {

@@ -35,7 +35,11 @@ class MrnnBrain : public Brain {
   void ActFrom(const double* state, const double* obs, const double* stim, double* action) override;
 
   // What electrode k records: sum_i W(i, k) r_M1(i), the weighted M1 rates at its site (K values).
-  void RecordedActivity(double* out) const;
+  int recorded_size() const override { return electrodes_.count(); }
+  void RecordedActivity(double* out) const override;
+  // kind "mrnn": electrode weights and gain/decay, the unit and connection masks, x, r, the
+  // current, the electrode buffer and the recorded activity.
+  BrainDescription Describe() const override;
 
   ModularRnn& rnn() { return rnn_; }
   const ModularRnn& rnn() const { return rnn_; }

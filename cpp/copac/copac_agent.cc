@@ -14,6 +14,20 @@ void CopacSettings::Validate() const {
   check.Require(target_grid_points >= 2, "target_grid_points", ">= 2", target_grid_points);
 }
 
+CopacSettings CopacSettings::ForMethod(const std::string& method) {
+  CopacSettings s;
+  if (method == "copac-no-qupdate") {
+    s.q_update = false;
+  } else if (method == "copac-random") {
+    s.q_update = false;
+    s.random_collection = true;
+  } else if (method != "copac") {
+    throw std::invalid_argument("CopAC's method should be 'copac', 'copac-no-qupdate' or 'copac-random', got '" +
+                                method + "'");
+  }
+  return s;
+}
+
 CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q1, const nn::Mlp& q2,
                        std::unique_ptr<sim::Task> model_task, safety::EnvelopeSettings envelope,
                        CopacSettings settings, uint64_t seed)

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
 #include "copac/brain_model.h"
 #include "copac/coprocessor.h"
@@ -26,6 +27,10 @@ struct CopacSettings {
   BrainModelSettings model;
   QCalibrationSettings calibration;
   void Validate() const;  // this struct's fields and the nested settings; names the field
+  // The defaults of one of CopAC's variants: "copac", "copac-no-qupdate" (no Q calibration) or
+  // "copac-random" (no Q calibration, uniformly random stimulation while collecting). Throws
+  // std::invalid_argument listing them for any other name.
+  static CopacSettings ForMethod(const std::string& method);
 };
 
 // What the agent has done, for logs and tests.

@@ -123,6 +123,22 @@ TEST(CopacAgent, DecidesWithoutAllocating) {
   }
 }
 
+TEST(CopacSettings, ForMethodSetsTheVariantsAblationsAndNamesTheKnownOnes) {
+  const CopacSettings copac = CopacSettings::ForMethod("copac");
+  const CopacSettings no_q = CopacSettings::ForMethod("copac-no-qupdate");
+  const CopacSettings random = CopacSettings::ForMethod("copac-random");
+  EXPECT_TRUE(copac.q_update && !copac.random_collection);
+  EXPECT_TRUE(!no_q.q_update && !no_q.random_collection);
+  EXPECT_TRUE(!random.q_update && random.random_collection);
+  try {
+    CopacSettings::ForMethod("sac");
+    FAIL() << "an unknown method was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "CopAC's method should be 'copac', 'copac-no-qupdate' or 'copac-random', got 'sac'");
+  }
+}
+
 TEST(CopacAgent, RejectsWhatDoesNotFit) {
   World w;
   auto spec = sim::MakeTask("Pendulum-v1", "")->spec();
