@@ -15,10 +15,9 @@
 namespace copac::sim {
 namespace {
 
-using Factory = std::function<std::unique_ptr<Task>(const std::string& model_root)>;
-
-const std::vector<std::pair<std::string, Factory>>& Factories() {
-  static const std::vector<std::pair<std::string, Factory>> factories = {
+// The built-in tasks, one line each; RegisterTask appends.
+std::vector<std::pair<std::string, TaskFactory>>& Factories() {
+  static std::vector<std::pair<std::string, TaskFactory>> factories = {
       {"Pendulum-v1", [](const std::string&) { return std::make_unique<Pendulum>(); }},
       {"Swimmer-v4",
        [](const std::string& root) { return std::make_unique<Swimmer>(root + "/gymnasium"); }},
@@ -51,6 +50,15 @@ std::vector<std::string> TaskIds() {
   std::vector<std::string> ids;
   for (const auto& [name, factory] : Factories()) ids.push_back(name);
   return ids;
+}
+
+void RegisterTask(const std::string& id, TaskFactory factory) {
+  if (id.empty()) throw std::invalid_argument("RegisterTask: the task id is empty");
+  if (!factory) throw std::invalid_argument("RegisterTask('" + id + "'): the factory is empty");
+  for (const auto& [name, existing] : Factories()) {
+    if (name == id) throw std::invalid_argument("RegisterTask: task id '" + id + "' is already registered");
+  }
+  Factories().emplace_back(id, std::move(factory));
 }
 
 std::string DefaultModelRoot() {

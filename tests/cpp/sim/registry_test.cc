@@ -1,6 +1,7 @@
 #include "sim/registry.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <gtest/gtest.h>
 
@@ -130,6 +131,69 @@ TEST(TaskTimeLimit, ChangesTruncationAndStepsOnAfterTheEnd) {
   task->SetTimeLimit(Task::kNoTimeLimit);
   task->Reset(0, obs);
   for (int t = 0; t < 200; ++t) ASSERT_FALSE(task->Step(action, obs).truncated);
+}
+
+// A task of one's own, added as docs/design.md ("How to add a task") says: a class deriving from
+// Task and one registry line. A point on a line, pushed by the action, rewarded for staying at 0.
+class Drift : public Task {
+ public:
+  Drift() : Task(Spec()) {}
+  int nq() const override { return 1; }
+  int nv() const override { return 0; }
+  void GetState(Eigen::Ref<Vec> qpos, Eigen::Ref<Vec>) const override { qpos[0] = x_; }
+
+ private:
+  static TaskSpec Spec() {
+    TaskSpec spec;
+    spec.id = "Drift-v0";
+    spec.obs_dim = spec.act_dim = 1;
+    spec.act_low = spec.obs_low = {-1.0};
+    spec.act_high = spec.obs_high = {1.0};
+    spec.max_episode_steps = 10;
+    spec.dt = 0.1;
+    return spec;
+  }
+  void DoReset(std::mt19937_64& rng, double* obs) override {
+    obs[0] = x_ = std::uniform_real_distribution<double>(-0.5, 0.5)(rng);
+  }
+  StepResult DoStep(const double* action, double* obs) override {
+    obs[0] = x_ += 0.1 * action[0];
+    return StepResult{-x_ * x_};
+  }
+  void DoSetState(const double* qpos, const double*, double* obs) override { obs[0] = x_ = qpos[0]; }
+  void SerializeState(nn::BinaryWriter& out) const override { out.WriteF64(x_); }
+  void DeserializeState(nn::BinaryReader& in) override { x_ = in.ReadF64(); }
+  double x_ = 0.0;
+};
+
+TEST(Registry, ATaskOfOnesOwnIsOneRegistryLine) {
+  RegisterTask("Drift-v0", [](const std::string&) { return std::make_unique<Drift>(); });
+  const std::vector<std::string> ids = TaskIds();
+  EXPECT_EQ(ids.back(), "Drift-v0");
+  auto task = MakeTask("Drift-v0", "unused");
+  Vec obs(1), push = Vec::Constant(1, 1.0);
+  task->Reset(3, obs);
+  const double start = obs[0];
+  int steps = 0;
+  StepResult r;
+  while (task->episode_active()) {
+    r = task->Step(push, obs);
+    ++steps;
+  }
+  EXPECT_EQ(steps, 10);  // the base class's time limit
+  EXPECT_TRUE(r.truncated && !r.terminated);
+  EXPECT_NEAR(obs[0], start + 1.0, 1e-12);
+  task->Reset(4, obs);
+  EXPECT_THROW(task->Step(Vec::Constant(1, NAN), obs), std::invalid_argument);  // the base class checks the action
+  // an id twice, or an empty one, is refused by name
+  try {
+    RegisterTask("Drift-v0", [](const std::string&) { return std::make_unique<Drift>(); });
+    FAIL() << "a second Drift-v0 was registered";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "RegisterTask: task id 'Drift-v0' is already registered");
+  }
+  EXPECT_THROW(RegisterTask("", [](const std::string&) { return std::make_unique<Drift>(); }), std::invalid_argument);
+  EXPECT_THROW(RegisterTask("Pendulum-v1", nullptr), std::invalid_argument);
 }
 
 TEST(TaskInfo, TermsAreWrittenWithoutAllocating) {
