@@ -10,74 +10,24 @@
 // that they leave bitwise the same networks.
 //   build/<dir>/bench/mbpo_bench [real steps = 5000]
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <random>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "brain/mlp_brain.h"
 #include "copac/coprocessor.h"
 #include "copac/mbpo_stimulation_policy.h"
-#include "nn/gemm.h"
+#include "sgemm_reference.h"
 #include "sim/registry.h"
 
 namespace {
 
+using copac::bench::GemmRate;
 using copac::nn::Matrix;
-using Clock = std::chrono::steady_clock;
-
-double Seconds(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-// CPU seconds of this process (all its threads) since some fixed point.
-double CpuSeconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-// Wall and process CPU seconds of fn().
-template <typename Fn>
-std::pair<double, double> Time(Fn&& fn) {
-  const auto wall0 = Clock::now();
-  const double cpu0 = CpuSeconds();
-  fn();
-  return {Seconds(wall0), CpuSeconds() - cpu0};
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-// GFLOP/s of c = a b^T at m x k x n (a: m x k, b: n x k) in CPU time, median of 5 batches of `reps`.
-double GemmRate(int m, int k, int n, int reps) {
-  Matrix a = Matrix::Random(m, k), b = Matrix::Random(n, k), c(m, n);
-  copac::nn::GemmTransB(a, b, c);
-  std::vector<double> rates;
-  for (int r = 0; r < 5; ++r) {
-    const double cpu = Time([&] {
-      for (int i = 0; i < reps; ++i) copac::nn::GemmTransB(a, b, c);
-    }).second;
-    rates.push_back(2.0 * m * k * n * reps / cpu * 1e-9);
-  }
-  return Median(rates);
-}
-
-// Multiply-adds of one SAC update (see rl::Sac::Update): the twin targets on (s', a'), the twin
-// critics forward, backward (weights, and inputs above the first layer), forward on (s, a_pi) and
-// their input gradients; the actor forward on s' and s and its backward.
-double SacUpdateFlops(int obs, int act, int width, int batch) {
-  auto forward = [&](int in, int out) { return double(batch) * (in * width + width * width + width * out); };
-  const double critic = forward(obs + act, 1), actor = forward(obs, 2 * act);
-  const double first_critic = double(batch) * (obs + act) * width, first_actor = double(batch) * obs * width;
-  const double macs = 2 * critic + 2 * critic + 2 * (2 * critic - first_critic) + 2 * critic + 2 * critic +
-                      2 * actor + (2 * actor - first_actor);
-  return 2.0 * macs;
-}
+using copac::bench::Median;
+using copac::bench::Time;
 
 }  // namespace
 
@@ -166,7 +116,7 @@ int main(int argc, char** argv) {
     copac::nn::BinaryReader in(out.bytes(), "the one-thread learner's state");
     policy2.LoadState(in);
   }
-  const double upd_flops = SacUpdateFlops(obs, stim, width, settings.sac.batch_size) * settings.updates_per_step;
+  const double upd_flops = copac::bench::SacUpdateFlops(obs, stim, width, settings.sac.batch_size) * settings.updates_per_step;
   std::vector<double> t_roll, upd_wall, upd_cpu, of_peak, of_layer, upd2_wall;
   for (int r = 0; r < 7; ++r) {
     const double peak_now = GemmRate(1024, 1024, 1024, 3), layer_now = GemmRate(256, 512, 512, 100);
@@ -218,9 +168,9 @@ int main(int argc, char** argv) {
     ens.Forward(x, offsets, ws);
     std::vector<double> t;
     for (int r = 0; r < 5; ++r) {
-      const auto t0 = Clock::now();
-      for (int i = 0; i < 200; ++i) ens.Forward(x, offsets, ws);
-      t.push_back(Seconds(t0) / 200);
+      t.push_back(Time([&] {
+                    for (int i = 0; i < 200; ++i) ens.Forward(x, offsets, ws);
+                  }).second / 200);
     }
     return Median(t);
   };

@@ -139,48 +139,11 @@ def test_train_sac_command_writes_its_files(tmp_path, capsys):
     # (a run stopped between checkpoints) are dropped, since the resumed run repeats them
     with open(out / "progress.csv", "a") as f:
         f.write(",".join(["700"] + ["0"] * (len(train_sac.PROGRESS_FIELDS) - 1)) + "\n")
-    resumed = train_sac.main(
-        [
-            "--task",
-            "Pendulum-v1",
-            "--steps",
-            "800",
-            "--hidden",
-            "16",
-            "16",
-            "--batch-size",
-            "32",
-            "--seed",
-            "3",
-            "--eval-episodes",
-            "1",
-            "--out",
-            str(out),
-            "--resume",
-        ]
-    )
+    resume = "--task Pendulum-v1 --steps 800 --hidden 16 16 --batch-size 32 --seed 3 --eval-episodes 1 --resume".split()
+    resumed = train_sac.main([*resume, "--out", str(out)])
     assert resumed["updates"] == 700
     # resuming at the budget already reached only evaluates and saves
-    again = train_sac.main(
-        [
-            "--task",
-            "Pendulum-v1",
-            "--steps",
-            "800",
-            "--hidden",
-            "16",
-            "16",
-            "--batch-size",
-            "32",
-            "--seed",
-            "3",
-            "--eval-episodes",
-            "1",
-            "--out",
-            str(out),
-            "--resume",
-        ]
-    )
+    again = train_sac.main([*resume, "--out", str(out)])
     assert again["updates"] == 700 and again["updates_per_s"] is None
     # ... and its progress rows follow the first run's
     rows = list(csv.DictReader(open(out / "progress.csv")))
