@@ -1,13 +1,13 @@
 // Declarations shared by the binding files.
 #pragma once
 
-#include <cstdio>
-#include <cstdlib>
 #include <string>
 
 #include <Eigen/Core>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+
+#include "base/settings_record.h"
 
 namespace copac::sim {
 class Task;
@@ -24,11 +24,10 @@ inline Eigen::Map<const Eigen::VectorXd> Vector1d(const DoubleArray& a, const ch
 }
 
 // A float32 setting as the decimal it was written as (5e-3, not 0.004999999888), for config files.
-inline double Decimal(float value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.7g", value);
-  return std::strtod(text, nullptr);
-}
+inline double Decimal(float value) { return SettingsRecord::Decimal(value); }
+
+// A settings struct's Record() as a dict, a dotted name ("model.lr") as a nested dict.
+pybind11::dict RecordToDict(const SettingsRecord& record);
 
 // Adds the last step's named terms of `task` to a step's info dict, under the peer's names:
 // Gymnasium's keys as they are; for a MyoSuite task (its terms include "dense") MyoSuite's

@@ -185,32 +185,7 @@ void BindAgent(py::module_& m) {
             s.Validate();
             return s;
           }))
-      .def("as_dict", [](const CopacSettings& s) {
-        py::dict d;
-        d["search"] = StimSearchName(s.search);
-        d["grid_points"] = s.grid_points;
-        d["target_grid_points"] = s.target_grid_points;
-        d["q_update"] = s.q_update;
-        d["random_collection"] = s.random_collection;
-        d["model"] = py::dict(py::arg("fitter") = BrainModelFitterName(s.model.fitter),
-                              py::arg("lm_max_iterations") = s.model.lm.max_iterations,
-                              py::arg("lm_linear_iterations") = s.model.lm.linear_iterations,
-                              py::arg("lm_holdout") = s.model.lm.holdout, py::arg("lm_patience") = s.model.lm.patience,
-                              py::arg("hidden") = s.model.hidden, py::arg("lr") = Decimal(s.model.lr),
-                              py::arg("batch_size") = s.model.batch_size, py::arg("max_epochs") = s.model.max_epochs,
-                              py::arg("patience") = s.model.patience,
-                              py::arg("min_improvement") = s.model.min_improvement,
-                              py::arg("fit_period") = s.model.fit_period,
-                              py::arg("min_transitions") = s.model.min_transitions);
-        const QCalibrationSettings& c = s.calibration;
-        d["calibration"] = py::dict(
-            py::arg("warmup_steps") = c.warmup_steps, py::arg("episodes_per_phase") = c.episodes_per_phase,
-            py::arg("fit_period") = c.fit_period, py::arg("first_episode") = c.first_episode,
-            py::arg("gamma") = c.gamma, py::arg("lr") = Decimal(c.lr), py::arg("batch_size") = c.batch_size,
-            py::arg("max_epochs") = c.max_epochs, py::arg("patience") = c.patience,
-            py::arg("min_improvement") = c.min_improvement, py::arg("tau") = c.tau);
-        return d;
-      });
+      .def("as_dict", [](const CopacSettings& s) { return RecordToDict(s.Record()); });
 
   py::class_<StimulationPolicy>(m, "StimulationPolicy", "a coprocessor the online protocol drives")
       .def(

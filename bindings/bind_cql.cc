@@ -96,24 +96,7 @@ void BindCql(py::module_& m) {
            py::arg("num_sampled") = 10, py::arg("grad_clip") = 1.0f, py::arg("seed") = 0, py::arg("threads") = 1)
       .def_readonly("cql_weight", &rl::CqlSettings::cql_weight)
       .def_readonly("batch_size", &rl::CqlSettings::batch_size)
-      .def("as_dict", [](const rl::CqlSettings& s) {
-        py::dict d;
-        d["hidden"] = s.hidden;
-        d["lr"] = Decimal(s.lr);
-        d["batch_size"] = s.batch_size;
-        d["tau"] = Decimal(s.tau);
-        d["gamma"] = Decimal(s.gamma);
-        d["init_alpha"] = Decimal(s.init_alpha);
-        d["auto_alpha"] = s.auto_alpha;
-        d["target_entropy"] = "-act_dim";
-        d["cql_weight"] = Decimal(s.cql_weight);
-        d["temperature"] = Decimal(s.temperature);
-        d["num_sampled"] = s.num_sampled;
-        d["grad_clip"] = Decimal(s.grad_clip);
-        d["seed"] = s.seed;
-        d["threads"] = s.threads;
-        return d;
-      });
+      .def("as_dict", [](const rl::CqlSettings& s) { return RecordToDict(s.Record()); });
 
   py::class_<rl::Cql>(m, "Cql", "Offline CQL-SAC learner in [-1, 1] action units.")
       .def(py::init<int, int, rl::CqlSettings>(), py::arg("obs_dim"), py::arg("act_dim"), py::arg("settings"))

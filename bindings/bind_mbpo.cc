@@ -63,34 +63,8 @@ void BindMbpo(py::module_& m) {
       .def_property_readonly("rollouts_per_step", [](const MbpoSettings& s) { return s.rollouts_per_step; })
       .def_property_readonly("updates_per_step", [](const MbpoSettings& s) { return s.updates_per_step; })
       .def_property_readonly("model_buffer_size", [](const MbpoSettings& s) { return s.sac.buffer_size; })
-      .def("as_dict", [](const MbpoSettings& s) {
-        py::dict out;
-        out["members"] = s.model.members;
-        out["elites"] = s.model.elites;
-        out["model_hidden"] = s.model.hidden;
-        out["model_lr"] = Decimal(s.model.lr);
-        out["weight_decay"] = Decimal(s.model.weight_decay);
-        out["model_batch_size"] = s.model.batch_size;
-        out["holdout_ratio"] = s.model.holdout_ratio;
-        out["patience"] = s.model.patience;
-        out["max_epochs"] = s.model.max_epochs;
-        out["model_train_period"] = s.model_train_period;
-        out["rollouts_per_step"] = s.rollouts_per_step;
-        out["updates_per_step"] = s.updates_per_step;
-        out["horizon"] = std::vector<int>{s.horizon_min, s.horizon_max};
-        out["horizon_epochs"] = std::vector<int>{s.horizon_min_epoch, s.horizon_max_epoch};
-        out["epoch"] = "one real episode";
-        out["real_buffer_size"] = s.real_buffer_size;
-        out["sac_hidden"] = s.sac.hidden;
-        out["sac_batch_size"] = s.sac.batch_size;
-        out["sac_lr"] = Decimal(s.sac.lr);
-        out["model_buffer_size"] = s.sac.buffer_size;
-        out["alpha"] = Decimal(s.sac.init_alpha);
-        out["target_update_interval"] = s.sac.target_update_interval;
-        out["threads"] = s.sac.threads;
-        out["seed"] = s.seed;
-        return out;
-      }, "the settings for config files (float32 values as the decimals they were written as)");
+      .def("as_dict", [](const MbpoSettings& s) { return RecordToDict(s.Record()); },
+           "the settings for config files (float32 values as the decimals they were written as)");
 
   py::class_<MbpoStimulationPolicy, StimulationPolicy>(
       m, "MbpoStimulationPolicy",

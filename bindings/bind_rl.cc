@@ -101,25 +101,8 @@ void BindRl(py::module_& m) {
       .def_readonly("seed", &rl::SacSettings::seed)
       .def_readonly("threads", &rl::SacSettings::threads,
                     "2 runs the twin critics on two cores with bitwise the same results; not saved")
-      .def("as_dict", [](const rl::SacSettings& s) {
-        py::dict d;
-        d["hidden"] = s.hidden;
-        d["lr"] = Decimal(s.lr);
-        d["buffer_size"] = s.buffer_size;
-        d["learning_starts"] = s.learning_starts;
-        d["batch_size"] = s.batch_size;
-        d["tau"] = Decimal(s.tau);
-        d["gamma"] = Decimal(s.gamma);
-        d["init_alpha"] = Decimal(s.init_alpha);
-        d["auto_alpha"] = s.auto_alpha;
-        d["target_entropy"] = s.target_entropy_set ? py::object(py::float_(Decimal(s.target_entropy)))
-                                                   : py::object(py::str("-act_dim"));
-        d["gradient_steps"] = s.gradient_steps;
-        d["seed"] = s.seed;
-        d["threads"] = s.threads;
-        d["target_update_interval"] = s.target_update_interval;
-        return d;
-      }, "the settings for config files (float32 values as the decimals they were written as)")
+      .def("as_dict", [](const rl::SacSettings& s) { return RecordToDict(s.Record()); },
+           "the settings for config files (float32 values as the decimals they were written as)")
       // pickle: the checkpoint record, then the two fields checkpoints leave out
       .def(py::pickle(
           [](const rl::SacSettings& s) {

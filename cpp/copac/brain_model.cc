@@ -33,6 +33,16 @@ void BrainModelSettings::Validate() const {
   lm.Validate();
 }
 
+SettingsRecord BrainModelSettings::Record() const {
+  SettingsRecord r;
+  r.Add("fitter", std::string(BrainModelFitterName(fitter))).Add("lm_max_iterations", lm.max_iterations);
+  r.Add("lm_linear_iterations", lm.linear_iterations).Add("lm_holdout", lm.holdout).Add("lm_patience", lm.patience);
+  r.Add("hidden", hidden).Add("lr", lr).Add("batch_size", batch_size).Add("max_epochs", max_epochs);
+  r.Add("patience", patience).Add("min_improvement", min_improvement).Add("fit_period", fit_period);
+  r.Add("min_transitions", min_transitions);
+  return r;
+}
+
 BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, std::vector<double> act_high,
                        BrainModelSettings settings, uint64_t seed)
     : obs_dim_(obs_dim),

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "base/settings_record.h"
 #include "copac/lm_fit.h"
 #include "copac/minibatch_fit.h"
 #include "nn/adam.h"
@@ -31,6 +32,8 @@ struct BrainModelSettings {
   int min_transitions = 5;                // ... once this many transitions are kept
   LmFitSettings lm;                       // the lm fitter's (lr .. min_improvement are Adam's)
   void Validate() const;
+  // The fields in order, for config files (base/settings_record.h).
+  SettingsRecord Record() const;
 };
 
 class BrainModel {

@@ -14,6 +14,14 @@ void CopacSettings::Validate() const {
   check.Require(target_grid_points >= 2, "target_grid_points", ">= 2", target_grid_points);
 }
 
+SettingsRecord CopacSettings::Record() const {
+  SettingsRecord r;
+  r.Add("search", std::string(StimSearchName(search))).Add("grid_points", grid_points);
+  r.Add("target_grid_points", target_grid_points).Add("q_update", q_update).Add("random_collection", random_collection);
+  r.Nest("model", model.Record()).Nest("calibration", calibration.Record());
+  return r;
+}
+
 CopacSettings CopacSettings::ForMethod(const std::string& method) {
   CopacSettings s;
   if (method == "copac-no-qupdate") {

@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "base/settings_record.h"
 #include "copac/brain_model.h"
 #include "copac/coprocessor.h"
 #include "copac/q_calibration.h"
@@ -27,6 +28,9 @@ struct CopacSettings {
   BrainModelSettings model;
   QCalibrationSettings calibration;
   void Validate() const;  // this struct's fields and the nested settings; names the field
+  // The fields in order, the nested settings under "model." and "calibration."
+  // (base/settings_record.h).
+  SettingsRecord Record() const;
   // The defaults of one of CopAC's variants: "copac", "copac-no-qupdate" (no Q calibration) or
   // "copac-random" (no Q calibration, uniformly random stimulation while collecting). Throws
   // std::invalid_argument listing them for any other name.

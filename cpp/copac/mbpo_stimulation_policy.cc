@@ -49,6 +49,20 @@ void MbpoSettings::Validate() const {
                 ">= model_train_period = " + std::to_string(model_train_period), real_buffer_size);
 }
 
+SettingsRecord MbpoSettings::Record() const {
+  SettingsRecord r;
+  r.Add("members", model.members).Add("elites", model.elites).Add("model_hidden", model.hidden);
+  r.Add("model_lr", model.lr).Add("weight_decay", model.weight_decay).Add("model_batch_size", model.batch_size);
+  r.Add("holdout_ratio", model.holdout_ratio).Add("patience", model.patience).Add("max_epochs", model.max_epochs);
+  r.Add("model_train_period", model_train_period).Add("rollouts_per_step", rollouts_per_step);
+  r.Add("updates_per_step", updates_per_step).Add("horizon", std::vector<int>{horizon_min, horizon_max});
+  r.Add("horizon_epochs", std::vector<int>{horizon_min_epoch, horizon_max_epoch}).Add("epoch", "one real episode");
+  r.Add("real_buffer_size", real_buffer_size).Add("sac_hidden", sac.hidden).Add("sac_batch_size", sac.batch_size);
+  r.Add("sac_lr", sac.lr).Add("model_buffer_size", sac.buffer_size).Add("alpha", sac.init_alpha);
+  r.Add("target_update_interval", sac.target_update_interval).Add("threads", sac.threads).Add("seed", seed);
+  return r;
+}
+
 int MbpoStimulationPolicy::CheckedDim(int dim, const char* name) {
   if (dim < 1) throw std::invalid_argument(std::string("MbpoStimulationPolicy: ") + name + " should be >= 1, got " +
                                            std::to_string(dim));

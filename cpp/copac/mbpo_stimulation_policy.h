@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "base/settings_record.h"
 #include "copac/mbpo_model.h"
 #include "copac/stimulation_policy.h"
 #include "copac/termination.h"
@@ -57,6 +58,8 @@ struct MbpoSettings {
   long real_buffer_size = 100000;  // real transitions the model keeps
   uint64_t seed = 0;               // seeds SAC (overriding sac.seed), the model and the rollouts
   void Validate() const;
+  // The fields in order, for config files (base/settings_record.h).
+  SettingsRecord Record() const;
   // The schedule's horizon at a (1-based) epoch.
   int HorizonAt(long epoch) const;
 };

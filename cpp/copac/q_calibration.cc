@@ -34,6 +34,14 @@ void QCalibrationSettings::Validate() const {
   check.Require(tau > 0 && tau <= 1, "tau", "in (0, 1]", tau);
 }
 
+SettingsRecord QCalibrationSettings::Record() const {
+  SettingsRecord r;
+  r.Add("warmup_steps", warmup_steps).Add("episodes_per_phase", episodes_per_phase).Add("fit_period", fit_period);
+  r.Add("first_episode", first_episode).Add("gamma", gamma).Add("lr", lr).Add("batch_size", batch_size);
+  r.Add("max_epochs", max_epochs).Add("patience", patience).Add("min_improvement", min_improvement).Add("tau", tau);
+  return r;
+}
+
 QCalibration::QCalibration(int obs_dim, const nn::Mlp& q1, const nn::Mlp& q2, QCalibrationSettings settings,
                            uint64_t seed)
     : settings_((settings.Validate(), settings)),

@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "base/settings_record.h"
 #include "copac/brain_model.h"
 #include "nn/mlp.h"
 #include "base/random.h"
@@ -28,6 +29,8 @@ struct QCalibrationSettings {
   double min_improvement = 1e-3;
   double tau = 1e-3;           // target update after every gradient step
   void Validate() const;       // throws std::invalid_argument naming the field
+  // The fields in order, for config files (base/settings_record.h).
+  SettingsRecord Record() const;
 };
 
 class QCalibration {

@@ -24,6 +24,15 @@ void CqlSettings::Validate() const {
   check.Require(threads == 1 || threads == 2, "threads", "1 or 2", threads);
 }
 
+SettingsRecord CqlSettings::Record() const {
+  SettingsRecord r;
+  r.Add("hidden", hidden).Add("lr", lr).Add("batch_size", batch_size).Add("tau", tau).Add("gamma", gamma);
+  r.Add("init_alpha", init_alpha).Add("auto_alpha", auto_alpha).Add("target_entropy", "-act_dim");
+  r.Add("cql_weight", cql_weight).Add("temperature", temperature).Add("num_sampled", num_sampled);
+  r.Add("grad_clip", grad_clip).Add("seed", seed).Add("threads", threads);
+  return r;
+}
+
 double ClipGradientNorm(Eigen::Ref<Vector> g, float max_norm) {
   const double norm = g.cast<double>().norm();
   if (max_norm > 0 && norm > max_norm) g *= static_cast<float>(max_norm / (norm + 1e-6));

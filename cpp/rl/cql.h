@@ -16,6 +16,7 @@
 #include <memory>
 #include <vector>
 
+#include "base/settings_record.h"
 #include "nn/adam.h"
 #include "nn/mlp.h"
 #include "rl/cql_loss.h"
@@ -41,6 +42,8 @@ struct CqlSettings {
   uint64_t seed = 0;                     // network init and minibatches
   int threads = 1;                       // 2 runs the twin critics on two cores, bitwise as 1
   void Validate() const;
+  // The fields in order, for config files (base/settings_record.h).
+  SettingsRecord Record() const;
 };
 
 struct CqlUpdateStats {

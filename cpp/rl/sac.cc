@@ -25,6 +25,21 @@ void SacSettings::Validate() const {
   check.Require(threads == 1 || threads == 2, "threads", "1 or 2", threads);
 }
 
+SettingsRecord SacSettings::Record() const {
+  SettingsRecord r;
+  r.Add("hidden", hidden).Add("lr", lr).Add("buffer_size", buffer_size).Add("learning_starts", learning_starts);
+  r.Add("batch_size", batch_size).Add("tau", tau).Add("gamma", gamma).Add("init_alpha", init_alpha);
+  r.Add("auto_alpha", auto_alpha);
+  if (target_entropy_set) {
+    r.Add("target_entropy", target_entropy);
+  } else {
+    r.Add("target_entropy", "-act_dim");
+  }
+  r.Add("gradient_steps", gradient_steps).Add("seed", seed).Add("threads", threads);
+  r.Add("target_update_interval", target_update_interval);
+  return r;
+}
+
 Sac::Sac(int obs_dim, int act_dim, SacSettings settings)
     : settings_((settings.Validate(), std::move(settings))),
       obs_dim_(obs_dim),

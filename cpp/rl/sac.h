@@ -7,6 +7,7 @@
 #include <memory>
 #include <vector>
 
+#include "base/settings_record.h"
 #include "nn/adam.h"
 #include "nn/mlp.h"
 #include "rl/gaussian_policy.h"
@@ -38,6 +39,8 @@ struct SacSettings {
   // results of 1. A property of the run, not of the learner: checkpoints do not store it.
   int threads = 1;
   void Validate() const;
+  // The fields in order, for config files (base/settings_record.h).
+  SettingsRecord Record() const;
 };
 
 struct SacUpdateStats {
