@@ -194,18 +194,7 @@ CqlUpdateStats Cql::Update() {
     q_pi[c] = &critic_[c].Forward(sa_pi_, pi_ws_[c]);
   });
 
-  const Matrix& q1 = *q_pi[0];
-  const Matrix& q2 = *q_pi[1];
-  double actor_loss = 0.0;
-  grad_pi_[0].resize(b, 1);
-  grad_pi_[1].resize(b, 1);
-  for (int i = 0; i < b; ++i) {
-    const bool first = q1(i, 0) <= q2(i, 0);
-    actor_loss += (alpha * pi_sample_.log_prob[i] - (first ? q1(i, 0) : q2(i, 0))) * inv_b;
-    grad_pi_[0](i, 0) = first ? -inv_b : 0.0f;
-    grad_pi_[1](i, 0) = first ? 0.0f : -inv_b;
-  }
-  stats.actor_loss = actor_loss;
+  stats.actor_loss = TwinMinActorLoss(*q_pi[0], *q_pi[1], pi_sample_.log_prob, alpha, grad_pi_[0], grad_pi_[1]);
   const Matrix* dsa[2];
   twin_->Run([&](int c) { dsa[c] = &critic_[c].InputGradient(grad_pi_[c], pi_ws_[c]); });
   grad_action_ = dsa[0]->rightCols(act_dim_);

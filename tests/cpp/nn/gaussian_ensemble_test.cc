@@ -75,8 +75,10 @@ TEST(GaussianEnsemble, NllGradientMatchesFiniteDifferences) {
 }
 
 // The batched pass over grouped rows equals each member run alone: through the ensemble with
-// only its group (bitwise: the same products at the same shapes) and through an nn::Mlp holding
-// its weights (to float rounding), with the soft clamp written out here.
+// only its group (the same products at the same shapes; to a few float roundings, not bitwise:
+// Eigen computes the SiLU's exp in vector packets and the elements before the first aligned
+// packet one by one, and where that boundary falls depends on the group's row offset on AVX-512)
+// and through an nn::Mlp holding its weights (to float rounding), with the soft clamp written out here.
 TEST(GaussianEnsemble, BatchedForwardEqualsEachMemberAlone) {
   const int m = 7, in = 5, d = 4;
   GaussianEnsemble net(Shape(m, in, {200, 200, 200, 200}, d));
@@ -98,8 +100,13 @@ TEST(GaussianEnsemble, BatchedForwardEqualsEachMemberAlone) {
     for (int k = e + 1; k <= m; ++k) only[k] = rows;
     const Matrix xe = x.middleRows(begin, rows);
     net.Forward(xe, only, alone);
-    EXPECT_EQ(alone.mean.topRows(rows), ws.mean.middleRows(begin, rows)) << "member " << e;
-    EXPECT_EQ(alone.logvar.topRows(rows), ws.logvar.middleRows(begin, rows)) << "member " << e;
+    const Matrix mean_alone = alone.mean.topRows(rows), logvar_alone = alone.logvar.topRows(rows);
+    EXPECT_LE((mean_alone - ws.mean.middleRows(begin, rows)).cwiseAbs().maxCoeff(),
+              1e-6f * (1.0f + mean_alone.cwiseAbs().maxCoeff()))
+        << "member " << e;
+    EXPECT_LE((logvar_alone - ws.logvar.middleRows(begin, rows)).cwiseAbs().maxCoeff(),
+              1e-6f * (1.0f + logvar_alone.cwiseAbs().maxCoeff()))
+        << "member " << e;
 
     Mlp mlp(StackedMlp(in, {200, 200, 200, 200}, 2 * d, Activation::kSilu, Activation::kIdentity));
     for (int l = 0; l < 5; ++l) {
