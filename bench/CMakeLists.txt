@@ -22,3 +22,8 @@ target_compile_definitions(calibration_probe PRIVATE COPAC_MODELS_DIR="${PROJECT
 add_executable(mbpo_bench mbpo_bench.cc)
 target_link_libraries(mbpo_bench PRIVATE copac::core)
 target_compile_definitions(mbpo_bench PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+
+# the deployable controller's Step back to back on the packaged networks (links only the controller)
+add_executable(controller_step_bench controller_step_bench.cc)
+target_link_libraries(controller_step_bench PRIVATE copac::controller)
+target_compile_definitions(controller_step_bench PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
