@@ -47,24 +47,31 @@ class FixedMlp {
   std::vector<int> weight_offset_, bias_offset_;
 };
 
-// One batch's forward caches and backward scratch for one network.
+// One batch's forward caches and backward scratch for one network. The first `fixed_inputs`
+// input columns are the same for every row (the observation, in the controller's objective):
+// SetFixedInputs folds them into layer 0's bias once, so the passes multiply only the columns
+// that vary (the stimulation or the action) and nothing copies the observation into every row.
 class FixedMlpPass {
  public:
   // Sizes every buffer for `rows` inputs to `net` (the only allocation); without `gradient`
   // the backward buffers stay empty and InputGradient must not be called.
-  void Resize(const FixedMlp& net, int rows, bool gradient);
+  void Resize(const FixedMlp& net, int rows, int fixed_inputs, bool gradient);
 
-  // Fill input() (rows x input_size), then Forward; the output is rows x output_size.
-  nn::Matrix& input() { return input_; }
-  const nn::Matrix& Forward(const FixedMlp& net) noexcept;
-  // dL/dx (rows x input_size) for dL/dy = grad_out (rows x output_size) at the last Forward;
-  // only columns first_input.. are computed (the others keep stale values).
-  const nn::Matrix& InputGradient(const FixedMlp& net, const nn::Matrix& grad_out, int first_input = 0) noexcept;
+  // fixed: fixed_inputs values, the first input columns of every row until the next call.
+  void SetFixedInputs(const FixedMlp& net, const float* fixed) noexcept;
+  // input: rows x (input_size - fixed_inputs), the varying columns; returns rows x output_size.
+  const nn::Matrix& Forward(const FixedMlp& net, const nn::Matrix& input) noexcept;
+  // dL/dx for the varying columns (rows x (input_size - fixed_inputs)) for dL/dy = grad_out
+  // (rows x output_size) at the last Forward.
+  const nn::Matrix& InputGradient(const FixedMlp& net, const nn::Matrix& grad_out) noexcept;
 
   size_t bytes() const;
 
  private:
-  nn::Matrix input_, grad_input_;
+  int fixed_ = 0;
+  nn::RowVector bias0_;     // layer 0's bias plus the fixed columns' share
+  nn::Matrix varying_w0t_;  // layer 0's varying columns, transposed (varying x width), when few
+  nn::Matrix grad_input_;
   std::vector<nn::Matrix> z_, a_, delta_;  // z_ only where the activation's derivative needs it
 };
 

@@ -12,8 +12,8 @@ namespace copac::controller {
 class FixedObjective {
  public:
   FixedObjective() = default;
-  // Binds the networks (which must outlive this and fit each other) and sizes for `rows`
-  // candidates; without `gradient`, Evaluate must be called with gradient = false.
+  // Binds the networks (which must outlive this, fit each other and keep their parameters) and
+  // sizes for `rows` candidates; without `gradient`, Evaluate must be called with gradient = false.
   void Resize(const FixedMlp* f_hat, const FixedMlp* q1, const FixedMlp* q2, int obs_dim, int stim_dim, int rows,
               bool gradient);
 
@@ -28,7 +28,8 @@ class FixedObjective {
  private:
   const FixedMlp *f_hat_ = nullptr, *q_[2] = {nullptr, nullptr};
   int obs_dim_ = 0, stim_dim_ = 0, act_dim_ = 0, rows_ = 0;
-  FixedMlpPass model_pass_, critic_pass_[2];
+  FixedMlpPass model_pass_, critic_pass_[2];  // the observation folded into each one's layer 0
+  nn::Vector obs_;
   nn::Matrix grad_q_[2], grad_a_, grad_c_;
   nn::Vector value_;
 };
