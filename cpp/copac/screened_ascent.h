@@ -86,13 +86,15 @@ float ScreenedAscent(const ScreenedAscentShape& shape, double amplitude, const n
   for (int k = 0; k < d; ++k) stim[k] = points(s.order[0], k);
   s.length.setConstant(first_length);
   for (int it = 0; it <= shape.iterations; ++it) {
-    climb.Evaluate(s.c, /*gradient=*/true);
+    // the last evaluation only scores the last steps: no step follows, so no gradient is needed
+    const bool last = it == shape.iterations;
+    climb.Evaluate(s.c, /*gradient=*/!last);
     const nn::Vector& v = climb.value();
     for (int i = 0; i < n; ++i) {
       if (it == 0 || v[i] >= s.accepted_value[i]) {
         // an improvement (or the start): keep it, lengthen the next step
         s.accepted_c.row(i) = s.c.row(i);
-        s.accepted_grad.row(i) = climb.gradient().row(i);
+        if (!last) s.accepted_grad.row(i) = climb.gradient().row(i);
         s.accepted_value[i] = v[i];
         if (it > 0) s.length[i] *= 1.2f;
         if (v[i] > best) {
@@ -103,7 +105,7 @@ float ScreenedAscent(const ScreenedAscentShape& shape, double amplitude, const n
         s.length[i] *= 0.5f;  // overshot: step again from the last accepted point, shorter
       }
     }
-    if (it == shape.iterations) break;
+    if (last) break;
     for (int i = 0; i < n; ++i) {
       const float norm = s.accepted_grad.row(i).norm();
       s.c.row(i) = s.accepted_c.row(i);
