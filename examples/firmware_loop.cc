@@ -1,20 +1,26 @@
 // A stimulator's firmware loop: the deployable controller (copac::controller::Controller) runs at
 // a fixed rate against a sensor stream, one decision per period, and the loop reports how long
-// each decision took (histogram, p50/p99/max), how many missed their period's deadline, how many
-// heap allocations the decisions made and the controller's static memory footprint.
+// each decision took (histogram, p50/p99/max), how many missed their period's deadline, how late
+// the loop woke, how many heap allocations the decisions made and page faults the loop took, and
+// the controller's static memory footprint.
 //
 //   firmware_loop --models models --task Pendulum-v1 --f-hat f_hat.mlp [--stim-dim 2]
-//                 [--rates 130,1000] [--seconds 2] [--stream obs.csv] [--realtime 1]
+//                 [--rates 130,1000] [--seconds 2] [--stream obs.csv]
+//                 [--screen N] [--starts N] [--iterations N]          the search (the agent's defaults)
+//                 [--realtime 1] [--mlock 0|1] [--prefault-stack KIB] [--cpu N] [--fifo PRIORITY]
+//                 [--sleep absolute|relative]
 //
 // The stream is a CSV of observations (one per line, obs_dim numbers), replayed in a loop; without
 // one, the loop simulates a sensor: for Pendulum-v1 the pendulum itself (Gym's equations, a weak
 // periodic torque keeping it swinging), for other tasks smooth quasi-periodic signals per
 // observation component. Latency is the Step call only; a deadline miss is a decision that ended
-// after the end of its period. --realtime 1 does what firmware on a Linux-class core does: locks
-// its memory (mlockall) and runs under SCHED_FIFO, so other processes do not delay its wake-ups.
-#include <sched.h>
-#include <sys/mman.h>
-#include <time.h>
+// after the end of its period; wake-up lateness is how long after its deadline the sleep returned.
+// --realtime 1 does what firmware on a Linux-class core does (examples/realtime_setup.h): locks
+// the memory, pre-faults 1024 KiB of stack, pins the loop to the last CPU, runs it under
+// SCHED_FIFO 80 and sleeps to absolute deadlines; the other flags switch each part on or off
+// (they override --realtime whatever their order), and the report says which were in effect.
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -22,11 +28,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "controller/controller.h"
+#include "realtime_setup.h"
 #include "support/alloc_counter.h"
 
 namespace {
@@ -35,19 +43,10 @@ using copac::controller::Controller;
 using copac::controller::ControllerSettings;
 using copac::controller::Status;
 
-long long NowNs() {
-  timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec * 1000000000LL + t.tv_nsec;
-}
-
-void SleepUntil(long long ns) {
-  timespec t;
-  t.tv_sec = ns / 1000000000LL;
-  t.tv_nsec = ns % 1000000000LL;
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) != 0) {
-  }
-}
+using copac::firmware::ApplyRealtime;
+using copac::firmware::MonotonicNs;
+using copac::firmware::RealtimeSettings;
+using copac::firmware::RealtimeState;
 
 // The sensor: a recorded stream replayed, or a simulation.
 class Sensor {
@@ -117,48 +116,76 @@ bool ReadStream(const std::string& path, int obs_dim, std::vector<double>* out, 
 }
 
 struct RunResult {
-  std::vector<long long> latency_ns;
+  std::vector<long long> latency_ns;  // each Step call
+  std::vector<long long> late_ns;     // each wake-up after its deadline
   long misses = 0;        // decisions that ended after their period (wake-up late or slow)
   long over_period = 0;   // decisions that by themselves took longer than a period
   size_t allocations = 0;
   long not_ok = 0;
+  long minor_faults = 0, major_faults = 0;               // page faults during the loop
+  long voluntary_switches = 0, involuntary_switches = 0;  // the sleeps; preemptions
+  double load[3] = {0, 0, 0};                             // the load average when it started
 };
 
-RunResult RunAtRate(Controller& controller, Sensor& sensor, double hz, double seconds) {
+RunResult RunAtRate(Controller& controller, Sensor& sensor, double hz, double seconds, bool absolute_sleep) {
   const long steps = std::max(1L, std::lround(hz * seconds));
   const long long period = std::llround(1e9 / hz);
   RunResult result;
-  result.latency_ns.assign(steps, 0);  // sized before the loop: the loop itself allocates nothing
+  // sized before the loop: the loop itself allocates nothing
+  result.latency_ns.assign(steps, 0);
+  result.late_ns.assign(steps, 0);
   std::vector<double> obs(controller.obs_dim()), stim(controller.stim_dim());
   controller.ResetEpisode();
-  long long deadline = NowNs() + period;
+  if (getloadavg(result.load, 3) != 3) result.load[0] = result.load[1] = result.load[2] = -1;
+  rusage before{}, after{};
+  getrusage(RUSAGE_SELF, &before);
+  long long deadline = MonotonicNs() + period;
   {
     copac::testing::AllocationCounter allocations;
     for (long t = 0; t < steps; ++t) {
       sensor.Read(t, 1.0 / hz, obs.data());
-      const long long start = NowNs();
+      const long long start = MonotonicNs();
       if (controller.Step(obs.data(), stim.data()) != Status::kOk) ++result.not_ok;
-      const long long end = NowNs();
+      const long long end = MonotonicNs();
       result.latency_ns[t] = end - start;
       if (end > deadline) ++result.misses;
       if (end - start > period) ++result.over_period;
-      SleepUntil(deadline);  // the stimulator applies stim at the period's end; next period
+      // the stimulator applies stim at the period's end; the next period starts then
+      copac::firmware::SleepUntil(deadline, absolute_sleep);
+      result.late_ns[t] = std::max(0LL, MonotonicNs() - deadline);
       deadline += period;
     }
     result.allocations = allocations.count();
   }
+  getrusage(RUSAGE_SELF, &after);
+  result.minor_faults = after.ru_minflt - before.ru_minflt;
+  result.major_faults = after.ru_majflt - before.ru_majflt;
+  result.voluntary_switches = after.ru_nvcsw - before.ru_nvcsw;
+  result.involuntary_switches = after.ru_nivcsw - before.ru_nivcsw;
   return result;
 }
 
-void Report(double hz, RunResult& r) {
-  std::vector<long long> sorted = r.latency_ns;
-  std::sort(sorted.begin(), sorted.end());
+// The p-th quantile (0 < p <= 1) of sorted values, in microseconds.
+double QuantileUs(const std::vector<long long>& sorted, double p) {
   const size_t n = sorted.size();
-  auto pct = [&](double p) { return sorted[std::min(n - 1, static_cast<size_t>(std::ceil(p * n)) - 1)] / 1e3; };
+  return sorted[std::min(n - 1, static_cast<size_t>(std::ceil(p * n)) - 1)] / 1e3;
+}
+
+void Report(double hz, const RunResult& r, const RealtimeState& realtime) {
+  std::vector<long long> sorted = r.latency_ns, late = r.late_ns;
+  std::sort(sorted.begin(), sorted.end());
+  std::sort(late.begin(), late.end());
+  const size_t n = sorted.size();
   std::printf("  %g Hz: %zu decisions, period %.1f us: p50 %.1f us, p99 %.1f us, max %.1f us; "
               "%ld deadline misses (%ld decisions longer than a period); %zu allocations; %ld non-ok statuses\n",
-              hz, n, 1e6 / hz, pct(0.5), pct(0.99), sorted.back() / 1e3, r.misses, r.over_period, r.allocations,
-              r.not_ok);
+              hz, n, 1e6 / hz, QuantileUs(sorted, 0.5), QuantileUs(sorted, 0.99), sorted.back() / 1e3, r.misses,
+              r.over_period, r.allocations, r.not_ok);
+  std::printf("    wake-up lateness p50 %.1f us, p99 %.1f us, max %.1f us; page faults in the loop: %ld minor, "
+              "%ld major; context switches: %ld voluntary, %ld involuntary\n",
+              QuantileUs(late, 0.5), QuantileUs(late, 0.99), late.back() / 1e3, r.minor_faults, r.major_faults,
+              r.voluntary_switches, r.involuntary_switches);
+  std::printf("    load average at the start (1/5/15 min): %.2f %.2f %.2f; realtime: %s\n", r.load[0], r.load[1],
+              r.load[2], realtime.Describe().c_str());
   // a histogram in microseconds, bins doubling in width
   const double edges[] = {0, 10, 20, 30, 40, 50, 75, 100, 150, 200, 300, 500, 1000, 2000, 5000, 1e9};
   const int bins = sizeof edges / sizeof edges[0] - 1;
@@ -187,18 +214,22 @@ void Report(double hz, RunResult& r) {
 
 int Usage(const char* message) {
   std::fprintf(stderr, "firmware_loop: %s\nusage: firmware_loop --models DIR --task ID --f-hat FILE "
-                       "[--stim-dim N] [--rates HZ,HZ] [--seconds S] [--stream CSV] [--realtime 1]\n"
-                       "       [--screen N] [--starts N] [--iterations N]  (the search; defaults are the agent's)\n", message);
+                       "[--stim-dim N] [--rates HZ,HZ] [--seconds S] [--stream CSV]\n"
+                       "       [--screen N] [--starts N] [--iterations N]  (the search; defaults are the agent's)\n"
+                       "       [--realtime 0|1] [--mlock 0|1] [--prefault-stack KIB] [--cpu N (-1 = any)]\n"
+                       "       [--fifo PRIORITY (0 = off)] [--sleep absolute|relative]\n", message);
   return 2;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string models, task, f_hat, stream, rates = "130,1000";
+  std::string models, task, f_hat, stream, rates = "130,1000", sleep = "absolute";
   int stim_dim = 2;
   double seconds = 2.0;
   bool realtime = false;
+  // each part of the real-time setup, when given: it overrides --realtime's choice
+  std::optional<int> mlock, prefault_kib, cpu, fifo;
   ControllerSettings settings;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -212,6 +243,11 @@ int main(int argc, char** argv) {
     else if (arg == "--stim-dim") stim_dim = std::atoi(value);
     else if (arg == "--seconds") seconds = std::atof(value);
     else if (arg == "--realtime") realtime = std::atoi(value) != 0;
+    else if (arg == "--mlock") mlock = std::atoi(value);
+    else if (arg == "--prefault-stack") prefault_kib = std::atoi(value);
+    else if (arg == "--cpu") cpu = std::atoi(value);
+    else if (arg == "--fifo") fifo = std::atoi(value);
+    else if (arg == "--sleep") sleep = value;
     else if (arg == "--screen") settings.search.screen = std::atoi(value);
     else if (arg == "--starts") settings.search.starts = std::atoi(value);
     else if (arg == "--iterations") settings.search.iterations = std::atoi(value);
@@ -219,6 +255,21 @@ int main(int argc, char** argv) {
   }
   if (models.empty() || task.empty() || f_hat.empty()) return Usage("--models, --task and --f-hat are required");
   if (!(seconds > 0 && seconds <= 600)) return Usage("--seconds should be in (0, 600]");
+  if (sleep != "absolute" && sleep != "relative") return Usage("--sleep should be absolute or relative");
+  if (prefault_kib && (*prefault_kib < 0 || *prefault_kib > 1 << 20)) {
+    return Usage("--prefault-stack should be in [0, 1048576] KiB");
+  }
+  if (fifo && (*fifo < 0 || *fifo > 99)) return Usage("--fifo should be a priority in [1, 99], or 0 for off");
+  const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+  if (cpu && (*cpu < -1 || *cpu >= cpus)) {
+    return Usage(("--cpu should be -1 (any) or in [0, " + std::to_string(cpus - 1) + "]").c_str());
+  }
+  RealtimeSettings rt;
+  rt.lock_memory = mlock.value_or(realtime) != 0;
+  rt.prefault_stack = static_cast<size_t>(prefault_kib.value_or(realtime ? 1024 : 0)) * 1024;
+  rt.cpu = cpu.value_or(realtime ? static_cast<int>(cpus) - 1 : -1);
+  rt.fifo_priority = fifo.value_or(realtime ? 80 : 0);
+  rt.absolute_sleep = sleep == "absolute";
 
   settings.stim_dim = stim_dim;
   Controller controller;
@@ -242,21 +293,17 @@ int main(int argc, char** argv) {
   std::printf("  static footprint: %zu bytes of parameters + %zu bytes of buffers = %zu bytes\n",
               controller.parameter_bytes(), controller.buffer_bytes(),
               controller.parameter_bytes() + controller.buffer_bytes());
-  if (realtime) {
-    sched_param priority{};
-    priority.sched_priority = 80;
-    const bool locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-    const bool fifo = sched_setscheduler(0, SCHED_FIFO, &priority) == 0;
-    std::printf("  realtime: memory %s, SCHED_FIFO %s\n", locked ? "locked" : "NOT locked (mlockall failed)",
-                fifo ? "priority 80" : "NOT set (needs CAP_SYS_NICE)");
-  }
+  // after Init, whose allocations mlockall's MCL_CURRENT then locks
+  const RealtimeState state = ApplyRealtime(rt);
+  for (const std::string& warning : state.warnings) std::fprintf(stderr, "firmware_loop: warning: %s\n", warning.c_str());
+  std::printf("  realtime: %s\n", state.Describe().c_str());
   std::stringstream list(rates);
   std::string item;
   while (std::getline(list, item, ',')) {
     const double hz = std::atof(item.c_str());
     if (!(hz > 0 && hz <= 100000)) return Usage("--rates should list rates in (0, 100000] Hz");
-    RunResult result = RunAtRate(controller, sensor, hz, seconds);
-    Report(hz, result);
+    const RunResult result = RunAtRate(controller, sensor, hz, seconds, rt.absolute_sleep);
+    Report(hz, result, state);
   }
   return 0;
 }
