@@ -2,6 +2,7 @@
 # BLAS, no Python, no training code (tests/cpp/controller/check_link.cmake checks the binaries).
 add_library(copac_controller STATIC
   controller.cc
+  dense_kernel.cc
   fixed_mlp.cc
   fixed_objective.cc
   model_file.cc

@@ -148,7 +148,7 @@ void Controller::ResetEpisode() noexcept {
 }
 
 size_t Controller::parameter_bytes() const {
-  return sizeof(float) * (f_hat_.parameters().size() + q_[0].parameters().size() + q_[1].parameters().size());
+  return f_hat_.bytes() + q_[0].bytes() + q_[1].bytes();
 }
 
 size_t Controller::buffer_bytes() const {

@@ -3,52 +3,6 @@
 #include <utility>
 
 namespace copac::controller {
-namespace {
-// Up to this many rows (the climbing starts), one matrix-vector product per row beats a matrix
-// product, whose packing costs more than it saves on so few rows.
-constexpr Eigen::Index kRowwiseBatch = 8;
-// Up to this many varying inputs (the stimulation channels, a Pendulum's one action), layer 0 is
-// the folded bias plus that many scaled rows of its transposed weights, per row: a matrix product
-// with an inner dimension of 1 or 2 spends its time packing.
-constexpr int kFewVaryingInputs = 8;
-
-// a = bias + in * w^T, the bias first so that the product accumulates onto it (one pass fewer).
-// (Templates over the weight and bias expressions: converting a Map to a matrix would allocate.)
-template <class Weights, class Bias>
-void Affine(const nn::Matrix& in, const Weights& w, const Bias& bias, nn::Matrix& a) {
-  a.rowwise() = bias;
-  if (in.rows() <= kRowwiseBatch) {
-    for (Eigen::Index r = 0; r < in.rows(); ++r) a.row(r).noalias() += in.row(r) * w.transpose();
-  } else {
-    a.noalias() += in * w.transpose();
-  }
-}
-
-// The activation in place over the pre-activations in a; SiLU keeps them in z for its derivative.
-void Activate(Act act, nn::Matrix& a, nn::Matrix& z) {
-  switch (act) {
-    case Act::kIdentity: break;
-    case Act::kRelu: a = a.cwiseMax(0.0f); break;
-    case Act::kTanh: a = a.array().tanh(); break;
-    case Act::kSilu:
-      z = a;
-      a = z.array() / (1.0f + (-z.array()).exp());
-      break;
-  }
-}
-
-// out = delta * w (dL/d input from dL/d pre-activation), row by row for small batches.
-template <class Weights>
-void Backward(const nn::Matrix& delta, const Weights& w, nn::Matrix& out) {
-  if (delta.rows() <= kRowwiseBatch) {
-    for (Eigen::Index r = 0; r < delta.rows(); ++r) out.row(r).noalias() = delta.row(r) * w;
-  } else {
-    out.noalias() = delta * w;
-  }
-}
-
-}  // namespace
-
 long long FixedMlpShape::ParameterCount() const {
   long long count = 0;
   for (size_t l = 0; l + 1 < sizes.size(); ++l) count += (1LL * sizes[l] + 1) * sizes[l + 1];
@@ -60,26 +14,28 @@ void FixedMlp::Assign(FixedMlpShape shape, std::vector<float> parameters) {
   params_ = std::move(parameters);
   weight_offset_.clear();
   bias_offset_.clear();
-  int offset = 0;
+  transposed_offset_.clear();
+  int offset = 0, transposed = 0;
   for (int l = 0; l < num_layers(); ++l) {
     weight_offset_.push_back(offset);
+    transposed_offset_.push_back(transposed);
     offset += shape_.sizes[l] * shape_.sizes[l + 1];
+    transposed += shape_.sizes[l] * shape_.sizes[l + 1];
     bias_offset_.push_back(offset);
     offset += shape_.sizes[l + 1];
+  }
+  transposed_.assign(transposed, 0.0f);
+  for (int l = 0; l < num_layers(); ++l) {
+    Eigen::Map<nn::Matrix>(transposed_.data() + transposed_offset_[l], shape_.sizes[l], shape_.sizes[l + 1]) =
+        weight(l).transpose();
   }
 }
 
 void FixedMlpPass::Resize(const FixedMlp& net, int rows, int fixed_inputs, bool gradient) {
   const int layers = net.num_layers();
-  const int varying = net.input_size() - fixed_inputs;
   fixed_ = fixed_inputs;
   bias0_ = net.bias(0);
-  if (varying <= kFewVaryingInputs) {
-    varying_w0t_ = net.weight(0).rightCols(varying).transpose();
-  } else {
-    varying_w0t_.resize(0, 0);
-  }
-  grad_input_ = nn::Matrix::Zero(gradient ? rows : 0, varying);
+  grad_input_ = nn::Matrix::Zero(gradient ? rows : 0, net.input_size() - fixed_inputs);
   z_.assign(layers, nn::Matrix());
   a_.assign(layers, nn::Matrix());
   delta_.assign(layers, nn::Matrix());
@@ -92,29 +48,23 @@ void FixedMlpPass::Resize(const FixedMlp& net, int rows, int fixed_inputs, bool 
 }
 
 void FixedMlpPass::SetFixedInputs(const FixedMlp& net, const float* fixed) noexcept {
+  // b + sum_i fixed_i W^T.row(i): rows of W^T are contiguous
   bias0_ = net.bias(0);
-  if (fixed_ == 0) return;
-  const Eigen::Map<const nn::Vector> x(fixed, fixed_);
-  bias0_.transpose().noalias() += net.weight(0).leftCols(fixed_) * x;
+  const auto w = net.weight_t(0);
+  for (int i = 0; i < fixed_; ++i) bias0_ += fixed[i] * w.row(i);
 }
 
 const nn::Matrix& FixedMlpPass::Forward(const FixedMlp& net, const nn::Matrix& input) noexcept {
-  // same-size products into sized matrices: no allocation (packing buffers on the stack,
-  // EIGEN_STACK_ALLOCATION_LIMIT)
-  nn::Matrix& a0 = a_[0];
-  if (varying_w0t_.rows() > 0) {
-    for (Eigen::Index r = 0; r < input.rows(); ++r) {
-      auto row = a0.row(r);
-      row = bias0_;
-      for (Eigen::Index j = 0; j < varying_w0t_.rows(); ++j) row += input(r, j) * varying_w0t_.row(j);
-    }
-  } else {
-    Affine(input, net.weight(0).rightCols(input.cols()), bias0_, a0);
-  }
-  Activate(net.activation(0), a0, z_[0]);
-  for (int l = 1; l < net.num_layers(); ++l) {
-    Affine(a_[l - 1], net.weight(l), net.bias(l), a_[l]);
-    Activate(net.activation(l), a_[l], z_[l]);
+  const Eigen::Index n = input.rows();
+  for (int l = 0; l < net.num_layers(); ++l) {
+    // layer 0 reads only the varying inputs, W^T's rows from fixed_ on, with the folded bias
+    const nn::Matrix& in = l == 0 ? input : a_[l - 1];
+    nn::Matrix& a = a_[l];
+    const Eigen::Index width = a.cols();
+    const float* wt = net.weight_t(l).data() + (l == 0 ? fixed_ * width : 0);
+    const float* bias = l == 0 ? bias0_.data() : net.bias(l).data();
+    DenseProduct(in.data(), in.cols(), n, in.cols(), wt, width, width, bias, net.activation(l), a.data(), width,
+                 z_[l].size() ? z_[l].data() : nullptr);
   }
   return a_.back();
 }
@@ -134,18 +84,28 @@ const nn::Matrix& FixedMlpPass::InputGradient(const FixedMlp& net, const nn::Mat
         break;
       }
     }
+    // dL/d input = delta W (W out x in, row-major: an output's weights to every input consecutive)
+    const Eigen::Index width = delta.cols(), in = net.shape().sizes[l];
     if (l == 0) {
-      // only the varying inputs: the fixed ones' gradient is never read
-      Backward(delta, net.weight(0).rightCols(grad_input_.cols()), grad_input_);
+      // only the varying inputs: the fixed ones' gradient is never read. Each is a dot product of
+      // delta's row with that input's (contiguous) row of W^T.
+      const auto wt = net.weight_t(0);
+      for (Eigen::Index r = 0; r < delta.rows(); ++r) {
+        for (Eigen::Index j = 0; j < grad_input_.cols(); ++j) {
+          grad_input_(r, j) = delta.row(r).dot(wt.row(fixed_ + j));
+        }
+      }
       break;
     }
-    Backward(delta, net.weight(l), delta_[l - 1]);
+    nn::Matrix& next = delta_[l - 1];
+    DenseProduct(delta.data(), width, delta.rows(), width, net.weight(l).data(), in, in, nullptr, Act::kIdentity,
+                 next.data(), in, nullptr);
   }
   return grad_input_;
 }
 
 size_t FixedMlpPass::bytes() const {
-  size_t floats = bias0_.size() + varying_w0t_.size() + grad_input_.size();
+  size_t floats = bias0_.size() + grad_input_.size();
   for (const auto* v : {&z_, &a_, &delta_}) {
     for (const nn::Matrix& m : *v) floats += m.size();
   }

@@ -1,17 +1,17 @@
 // An inference-only copy of nn::Mlp for the controller: the same layout (W out x in row-major,
-// then b, layer by layer) and activations, but every buffer is sized once for a fixed batch and
-// the passes neither allocate, nor throw, nor call BLAS (plain Eigen, so it cross-compiles).
+// then b, layer by layer) and activations, plus each W transposed, so that both the forward pass
+// (x W^T) and the input gradient (delta W) read their weights with the outputs consecutive
+// (controller/dense_kernel.h). Every buffer is sized once for a fixed batch, and the passes
+// neither allocate, nor throw, nor call BLAS (plain Eigen, so it cross-compiles).
 #pragma once
 
 #include <cstddef>
 #include <vector>
 
+#include "controller/dense_kernel.h"
 #include "nn/types.h"
 
 namespace copac::controller {
-
-// The activation codes of the MLP file format (nn/activation.h's Activation values).
-enum class Act { kIdentity = 0, kRelu = 1, kTanh = 2, kSilu = 3 };
 
 struct FixedMlpShape {
   std::vector<int> sizes;  // widths from input to output
@@ -31,10 +31,16 @@ class FixedMlp {
   int num_layers() const { return static_cast<int>(shape_.sizes.size()) - 1; }
   const FixedMlpShape& shape() const { return shape_; }
   const std::vector<float>& parameters() const { return params_; }
+  // parameters plus the transposed weights: what the network occupies
+  size_t bytes() const { return sizeof(float) * (params_.size() + transposed_.size()); }
   bool empty() const { return shape_.sizes.empty(); }
 
   Eigen::Map<const nn::Matrix> weight(int layer) const {
     return {params_.data() + weight_offset_[layer], shape_.sizes[layer + 1], shape_.sizes[layer]};
+  }
+  // W^T (in x out, row-major): row i holds input i's weights to every output.
+  Eigen::Map<const nn::Matrix> weight_t(int layer) const {
+    return {transposed_.data() + transposed_offset_[layer], shape_.sizes[layer], shape_.sizes[layer + 1]};
   }
   Eigen::Map<const nn::RowVector> bias(int layer) const {
     return {params_.data() + bias_offset_[layer], shape_.sizes[layer + 1]};
@@ -43,8 +49,8 @@ class FixedMlp {
 
  private:
   FixedMlpShape shape_;
-  std::vector<float> params_;
-  std::vector<int> weight_offset_, bias_offset_;
+  std::vector<float> params_, transposed_;
+  std::vector<int> weight_offset_, bias_offset_, transposed_offset_;
 };
 
 // One batch's forward caches and backward scratch for one network. The first `fixed_inputs`
@@ -69,8 +75,7 @@ class FixedMlpPass {
 
  private:
   int fixed_ = 0;
-  nn::RowVector bias0_;     // layer 0's bias plus the fixed columns' share
-  nn::Matrix varying_w0t_;  // layer 0's varying columns, transposed (varying x width), when few
+  nn::RowVector bias0_;  // layer 0's bias plus the fixed columns' share
   nn::Matrix grad_input_;
   std::vector<nn::Matrix> z_, a_, delta_;  // z_ only where the activation's derivative needs it
 };
