@@ -17,16 +17,30 @@ constexpr int kLanes = Eigen::internal::packet_traits<float>::size;
 // accumulators plus the weight vectors, within the 32 vector registers of AVX-512 and NEON.
 constexpr int kBlockChunks = 4;
 
-// (inlined: a call per vector of outputs costs as much as the vector's arithmetic)
+// Stores a vector of pre-activations z, with the bias already in it: the identity and ReLU as it
+// stores (inlined: a call per vector costs as much as its arithmetic), the others marked for
+// Finish, so that their code (exp, tanh) is not copied into every block.
 template <class V>
 EIGEN_ALWAYS_INLINE void Store(Act act, const V& z, float* y, float* pre) {
   if (pre) Eigen::Map<V>{pre} = z;
   Eigen::Map<V> out{y};
-  switch (act) {
-    case Act::kIdentity: out = z; break;
-    case Act::kRelu: out = z.max(0.0f); break;
-    case Act::kTanh: out = z.tanh(); break;
-    case Act::kSilu: out = z / (1.0f + (-z).exp()); break;
+  if (act == Act::kRelu) {
+    out = z.max(0.0f);
+  } else {
+    out = z;
+  }
+}
+
+// The activations Store leaves to a second pass over the block's outputs (still in L1).
+void Finish(Act act, Index n, Index m, float* y, Index ldy) {
+  if (act != Act::kTanh && act != Act::kSilu) return;
+  for (Index r = 0; r < n; ++r) {
+    Eigen::Map<Eigen::ArrayXf> z(y + r * ldy, m);
+    if (act == Act::kTanh) {
+      z = z.tanh();
+    } else {
+      z = z / (1.0f + (-z).exp());
+    }
   }
 }
 
@@ -119,16 +133,20 @@ void Column(const float* x, Index ldx, Index k, const float* wt, Index ldw, Inde
   }
 }
 
-template <int R>
+// R rows x all m outputs, in blocks of at most C vectors.
+template <int R, int C>
 void Rows(const float* x, Index ldx, Index k, const float* wt, Index ldw, Index m, const float* bias, Act act,
           float* y, Index ldy, float* pre) {
+  static_assert(C == 2 || C == 4, "blocks of 2 or 4 vectors");
   Index col = 0;
-  for (; col + kBlockChunks * kLanes <= m; col += kBlockChunks * kLanes) {
-    Block<R, kBlockChunks, kLanes>(x, ldx, k, wt, ldw, col, bias, act, y, ldy, pre);
-  }
+  for (; col + C * kLanes <= m; col += C * kLanes) Block<R, C, kLanes>(x, ldx, k, wt, ldw, col, bias, act, y, ldy, pre);
   switch ((m - col) / kLanes) {
-    case 3: Block<R, 3, kLanes>(x, ldx, k, wt, ldw, col, bias, act, y, ldy, pre); break;
-    case 2: Block<R, 2, kLanes>(x, ldx, k, wt, ldw, col, bias, act, y, ldy, pre); break;
+    case 3:
+      if constexpr (C == 4) Block<R, 3, kLanes>(x, ldx, k, wt, ldw, col, bias, act, y, ldy, pre);
+      break;
+    case 2:
+      if constexpr (C == 4) Block<R, 2, kLanes>(x, ldx, k, wt, ldw, col, bias, act, y, ldy, pre);
+      break;
     case 1: Block<R, 1, kLanes>(x, ldx, k, wt, ldw, col, bias, act, y, ldy, pre); break;
     default: break;
   }
@@ -154,7 +172,9 @@ void DenseProduct(const float* x, Index ldx, Index n, Index k, const float* w, I
                   Act act, float* y, Index ldy, float* pre) noexcept {
   auto rows = [&](auto block, Index r) {
     constexpr int R = decltype(block)::value;
-    Rows<R>(x + r * ldx, ldx, k, w, ldw, m, bias, act, y + r * ldy, ldy, pre ? pre + r * ldy : nullptr);
+    // 8-row blocks only for narrow layers (2 vectors): 16 accumulators either way
+    Rows<R, R == 8 ? 2 : kBlockChunks>(x + r * ldx, ldx, k, w, ldw, m, bias, act, y + r * ldy, ldy,
+                                       pre ? pre + r * ldy : nullptr);
   };
   Index r = 0;
   // narrow layers take 8 rows at a time: enough independent accumulators to hide the latency
@@ -164,6 +184,7 @@ void DenseProduct(const float* x, Index ldx, Index n, Index k, const float* w, I
   for (; r + 4 <= n; r += 4) rows(std::integral_constant<int, 4>(), r);
   for (; r + 2 <= n; r += 2) rows(std::integral_constant<int, 2>(), r);
   if (r < n) rows(std::integral_constant<int, 1>(), r);
+  Finish(act, n, m, y, ldy);
 }
 
 }  // namespace copac::controller

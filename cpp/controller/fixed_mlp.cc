@@ -54,16 +54,18 @@ void FixedMlpPass::SetFixedInputs(const FixedMlp& net, const float* fixed) noexc
   for (int i = 0; i < fixed_; ++i) bias0_ += fixed[i] * w.row(i);
 }
 
-const nn::Matrix& FixedMlpPass::Forward(const FixedMlp& net, const nn::Matrix& input) noexcept {
-  const Eigen::Index n = input.rows();
+const nn::Matrix& FixedMlpPass::Forward(const FixedMlp& net, const float* input, Eigen::Index ld,
+                                       Eigen::Index n) noexcept {
   for (int l = 0; l < net.num_layers(); ++l) {
     // layer 0 reads only the varying inputs, W^T's rows from fixed_ on, with the folded bias
-    const nn::Matrix& in = l == 0 ? input : a_[l - 1];
+    const float* in = l == 0 ? input : a_[l - 1].data();
+    const Eigen::Index in_ld = l == 0 ? ld : a_[l - 1].cols();
+    const Eigen::Index k = net.shape().sizes[l] - (l == 0 ? fixed_ : 0);
     nn::Matrix& a = a_[l];
     const Eigen::Index width = a.cols();
     const float* wt = net.weight_t(l).data() + (l == 0 ? fixed_ * width : 0);
     const float* bias = l == 0 ? bias0_.data() : net.bias(l).data();
-    DenseProduct(in.data(), in.cols(), n, in.cols(), wt, width, width, bias, net.activation(l), a.data(), width,
+    DenseProduct(in, in_ld, n, k, wt, width, width, bias, net.activation(l), a.data(), width,
                  z_[l].size() ? z_[l].data() : nullptr);
   }
   return a_.back();

@@ -66,7 +66,14 @@ class FixedMlpPass {
   // fixed: fixed_inputs values, the first input columns of every row until the next call.
   void SetFixedInputs(const FixedMlp& net, const float* fixed) noexcept;
   // input: rows x (input_size - fixed_inputs), the varying columns; returns rows x output_size.
-  const nn::Matrix& Forward(const FixedMlp& net, const nn::Matrix& input) noexcept;
+  const nn::Matrix& Forward(const FixedMlp& net, const nn::Matrix& input) noexcept {
+    return Forward(net, input.data(), input.cols(), input.rows());
+  }
+  // The same for n <= rows rows of a row-major array (row stride ld); the first n rows of the
+  // returned buffer are the outputs.
+  const nn::Matrix& Forward(const FixedMlp& net, const float* input, Eigen::Index ld, Eigen::Index n) noexcept;
+  // The last Forward's output buffer.
+  const nn::Matrix& output() const { return a_.back(); }
   // dL/dx for the varying columns (rows x (input_size - fixed_inputs)) for dL/dy = grad_out
   // (rows x output_size) at the last Forward.
   const nn::Matrix& InputGradient(const FixedMlp& net, const nn::Matrix& grad_out) noexcept;

@@ -1,5 +1,6 @@
 #include "controller/fixed_objective.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace copac::controller {
@@ -13,9 +14,10 @@ void FixedObjective::Resize(const FixedMlp* f_hat, const FixedMlp* q1, const Fix
   stim_dim_ = stim_dim;
   act_dim_ = f_hat->output_size();
   rows_ = rows;
-  model_pass_.Resize(*f_hat, rows, obs_dim, gradient);
+  tile_ = gradient ? rows : std::min(rows, kTileRows);
+  model_pass_.Resize(*f_hat, tile_, obs_dim, gradient);
   for (int j = 0; j < 2; ++j) {
-    critic_pass_[j].Resize(*q_[j], rows, obs_dim, gradient);
+    critic_pass_[j].Resize(*q_[j], tile_, obs_dim, gradient);
     grad_q_[j] = nn::Matrix::Zero(rows, 1);
   }
   obs_ = nn::Vector::Zero(obs_dim);
@@ -32,11 +34,17 @@ void FixedObjective::SetState(const double* obs) noexcept {
 }
 
 void FixedObjective::Evaluate(const nn::Matrix& c, bool gradient) noexcept {
-  const nn::Matrix& actions = model_pass_.Forward(*f_hat_, c);
-  const nn::Matrix& v1 = critic_pass_[0].Forward(*q_[0], actions);
-  const nn::Matrix& v2 = critic_pass_[1].Forward(*q_[1], actions);
-  for (int i = 0; i < rows_; ++i) value_[i] = std::fmin(v1(i, 0), v2(i, 0));
+  for (int first = 0; first < rows_; first += tile_) {
+    const int n = std::min(tile_, rows_ - first);
+    const nn::Matrix& actions = model_pass_.Forward(*f_hat_, c.data() + first * c.cols(), c.cols(), n);
+    const nn::Matrix& v1 = critic_pass_[0].Forward(*q_[0], actions.data(), actions.cols(), n);
+    const nn::Matrix& v2 = critic_pass_[1].Forward(*q_[1], actions.data(), actions.cols(), n);
+    for (int i = 0; i < n; ++i) value_[first + i] = std::fmin(v1(i, 0), v2(i, 0));
+  }
   if (!gradient) return;
+  // with a gradient the tile is the whole batch: the critics' outputs are all rows'
+  const nn::Matrix& v1 = critic_pass_[0].output();
+  const nn::Matrix& v2 = critic_pass_[1].output();
   // d min(Q1, Q2) / d a goes through the smaller critic, then through f_hat to c
   bool used[2] = {false, false};
   for (int i = 0; i < rows_; ++i) {

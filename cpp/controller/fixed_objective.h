@@ -14,6 +14,11 @@ class FixedObjective {
   FixedObjective() = default;
   // Binds the networks (which must outlive this, fit each other and keep their parameters) and
   // sizes for `rows` candidates; without `gradient`, Evaluate must be called with gradient = false.
+  // Without `gradient` the candidates go through the three networks kTileRows at a time (values
+  // need no activations kept across the batch): the buffers a decision writes stay a few tens of
+  // kilobytes however large the batch, which matters when a loop's caches go cold between
+  // periods. With it, all rows at once.
+  static constexpr int kTileRows = 32;
   void Resize(const FixedMlp* f_hat, const FixedMlp* q1, const FixedMlp* q2, int obs_dim, int stim_dim, int rows,
               bool gradient);
 
@@ -27,7 +32,7 @@ class FixedObjective {
 
  private:
   const FixedMlp *f_hat_ = nullptr, *q_[2] = {nullptr, nullptr};
-  int obs_dim_ = 0, stim_dim_ = 0, act_dim_ = 0, rows_ = 0;
+  int obs_dim_ = 0, stim_dim_ = 0, act_dim_ = 0, rows_ = 0, tile_ = 0;
   FixedMlpPass model_pass_, critic_pass_[2];  // the observation folded into each one's layer 0
   nn::Vector obs_;
   nn::Matrix grad_q_[2], grad_a_, grad_c_;
