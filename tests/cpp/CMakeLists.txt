@@ -54,7 +54,8 @@ copac_add_test(sim_test
   sim/mujoco_task_test.cc
   sim/registry_test.cc)
 copac_add_test(controller_test
-  controller/controller_test.cc)
+  controller/controller_test.cc
+  controller/dense_kernel_test.cc)
 # against the agent, with the packaged critics and f-hats
 target_link_libraries(controller_test PRIVATE copac::controller)
 target_compile_definitions(controller_test PRIVATE COPAC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
