@@ -59,8 +59,11 @@ void Run(const std::string& task, double scale, ScreenedAscentShape search, int 
 int main(int argc, char** argv) {
   const int decisions = argc > 1 ? std::max(100, std::atoi(argv[1])) : 5000;
   const std::string only = argc > 2 ? argv[2] : "all";
-  const ScreenedAscentShape full, reduced{32, 1, 5, 0.1};
+  const ScreenedAscentShape full, reduced{32, 2, 5, 0.1}, smallest{32, 1, 5, 0.1};
   if (only == "all" || only == "full") Run("Pendulum-v1", 1.0, full, decisions);
-  if (only == "all" || only == "reduced") Run("Pendulum-v1", 1.0, reduced, decisions);
+  if (only == "all" || only == "reduced") {
+    Run("Pendulum-v1", 1.0, reduced, decisions);
+    Run("Pendulum-v1", 1.0, smallest, decisions);
+  }
   if (only == "all" || only == "hand") Run("myoHandReachFixed-v0", 0.5, full, std::max(100, decisions / 10));
 }
