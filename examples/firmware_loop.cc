@@ -138,6 +138,7 @@ RunResult RunAtRate(Controller& controller, Sensor& sensor, double hz, double se
   controller.ResetEpisode();
   if (getloadavg(result.load, 3) != 3) result.load[0] = result.load[1] = result.load[2] = -1;
   rusage before{}, after{};
+  MonotonicNs();  // the first clock read faults in the vDSO's data page, which mlockall leaves out
   getrusage(RUSAGE_SELF, &before);
   long long deadline = MonotonicNs() + period;
   {
