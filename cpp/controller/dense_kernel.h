@@ -1,9 +1,10 @@
 // The product of the controller's dense layers, written for its shapes: a few to a few hundred
 // rows through layers 1 to 256 wide, the weights laid out so that a row's outputs are
 // consecutive and one input scales a whole vector of them. It keeps a block of rows x outputs in
-// registers across the inner dimension and applies the bias and the activation as it stores (no
-// second pass); Eigen's general products spend more on packing and on their own dispatch at these
-// sizes than on the arithmetic. Fixed-size Eigen arrays carry the vectors, so the same code compiles to AVX-512,
+// registers across the inner dimension, starts it from the bias and applies ReLU as it stores (no
+// second pass; tanh and SiLU, which only output layers use here, take one over the outputs);
+// Eigen's general products spend more on packing and on their own dispatch at these sizes than on
+// the arithmetic. Fixed-size Eigen arrays carry the vectors, so the same code compiles to AVX-512,
 // AVX2 or NEON. No allocation, no exceptions.
 #pragma once
 

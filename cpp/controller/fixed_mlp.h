@@ -75,7 +75,7 @@ class FixedMlpPass {
   // The last Forward's output buffer.
   const nn::Matrix& output() const { return a_.back(); }
   // dL/dx for the varying columns (rows x (input_size - fixed_inputs)) for dL/dy = grad_out
-  // (rows x output_size) at the last Forward.
+  // (rows x output_size) at the last Forward, which must have been of all rows.
   const nn::Matrix& InputGradient(const FixedMlp& net, const nn::Matrix& grad_out) noexcept;
 
   size_t bytes() const;
