@@ -3,12 +3,6 @@
 #include <utility>
 
 namespace copac::controller {
-namespace {
-// Up to this many rows (the climbing starts), one matrix-vector product per row beats a matrix
-// product, whose packing costs more than it saves on so few rows.
-constexpr Eigen::Index kRowwiseBatch = 8;
-}  // namespace
-
 long long FixedMlpShape::ParameterCount() const {
   long long count = 0;
   for (size_t l = 0; l + 1 < sizes.size(); ++l) count += (1LL * sizes[l] + 1) * sizes[l + 1];
@@ -20,19 +14,28 @@ void FixedMlp::Assign(FixedMlpShape shape, std::vector<float> parameters) {
   params_ = std::move(parameters);
   weight_offset_.clear();
   bias_offset_.clear();
-  int offset = 0;
+  transposed_offset_.clear();
+  int offset = 0, transposed = 0;
   for (int l = 0; l < num_layers(); ++l) {
     weight_offset_.push_back(offset);
+    transposed_offset_.push_back(transposed);
     offset += shape_.sizes[l] * shape_.sizes[l + 1];
+    transposed += shape_.sizes[l] * shape_.sizes[l + 1];
     bias_offset_.push_back(offset);
     offset += shape_.sizes[l + 1];
   }
+  transposed_.assign(transposed, 0.0f);
+  for (int l = 0; l < num_layers(); ++l) {
+    Eigen::Map<nn::Matrix>(transposed_.data() + transposed_offset_[l], shape_.sizes[l], shape_.sizes[l + 1]) =
+        weight(l).transpose();
+  }
 }
 
-void FixedMlpPass::Resize(const FixedMlp& net, int rows, bool gradient) {
+void FixedMlpPass::Resize(const FixedMlp& net, int rows, int fixed_inputs, bool gradient) {
   const int layers = net.num_layers();
-  input_ = nn::Matrix::Zero(rows, net.input_size());
-  grad_input_ = nn::Matrix::Zero(gradient ? rows : 0, net.input_size());
+  fixed_ = fixed_inputs;
+  bias0_ = net.bias(0);
+  grad_input_ = nn::Matrix::Zero(gradient ? rows : 0, net.input_size() - fixed_inputs);
   z_.assign(layers, nn::Matrix());
   a_.assign(layers, nn::Matrix());
   delta_.assign(layers, nn::Matrix());
@@ -44,38 +47,31 @@ void FixedMlpPass::Resize(const FixedMlp& net, int rows, bool gradient) {
   }
 }
 
-const nn::Matrix& FixedMlpPass::Forward(const FixedMlp& net) noexcept {
-  const int layers = net.num_layers();
-  for (int l = 0; l < layers; ++l) {
-    const nn::Matrix& in = l == 0 ? input_ : a_[l - 1];
+void FixedMlpPass::SetFixedInputs(const FixedMlp& net, const float* fixed) noexcept {
+  // b + sum_i fixed_i W^T.row(i): rows of W^T are contiguous
+  bias0_ = net.bias(0);
+  const auto w = net.weight_t(0);
+  for (int i = 0; i < fixed_; ++i) bias0_ += fixed[i] * w.row(i);
+}
+
+const nn::Matrix& FixedMlpPass::Forward(const FixedMlp& net, const float* input, Eigen::Index ld,
+                                       Eigen::Index n) noexcept {
+  for (int l = 0; l < net.num_layers(); ++l) {
+    // layer 0 reads only the varying inputs, W^T's rows from fixed_ on, with the folded bias
+    const float* in = l == 0 ? input : a_[l - 1].data();
+    const Eigen::Index in_ld = l == 0 ? ld : a_[l - 1].cols();
+    const Eigen::Index k = net.shape().sizes[l] - (l == 0 ? fixed_ : 0);
     nn::Matrix& a = a_[l];
-    // same-size products into sized matrices: no allocation (packing buffers on the stack,
-    // EIGEN_STACK_ALLOCATION_LIMIT)
-    if (in.rows() <= kRowwiseBatch) {
-      // one dot product per row and output (rows of the input and of W are both contiguous)
-      a.noalias() = in.lazyProduct(net.weight(l).transpose());
-    } else {
-      a.noalias() = in * net.weight(l).transpose();
-    }
-    switch (net.activation(l)) {
-      case Act::kIdentity: a.rowwise() += net.bias(l); break;
-      case Act::kRelu: a = (a.rowwise() + net.bias(l)).cwiseMax(0.0f); break;
-      case Act::kTanh:
-        a.rowwise() += net.bias(l);
-        a = a.array().tanh();
-        break;
-      case Act::kSilu:
-        a.rowwise() += net.bias(l);
-        z_[l] = a;
-        a = z_[l].array() / (1.0f + (-z_[l].array()).exp());
-        break;
-    }
+    const Eigen::Index width = a.cols();
+    const float* wt = net.weight_t(l).data() + (l == 0 ? fixed_ * width : 0);
+    const float* bias = l == 0 ? bias0_.data() : net.bias(l).data();
+    DenseProduct(in, in_ld, n, k, wt, width, width, bias, net.activation(l), a.data(), width,
+                 z_[l].size() ? z_[l].data() : nullptr);
   }
   return a_.back();
 }
 
-const nn::Matrix& FixedMlpPass::InputGradient(const FixedMlp& net, const nn::Matrix& grad_out,
-                                              int first_input) noexcept {
+const nn::Matrix& FixedMlpPass::InputGradient(const FixedMlp& net, const nn::Matrix& grad_out) noexcept {
   const int last = net.num_layers() - 1;
   delta_[last] = grad_out;
   for (int l = last; l >= 0; --l) {
@@ -90,30 +86,28 @@ const nn::Matrix& FixedMlpPass::InputGradient(const FixedMlp& net, const nn::Mat
         break;
       }
     }
+    // dL/d input = delta W (W out x in, row-major: an output's weights to every input consecutive)
+    const Eigen::Index width = delta.cols(), in = net.shape().sizes[l];
     if (l == 0) {
-      // only the inputs the caller reads (the stimulation or action columns)
-      const int cols = net.input_size() - first_input;
-      auto w = net.weight(0).rightCols(cols);
-      auto next = grad_input_.rightCols(cols);
-      if (delta.rows() <= kRowwiseBatch) {
-        for (Eigen::Index r = 0; r < delta.rows(); ++r) next.row(r).noalias() = delta.row(r) * w;
-      } else {
-        next.noalias() = delta * w;
+      // only the varying inputs: the fixed ones' gradient is never read. Each is a dot product of
+      // delta's row with that input's (contiguous) row of W^T.
+      const auto wt = net.weight_t(0);
+      for (Eigen::Index r = 0; r < delta.rows(); ++r) {
+        for (Eigen::Index j = 0; j < grad_input_.cols(); ++j) {
+          grad_input_(r, j) = delta.row(r).dot(wt.row(fixed_ + j));
+        }
       }
       break;
     }
     nn::Matrix& next = delta_[l - 1];
-    if (delta.rows() <= kRowwiseBatch) {
-      for (Eigen::Index r = 0; r < delta.rows(); ++r) next.row(r).noalias() = delta.row(r) * net.weight(l);
-    } else {
-      next.noalias() = delta * net.weight(l);
-    }
+    DenseProduct(delta.data(), width, delta.rows(), width, net.weight(l).data(), in, in, nullptr, Act::kIdentity,
+                 next.data(), in, nullptr);
   }
   return grad_input_;
 }
 
 size_t FixedMlpPass::bytes() const {
-  size_t floats = input_.size() + grad_input_.size();
+  size_t floats = bias0_.size() + grad_input_.size();
   for (const auto* v : {&z_, &a_, &delta_}) {
     for (const nn::Matrix& m : *v) floats += m.size();
   }
