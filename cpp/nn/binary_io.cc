@@ -34,6 +34,8 @@ uint32_t Crc32(const void* data, size_t size) {
 }
 
 void BinaryWriter::WriteRaw(const void* data, size_t size) {
+  // an empty vector's data() may be null, which append (and memcpy) must not be given
+  if (size == 0) return;
   bytes_.append(static_cast<const char*>(data), size);
 }
 
@@ -64,6 +66,9 @@ void BinaryReader::ReadRaw(void* data, size_t size) {
                              " more bytes at offset " + std::to_string(pos_) + ", " +
                              std::to_string(bytes_.size() - pos_) + " left)");
   }
+  // an empty vector's data() may be null: memcpy with a null pointer is undefined even for 0
+  // bytes (UBSan stops there; found by fuzz_mbar_state on a stateless brain's empty state)
+  if (size == 0) return;
   std::memcpy(data, bytes_.data() + pos_, size);
   pos_ += size;
 }

@@ -166,5 +166,33 @@ TEST(CoprocessorMdp, SaveStateContinuesExactlyOnAnMdpBuiltAlike) {
   EXPECT_THROW(b.LoadState(cut), std::runtime_error);
 }
 
+TEST(CoprocessorMdp, SaveStateOfAStatelessBrainRoundTrips) {
+  // the MLP brain has no state: its part of the M-bar's state is an empty vector (whose null
+  // data() once reached memcpy, undefined behaviour; found by fuzz/fuzz_mbar_state)
+  const nn::Mlp actor = nn::Mlp::Load(std::string(COPAC_MODELS_DIR) + "/world/Pendulum-v1/actor.mlp");
+  auto make = [&] {
+    return CoprocessorMdp(sim::MakeTask("Pendulum-v1", ""),
+                          std::make_unique<brain::MlpBrain>(actor, std::vector<double>{-2.0}, std::vector<double>{2.0},
+                                                            brain::MlpBrainSettings{0.5, 0, 2, 0}),
+                          safety::EnvelopeSettings{5.0, 1.0, 40.0});
+  };
+  CoprocessorMdp a = make(), b = make();
+  ASSERT_EQ(a.brain().brain().state_size(), 0);
+  sim::Vec obs_a(3), obs_b(3), stim = sim::Vec::Constant(2, 3.0), act_a(1), act_b(1), applied_a(2), applied_b(2);
+  a.Reset(4, obs_a);
+  for (int t = 0; t < 3; ++t) a.Step(stim, obs_a, act_a, applied_a);
+  nn::BinaryWriter out;
+  a.SaveState(out);
+  nn::BinaryReader in(out.bytes(), "state");
+  b.LoadState(in);
+  nn::BinaryWriter again;
+  b.SaveState(again);
+  EXPECT_EQ(again.bytes(), out.bytes());
+  a.Step(stim, obs_a, act_a, applied_a);
+  b.Step(stim, obs_b, act_b, applied_b);
+  EXPECT_EQ(obs_a, obs_b);
+  EXPECT_EQ(applied_a, applied_b);
+}
+
 }  // namespace
 }  // namespace copac

@@ -2,6 +2,9 @@
 
 #include <cstdio>
 #include <fstream>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include <gtest/gtest.h>
 
@@ -40,6 +43,29 @@ TEST(BinaryIo, RoundTripAndRejections) {
   std::ofstream(path, std::ios::trunc).close();
   EXPECT_THROW(ReadChecksummedFile(path, kMagic, 2, nullptr), std::runtime_error);
   std::remove(path.c_str());
+}
+
+TEST(BinaryIo, EmptyArraysRoundTrip) {
+  // empty vectors' data() is null: writing and reading zero values must not hand that to memcpy
+  // (undefined behaviour, which the UBSan build of this test stops at)
+  const std::vector<float> none;
+  const Eigen::VectorXd empty;
+  ASSERT_EQ(none.data(), nullptr);
+  ASSERT_EQ(empty.data(), nullptr);
+  BinaryWriter out;
+  out.WriteFloatVector(none);
+  out.WriteDoubles(empty.data(), 0);
+  out.WriteFloats(none.data(), 0);
+  out.WriteString("");
+  BinaryReader in(out.bytes(), "test");
+  std::vector<float> values;
+  in.ReadFloatVector(values, "values");
+  EXPECT_TRUE(values.empty());
+  Eigen::VectorXd back;
+  in.ReadDoubles(back.data(), 0);
+  in.ReadFloats(values.data(), 0);
+  EXPECT_EQ(in.ReadString(), "");
+  EXPECT_TRUE(in.AtEnd());
 }
 
 }  // namespace
