@@ -309,10 +309,21 @@ ModularRnn ModularRnn::Deserialize(nn::BinaryReader& in) {
   for (int h : s.head_hidden) check(h >= 1 && h <= 4096, "a head hidden width", "in [1, 4096]", h);
   const long long units = 3LL * s.units_per_module;
   const long long floats = 2 * units * units + (units * units + units * obs_dim + units) + 2 * units;
-  if (static_cast<unsigned long long>(floats) * sizeof(float) > in.remaining()) {
+  // the head too: the constructor below allocates and initialises a head of these widths and its
+  // Adam moments, up to nn's 2^27 parameters (1.5 GB with the moments) for a header of 100 bytes,
+  // so its record (widths, activations, count, parameters) must be present as well
+  const nn::MlpSettings head_shape =
+      nn::StackedMlp(s.units_per_module, s.head_hidden, act_dim, nn::Activation::kRelu, nn::Activation::kTanh);
+  const long long head_floats = head_shape.ParameterCount();
+  check(head_floats <= nn::kMaxMlpParameters, "the head's parameter count",
+        "at most " + std::to_string(nn::kMaxMlpParameters), static_cast<double>(head_floats));
+  const unsigned long long head_bytes = 4 + 4ULL * head_shape.sizes.size() + 4 + 4 + 8 + 4ULL * head_floats;
+  const unsigned long long needed = static_cast<unsigned long long>(floats) * sizeof(float) + head_bytes;
+  if (needed > in.remaining()) {
     throw std::runtime_error(in.context() + ": truncated: a modular RNN of " + std::to_string(units) +
-                             " units needs " + std::to_string(floats * sizeof(float)) + " bytes of weights, " +
-                             std::to_string(in.remaining()) + " remain");
+                             " units and a head of " + std::to_string(head_floats) + " parameters needs " +
+                             std::to_string(needed) + " bytes of weights, " + std::to_string(in.remaining()) +
+                             " remain");
   }
   ModularRnn rnn(obs_dim, act_dim, s);
   in.ReadFloats(rnn.topology_.data(), rnn.topology_.size());

@@ -1,6 +1,9 @@
 #include "brain/modular_rnn.h"
 
 #include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -163,6 +166,34 @@ TEST(ModularRnn, SaveLoadRoundTrip) {
   EXPECT_TRUE(loaded.unit_mask() == rnn.unit_mask());
   EXPECT_TRUE(loaded.connection_mask() == rnn.connection_mask());
   std::remove(path.c_str());
+}
+
+TEST(ModularRnn, AHeadLargerThanTheFileIsRefusedBeforeAllocating) {
+  // a valid recurrent part of 15 units, then a header that claims a head of six 4096-wide layers
+  // (84 million parameters) which the payload does not hold: refused from the sizes alone, not
+  // after allocating and initialising 1 GB of head and Adam moments (found by a crafted
+  // fuzz_modular_rnn input: a minute and 1.6 GB under ASan before the refusal)
+  nn::BinaryWriter out;
+  out.WriteI32(3);    // obs_dim
+  out.WriteI32(2);    // act_dim
+  out.WriteI32(5);    // units_per_module
+  out.WriteF64(0.1);  // alpha
+  out.WriteF64(0.4);  // inter_density
+  out.WriteI32(0);    // input module
+  out.WriteU32(6);
+  for (int i = 0; i < 6; ++i) out.WriteI32(4096);
+  out.WriteU64(0);    // seed
+  const int units = 15, floats = 2 * units * units + (units * units + units * 3 + units) + 2 * units;
+  const std::vector<float> zeros(floats, 0.0f);  // no connections, zero weights: a valid recurrent part
+  out.WriteFloats(zeros.data(), zeros.size());
+  nn::BinaryReader in(out.bytes(), "modular RNN file 'big_head.rnn'");
+  try {
+    ModularRnn::Deserialize(in);
+    FAIL() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated: a modular RNN of 15 units and a head of 83939330 parameters"),
+              std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
