@@ -1,6 +1,7 @@
 #include "copac/copac_agent.h"
 #include "base/field_check.h"
 
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -138,14 +139,18 @@ void CopacAgent::LoadState(nn::BinaryReader& in) {
   step_in_episode_ = in.ReadI32();
   episodes_ = in.ReadI32();
   warmed_up_ = in.ReadU32() != 0;
-  for (long* count : {&counters_.real_steps, &counters_.model_fits, &counters_.model_steps,
-                      &counters_.calibration_fits}) {
-    *count = static_cast<long>(in.ReadU64());
-  }
+  // checked: a negative M-hat step count would make the next warm-up run for ever (found by
+  // fuzz_policy_state), and a counter at its type's maximum overflows at the next step
+  counters_.real_steps = in.ReadCounter("the real step count");
+  counters_.model_fits = in.ReadCounter("the model fit count");
+  counters_.model_steps = in.ReadCounter("the M-hat step count");
+  counters_.calibration_fits = in.ReadCounter("the calibration fit count");
   counters_.last_model_loss = in.ReadF64();
   counters_.last_calibration_loss = in.ReadF64();
-  if (step_in_episode_ < 0 || episodes_ < 0) {
-    throw std::runtime_error(in.context() + ": negative episode counters");
+  const int32_t most = std::numeric_limits<int32_t>::max() - 1;
+  if (step_in_episode_ < 0 || step_in_episode_ > most || episodes_ < 0 || episodes_ > most) {
+    throw std::runtime_error(in.context() + ": the episode counters (step " + std::to_string(step_in_episode_) +
+                             ", episode " + std::to_string(episodes_) + ") should be in [0, 2^31 - 2]");
   }
 }
 

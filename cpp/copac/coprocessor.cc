@@ -93,12 +93,12 @@ void CoprocessorMdp::LoadState(nn::BinaryReader& in) {
   const sim::Vec obs = ReadVector(in, obs_.size(), "the observation");
   const sim::Vec brain_state = ReadVector(in, brain_.brain().state_size(), "the brain state");
   const sim::Vec envelope_state = ReadVector(in, brain_.envelope().state_size(), "the envelope state");
-  const uint64_t events = in.ReadU64();
+  const long events = in.ReadCounter("the episode's envelope events");
   in.ExpectEnd();
   brain_.brain().RestoreState(brain_state.data());
   brain_.envelope().RestoreState(envelope_state.data());
   obs_ = obs;
-  episode_events_ = static_cast<long>(events);
+  episode_events_ = events;
 }
 
 void ModelMdp::SaveState(nn::BinaryWriter& out) const {

@@ -1,6 +1,7 @@
 #include "copac/inverse_model_policy.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -57,6 +58,11 @@ void InverseModelPolicy::LoadState(nn::BinaryReader& in) {
   ReadStateHead(in, kInverseStateTag, "an inverse-model policy", amplitude_);
   inverse_.Deserialize(in);
   step_in_episode_ = in.ReadI32();
+  // a step count that could not count one more step (or a negative one) is no saved run's
+  if (step_in_episode_ < 0 || step_in_episode_ == std::numeric_limits<int32_t>::max()) {
+    throw std::runtime_error(in.context() + ": the step in the episode should be in [0, 2^31 - 2], got " +
+                             std::to_string(step_in_episode_));
+  }
 }
 
 void InverseModelPolicy::Finish() {

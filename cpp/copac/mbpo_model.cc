@@ -144,7 +144,7 @@ void MbpoModel::Deserialize(nn::BinaryReader& in) {
   in.ReadFloats(norm_std_.data(), norm_std_.size());
   adam_.Deserialize(in);
   rng_ = LoadRng(in.ReadString(), where);
-  fits_ = static_cast<long>(in.ReadU64());
+  fits_ = in.ReadCounter("the MBPO model's fit count");
   for (int& e : elites_) {
     e = in.ReadI32();
     if (e < 0 || e >= settings_.members) {

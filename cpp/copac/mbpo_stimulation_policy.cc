@@ -209,12 +209,14 @@ void MbpoStimulationPolicy::LoadState(nn::BinaryReader& in) {
   model_.Deserialize(in);
   sac_.Deserialize(in);
   rng_ = copac::LoadRng(in.ReadString(), in.context());
-  for (long* count : {&counters_.real_steps, &counters_.episodes, &counters_.model_fits, &counters_.model_steps,
-                      &counters_.dropped_nonfinite, &counters_.updates}) {
-    *count = static_cast<long>(in.ReadU64());
-  }
+  counters_.real_steps = in.ReadCounter("the real step count");
+  counters_.episodes = in.ReadCounter("the episode count");
+  counters_.model_fits = in.ReadCounter("the model fit count");
+  counters_.model_steps = in.ReadCounter("the model step count");
+  counters_.dropped_nonfinite = in.ReadCounter("the dropped prediction count");
+  counters_.updates = in.ReadCounter("the update count");
   counters_.horizon = in.ReadI32();
-  if (counters_.episodes < 0 || counters_.horizon != HorizonAt(counters_.episodes + 1)) {
+  if (counters_.horizon != HorizonAt(counters_.episodes + 1)) {
     throw std::runtime_error(in.context() + ": the saved rollout horizon " + std::to_string(counters_.horizon) +
                              " is not the schedule's after " + std::to_string(counters_.episodes) +
                              " episodes (other horizon settings?)");

@@ -71,9 +71,9 @@ void SacStimulationPolicy::SaveState(nn::BinaryWriter& out) const {
 void SacStimulationPolicy::LoadState(nn::BinaryReader& in) {
   ReadStateHead(in, kSacStateTag, "a SAC stimulation policy", amplitude_);
   sac_.Deserialize(in);
-  for (long* count : {&counters_.real_steps, &counters_.updates, &counters_.episodes}) {
-    *count = static_cast<long>(in.ReadU64());
-  }
+  counters_.real_steps = in.ReadCounter("the real step count");
+  counters_.updates = in.ReadCounter("the update count");
+  counters_.episodes = in.ReadCounter("the episode count");
   ReadSacUpdateStats(in, counters_.last_update);
 }
 

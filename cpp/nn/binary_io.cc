@@ -103,6 +103,14 @@ uint64_t BinaryReader::ReadCount(size_t item_size, const char* what) {
   return count;
 }
 
+long BinaryReader::ReadCounter(const char* what) {
+  const uint64_t count = ReadU64();
+  if (count > (uint64_t{1} << 53)) {
+    throw std::runtime_error(context_ + ": " + what + " should be in [0, 2^53], got " + std::to_string(count));
+  }
+  return static_cast<long>(count);
+}
+
 void BinaryReader::ReadFloatVector(std::vector<float>& values, const char* what) {
   const uint64_t count = ReadCount(sizeof(float), what);
   values.resize(count);

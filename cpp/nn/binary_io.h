@@ -47,6 +47,10 @@ class BinaryReader {
   // A count of items of item_size bytes each, checked against the bytes left before anyone
   // allocates for it: throws std::runtime_error("<context>: <what> ...") if they cannot be there.
   uint64_t ReadCount(size_t item_size, const char* what);
+  // A counter of events a run has done (steps, updates, episodes, fits), written with WriteU64:
+  // throws std::runtime_error("<context>: <what> should be in [0, 2^53], got ...") beyond that
+  // (far more than any run takes, exact as a double, and a long that can still count up).
+  long ReadCounter(const char* what);
   // What WriteFloatVector wrote; the count is checked (ReadCount) before resizing `values`.
   void ReadFloatVector(std::vector<float>& values, const char* what);
   void ReadRaw(void* data, size_t size);

@@ -1,6 +1,7 @@
 #include "copac/policy_checkpoint.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <functional>
 #include <memory>
@@ -148,6 +149,28 @@ TEST(PolicyCheckpointFile, ACountLargerThanTheDataIsRefusedBeforeAllocating) {
     EXPECT_NE(std::string(e.what()).find("the buffer claims 1152921504606846976 items"), std::string::npos) << e.what();
   }
   EXPECT_TRUE(values.empty());
+}
+
+TEST(PolicyCheckpointFile, ACopacStateWithANegativeModelStepCountIsRefused) {
+  // the M-hat step count sits 32 bytes before the end of a CopAC state (then the calibration fit
+  // count and the two losses); -1 there once loaded, and the next calibration's warm-up ran until
+  // the count reached warmup_steps, 2^63 steps later (found by fuzz/fuzz_policy_state)
+  Fixture f;
+  auto agent = Copac(f);
+  auto mdp = f.Mdp();
+  RunEpisode(*mdp, *agent, 1, true);
+  std::string bytes = StateBytes(*agent);
+  const uint64_t minus_one = ~uint64_t{0};
+  bytes.replace(bytes.size() - 32, 8, reinterpret_cast<const char*>(&minus_one), 8);
+  auto fresh = Copac(f);
+  nn::BinaryReader in(bytes, "state");
+  try {
+    fresh->LoadState(in);
+    FAIL() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("the M-hat step count should be in [0, 2^53], got 18446744073709551615"),
+              std::string::npos) << e.what();
+  }
 }
 
 TEST(PolicyCheckpointFile, OtherDimensionsAreNamed) {

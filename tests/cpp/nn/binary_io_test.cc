@@ -68,5 +68,23 @@ TEST(BinaryIo, EmptyArraysRoundTrip) {
   EXPECT_TRUE(in.AtEnd());
 }
 
+TEST(BinaryIo, CountersAreBoundedBy2To53) {
+  BinaryWriter out;
+  out.WriteU64(uint64_t{1} << 53);
+  out.WriteU64((uint64_t{1} << 53) + 1);
+  out.WriteU64(~uint64_t{0});  // -1 as a long
+  BinaryReader in(out.bytes(), "state");
+  EXPECT_EQ(in.ReadCounter("the step count"), 1L << 53);
+  for (const char* got : {"got 9007199254740993", "got 18446744073709551615"}) {
+    try {
+      in.ReadCounter("the step count");
+      FAIL() << "accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("state: the step count should be in [0, 2^53], ") + got),
+                std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace copac::nn
