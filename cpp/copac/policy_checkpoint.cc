@@ -2,26 +2,19 @@
 
 #include <stdexcept>
 
-#include "nn/binary_io.h"
-
 namespace copac {
 namespace {
 constexpr char kPolicyMagic[9] = "COPACPOL";
 constexpr uint32_t kPolicyVersion = 1;
 }  // namespace
 
-void SavePolicyState(const StimulationPolicy& policy, const std::string& path) {
-  nn::BinaryWriter out;
+void WritePolicyState(const StimulationPolicy& policy, nn::BinaryWriter& out) {
   out.WriteI32(policy.obs_dim());
   out.WriteI32(policy.stim_dim());
   policy.SaveState(out);
-  nn::WriteChecksummedFile(path, kPolicyMagic, kPolicyVersion, out.bytes());
 }
 
-void LoadPolicyState(StimulationPolicy& policy, const std::string& path) {
-  uint32_t version = 0;
-  nn::BinaryReader in(nn::ReadChecksummedFile(path, kPolicyMagic, kPolicyVersion, &version),
-                      "policy state file '" + path + "'");
+void ReadPolicyState(StimulationPolicy& policy, nn::BinaryReader& in) {
   const int obs_dim = in.ReadI32(), stim_dim = in.ReadI32();
   if (obs_dim != policy.obs_dim() || stim_dim != policy.stim_dim()) {
     throw std::runtime_error(in.context() + ": saved for obs_dim " + std::to_string(obs_dim) + " and stim_dim " +
@@ -30,6 +23,19 @@ void LoadPolicyState(StimulationPolicy& policy, const std::string& path) {
   }
   policy.LoadState(in);
   in.ExpectEnd();
+}
+
+void SavePolicyState(const StimulationPolicy& policy, const std::string& path) {
+  nn::BinaryWriter out;
+  WritePolicyState(policy, out);
+  nn::WriteChecksummedFile(path, kPolicyMagic, kPolicyVersion, out.bytes());
+}
+
+void LoadPolicyState(StimulationPolicy& policy, const std::string& path) {
+  uint32_t version = 0;
+  nn::BinaryReader in(nn::ReadChecksummedFile(path, kPolicyMagic, kPolicyVersion, &version),
+                      "policy state file '" + path + "'");
+  ReadPolicyState(policy, in);
 }
 
 }  // namespace copac

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "copac/stimulation_policy.h"
+#include "nn/binary_io.h"
 
 namespace copac {
 
@@ -16,5 +17,12 @@ void SavePolicyState(const StimulationPolicy& policy, const std::string& path);
 // policy kind, other network sizes or trailing bytes throw std::runtime_error naming the file
 // and what differs. After a throw the policy may be partly overwritten: discard it.
 void LoadPolicyState(StimulationPolicy& policy, const std::string& path);
+
+// The payload alone (what follows the file's header), for states kept in memory and for the
+// fuzzer: WritePolicyState appends the dimensions and the policy's state; ReadPolicyState checks
+// and restores them and expects the end of `in`, with LoadPolicyState's errors (in.context()
+// names the source).
+void WritePolicyState(const StimulationPolicy& policy, nn::BinaryWriter& out);
+void ReadPolicyState(StimulationPolicy& policy, nn::BinaryReader& in);
 
 }  // namespace copac
