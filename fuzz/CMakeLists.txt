@@ -3,9 +3,10 @@
 # CMakeLists then instruments copac::core as well (-fsanitize=fuzzer-no-link,address,undefined).
 set(COPAC_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 
+# copac_add_fuzzer(name [extra libraries]): fuzz/<name>.cc against copac::core (and the extras)
 function(copac_add_fuzzer name)
   add_executable(${name} ${name}.cc)
-  target_link_libraries(${name} PRIVATE copac::core)
+  target_link_libraries(${name} PRIVATE copac::core ${ARGN})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${COPAC_FUZZ_FLAGS})
   target_link_options(${name} PRIVATE ${COPAC_FUZZ_FLAGS})
@@ -20,6 +21,9 @@ copac_add_fuzzer(fuzz_sac_checkpoint)
 copac_add_fuzzer(fuzz_task_state)
 copac_add_fuzzer(fuzz_brain_state)
 copac_add_fuzzer(fuzz_envelope)
+copac_add_fuzzer(fuzz_policy_state)
+copac_add_fuzzer(fuzz_mbar_state)
+copac_add_fuzzer(fuzz_controller_model copac::controller)
 
 # writes the seed corpus (one directory per target) from the packaged models and from small
 # runs saved the way a checkpoint is: make_seed_corpus <output dir>

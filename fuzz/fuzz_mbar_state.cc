@@ -1,0 +1,85 @@
+// CoprocessorMdp::LoadState (M-bar: the task's saved state, the last observation, the brain's state,
+// the envelope's state, the episode's envelope events) on the two M-bars of fuzz/policy_setups.h,
+// picked by the first byte: Pendulum through the lesioned MLP brain (no brain state) or through a
+// small modular RNN on 16 electrodes (a recurrent state that MrnnBrain::CheckState checks). Every
+// input starts from the same M-bar after Reset(0). An accepted state must
+//   save back to bytes that a fresh M-bar accepts and saves identically;
+//   then step the original and the copy identically, bit for bit (observation, world action,
+//     the stimulation the brain received, reward, envelope events), with every stimulation the
+//     brain received inside the envelope's box, or refuse to step because its episode ended.
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <string>
+
+#include "fuzz_check.h"
+#include "nn/binary_io.h"
+#include "policy_setups.h"
+
+namespace {
+
+std::string Saved(const copac::CoprocessorMdp& mdp) {
+  copac::nn::BinaryWriter out;
+  mdp.SaveState(out);
+  return out.bytes();
+}
+
+bool SameBits(const copac::sim::Vec& a, const copac::sim::Vec& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size < 1) return 0;
+  const int kind = data[0] % copac::fuzz::kMbarKinds;
+  const char* context = "M-bar state 'fuzz.mbar'";
+  std::unique_ptr<copac::CoprocessorMdp> mdp = copac::fuzz::MakeMbar(kind);
+  const int obs_dim = mdp->task().spec().obs_dim, act_dim = mdp->task().spec().act_dim, stim_dim = mdp->stim_dim();
+  copac::sim::Vec obs_a(obs_dim), obs_b(obs_dim);
+  mdp->Reset(0, obs_a);
+  copac::nn::BinaryReader in(std::string(reinterpret_cast<const char*>(data) + 1, size - 1), context);
+  if (!copac::fuzz::LoadOrRefuse([&] { mdp->LoadState(in); }, "fuzz.mbar")) return 0;
+
+  const std::string saved = Saved(*mdp);
+  std::unique_ptr<copac::CoprocessorMdp> copy = copac::fuzz::MakeMbar(kind);
+  copy->Reset(0, obs_b);
+  copac::nn::BinaryReader again(saved, context);
+  try {
+    copy->LoadState(again);
+  } catch (const std::exception& e) {
+    copac::fuzz::Fail(std::string("a re-saved accepted state was refused: ") + e.what());
+  }
+  COPAC_FUZZ_REQUIRE(Saved(*copy) == saved, "a restored state does not save back identically");
+  COPAC_FUZZ_REQUIRE(copy->envelope_events() == mdp->envelope_events(), "the envelope events differ in the copy");
+
+  const double amplitude = copac::fuzz::MbarEnvelope().amplitude;
+  copac::sim::Vec stim(stim_dim), act_a(act_dim), act_b(act_dim), applied_a(stim_dim), applied_b(stim_dim);
+  for (int t = 0; t < 3; ++t) {
+    if (!mdp->task().episode_active()) {
+      // a state saved after its episode ended: stepping is a logic error until Reset
+      COPAC_FUZZ_REQUIRE(!copy->task().episode_active(), "the copy's episode is open, the original's is not");
+      try {
+        mdp->Step(stim, obs_a, act_a, applied_a);
+        copac::fuzz::Fail("an ended episode stepped");
+      } catch (const std::logic_error&) {
+      }
+      return 0;
+    }
+    stim.setConstant(t % 2 ? 4.5 : -4.5);  // beyond the slew limit: the envelope acts
+    const copac::CoprocessorStep sa = mdp->Step(stim, obs_a, act_a, applied_a);
+    const copac::CoprocessorStep sb = copy->Step(stim, obs_b, act_b, applied_b);
+    COPAC_FUZZ_REQUIRE(SameBits(obs_a, obs_b) && SameBits(act_a, act_b) && SameBits(applied_a, applied_b),
+                       "the original and the restored copy step differently");
+    COPAC_FUZZ_REQUIRE(std::memcmp(&sa.result.reward, &sb.result.reward, sizeof(double)) == 0 &&
+                           sa.result.terminated == sb.result.terminated && sa.result.truncated == sb.result.truncated,
+                       "the original and the restored copy report different steps");
+    COPAC_FUZZ_REQUIRE(mdp->envelope_events() == copy->envelope_events(), "the envelope events diverged");
+    for (int k = 0; k < stim_dim; ++k) {
+      COPAC_FUZZ_REQUIRE(std::isfinite(applied_a[k]) && std::abs(applied_a[k]) <= amplitude,
+                         "the brain received a stimulation outside the envelope: " + std::to_string(applied_a[k]));
+    }
+  }
+  return 0;
+}
