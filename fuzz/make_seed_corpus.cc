@@ -1,7 +1,9 @@
 // Writes the fuzzers' seed corpus into <out>/<target>/: the payloads of the packaged model files
 // (models/world/*/*.mlp, models/mrnn/*.rnn), a small Pendulum SAC run saved as a checkpoint (with
 // and without its replay buffer), every task's saved state mid-episode, Adam states, brain states
-// of the packaged modular RNN and envelope inputs. Seeds are payloads (what follows a file's
+// of the packaged modular RNN, envelope inputs, the four checkpointable stimulation policies and
+// both M-bars of fuzz/policy_setups.h saved after real episodes, and the controller's model files
+// (the packaged f-hat and critics, and an f-hat a CopAC run saved). Seeds are payloads (what follows a file's
 // header), since a fuzzer that had to match a CRC-32 would never get past it; the container
 // itself has its own target (fuzz_checksummed_file), seeded with the whole files.
 #include <unistd.h>
@@ -14,10 +16,13 @@
 #include <vector>
 
 #include "brain/modular_rnn.h"
+#include "copac/online_protocol.h"
+#include "copac/policy_checkpoint.h"
 #include "brain/mrnn_brain.h"
 #include "nn/adam.h"
 #include "nn/binary_io.h"
 #include "rl/sac_trainer.h"
+#include "policy_setups.h"
 #include "sim/registry.h"
 
 namespace fs = std::filesystem;
@@ -158,6 +163,66 @@ int main(int argc, char** argv) {
     std::string bytes;
     for (int k = 0; k < 64 * (i + 1); ++k) bytes.push_back(static_cast<char>((k * 37 + i * 11) & 0xFF));
     put("fuzz_envelope", "bytes" + std::to_string(i), bytes);
+  }
+  // every checkpointable policy after one and after three real training episodes on M-bar (the
+  // MLP brain), saved to a file the way a run does; the first byte picks the policy
+  {
+    const fs::path dir = fs::temp_directory_path() / ("copac_seed_pol_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    for (int kind = 0; kind < copac::fuzz::kPolicyKinds; ++kind) {
+      auto policy = copac::fuzz::MakePolicy(kind);
+      auto mdp = copac::fuzz::MakeMbar(0);
+      for (int episode = 1; episode <= 3; ++episode) {
+        copac::RunEpisode(*mdp, *policy, 20 + episode, /*training=*/true);
+        if (episode == 2) continue;
+        const std::string name = std::string(copac::fuzz::PolicyKindName(kind)) + "_episode" + std::to_string(episode);
+        const fs::path file = dir / (name + ".pol");
+        copac::SavePolicyState(*policy, file.string());
+        put("fuzz_policy_state", name, std::string(1, static_cast<char>(kind)) + Payload(file, "COPACPOL"));
+      }
+      if (kind == 0) {
+        // the f-hat this run fitted, as the controller would load it (role 1: Init's f-hat)
+        const fs::path file = dir / "f_hat.mlp";
+        static_cast<copac::CopacAgent&>(*policy).brain_model().Save(file.string());
+        put("fuzz_controller_model", "copac_run_f_hat", std::string(1, '\1') + Payload(file, "COPACMLP"));
+      }
+    }
+    fs::remove_all(dir);
+  }
+
+  // both M-bars: after a reset, mid-episode with the envelope limiting, and after the episode ended
+  for (int kind = 0; kind < copac::fuzz::kMbarKinds; ++kind) {
+    auto mdp = copac::fuzz::MakeMbar(kind);
+    copac::sim::Vec obs(mdp->task().spec().obs_dim), action(mdp->task().spec().act_dim);
+    copac::sim::Vec stim(mdp->stim_dim()), applied(mdp->stim_dim());
+    mdp->Reset(9, obs);
+    for (int t = 0; t <= copac::fuzz::kEpisodeSteps; ++t) {
+      if (t == 0 || t == 4 || t == copac::fuzz::kEpisodeSteps) {
+        BinaryWriter w;
+        mdp->SaveState(w);
+        put("fuzz_mbar_state", "mbar" + std::to_string(kind) + "_step" + std::to_string(t),
+            std::string(1, static_cast<char>(kind)) + w.bytes());
+      }
+      if (t == copac::fuzz::kEpisodeSteps) break;
+      stim.setConstant(t % 2 ? 4.0 : -4.0);  // slewing: the envelope changes most of them
+      mdp->Step(stim, obs, action, applied);
+    }
+  }
+
+  // the controller's model files: the packaged f-hat and Pendulum networks as payloads (wrapped
+  // by the harness) for every role they fit, and once as whole files (first byte 12 + role)
+  {
+    const fs::path f_hat = models / "f_hat/Pendulum-v1.mlp", pendulum = models / "world/Pendulum-v1";
+    const std::vector<std::pair<std::string, fs::path>> files = {
+        {"f_hat", f_hat}, {"critic0", pendulum / "critic0.mlp"}, {"critic1", pendulum / "critic1.mlp"},
+        {"actor", pendulum / "actor.mlp"}};
+    for (const auto& [name, file] : files) {
+      const std::string payload = Payload(file, "COPACMLP");
+      put("fuzz_controller_model", name + "_load", std::string(1, '\0') + payload);
+      const int role = name == "f_hat" ? 1 : name == "critic0" ? 2 : name == "critic1" ? 3 : 0;
+      if (role != 0) put("fuzz_controller_model", name + "_init", std::string(1, static_cast<char>(role)) + payload);
+      put("fuzz_controller_model", name + "_whole", std::string(1, static_cast<char>(12 + role)) + ReadAll(file));
+    }
   }
   std::cout << "wrote " << count << " seed files under " << out << "\n";
   return 0;

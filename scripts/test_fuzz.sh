@@ -10,7 +10,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-TARGETS=${FUZZ_TARGETS:-"fuzz_checksummed_file fuzz_mlp fuzz_modular_rnn fuzz_adam fuzz_sac_checkpoint fuzz_task_state fuzz_brain_state fuzz_envelope"}
+TARGETS=${FUZZ_TARGETS:-"fuzz_checksummed_file fuzz_mlp fuzz_modular_rnn fuzz_adam fuzz_sac_checkpoint fuzz_task_state fuzz_brain_state fuzz_envelope fuzz_policy_state fuzz_mbar_state fuzz_controller_model"}
 SECONDS_PER_TARGET=${FUZZ_SECONDS:-25}
 RUNS=${FUZZ_RUNS:-}
 JOBS=${JOBS:-2}
