@@ -330,6 +330,7 @@ void BindAgent(py::module_& m) {
         d["real_steps"] = c.real_steps;
         d["model_fits"] = c.model_fits;
         d["model_fits_not_converged"] = c.model_fits_not_converged;
+        d["model_fit_s"] = c.model_fit_s;
         d["search_not_converged"] = self.search_not_converged();
         d["model_steps"] = c.model_steps;
         d["calibration_fits"] = c.calibration_fits;

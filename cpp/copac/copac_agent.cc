@@ -1,6 +1,7 @@
 #include "copac/copac_agent.h"
 #include "base/field_check.h"
 
+#include <chrono>
 #include <stdexcept>
 #include <string>
 
@@ -64,12 +65,16 @@ void CopacAgent::Act(const double* obs, bool training, double* stim) {
 void CopacAgent::Observe(const Transition& step) {
   model_.Add(step.obs, step.applied_stim, step.world_action);
   ++counters_.real_steps;
-  if (model_.FitDue(++step_in_episode_)) {
-    const FitReport fit = model_.Fit();
-    counters_.last_model_loss = fit.loss;
-    counters_.model_fits_not_converged += !fit.converged;
-    ++counters_.model_fits;
-  }
+  if (model_.FitDue(++step_in_episode_)) FitModel();
+}
+
+void CopacAgent::FitModel() {
+  const auto start = std::chrono::steady_clock::now();
+  const FitReport fit = model_.Fit();
+  counters_.model_fit_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  counters_.last_model_loss = fit.loss;
+  counters_.model_fits_not_converged += !fit.converged;
+  ++counters_.model_fits;
 }
 
 void CopacAgent::EndEpisode() {
@@ -155,12 +160,7 @@ long CopacAgent::search_not_converged() const {
 }
 
 void CopacAgent::Finish() {
-  if (model_.size() > 0) {
-    const FitReport fit = model_.Fit();
-    counters_.last_model_loss = fit.loss;
-    counters_.model_fits_not_converged += !fit.converged;
-    ++counters_.model_fits;
-  }
+  if (model_.size() > 0) FitModel();
 }
 
 void CopacAgent::ToUnit(const double* world_action, double* unit) const {

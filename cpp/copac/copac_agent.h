@@ -33,6 +33,9 @@ struct CopacCounters {
   long real_steps = 0;
   long model_fits = 0;
   long model_fits_not_converged = 0;  // lm fits Ceres ended without converging (kept their best weights)
+  // wall-clock seconds spent in f-hat's fits (the fitters' cost in a run); like the run's wall_s
+  // it is not part of the checkpointed state: a resumed agent counts from 0
+  double model_fit_s = 0.0;
   long model_steps = 0;        // M-hat steps
   long calibration_fits = 0;
   double last_model_loss = 0.0;
@@ -72,6 +75,7 @@ class CopacAgent : public StimulationPolicy {
   const CopacSettings& settings() const { return settings_; }
 
  private:
+  void FitModel();  // one fit of f-hat, counted and timed in counters_
   void CalibrationPhase();
   // One M-hat episode of at most max_steps steps; fits Q every fit_period M-hat steps if `fit`.
   // Returns the transitions it kept.

@@ -22,6 +22,8 @@ def test_runner_with_lbfgs_search_and_lm_fitter(tmp_path):
     # non-convergence is counted where it can be seen, never hidden
     assert {"model_fits_not_converged", "search_not_converged"} <= set(rows[-1])
     assert int(rows[-1]["model_fits_not_converged"]) >= 0 and int(rows[-1]["search_not_converged"]) >= 0
+    # the fits' wall time: nothing before the first episode, then growing with every fit
+    assert float(rows[0]["model_fit_s"]) == 0.0 and float(rows[-1]["model_fit_s"]) > 0.0
 
 
 @pytest.mark.parametrize("flag, value", [("--search", "annealing"), ("--fitter", "sgd")])

@@ -22,6 +22,8 @@ SMALL_MBPO = ["--mbpo-updates-per-step", "2", "--mbpo-rollouts-per-step", "20", 
               "--mbpo-model-hidden", "32", "32", "--mbpo-train-period", "100"]
 # wall-clock time is the only field a resumed run cannot reproduce
 WALL_CLOCK_FIELDS = ("wall_s",)
+# progress.csv also counts the seconds spent fitting f-hat (a resumed agent counts them from 0)
+PROGRESS_WALL_CLOCK_FIELDS = ("wall_s", "model_fit_s")
 
 
 def argv(out, method, episodes, *extra):
@@ -34,10 +36,10 @@ def without_wall_clock(summary: dict) -> dict:
 
 
 def progress_rows(out: Path) -> list[list[str]]:
-    """progress.csv without its wall_s column."""
+    """progress.csv without its wall-clock columns."""
     lines = [line.split(",") for line in (out / "progress.csv").read_text().splitlines()]
-    col = lines[0].index("wall_s")
-    return [row[:col] + row[col + 1:] for row in lines]
+    keep = [i for i, name in enumerate(lines[0]) if name not in PROGRESS_WALL_CLOCK_FIELDS]
+    return [[row[i] for i in keep] for row in lines]
 
 
 def test_a_killed_copac_run_resumes_to_the_uninterrupted_summary(tmp_path):

@@ -61,7 +61,7 @@ RUN_FILES = ("config.yaml", "progress.csv", "summary.json", "f_hat.mlp", "checkp
 COPAC_SETTINGS_METHOD = {"copac-offline": "copac"}
 PROGRESS_FIELDS = ["episode", "train_return", "eval_mean", "eval_std", "env_steps", "wall_s",
                    "envelope_events", "model_steps", "dropped_nonfinite", "model_fits_not_converged",
-                   "search_not_converged"]
+                   "search_not_converged", "model_fit_s"]
 
 
 def eval_seed(seed: int) -> int:
@@ -443,7 +443,7 @@ def run(args, on_last_evaluation=None) -> dict:
         eval_means, eval_stds, train_returns, env_steps, events = [mean], [std], [], probe_steps, 0
         run_dir.log(dict(episode=0, train_return="", eval_mean=mean, eval_std=std, env_steps=env_steps, wall_s=0.0,
                          envelope_events=0, model_steps=0, dropped_nonfinite=0, model_fits_not_converged=0,
-                         search_not_converged=0))
+                         search_not_converged=0, model_fit_s=0.0))
         done = 0
     else:  # the rows past the checkpoint are repeated below
         done = state["episode"]
@@ -467,7 +467,8 @@ def run(args, on_last_evaluation=None) -> dict:
                              model_steps=counters.get("model_steps", 0),
                              dropped_nonfinite=counters.get("dropped_nonfinite", 0),
                              model_fits_not_converged=counters.get("model_fits_not_converged", 0),
-                             search_not_converged=counters.get("search_not_converged", 0)))
+                             search_not_converged=counters.get("search_not_converged", 0),
+                             model_fit_s=round(counters.get("model_fit_s", 0.0), 3)))
             checkpoint.save(policy, dict(episode=episode, eval_means=eval_means, eval_stds=eval_stds,
                                          train_returns=train_returns, env_steps=env_steps, envelope_events=events,
                                          wall_s=time.perf_counter() - start))

@@ -47,8 +47,12 @@ TEST(CopacAgent, RecoversMostOfTheLesionsDeficitWithinFiveEpisodes) {
   CopacSettings s;
   s.q_update = false;
   auto agent = w.Agent(s, 0);
+  EXPECT_EQ(agent->counters().model_fit_s, 0.0);
   for (int e = 1; e <= 5; ++e) RunEpisode(*train, *agent, 10 + e, true);
+  EXPECT_GT(agent->counters().model_fit_s, 0.0);  // the fits' wall time is counted
+  const double fit_s = agent->counters().model_fit_s;
   const double r = Evaluate(*test, *agent, 5, 1000).mean;
+  EXPECT_EQ(agent->counters().model_fit_s, fit_s);  // evaluating fits nothing
   EXPECT_GE((r - r_injured) / (r_healthy - r_injured), 0.8) << "healthy " << r_healthy << " injured " << r_injured
                                                             << " CopAC " << r;
   EXPECT_EQ(agent->counters().real_steps, 1000);
