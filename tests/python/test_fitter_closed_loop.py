@@ -30,7 +30,8 @@ def fake_run(path, task, fitter, seed, evals, fit_s, not_converged, finished=Tru
                                  model_fits_not_converged=round(not_converged * done),
                                  search_not_converged=0, model_fit_s=fit_s * done))
     if finished:
-        (path / "summary.json").write_text(json.dumps(dict(eval_returns=evals, wall_s=123.4)))
+        (path / "summary.json").write_text(json.dumps(dict(eval_returns=evals, wall_s=123.4, healthy_return=280.0,
+                                                           injured_return=-5.0 - seed)))
 
 
 def evals(at5, at25):
@@ -57,12 +58,13 @@ def test_rows_read_each_episode_and_the_last_counters(runs, capsys):
     fitter_closed_loop.main(["--runs", str(runs)])
     out = capsys.readouterr().out
     rows = [line for line in out.splitlines() if line.startswith(f"| {ELBOW} |")]
-    # adam before lm, seeds in order; episode 0 / 5 / 25, episodes run, fit s, not converged, wall
-    assert rows[0] == f"| {ELBOW} | adam | 0 | -1000.0 | 10.0 | 30.0 | 25 | 4.0 | 0 | 123.4 |"
-    assert rows[1] == f"| {ELBOW} | adam | 1 | -1000.0 | 20.0 | 50.0 | 25 | 6.0 | 0 | 123.4 |"
+    # adam before lm, seeds in order; healthy, injured, episode 0 / 5 / 25, episodes run, fit s,
+    # not converged, wall
+    assert rows[0] == f"| {ELBOW} | adam | 0 | 280.0 | -5.0 | -1000.0 | 10.0 | 30.0 | 25 | 4.0 | 0 | 123.4 |"
+    assert rows[1] == f"| {ELBOW} | adam | 1 | 280.0 | -6.0 | -1000.0 | 20.0 | 50.0 | 25 | 6.0 | 0 | 123.4 |"
     # the unfinished run: blank where it has not got to, its last row's counters and wall time
-    assert rows[2] == f"| {ELBOW} | lm | 0 | -1000.0 | 41.0 |  | 7 (unfinished) | 100.0 | 2 | 70.0 |"
-    assert rows[3] == f"| {ELBOW} | lm | 1 | -1000.0 | 51.0 | 61.0 | 25 | 300.0 | 7 | 123.4 |"
+    assert rows[2] == f"| {ELBOW} | lm | 0 |  |  | -1000.0 | 41.0 |  | 7 (unfinished) | 100.0 | 2 | 70.0 |"
+    assert rows[3] == f"| {ELBOW} | lm | 1 | 280.0 | -6.0 | -1000.0 | 51.0 | 61.0 | 25 | 300.0 | 7 | 123.4 |"
     # means over the runs that got to each episode
     assert f"| {ELBOW} | adam | 0 1 | -1000.0 (n=2) | 15.0 (n=2) | 40.0 (n=2) | 5.0 | 123.4 |" in out
     assert f"| {ELBOW} | lm | 0 1 | -1000.0 (n=2) | 46.0 (n=2) | 61.0 (n=1) | 200.0 | 96.7 |" in out
@@ -74,12 +76,14 @@ def test_commands_name_the_options_that_differ_from_the_defaults(runs, capsys):
     assert len(commands) == 4
     lm1 = commands[3]
     assert lm1.startswith(f"python -m copac_cpp.experiments.run --task {ELBOW} ")
-    for part in ("--stim-dim 16", "--seed 1", "--fitter lm", "--electrodes bryan", f"--out {runs}/elbow/lm/seed1"):
+    # the main options always, defaults or not; the others where they differ from the defaults
+    for part in ("--method copac", "--lesion 0.5", "--stim-dim 16", "--episodes 25", "--eval-episodes 10",
+                 "--seed 1", "--fitter lm", "--electrodes bryan", f"--out {runs}/elbow/lm/seed1"):
         assert part in lm1
-    # defaults and seeds that follow --seed, and the task's own brain, are left out
-    for part in ("--lesion", "--method", "--injury-seed", "--brain", "--episodes"):
+    assert "--fitter adam" in commands[0] and "--seed 0" in commands[0]
+    # seeds that follow --seed, the task's own brain and other defaults are left out
+    for part in ("--injury-seed", "--brain", "--search", "--calibration-episodes", "--resume", "--config"):
         assert part not in lm1
-    assert "--fitter" not in commands[0]
 
 
 def test_a_directory_without_runs_is_a_named_error(tmp_path):

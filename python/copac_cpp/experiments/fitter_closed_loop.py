@@ -4,12 +4,13 @@ read from their run directories.
     python -m copac_cpp.experiments.fitter_closed_loop --runs DIR [--episodes 0 5 25]
 
 Every directory under DIR holding a run's config.yaml and progress.csv (of `run`, finished or
-not) gives one row: task, fitter, seed, the evaluation return at the chosen episodes (blank where
+not) gives one row: task, fitter, seed, the healthy and injured lines (summary.json; blank until the run
+ends), the evaluation return at the chosen episodes (blank where
 the run has not got there), the episodes it ran, the seconds spent fitting f-hat and the fits
 Ceres ended without converging (both from progress.csv's last row: the fits of the online
 episodes, without the final fit after them), and the run's wall time. Then per task and fitter
-the means over seeds, and the command of each run (its options that differ from `run`'s
-defaults). progress.csv's eval_mean is summary.json's eval_returns, episode by episode.
+the means over seeds, and the command of each run (the main options, and the others where they
+differ from `run`'s defaults). progress.csv's eval_mean is summary.json's eval_returns, episode by episode.
 """
 
 from __future__ import annotations
@@ -27,6 +28,8 @@ from copac_cpp.experiments import run as run_module
 FITTER_ORDER = ("adam", "lm")
 # config.yaml records these resolved; they are left out of a run's command when they equal --seed
 SEED_OPTIONS = ("injury_seed", "stim_seed", "learner_seed")
+# named in every run's command, defaults or not, so that the table's conditions read off it
+ALWAYS_NAMED = ("task", "method", "lesion", "stim_dim", "episodes", "eval_episodes", "seed", "fitter", "out")
 
 
 def load_run(path: Path) -> dict:
@@ -78,7 +81,7 @@ def wall_s(run: dict) -> float:
 
 
 def command(run: dict) -> str:
-    """`run`'s command line for this directory: the options that differ from the defaults."""
+    """`run`'s command line for this directory: ALWAYS_NAMED and the options that differ from the defaults."""
     config, parts = run["config"], ["python -m copac_cpp.experiments.run"]
     for action in run_module.build_parser()._actions:
         dest = action.dest
@@ -89,7 +92,7 @@ def command(run: dict) -> str:
             continue
         if dest == "brain" and value == run_module.default_brain(argparse.Namespace(brain=None, task=config["task"])):
             continue
-        if value == action.default and dest != "out":
+        if value == action.default and dest not in ALWAYS_NAMED:
             continue
         flag = action.option_strings[-1]
         if isinstance(action, argparse._StoreTrueAction):
@@ -107,14 +110,16 @@ def fmt(value: float | None, digits: int = 1) -> str:
 
 def table(runs: list[dict], episodes: list[int]) -> str:
     runs = sorted(runs, key=run_key)
-    head = ["task", "fitter", "seed", *(f"eval ep {e}" for e in episodes), "episodes run", "fit s",
+    head = ["task", "fitter", "seed", "healthy", "injured", *(f"eval ep {e}" for e in episodes), "episodes run", "fit s",
             "fits not converged", "run wall s"]
     lines = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     for r in runs:
         not_converged = last(r, "model_fits_not_converged")
         ran = int(r["rows"][-1]["episode"])
         lines.append("| " + " | ".join([
-            r["config"]["task"], fitter_of(r), str(r["config"]["seed"]), *(fmt(eval_at(r, e)) for e in episodes),
+            r["config"]["task"], fitter_of(r), str(r["config"]["seed"]),
+            *(fmt(r["summary"].get(line)) if r["summary"] else "" for line in ("healthy_return", "injured_return")),
+            *(fmt(eval_at(r, e)) for e in episodes),
             f"{ran}" + ("" if r["summary"] else " (unfinished)"), fmt(last(r, "model_fit_s")),
             "" if not_converged is None else str(int(not_converged)), fmt(wall_s(r))]) + " |")
     groups: dict = {}
