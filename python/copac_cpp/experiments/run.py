@@ -86,6 +86,7 @@ PROGRESS_FIELDS = [
     "dropped_nonfinite",
     "model_fits_not_converged",
     "search_not_converged",
+    "model_fit_s",
 ]
 
 
@@ -588,6 +589,7 @@ def run(args, on_last_evaluation=None) -> dict:
                 dropped_nonfinite=0,
                 model_fits_not_converged=0,
                 search_not_converged=0,
+                model_fit_s=0.0,
             )
         )
         done = 0
@@ -620,6 +622,7 @@ def run(args, on_last_evaluation=None) -> dict:
                     dropped_nonfinite=counters.get("dropped_nonfinite", 0),
                     model_fits_not_converged=counters.get("model_fits_not_converged", 0),
                     search_not_converged=counters.get("search_not_converged", 0),
+                    model_fit_s=round(counters.get("model_fit_s", 0.0), 3),
                 )
             )
             checkpoint.save(
