@@ -70,9 +70,9 @@ void CheckLoaded(const copac::controller::FixedMlp& net, const std::string& file
   COPAC_FUZZ_REQUIRE(shape.sizes.size() >= 2 && static_cast<long long>(net.parameters().size()) == shape.ParameterCount(),
                      "an accepted network's parameters do not fit its widths");
   copac::controller::FixedMlpPass pass;
-  pass.Resize(net, 1, false);
-  pass.input().setConstant(0.5f);
-  const copac::nn::Matrix& y = pass.Forward(net);
+  pass.Resize(net, 1, /*fixed_inputs=*/0, /*gradient=*/false);
+  const copac::nn::Matrix input = copac::nn::Matrix::Constant(1, net.input_size(), 0.5f);
+  const copac::nn::Matrix& y = pass.Forward(net, input);
   COPAC_FUZZ_REQUIRE(y.rows() == 1 && y.cols() == net.output_size(), "forward shape");
   // nn::Mlp's loader reads the same format: where it accepts, the two must agree exactly
   try {
