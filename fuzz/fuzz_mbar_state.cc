@@ -6,11 +6,13 @@
 //   save back to bytes that a fresh M-bar accepts and saves identically;
 //   then step the original and the copy identically, bit for bit (observation, world action,
 //     the stimulation the brain received, reward, envelope events), with every stimulation the
-//     brain received inside the envelope's box, or refuse to step because its episode ended.
+//     brain received inside the envelope's box, or refuse to step because its episode ended (or,
+//     from an observation outside Pendulum's box, because the brain's action is not finite).
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "fuzz_check.h"
@@ -23,6 +25,15 @@ std::string Saved(const copac::CoprocessorMdp& mdp) {
   copac::nn::BinaryWriter out;
   mdp.SaveState(out);
   return out.bytes();
+}
+
+// Whether the observation the next step starts from is one the task can produce (Pendulum's box
+// is exact: cos and sin in [-1, 1], the speed clipped to [-8, 8]).
+bool InBox(const copac::sim::TaskSpec& spec, const copac::sim::Vec& obs) {
+  for (Eigen::Index i = 0; i < obs.size(); ++i) {
+    if (!(obs[i] >= spec.obs_low[i] && obs[i] <= spec.obs_high[i])) return false;
+  }
+  return true;
 }
 
 bool SameBits(const copac::sim::Vec& a, const copac::sim::Vec& b) {
@@ -54,6 +65,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   COPAC_FUZZ_REQUIRE(Saved(*copy) == saved, "a restored state does not save back identically");
   COPAC_FUZZ_REQUIRE(copy->envelope_events() == mdp->envelope_events(), "the envelope events differ in the copy");
 
+  const bool loaded_in_box = InBox(mdp->task().spec(), mdp->observation());
   const double amplitude = copac::fuzz::MbarEnvelope().amplitude;
   copac::sim::Vec stim(stim_dim), act_a(act_dim), act_b(act_dim), applied_a(stim_dim), applied_b(stim_dim);
   for (int t = 0; t < 3; ++t) {
@@ -68,7 +80,24 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       return 0;
     }
     stim.setConstant(t % 2 ? 4.5 : -4.5);  // beyond the slew limit: the envelope acts
-    const copac::CoprocessorStep sa = mdp->Step(stim, obs_a, act_a, applied_a);
+    copac::CoprocessorStep sa;
+    try {
+      sa = mdp->Step(stim, obs_a, act_a, applied_a);
+    } catch (const std::invalid_argument& e) {
+      // An observation finite in float but one Pendulum cannot produce (cos = 1e30) is accepted
+      // (no observation box is a reliable bound for every task); the brain's float arithmetic may
+      // overflow on it to a NaN world action, which the task's action check refuses by name. That
+      // refusal is the guard, like fuzz_sac_checkpoint's non-finite guard: allowed only when the
+      // loaded observation was outside Pendulum's exact box, and the copy must refuse the same.
+      COPAC_FUZZ_REQUIRE(std::string(e.what()).find("is not finite") != std::string::npos && !loaded_in_box,
+                         std::string("a step from an accepted state failed: ") + e.what());
+      try {
+        copy->Step(stim, obs_b, act_b, applied_b);
+        copac::fuzz::Fail("the copy stepped where the original refused");
+      } catch (const std::invalid_argument&) {
+      }
+      return 0;
+    }
     const copac::CoprocessorStep sb = copy->Step(stim, obs_b, act_b, applied_b);
     COPAC_FUZZ_REQUIRE(SameBits(obs_a, obs_b) && SameBits(act_a, act_b) && SameBits(applied_a, applied_b),
                        "the original and the restored copy step differently");

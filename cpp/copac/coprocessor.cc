@@ -1,5 +1,7 @@
 #include "copac/coprocessor.h"
 
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -69,6 +71,22 @@ sim::Vec ReadVector(nn::BinaryReader& in, Eigen::Index size, const char* what) {
   return v;
 }
 
+// The last observation of a saved M-bar or M-hat: what the brain (or f-hat) reads next, in float.
+// Refused unless every entry is finite in float; a NaN, an infinity or a double past float's
+// range would reach the brain as inf or NaN (then inf * 0 in its masked input weights), and its
+// world action would be NaN. (Values a task could not have produced inside that range are not
+// caught: no task's observation box is a reliable bound, MyoSuite's is not clipped.)
+sim::Vec ReadObservation(nn::BinaryReader& in, Eigen::Index size) {
+  sim::Vec obs = ReadVector(in, size, "the observation");
+  for (Eigen::Index i = 0; i < size; ++i) {
+    if (!(std::abs(obs[i]) <= std::numeric_limits<float>::max())) {
+      throw std::runtime_error(in.context() + ": the observation[" + std::to_string(i) +
+                               "] should be finite in float, got " + std::to_string(obs[i]));
+    }
+  }
+  return obs;
+}
+
 sim::Vec EnvelopeState(const safety::StimEnvelope& envelope) {
   sim::Vec state(envelope.state_size());
   envelope.SaveState(state.data());
@@ -90,7 +108,7 @@ void CoprocessorMdp::SaveState(nn::BinaryWriter& out) const {
 void CoprocessorMdp::LoadState(nn::BinaryReader& in) {
   // read and check everything before changing anything but the task
   task_->LoadState(in);
-  const sim::Vec obs = ReadVector(in, obs_.size(), "the observation");
+  const sim::Vec obs = ReadObservation(in, obs_.size());
   const sim::Vec brain_state = ReadVector(in, brain_.brain().state_size(), "the brain state");
   const sim::Vec envelope_state = ReadVector(in, brain_.envelope().state_size(), "the envelope state");
   const long events = in.ReadCounter("the episode's envelope events");
@@ -109,7 +127,7 @@ void ModelMdp::SaveState(nn::BinaryWriter& out) const {
 
 void ModelMdp::LoadState(nn::BinaryReader& in) {
   task_->LoadState(in);
-  const sim::Vec obs = ReadVector(in, obs_.size(), "the observation");
+  const sim::Vec obs = ReadObservation(in, obs_.size());
   const sim::Vec envelope_state = ReadVector(in, envelope_.state_size(), "the envelope state");
   in.ExpectEnd();
   envelope_.RestoreState(envelope_state.data());

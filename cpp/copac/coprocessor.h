@@ -34,11 +34,14 @@ class CoprocessorMdp {
   int stim_dim() const { return brain_.stim_dim(); }
   // Stimulations the envelope changed in the current episode.
   long envelope_events() const { return episode_events_; }
+  // The observation the next Step starts from (the brain reads it).
+  const sim::Vec& observation() const { return obs_; }
 
   // Everything that changes while the M-bar runs (the task's SaveState, the last observation, the
   // brain's state, the envelope's state and the episode's envelope events), so that an M-bar built
   // the same way (same task, brain and envelope) continues bit for bit, e.g. a copied Gymnasium
-  // env. LoadState checks sizes and values and throws std::runtime_error / std::invalid_argument.
+  // env. LoadState checks sizes and values (the observation finite in float, the brain's and the
+  // envelope's states by their own checks) and throws std::runtime_error / std::invalid_argument.
   void SaveState(nn::BinaryWriter& out) const;
   void LoadState(nn::BinaryReader& in);
 

@@ -166,6 +166,39 @@ TEST(CoprocessorMdp, SaveStateContinuesExactlyOnAnMdpBuiltAlike) {
   EXPECT_THROW(b.LoadState(cut), std::runtime_error);
 }
 
+TEST(CoprocessorMdp, AnObservationBeyondFloatIsRefused) {
+  // the brains read the observation in float: 1e71 would reach them as inf (fuzz/fuzz_mbar_state
+  // found that an accepted 3e71 gives a NaN world action at the next step) and NaN as NaN
+  const nn::Mlp actor = nn::Mlp::Load(std::string(COPAC_MODELS_DIR) + "/world/Pendulum-v1/actor.mlp");
+  auto make = [&] {
+    return CoprocessorMdp(sim::MakeTask("Pendulum-v1", ""),
+                          std::make_unique<brain::MlpBrain>(actor, std::vector<double>{-2.0}, std::vector<double>{2.0},
+                                                            brain::MlpBrainSettings{0.5, 0, 2, 0}),
+                          safety::EnvelopeSettings{});
+  };
+  CoprocessorMdp a = make();
+  sim::Vec obs(3);
+  a.Reset(4, obs);
+  nn::BinaryWriter task_only, out;
+  a.task().SaveState(task_only);
+  a.SaveState(out);
+  const size_t entry = task_only.bytes().size() + 8 + 8;  // past the observation's count and obs[0]: obs[1]
+  for (const double bad : {1e71, std::numeric_limits<double>::quiet_NaN()}) {
+    std::string bytes = out.bytes();
+    bytes.replace(entry, 8, reinterpret_cast<const char*>(&bad), 8);
+    CoprocessorMdp b = make();
+    b.Reset(0, obs);
+    nn::BinaryReader in(bytes, "state");
+    try {
+      b.LoadState(in);
+      FAIL() << "accepted " << bad;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("state: the observation[1] should be finite in float, got"),
+                std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(CoprocessorMdp, SaveStateOfAStatelessBrainRoundTrips) {
   // the MLP brain has no state: its part of the M-bar's state is an empty vector (whose null
   // data() once reached memcpy, undefined behaviour; found by fuzz/fuzz_mbar_state)
