@@ -8,7 +8,7 @@
 //                 [--rates 130,1000] [--seconds 2] [--stream obs.csv]
 //                 [--screen N] [--starts N] [--iterations N]          the search (the agent's defaults)
 //                 [--realtime 1] [--mlock 0|1] [--prefault-stack KIB] [--cpu N] [--fifo PRIORITY]
-//                 [--sleep absolute|relative]
+//                 [--sleep absolute|relative] [--rehearse-us US]
 //
 // The stream is a CSV of observations (one per line, obs_dim numbers), replayed in a loop; without
 // one, the loop simulates a sensor: for Pendulum-v1 the pendulum itself (Gym's equations, a weak
@@ -19,6 +19,10 @@
 // the memory, pre-faults 1024 KiB of stack, pins the loop to the last CPU, runs it under
 // SCHED_FIFO 80 and sleeps to absolute deadlines; the other flags switch each part on or off
 // (they override --realtime whatever their order), and the report says which were in effect.
+// --rehearse-us US (100 with --realtime 1, else 0) wakes the loop US before each sample to run
+// Controller::Rehearse at the last observation, then spins until the sample: on a core that does
+// other work while the loop sleeps (a long period at 130 Hz), the networks leave the caches and a
+// cold decision takes about twice a warm one. Latency is still measured from the sample.
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -127,7 +131,8 @@ struct RunResult {
   double load[3] = {0, 0, 0};                             // the load average when it started
 };
 
-RunResult RunAtRate(Controller& controller, Sensor& sensor, double hz, double seconds, bool absolute_sleep) {
+RunResult RunAtRate(Controller& controller, Sensor& sensor, double hz, double seconds, bool absolute_sleep,
+                    long long rehearse_ns) {
   const long steps = std::max(1L, std::lround(hz * seconds));
   const long long period = std::llround(1e9 / hz);
   RunResult result;
@@ -152,6 +157,14 @@ RunResult RunAtRate(Controller& controller, Sensor& sensor, double hz, double se
       if (end > deadline) ++result.misses;
       if (end - start > period) ++result.over_period;
       // the stimulator applies stim at the period's end; the next period starts then
+      if (rehearse_ns > 0 && rehearse_ns < period) {
+        // wake early, bring the networks back into the caches, then spin to the sample: sleeping
+        // again would let other work on this core evict them
+        copac::firmware::SleepUntil(deadline - rehearse_ns, absolute_sleep);
+        controller.Rehearse(obs.data());
+        while (MonotonicNs() < deadline) {
+        }
+      }
       copac::firmware::SleepUntil(deadline, absolute_sleep);
       result.late_ns[t] = std::max(0LL, MonotonicNs() - deadline);
       deadline += period;
@@ -172,7 +185,7 @@ double QuantileUs(const std::vector<long long>& sorted, double p) {
   return sorted[std::min(n - 1, static_cast<size_t>(std::ceil(p * n)) - 1)] / 1e3;
 }
 
-void Report(double hz, const RunResult& r, const RealtimeState& realtime) {
+void Report(double hz, const RunResult& r, const RealtimeState& realtime, int rehearse_us) {
   std::vector<long long> sorted = r.latency_ns, late = r.late_ns;
   std::sort(sorted.begin(), sorted.end());
   std::sort(late.begin(), late.end());
@@ -185,8 +198,10 @@ void Report(double hz, const RunResult& r, const RealtimeState& realtime) {
               "%ld major; context switches: %ld voluntary, %ld involuntary\n",
               QuantileUs(late, 0.5), QuantileUs(late, 0.99), late.back() / 1e3, r.minor_faults, r.major_faults,
               r.voluntary_switches, r.involuntary_switches);
-  std::printf("    load average at the start (1/5/15 min): %.2f %.2f %.2f; realtime: %s\n", r.load[0], r.load[1],
-              r.load[2], realtime.Describe().c_str());
+  std::printf("    load average at the start (1/5/15 min): %.2f %.2f %.2f; realtime: %s; rehearsal %d us before "
+              "each sample%s\n",
+              r.load[0], r.load[1], r.load[2], realtime.Describe().c_str(), rehearse_us,
+              rehearse_us * 1000.0 >= 1e9 / hz ? " (longer than the period: off)" : "");
   // a histogram in microseconds, bins doubling in width
   const double edges[] = {0, 10, 20, 30, 40, 50, 75, 100, 150, 200, 300, 500, 1000, 2000, 5000, 1e9};
   const int bins = sizeof edges / sizeof edges[0] - 1;
@@ -218,7 +233,8 @@ int Usage(const char* message) {
                        "[--stim-dim N] [--rates HZ,HZ] [--seconds S] [--stream CSV]\n"
                        "       [--screen N] [--starts N] [--iterations N]  (the search; defaults are the agent's)\n"
                        "       [--realtime 0|1] [--mlock 0|1] [--prefault-stack KIB] [--cpu N (-1 = any)]\n"
-                       "       [--fifo PRIORITY (0 = off)] [--sleep absolute|relative]\n", message);
+                       "       [--fifo PRIORITY (0 = off)] [--sleep absolute|relative] [--rehearse-us US]\n",
+               message);
   return 2;
 }
 
@@ -230,7 +246,7 @@ int main(int argc, char** argv) {
   double seconds = 2.0;
   bool realtime = false;
   // each part of the real-time setup, when given: it overrides --realtime's choice
-  std::optional<int> mlock, prefault_kib, cpu, fifo;
+  std::optional<int> mlock, prefault_kib, cpu, fifo, rehearse_us;
   ControllerSettings settings;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -249,6 +265,7 @@ int main(int argc, char** argv) {
     else if (arg == "--cpu") cpu = std::atoi(value);
     else if (arg == "--fifo") fifo = std::atoi(value);
     else if (arg == "--sleep") sleep = value;
+    else if (arg == "--rehearse-us") rehearse_us = std::atoi(value);
     else if (arg == "--screen") settings.search.screen = std::atoi(value);
     else if (arg == "--starts") settings.search.starts = std::atoi(value);
     else if (arg == "--iterations") settings.search.iterations = std::atoi(value);
@@ -259,6 +276,9 @@ int main(int argc, char** argv) {
   if (sleep != "absolute" && sleep != "relative") return Usage("--sleep should be absolute or relative");
   if (prefault_kib && (*prefault_kib < 0 || *prefault_kib > 1 << 20)) {
     return Usage("--prefault-stack should be in [0, 1048576] KiB");
+  }
+  if (rehearse_us && (*rehearse_us < 0 || *rehearse_us > 1000000)) {
+    return Usage("--rehearse-us should be in [0, 1000000] us");
   }
   if (fifo && (*fifo < 0 || *fifo > 99)) return Usage("--fifo should be a priority in [1, 99], or 0 for off");
   const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
@@ -271,6 +291,7 @@ int main(int argc, char** argv) {
   rt.cpu = cpu.value_or(realtime ? static_cast<int>(cpus) - 1 : -1);
   rt.fifo_priority = fifo.value_or(realtime ? 80 : 0);
   rt.absolute_sleep = sleep == "absolute";
+  const int rehearse = rehearse_us.value_or(realtime ? 100 : 0);
 
   settings.stim_dim = stim_dim;
   Controller controller;
@@ -303,8 +324,8 @@ int main(int argc, char** argv) {
   while (std::getline(list, item, ',')) {
     const double hz = std::atof(item.c_str());
     if (!(hz > 0 && hz <= 100000)) return Usage("--rates should list rates in (0, 100000] Hz");
-    const RunResult result = RunAtRate(controller, sensor, hz, seconds, rt.absolute_sleep);
-    Report(hz, result, state);
+    const RunResult result = RunAtRate(controller, sensor, hz, seconds, rt.absolute_sleep, rehearse * 1000LL);
+    Report(hz, result, state, rehearse);
   }
   return 0;
 }

@@ -105,10 +105,9 @@ Status Controller::Init(const ControllerSettings& settings, FixedMlp f_hat, Fixe
   not_finite_.assign(stim_dim_, std::nan(""));
   envelope_.emplace(stim_dim_, settings.envelope);  // settings checked: does not throw
   ready_ = true;
-  // warm-up at the zero observation, then a fresh envelope
+  // warm-up at the zero observation
   std::vector<double> obs0(obs_dim_, 0.0);
-  Step(obs0.data(), raw_.data());
-  ResetEpisode();
+  Rehearse(obs0.data());
   return Status::kOk;
 }
 
@@ -125,13 +124,26 @@ Status Controller::Step(const double* obs, double* stim, StepReport* report) noe
     if (report) *report = {0.0f, r.changed};
     return Status::kNonFiniteObservation;
   }
-  screen_.SetState(obs);
-  climb_.SetState(obs);
-  const float value =
-      ScreenedAscent(settings_.search, settings_.envelope.amplitude, points_, screen_, climb_, scratch_, raw_.data());
+  const float value = Search(obs);
   const safety::EnvelopeReport r = envelope_->Apply(raw_.data(), stim);
   if (report) *report = {value, r.changed};
   return Status::kOk;
+}
+
+Status Controller::Rehearse(const double* obs) noexcept {
+  if (!ready_) return Status::kNotInitialised;
+  for (int k = 0; k < obs_dim_; ++k) {
+    if (!std::isfinite(obs[k])) return Status::kNonFiniteObservation;
+  }
+  Search(obs);
+  return Status::kOk;
+}
+
+float Controller::Search(const double* obs) noexcept {
+  screen_.SetState(obs);
+  climb_.SetState(obs);
+  return ScreenedAscent(settings_.search, settings_.envelope.amplitude, points_, screen_, climb_, scratch_,
+                        raw_.data());
 }
 
 Status Controller::Objective(const double* obs, const double* stim, float* value) noexcept {

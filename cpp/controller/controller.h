@@ -56,6 +56,12 @@ class Controller {
   // obs: obs_dim() entries; writes stim_dim() entries, always inside the envelope (zero for a
   // non-finite observation or before Init).
   Status Step(const double* obs, double* stim, StepReport* report = nullptr) noexcept;
+  // The search of a Step at obs with its result thrown away: the envelope, and so the next Step,
+  // is untouched. A loop that sleeps between periods calls it shortly before its next sample
+  // (e.g. with the last observation), so that the sleep's other work on the core has not left
+  // the networks and buffers out of the caches when the sample arrives: the cold decision costs
+  // about twice the warm one (examples/firmware_loop.cc, --rehearse-us).
+  Status Rehearse(const double* obs) noexcept;
   // J(stim) = min(Q1, Q2)(obs, f_hat(obs, stim)) for one stimulation (stim_dim entries), without
   // searching or touching the envelope: for checking the numerics against another build.
   Status Objective(const double* obs, const double* stim, float* value) noexcept;
@@ -72,6 +78,9 @@ class Controller {
   size_t buffer_bytes() const;
 
  private:
+  // The search at a finite obs: the best stimulation into raw_ (before the envelope), its value.
+  float Search(const double* obs) noexcept;
+
   ControllerSettings settings_;
   bool ready_ = false;
   int obs_dim_ = 0, stim_dim_ = 0, act_dim_ = 0;

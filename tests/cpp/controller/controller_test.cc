@@ -293,6 +293,38 @@ TEST(Controller, StepAllocatesNothingAndStaysInTheEnvelope) {
   EXPECT_GT(c.buffer_bytes(), 0u);
 }
 
+TEST(Controller, RehearsalChangesNoDecision) {
+  // a loop that rehearses before each sample must stimulate exactly as one that does not: the
+  // rehearsal's search leaves the envelope (slew and charge state) alone and allocates nothing
+  ControllerSettings s;
+  s.envelope.max_slew = 0.25;
+  s.envelope.charge_budget = 20.0;
+  const ControllerFiles files = WorldCriticFiles(kModels, "Pendulum-v1", FHatFile("Pendulum-v1"));
+  Controller plain, rehearsing;
+  std::string error;
+  ASSERT_EQ(plain.Init(s, files, &error), Status::kOk) << error;
+  ASSERT_EQ(rehearsing.Init(s, files, &error), Status::kOk) << error;
+  const auto observations = Observations(3, 60, 1.0, 5);
+  std::vector<double> a(2), b(2);
+  size_t allocations = 0;
+  {
+    testing::AllocationCounter counter;
+    for (size_t t = 0; t < observations.size(); ++t) {
+      // rehearse at the last observation, as the firmware loop does, and at an unrelated one
+      ASSERT_EQ(rehearsing.Rehearse(observations[t > 0 ? t - 1 : 0].data()), Status::kOk);
+      ASSERT_EQ(rehearsing.Rehearse(observations[(t * 7) % observations.size()].data()), Status::kOk);
+      plain.Step(observations[t].data(), a.data());
+      rehearsing.Step(observations[t].data(), b.data());
+      ASSERT_EQ(a, b) << "decision " << t;
+    }
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  double bad[3] = {1, NAN, 0};
+  EXPECT_EQ(rehearsing.Rehearse(bad), Status::kNonFiniteObservation);
+  EXPECT_EQ(Controller().Rehearse(observations[0].data()), Status::kNotInitialised);
+}
+
 TEST(BrainModel, SavesAFileTheControllerLoads) {
   BrainModel model(3, 2, {-2.0}, {2.0}, BrainModelSettings{}, 11);
   const std::string path = TempPath("f_hat.mlp");
