@@ -27,19 +27,8 @@ def main() -> None:
             s = run.run(
                 run.parse_args(
                     [
-                        "--task",
-                        "Pendulum-v1",
-                        "--method",
-                        "copac",
-                        "--lesion",
-                        "0.5",
-                        "--stim-dim",
-                        "2",
-                        "--episodes",
-                        "25",
-                        "--eval-episodes",
-                        "10",
-                        "--seed",
+                        *"--task Pendulum-v1 --method copac --lesion 0.5 --stim-dim 2 --episodes 25".split(),
+                        *"--eval-episodes 10 --seed".split(),
                         str(args.seed),
                         "--search",
                         search,

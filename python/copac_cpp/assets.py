@@ -64,17 +64,7 @@ def install_myosuite_models(root: Path | None = None, wheel: Path | None = None)
     with tempfile.TemporaryDirectory() as tmp:
         if wheel is None:
             subprocess.run(
-                [
-                    sys.executable,
-                    "-m",
-                    "pip",
-                    "download",
-                    "--no-deps",
-                    "--quiet",
-                    "-d",
-                    tmp,
-                    f"myosuite=={MYOSUITE_VERSION}",
-                ],
+                [sys.executable, *"-m pip download --no-deps --quiet -d".split(), tmp, f"myosuite=={MYOSUITE_VERSION}"],
                 check=True,
             )
             wheel = next(Path(tmp).glob("*.whl"))

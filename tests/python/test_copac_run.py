@@ -51,15 +51,7 @@ def test_runner_is_deterministic_under_a_seed(tmp_path):
 def test_runner_on_a_mujoco_task(tmp_path):
     args = run.parse_args(
         [
-            "--task",
-            "Reacher-v4",
-            "--method",
-            "copac-no-qupdate",
-            "--episodes",
-            "2",
-            "--eval-episodes",
-            "2",
-            "--out",
+            *"--task Reacher-v4 --method copac-no-qupdate --episodes 2 --eval-episodes 2 --out".split(),
             str(tmp_path / "reacher"),
         ]
     )
@@ -131,15 +123,8 @@ def test_runner_warns_when_the_lesion_silences_every_electrode():
 def test_runner_on_lunarlander_steps_the_agent_from_python(tmp_path):
     args = run.parse_args(
         [
-            "--task",
-            "LunarLander-v2",
-            "--method",
-            "copac-no-qupdate",
-            "--episodes",
-            "2",
-            "--eval-episodes",
-            "1",
-            "--out",
+            *"--task LunarLander-v2 --method copac-no-qupdate --episodes 2 --eval-episodes 1".split(),
+            *"--out".split(),
             str(tmp_path / "ll"),
         ]
     )
@@ -151,17 +136,8 @@ def test_runner_calibrates_q_on_lunarlander(tmp_path):
     # M-hat on a second Gymnasium LunarLander, stepped from C++: phases after episodes 4 and 5
     args = run.parse_args(
         [
-            "--task",
-            "LunarLander-v2",
-            "--method",
-            "copac",
-            "--episodes",
-            "5",
-            "--eval-episodes",
-            "1",
-            "--calibration-episodes",
-            "1",
-            "--out",
+            *"--task LunarLander-v2 --method copac --episodes 5 --eval-episodes 1".split(),
+            *"--calibration-episodes 1 --out".split(),
             str(tmp_path / "ll"),
         ]
     )
@@ -179,15 +155,8 @@ def test_results_table_summarises_run_directories(tmp_path, capsys):
         run.run(
             run.parse_args(
                 [
-                    "--task",
-                    "Pendulum-v1",
-                    "--method",
-                    "copac-no-qupdate",
-                    "--episodes",
-                    "2",
-                    "--eval-episodes",
-                    "1",
-                    "--seed",
+                    *"--task Pendulum-v1 --method copac-no-qupdate --episodes 2 --eval-episodes 1".split(),
+                    *"--seed".split(),
                     str(seed),
                     "--out",
                     str(tmp_path / "Pendulum-v1" / "copac-no-qupdate" / f"seed{seed}"),

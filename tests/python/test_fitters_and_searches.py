@@ -14,19 +14,8 @@ def test_runner_with_lbfgs_search_and_lm_fitter(tmp_path):
     out = tmp_path / "run"
     args = run.parse_args(
         [
-            "--task",
-            "Pendulum-v1",
-            "--method",
-            "copac-no-qupdate",
-            "--search",
-            "lbfgs",
-            "--fitter",
-            "lm",
-            "--episodes",
-            "1",
-            "--eval-episodes",
-            "1",
-            "--out",
+            *"--task Pendulum-v1 --method copac-no-qupdate --search lbfgs --fitter lm".split(),
+            *"--episodes 1 --eval-episodes 1 --out".split(),
             str(out),
         ]
     )

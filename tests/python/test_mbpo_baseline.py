@@ -10,33 +10,15 @@ from copac_cpp import _core
 from copac_cpp.experiments import run
 
 SMALL = [
-    "--mbpo-rollouts-per-step",
-    "20",
-    "--mbpo-updates-per-step",
-    "2",
-    "--mbpo-sac-hidden",
-    "32",
-    "32",
-    "--mbpo-model-hidden",
-    "32",
-    "32",
-    "--mbpo-train-period",
-    "100",
+    *"--mbpo-rollouts-per-step 20 --mbpo-updates-per-step 2 --mbpo-sac-hidden 32 32".split(),
+    *"--mbpo-model-hidden 32 32 --mbpo-train-period 100".split(),
 ]
 
 
 def mbpo_args(tmp_path, name, *extra):
     return run.parse_args(
         [
-            "--task",
-            "Pendulum-v1",
-            "--method",
-            "mbpo",
-            "--episodes",
-            "2",
-            "--eval-episodes",
-            "2",
-            "--out",
+            *"--task Pendulum-v1 --method mbpo --episodes 2 --eval-episodes 2 --out".split(),
             str(tmp_path / name),
             *SMALL,
             *extra,

@@ -36,15 +36,7 @@ def test_dataset_round_trips_through_npz(tmp_path):
 def test_train_offline_q_writes_and_installs_critics(tmp_path):
     summary = train_offline_q.main(
         [
-            "--task",
-            "Pendulum-v1",
-            "--episodes",
-            "2",
-            "--steps",
-            "3",
-            "--eval-episodes",
-            "1",
-            "--out",
+            *"--task Pendulum-v1 --episodes 2 --steps 3 --eval-episodes 1 --out".split(),
             str(tmp_path / "q"),
             "--install",
             str(tmp_path / "offline"),
@@ -75,15 +67,7 @@ def test_copac_offline_needs_an_offline_critic(tmp_path, monkeypatch):
     monkeypatch.setattr(brains, "TRAINED", tmp_path / "none")
     args = run.parse_args(
         [
-            "--task",
-            "Pendulum-v1",
-            "--method",
-            "copac-offline",
-            "--episodes",
-            "1",
-            "--eval-episodes",
-            "1",
-            "--out",
+            *"--task Pendulum-v1 --method copac-offline --episodes 1 --eval-episodes 1 --out".split(),
             str(tmp_path / "run"),
         ]
     )
@@ -95,15 +79,7 @@ def test_copac_offline_uses_the_offline_critic(tmp_path, monkeypatch):
     """A tiny end-to-end run on a freshly trained offline critic under TRAINED (packaged ones masked)."""
     train_offline_q.main(
         [
-            "--task",
-            "Pendulum-v1",
-            "--episodes",
-            "2",
-            "--steps",
-            "2",
-            "--eval-episodes",
-            "1",
-            "--out",
+            *"--task Pendulum-v1 --episodes 2 --steps 2 --eval-episodes 1 --out".split(),
             str(tmp_path / "q"),
             "--install",
             str(tmp_path / "trained" / "offline"),
@@ -126,15 +102,7 @@ def test_copac_offline_uses_the_offline_critic(tmp_path, monkeypatch):
     monkeypatch.setattr(brains, "MODELS", masked)
     args = run.parse_args(
         [
-            "--task",
-            "Pendulum-v1",
-            "--method",
-            "copac-offline",
-            "--episodes",
-            "1",
-            "--eval-episodes",
-            "1",
-            "--out",
+            *"--task Pendulum-v1 --method copac-offline --episodes 1 --eval-episodes 1 --out".split(),
             str(tmp_path / "run"),
         ]
     )

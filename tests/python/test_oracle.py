@@ -24,18 +24,7 @@ def test_response_network_is_the_injured_brain():
 
 def test_oracle_bound_on_the_runs_episodes(tmp_path):
     args = oracle.parse_args(
-        [
-            "--task",
-            "Pendulum-v1",
-            "--lesion",
-            "0.5",
-            "--eval-episodes",
-            "2",
-            "--seed",
-            "0",
-            "--out",
-            str(tmp_path / "bound"),
-        ]
+        [*"--task Pendulum-v1 --lesion 0.5 --eval-episodes 2 --seed 0 --out".split(), str(tmp_path / "bound")]
     )
     summary = oracle.run(args)
     assert json.loads((tmp_path / "bound" / "summary.json").read_text()) == json.loads(json.dumps(summary))
@@ -57,15 +46,7 @@ def test_oracle_refuses_bad_input(tmp_path):
     with pytest.raises(ValueError, match="memoryless brain"):
         oracle.run(
             oracle.parse_args(
-                [
-                    "--task",
-                    "myoElbowPose1D6MRandom-v0",
-                    "--eval-episodes",
-                    "1",
-                    "--planning",
-                    "--out",
-                    str(tmp_path / "rnn"),
-                ]
+                [*"--task myoElbowPose1D6MRandom-v0 --eval-episodes 1 --planning --out".split(), str(tmp_path / "rnn")]
             )
         )
     with pytest.raises(ValueError, match=r"lesion should be in \[0, 1\]"):
@@ -79,18 +60,8 @@ def test_oracle_refuses_bad_input(tmp_path):
 def test_planning_bound_plans_with_the_true_brain_and_simulator(tmp_path):
     args = oracle.parse_args(
         [
-            "--task",
-            "Pendulum-v1",
-            "--eval-episodes",
-            "2",
-            "--planning",
-            "--planning-horizon",
-            "20",
-            "--planning-population",
-            "32",
-            "--planning-iterations",
-            "3",
-            "--out",
+            *"--task Pendulum-v1 --eval-episodes 2 --planning --planning-horizon 20".split(),
+            *"--planning-population 32 --planning-iterations 3 --out".split(),
             str(tmp_path / "p"),
         ]
     )
@@ -100,14 +71,7 @@ def test_planning_bound_plans_with_the_true_brain_and_simulator(tmp_path):
         oracle.run(
             oracle.parse_args(
                 [
-                    "--task",
-                    "Pendulum-v1",
-                    "--eval-episodes",
-                    "1",
-                    "--planning",
-                    "--planning-horizon",
-                    "0",
-                    "--out",
+                    *"--task Pendulum-v1 --eval-episodes 1 --planning --planning-horizon 0 --out".split(),
                     str(tmp_path / "bad"),
                 ]
             )

@@ -31,13 +31,7 @@ def test_runner_and_oracle_run_in_the_perturbed_world(tmp_path):
         run.parse_args(
             [
                 *base,
-                "--method",
-                "copac-no-qupdate",
-                "--episodes",
-                "1",
-                "--perturb",
-                "gravity=1.4",
-                "--out",
+                *"--method copac-no-qupdate --episodes 1 --perturb gravity=1.4 --out".split(),
                 str(tmp_path / "run"),
             ]
         )
@@ -59,13 +53,7 @@ def test_bad_perturbations_are_named(tmp_path, bad, message):
         run.run(
             run.parse_args(
                 [
-                    "--task",
-                    "Pendulum-v1",
-                    "--episodes",
-                    "1",
-                    "--eval-episodes",
-                    "1",
-                    "--perturb",
+                    *"--task Pendulum-v1 --episodes 1 --eval-episodes 1 --perturb".split(),
                     bad,
                     "--out",
                     str(tmp_path / "x"),

@@ -39,14 +39,8 @@ def chromium_image_check(index) -> str:
     with tempfile.TemporaryDirectory() as profile:
         dom = subprocess.run(
             [
-                "chromium",
-                "--headless",
-                "--no-sandbox",
-                "--disable-gpu",
-                "--disable-background-networking",
-                "--disable-component-update",
-                "--disable-sync",
-                "--no-first-run",
+                *"chromium --headless --no-sandbox --disable-gpu --disable-background-networking".split(),
+                *"--disable-component-update --disable-sync --no-first-run".split(),
                 f"--user-data-dir={profile}",
                 "--dump-dom",
                 index.resolve().as_uri(),

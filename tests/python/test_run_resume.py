@@ -19,18 +19,8 @@ from copac_cpp.experiments.run_checkpoint import RunCheckpoint
 BASE = ["--task", "Pendulum-v1", "--lesion", "0.5", "--stim-dim", "2", "--eval-episodes", "2", "--seed", "3"]
 # MBPO at the sizes of docs/spec.md costs seconds per patient step; the checkpoint is the same at small ones
 SMALL_MBPO = [
-    "--mbpo-updates-per-step",
-    "2",
-    "--mbpo-rollouts-per-step",
-    "20",
-    "--mbpo-sac-hidden",
-    "32",
-    "32",
-    "--mbpo-model-hidden",
-    "32",
-    "32",
-    "--mbpo-train-period",
-    "100",
+    *"--mbpo-updates-per-step 2 --mbpo-rollouts-per-step 20 --mbpo-sac-hidden 32 32".split(),
+    *"--mbpo-model-hidden 32 32 --mbpo-train-period 100".split(),
 ]
 # wall-clock time is the only field a resumed run cannot reproduce
 WALL_CLOCK_FIELDS = ("wall_s",)

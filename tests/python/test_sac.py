@@ -102,22 +102,8 @@ def test_train_sac_command_writes_its_files(tmp_path, capsys):
     out = tmp_path / "run"
     summary = train_sac.main(
         [
-            "--task",
-            "Pendulum-v1",
-            "--steps",
-            "600",
-            "--hidden",
-            "16",
-            "16",
-            "--batch-size",
-            "32",
-            "--seed",
-            "3",
-            "--eval-episodes",
-            "2",
-            "--chunk",
-            "250",
-            "--out",
+            *"--task Pendulum-v1 --steps 600 --hidden 16 16 --batch-size 32 --seed 3".split(),
+            *"--eval-episodes 2 --chunk 250 --out".split(),
             str(out),
         ]
     )
@@ -150,41 +136,13 @@ def test_train_sac_command_writes_its_files(tmp_path, capsys):
     assert [int(r["step"]) for r in rows] == [200, 400, 600, 800]
     # a resume with other network sizes than the checkpoint's refuses and says which
     with pytest.raises(SystemExit, match=r"config.yaml holds networks with hidden sizes \[16, 16\], --hidden asks"):
-        train_sac.main(
-            [
-                "--task",
-                "Pendulum-v1",
-                "--steps",
-                "900",
-                "--hidden",
-                "32",
-                "32",
-                "--seed",
-                "3",
-                "--out",
-                str(out),
-                "--resume",
-            ]
-        )
+        train_sac.main([*"--task Pendulum-v1 --steps 900 --hidden 32 32 --seed 3 --out".split(), str(out), "--resume"])
 
 
 def test_train_sac_learning_curve_does_not_perturb_training(tmp_path):
     common = [
-        "--task",
-        "Pendulum-v1",
-        "--steps",
-        "600",
-        "--hidden",
-        "16",
-        "16",
-        "--batch-size",
-        "32",
-        "--seed",
-        "2",
-        "--eval-episodes",
-        "2",
-        "--chunk",
-        "100",
+        *"--task Pendulum-v1 --steps 600 --hidden 16 16 --batch-size 32 --seed 2".split(),
+        *"--eval-episodes 2 --chunk 100".split(),
     ]
     plain = train_sac.main(common + ["--out", str(tmp_path / "plain")])
     curved = train_sac.main(common + ["--out", str(tmp_path / "curve"), "--eval-every", "250"])
@@ -220,18 +178,8 @@ def test_a_resumed_run_keeps_only_a_best_from_before_its_checkpoint(tmp_path):
 def test_train_sac_on_a_python_task(tmp_path):
     summary = train_sac.main(
         [
-            "--task",
-            "LunarLander-v2",
-            "--steps",
-            "300",
-            "--hidden",
-            "16",
-            "16",
-            "--batch-size",
-            "32",
-            "--eval-episodes",
-            "1",
-            "--out",
+            *"--task LunarLander-v2 --steps 300 --hidden 16 16 --batch-size 32 --eval-episodes 1".split(),
+            *"--out".split(),
             str(tmp_path),
         ]
     )
@@ -248,18 +196,9 @@ def test_train_world_sac_resumes_short_runs_and_installs_the_best(tmp_path, monk
 
     monkeypatch.setitem(task_table.BY_ID, "Pendulum-v1", replace(task_table.info("Pendulum-v1"), sac_budget=300))
     command = [
-        "--suite",
-        "gym",
-        "--tasks",
-        "Pendulum-v1",
-        "--seeds",
-        "0",
-        "--out",
+        *"--suite gym --tasks Pendulum-v1 --seeds 0 --out".split(),
         str(tmp_path / "runs"),
-        "--eval-every",
-        "100",
-        "--keep-best",
-        "--install",
+        *"--eval-every 100 --keep-best --install".split(),
         str(tmp_path / "models"),
     ]
     train_world_sac.main(command)

@@ -17,19 +17,7 @@ def pendulum_mdp(seed: int):
 
 def sac_args(tmp_path, name, *extra):
     return run.parse_args(
-        [
-            "--task",
-            "Pendulum-v1",
-            "--method",
-            "sac",
-            "--episodes",
-            "2",
-            "--eval-episodes",
-            "2",
-            "--out",
-            str(tmp_path / name),
-            *extra,
-        ]
+        [*"--task Pendulum-v1 --method sac --episodes 2 --eval-episodes 2 --out".split(), str(tmp_path / name), *extra]
     )
 
 
@@ -101,18 +89,7 @@ def test_python_stepped_episodes_equal_the_cpp_ones():
 
 def test_runner_sac_on_lunarlander(tmp_path):
     args = run.parse_args(
-        [
-            "--task",
-            "LunarLander-v2",
-            "--method",
-            "sac",
-            "--episodes",
-            "2",
-            "--eval-episodes",
-            "1",
-            "--out",
-            str(tmp_path / "ll"),
-        ]
+        [*"--task LunarLander-v2 --method sac --episodes 2 --eval-episodes 1 --out".split(), str(tmp_path / "ll")]
     )
     summary = run.run(args)
     assert len(summary["eval_returns"]) == 3 and summary["env_steps"] > 0

@@ -45,24 +45,8 @@ def test_a_sweep_killed_mid_way_continues_to_the_uninterrupted_result(tmp_path):
     killed = tmp_path / "killed"
     argv = [
         sys.executable,
-        "-m",
-        "copac_cpp.experiments.sweep",
-        "--tasks",
-        "Pendulum-v1",
-        "--methods",
-        "copac-no-qupdate",
-        "copac-random",
-        "--lesions",
-        "0.5",
-        "1",
-        "--seeds",
-        "0",
-        "1",
-        "--episodes",
-        "2",
-        "--eval-episodes",
-        "2",
-        "--out",
+        *"-m copac_cpp.experiments.sweep --tasks Pendulum-v1 --methods copac-no-qupdate copac-random".split(),
+        *"--lesions 0.5 1 --seeds 0 1 --episodes 2 --eval-episodes 2 --out".split(),
         str(killed),
     ]
     proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
@@ -229,22 +213,7 @@ def test_one_oracle_job_per_distinct_injury(tmp_path, stand_in_oracle):
     # another injury seed is another injury
     sweep.run_sweep(dict(grid, injury_seed=5, seeds=[0], lesions=[0.5]), quiet=True)
     assert len(stand_in_oracle) == 5 and stand_in_oracle[-1].injury_seed == 5
-    run_args = run.parse_args(
-        [
-            "--task",
-            "Pendulum-v1",
-            "--lesion",
-            "0.5",
-            "--seed",
-            "0",
-            "--out",
-            "-",
-            "--episodes",
-            "2",
-            "--eval-episodes",
-            "2",
-        ]
-    )
+    run_args = run.parse_args("--task Pendulum-v1 --lesion 0.5 --seed 0 --out - --episodes 2 --eval-episodes 2".split())
     assert (out / sweep_plan.oracle_path(run_args) / "summary.json").exists()
 
 

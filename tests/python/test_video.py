@@ -14,17 +14,8 @@ def test_video_of_a_run_replays_it_and_writes_an_mp4(tmp_path):
     summary = run.run(
         run.parse_args(
             [
-                "--task",
-                "Pendulum-v1",
-                "--method",
-                "copac-no-qupdate",
-                "--episodes",
-                "1",
-                "--eval-episodes",
-                "1",
-                "--seed",
-                "2",
-                "--out",
+                *"--task Pendulum-v1 --method copac-no-qupdate --episodes 1 --eval-episodes 1".split(),
+                *"--seed 2 --out".split(),
                 str(out),
             ]
         )
