@@ -107,7 +107,11 @@ void CopacAgent::EndEpisode() {
 }
 
 namespace {
-constexpr char kCopacStateTag[] = "CopacAgent/1";
+// 2 added the counters model_fits_not_converged and the searches' unconverged solves; a /1
+// state still loads, with those at 0. (model_fit_s, wall-clock time, is not state: a restored
+// agent must save the same bytes as the original; the runner's checkpoint carries it.)
+constexpr char kCopacStateTag[] = "CopacAgent/2";
+constexpr char kCopacStateTagV1[] = "CopacAgent/1";
 }  // namespace
 
 void CopacAgent::SaveState(nn::BinaryWriter& out) const {
@@ -124,16 +128,20 @@ void CopacAgent::SaveState(nn::BinaryWriter& out) const {
   out.WriteI32(step_in_episode_);
   out.WriteI32(episodes_);
   out.WriteU32(warmed_up_ ? 1 : 0);
-  for (long count : {counters_.real_steps, counters_.model_fits, counters_.model_steps, counters_.calibration_fits}) {
+  for (long count : {counters_.real_steps, counters_.model_fits, counters_.model_fits_not_converged,
+                     counters_.model_steps, counters_.calibration_fits}) {
     out.WriteU64(static_cast<uint64_t>(count));
   }
   out.WriteF64(counters_.last_model_loss);
   out.WriteF64(counters_.last_calibration_loss);
+  out.WriteU64(static_cast<uint64_t>(search_->not_converged()));
+  out.WriteU64(static_cast<uint64_t>(target_search_ ? target_search_->not_converged() : 0));
 }
 
 void CopacAgent::LoadState(nn::BinaryReader& in) {
   const std::string tag = in.ReadString();
-  if (tag != kCopacStateTag) {
+  const bool v1 = tag == kCopacStateTagV1;
+  if (tag != kCopacStateTag && !v1) {
     throw std::runtime_error(in.context() + ": holds the state of '" + tag + "', not of a CopAC agent ('" +
                              kCopacStateTag + "')");
   }
@@ -170,10 +178,16 @@ void CopacAgent::LoadState(nn::BinaryReader& in) {
   // fuzz_policy_state), and a counter at its type's maximum overflows at the next step
   counters_.real_steps = in.ReadCounter("the real step count");
   counters_.model_fits = in.ReadCounter("the model fit count");
+  counters_.model_fits_not_converged = v1 ? 0 : in.ReadCounter("the count of model fits that did not converge");
   counters_.model_steps = in.ReadCounter("the M-hat step count");
   counters_.calibration_fits = in.ReadCounter("the calibration fit count");
   counters_.last_model_loss = in.ReadF64();
   counters_.last_calibration_loss = in.ReadF64();
+  if (!v1) {
+    search_->set_not_converged(in.ReadCounter("the acting search's unconverged solves"));
+    const long target = in.ReadCounter("the target search's unconverged solves");
+    if (target_search_) target_search_->set_not_converged(target);
+  }
   const int32_t most = std::numeric_limits<int32_t>::max() - 1;
   if (step_in_episode_ < 0 || step_in_episode_ > most || episodes_ < 0 || episodes_ > most) {
     throw std::runtime_error(in.context() + ": the episode counters (step " + std::to_string(step_in_episode_) +

@@ -43,7 +43,7 @@ struct CopacCounters {
   long model_fits = 0;
   long model_fits_not_converged = 0;  // lm fits Ceres ended without converging (kept their best weights)
   // wall-clock seconds spent in f-hat's fits (the fitters' cost in a run); like the run's wall_s
-  // it is not part of the checkpointed state: a resumed agent counts from 0
+  // it is not part of the agent's state: the runner's checkpoint carries it across a resume
   double model_fit_s = 0.0;
   long model_steps = 0;        // M-hat steps
   long calibration_fits = 0;

@@ -47,6 +47,7 @@ class LbfgsSearch : public StimSearch {
   int stim_dim() const override { return screen_.stim_dim(); }
   const LbfgsSearchCounters& counters() const { return counters_; }
   long not_converged() const override { return counters_.not_converged; }
+  void set_not_converged(long count) override { counters_.not_converged = count; }
 
  private:
   double amplitude_;

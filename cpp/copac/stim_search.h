@@ -22,6 +22,8 @@ class StimSearch {
   // Solves that ended without converging (their best point is still returned); only the L-BFGS
   // search runs a solver that can.
   virtual long not_converged() const { return 0; }
+  // Sets that count, for an agent restored from a checkpoint (only a search that can count has one).
+  virtual void set_not_converged(long) {}
   virtual int obs_dim() const = 0;
   virtual int stim_dim() const = 0;
 };

@@ -593,12 +593,15 @@ def run(args, on_last_evaluation=None) -> dict:
             )
         )
         done = 0
+        fit_s_before = 0.0
     else:  # the rows past the checkpoint are repeated below
         done = state["episode"]
         run_dir.keep_rows_up_to("episode", done)
         start = time.perf_counter() - state["wall_s"]
         eval_means, eval_stds, train_returns = state["eval_means"], state["eval_stds"], state["train_returns"]
         env_steps, events = state["env_steps"], state["envelope_events"]
+        # wall-clock time the agent's state does not carry, like wall_s
+        fit_s_before = state.get("model_fit_s", 0.0)
     with progress_bar(args.episodes, f"{args.method} {args.task}", unit="episode", initial=done) as bar:
         for episode in range(done + 1, args.episodes + 1):
             result = run_episode(train_mdp, policy, 100_003 * args.seed + episode, True)
@@ -609,6 +612,7 @@ def run(args, on_last_evaluation=None) -> dict:
             eval_means.append(mean)
             eval_stds.append(std)
             counters = getattr(policy, "counters", {})
+            fit_s = fit_s_before + counters.get("model_fit_s", 0.0)
             run_dir.log(
                 dict(
                     episode=episode,
@@ -622,7 +626,7 @@ def run(args, on_last_evaluation=None) -> dict:
                     dropped_nonfinite=counters.get("dropped_nonfinite", 0),
                     model_fits_not_converged=counters.get("model_fits_not_converged", 0),
                     search_not_converged=counters.get("search_not_converged", 0),
-                    model_fit_s=round(counters.get("model_fit_s", 0.0), 3),
+                    model_fit_s=round(fit_s, 3),
                 )
             )
             checkpoint.save(
@@ -635,6 +639,7 @@ def run(args, on_last_evaluation=None) -> dict:
                     env_steps=env_steps,
                     envelope_events=events,
                     wall_s=time.perf_counter() - start,
+                    model_fit_s=fit_s,
                 ),
             )
             bar.set_postfix(eval=f"{mean:.1f}", train=f"{result['return']:.1f}")

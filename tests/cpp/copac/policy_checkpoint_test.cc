@@ -152,8 +152,8 @@ TEST(PolicyCheckpointFile, ACountLargerThanTheDataIsRefusedBeforeAllocating) {
 }
 
 TEST(PolicyCheckpointFile, ACopacStateWithANegativeModelStepCountIsRefused) {
-  // the M-hat step count sits 32 bytes before the end of a CopAC state (then the calibration fit
-  // count and the two losses); -1 there once loaded, and the next calibration's warm-up ran until
+  // the M-hat step count sits 48 bytes before the end of a CopAC state (then the calibration fit
+  // count, the two losses and the two searches' unconverged solves); -1 there once loaded, and the next calibration's warm-up ran until
   // the count reached warmup_steps, 2^63 steps later (found by fuzz/fuzz_policy_state)
   Fixture f;
   auto agent = Copac(f);
@@ -161,7 +161,7 @@ TEST(PolicyCheckpointFile, ACopacStateWithANegativeModelStepCountIsRefused) {
   RunEpisode(*mdp, *agent, 1, true);
   std::string bytes = StateBytes(*agent);
   const uint64_t minus_one = ~uint64_t{0};
-  bytes.replace(bytes.size() - 32, 8, reinterpret_cast<const char*>(&minus_one), 8);
+  bytes.replace(bytes.size() - 48, 8, reinterpret_cast<const char*>(&minus_one), 8);
   auto fresh = Copac(f);
   nn::BinaryReader in(bytes, "state");
   try {
@@ -171,6 +171,41 @@ TEST(PolicyCheckpointFile, ACopacStateWithANegativeModelStepCountIsRefused) {
     EXPECT_NE(std::string(e.what()).find("the M-hat step count should be in [0, 2^53], got 18446744073709551615"),
               std::string::npos) << e.what();
   }
+}
+
+TEST(PolicyCheckpointFile, TheFitAndSearchCountersSurviveARestore) {
+  // an lm fit cut at one iteration never converges, and the L-BFGS search counts its own
+  // unconverged solves: a resumed run's progress.csv must go on from these counts, not from 0
+  Fixture f;
+  auto make = [&f] {
+    CopacSettings s;
+    s.search = StimSearchKind::kLbfgs;
+    s.q_update = false;
+    s.model.fitter = BrainModelFitter::kLm;
+    s.model.lm.max_iterations = 1;
+    return std::make_unique<CopacAgent>(f.spec, 2, f.q1, f.q2, nullptr, safety::EnvelopeSettings{}, s, 3);
+  };
+  auto agent = make();
+  auto mdp = f.Mdp();
+  for (int e = 1; e <= 2; ++e) RunEpisode(*mdp, *agent, e, true);
+  ASSERT_GT(agent->counters().model_fits_not_converged, 0);
+  auto restored = make();
+  nn::BinaryReader in(StateBytes(*agent), "state");
+  restored->LoadState(in);
+  EXPECT_EQ(restored->counters().model_fits_not_converged, agent->counters().model_fits_not_converged);
+  EXPECT_EQ(restored->search_not_converged(), agent->search_not_converged());
+  EXPECT_EQ(StateBytes(*restored), StateBytes(*agent));
+
+  // a state of the format before these counts ("CopacAgent/1": no unconverged-fit count before
+  // the M-hat step count, no search counts at the end) still loads, with the counts at 0
+  std::string v2 = StateBytes(*agent), v1 = v2.substr(0, v2.size() - 56) + v2.substr(v2.size() - 48, 32);
+  v1.replace(v1.find("CopacAgent/2"), 12, "CopacAgent/1");
+  auto old = make();
+  nn::BinaryReader in_v1(v1, "state");
+  old->LoadState(in_v1);
+  EXPECT_EQ(old->counters().model_fits_not_converged, 0);
+  EXPECT_EQ(old->search_not_converged(), 0);
+  EXPECT_EQ(old->counters().real_steps, agent->counters().real_steps);
 }
 
 TEST(PolicyCheckpointFile, OtherDimensionsAreNamed) {
