@@ -157,11 +157,8 @@ CqlUpdateStats Cql::Update() {
     q_next[c] = &target_[c].Forward(sa_next_, target_ws_[c]);
     q[c] = &critic_[c].Forward(sa_all_, ws_[c]);
   });
-  target_y_.resize(b);
-  for (int i = 0; i < b; ++i) {
-    const float soft_q = std::fmin((*q_next[0])(i, 0), (*q_next[1])(i, 0)) - alpha * next_sample_.log_prob[i];
-    target_y_[i] = batch_.reward[i] + settings_.gamma * batch_.not_done[i] * soft_q;
-  }
+  SoftTdTarget(*q_next[0], *q_next[1], next_sample_.log_prob, batch_.reward, batch_.not_done, alpha, settings_.gamma,
+               target_y_);
   CqlLossTerms terms[2];
   twin_->Run([&](int c) {
     terms[c] = CqlCriticLoss(*q[c], log_density_, target_y_, settings_.cql_weight, settings_.temperature, grad_q_[c]);

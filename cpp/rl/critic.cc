@@ -1,5 +1,7 @@
 #include "rl/critic.h"
 
+#include <cmath>
+
 namespace copac::rl {
 
 nn::Mlp NewCritic(int obs_dim, int act_dim, const std::vector<int>& hidden, Rng& rng) {
@@ -23,6 +25,16 @@ double TwinMinActorLoss(const nn::Matrix& q1, const nn::Matrix& q2, const nn::Ve
     grad2(i, 0) = first ? 0.0f : -inv_b;
   }
   return loss;
+}
+
+void SoftTdTarget(const nn::Matrix& q1_next, const nn::Matrix& q2_next, const nn::Vector& next_log_prob,
+                  const nn::Vector& reward, const nn::Vector& not_done, float alpha, float gamma, nn::Vector& y) {
+  const Eigen::Index b = reward.size();
+  y.resize(b);
+  for (Eigen::Index i = 0; i < b; ++i) {
+    const float soft_q = std::fmin(q1_next(i, 0), q2_next(i, 0)) - alpha * next_log_prob[i];
+    y[i] = reward[i] + gamma * not_done[i] * soft_q;
+  }
 }
 
 }  // namespace copac::rl

@@ -18,4 +18,10 @@ nn::Mlp NewCritic(int obs_dim, int act_dim, const std::vector<int>& hidden, Rng&
 double TwinMinActorLoss(const nn::Matrix& q1, const nn::Matrix& q2, const nn::Vector& log_prob, float alpha,
                         nn::Matrix& grad1, nn::Matrix& grad2);
 
+// The soft Bellman target of the twin critics for a batch: y = r + gamma * not_done *
+// (min(Q1', Q2')(s', a') - alpha log pi(a'|s')), from the target critics' B x 1 outputs at the
+// sampled next actions; y is resized to B (no allocation when it already is).
+void SoftTdTarget(const nn::Matrix& q1_next, const nn::Matrix& q2_next, const nn::Vector& next_log_prob,
+                  const nn::Vector& reward, const nn::Vector& not_done, float alpha, float gamma, nn::Vector& y);
+
 }  // namespace copac::rl
