@@ -30,6 +30,7 @@ add_library(copac_core STATIC
   copac/inverse_model_policy.cc
   copac/lbfgs_search.cc
   copac/lm_fit.cc
+  copac/mbar_setup.cc
   copac/mbpo_model.cc
   copac/mbpo_stimulation_policy.cc
   copac/online_protocol.cc
@@ -49,6 +50,8 @@ add_library(copac_core STATIC
   nn/binary_io.cc
   nn/gemm.cc
   nn/gaussian_ensemble.cc
+  brain/brain_registry.cc
+  brain/brain_spec.cc
   brain/electrodes.cc
   brain/lesion.cc
   brain/mlp_brain.cc

@@ -97,4 +97,13 @@ std::unique_ptr<nn::Mlp> MlpBrain::ResponseNetwork() const {
   return net;
 }
 
+std::unique_ptr<Brain> MakeMlpBrain(const BrainSpec& spec, const sim::TaskSpec& task) {
+  const std::string path =
+      FindNetwork(spec, "world/" + spec.task_id + "/actor.mlp",
+                  "train it with python -m copac_cpp.experiments.train_world_sac --install models/world "
+                  "(then reinstall the package), or run with --train-missing");
+  return std::make_unique<MlpBrain>(nn::Mlp::Load(path), task.act_low, task.act_high,
+                                    MlpBrainSettings{spec.lesion, spec.injury_seed, spec.stim_dim, spec.stim_seed});
+}
+
 }  // namespace copac::brain

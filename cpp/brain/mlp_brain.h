@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "brain/brain.h"
+#include "brain/brain_spec.h"
 #include "nn/mlp.h"
+#include "sim/task.h"
 
 namespace copac::brain {
 
@@ -52,5 +54,10 @@ class MlpBrain : public Brain {
   nn::Matrix lesion_mask_;
   Eigen::VectorXf x_, h1_, h2_, out_;
 };
+
+// The registry's "mlp" (brain/brain_registry.h): the task's healthy SAC actor
+// world/<task_id>/actor.mlp under spec.network_roots, lesioned and stimulated as `spec` says
+// (the electrodes are ignored: the MLP brain is stimulated on stim_dim units chosen by stim_seed).
+std::unique_ptr<Brain> MakeMlpBrain(const BrainSpec& spec, const sim::TaskSpec& task);
 
 }  // namespace copac::brain

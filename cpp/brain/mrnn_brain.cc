@@ -129,4 +129,23 @@ void MrnnBrain::RecordedActivity(double* out) const {
   }
 }
 
+ModularRnn InjuredModularRnn(const BrainSpec& spec) {
+  spec.Validate();
+  // the modular RNNs are trained for the MyoSuite tasks alone, so another task has no file
+  ModularRnn rnn = ModularRnn::Load(FindNetwork(spec, "mrnn/" + spec.task_id + ".rnn",
+                                                "the modular RNN brain is for the MyoSuite tasks; train one with "
+                                                "python -m copac_cpp.experiments.train_mrnn"));
+  rnn.SilenceFraction(Module::kM1, spec.lesion, spec.injury_seed);
+  return rnn;
+}
+
+std::unique_ptr<Brain> MakeMrnnBrain(const BrainSpec& spec, const sim::TaskSpec& task) {
+  const ModularRnn rnn = InjuredModularRnn(spec);
+  // a preset is laid on this network's M1 line, bit for bit the electrodes of docs/spec.md §3.2
+  ElectrodeLayout layout =
+      spec.electrode_layout ? *spec.electrode_layout
+                            : EvenLayout(rnn.units_per_module(), ElectrodePreset(spec.electrode_preset, spec.stim_dim));
+  return std::make_unique<MrnnBrain>(rnn, task.act_low, task.act_high, std::move(layout));
+}
+
 }  // namespace copac::brain

@@ -5,8 +5,10 @@
 #pragma once
 
 #include "brain/brain.h"
+#include "brain/brain_spec.h"
 #include "brain/electrodes.h"
 #include "brain/modular_rnn.h"
+#include "sim/task.h"
 
 namespace copac::brain {
 
@@ -59,5 +61,14 @@ class MrnnBrain : public Brain {
   // ActFrom's copies of a state
   Eigen::VectorXf x_from_, r_from_, buffer_from_, s_from_;
 };
+
+// The task's healthy modular RNN mrnn/<task_id>.rnn under spec.network_roots with a fraction
+// spec.lesion of its M1 units silenced (spec.injury_seed): the one place the modular RNN is
+// lesioned. Validates spec first. (Python reads its unit mask to place electrodes after the injury.)
+ModularRnn InjuredModularRnn(const BrainSpec& spec);
+
+// The registry's "mrnn" (brain/brain_registry.h): InjuredModularRnn(spec), stimulated through
+// spec.electrode_layout, else the preset spec.electrode_preset with stim_dim electrodes.
+std::unique_ptr<Brain> MakeMrnnBrain(const BrainSpec& spec, const sim::TaskSpec& task);
 
 }  // namespace copac::brain

@@ -26,6 +26,7 @@ copac_add_test(brain_test
 copac_add_test(copac_test
   copac/brain_model_test.cc
   copac/lm_fit_test.cc
+  copac/mbar_setup_test.cc
   copac/copac_agent_test.cc
   copac/oracle_policy_test.cc
   copac/policy_checkpoint_test.cc
