@@ -1,14 +1,17 @@
 // Python face of cpp/brain, cpp/safety and cpp/copac: brains are built inside the coprocessor
 // MDPs (or a StimulatedBrain), so stimulation can reach them only through the envelope.
+#include <optional>
+
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
 #include "bind.h"
-#include "brain/mlp_brain.h"
+#include "brain/brain_registry.h"
 #include "brain/mrnn_brain.h"
 #include "copac/brain_model.h"
 #include "copac/coprocessor.h"
+#include "copac/mbar_setup.h"
 #include "python_task.h"
 #include "sim/registry.h"
 
@@ -19,14 +22,10 @@ namespace {
 
 using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 
-std::unique_ptr<brain::Brain> MakeMlpBrain(const sim::TaskSpec& spec, const nn::Mlp& actor, double lesion,
-                                           uint64_t injury_seed, int stim_dim, uint64_t stim_seed) {
-  return std::make_unique<brain::MlpBrain>(actor, spec.act_low, spec.act_high,
-                                           brain::MlpBrainSettings{lesion, injury_seed, stim_dim, stim_seed});
-}
-
-std::unique_ptr<brain::Brain> MakeMrnnBrain(const sim::TaskSpec& spec, const brain::ModularRnn& rnn,
-                                            brain::ElectrodeLayout electrodes) {
+// an M-bar over a modular RNN built by hand (train_mrnn's network in training, tests); the
+// packaged brains are composed by copac::MakeCoprocessorMdp (copac/mbar_setup.h)
+std::unique_ptr<brain::Brain> HandBuiltMrnnBrain(const sim::TaskSpec& spec, const brain::ModularRnn& rnn,
+                                                 brain::ElectrodeLayout electrodes) {
   return std::make_unique<brain::MrnnBrain>(rnn, spec.act_low, spec.act_high, std::move(electrodes));
 }
 
@@ -331,20 +330,11 @@ void BindCopac(py::module_& m) {
   py::class_<CoprocessorMdp> mdp(m, "CoprocessorMdp", py::dynamic_attr(),
                                  "M-bar: a C++ task driven through a brain by stimulation.");
   mdp
-      .def_static("with_mlp_brain",
-                  [](const std::string& task_id, const std::string& model_root, const nn::Mlp& actor, double lesion,
-                     uint64_t injury_seed, int stim_dim, uint64_t stim_seed, safety::EnvelopeSettings envelope) {
-                    auto task = sim::MakeTask(task_id, model_root);
-                    auto b = MakeMlpBrain(task->spec(), actor, lesion, injury_seed, stim_dim, stim_seed);
-                    return std::make_unique<CoprocessorMdp>(std::move(task), std::move(b), envelope);
-                  },
-                  py::arg("task_id"), py::arg("model_root"), py::arg("actor"), py::arg("lesion"),
-                  py::arg("injury_seed"), py::arg("stim_dim"), py::arg("stim_seed"), py::arg("envelope"))
       .def_static("with_mrnn_brain",
                   [](const std::string& task_id, const std::string& model_root, const brain::ModularRnn& rnn,
                      brain::ElectrodeLayout electrodes, safety::EnvelopeSettings envelope) {
                     auto task = sim::MakeTask(task_id, model_root);
-                    auto b = MakeMrnnBrain(task->spec(), rnn, std::move(electrodes));
+                    auto b = HandBuiltMrnnBrain(task->spec(), rnn, std::move(electrodes));
                     return std::make_unique<CoprocessorMdp>(std::move(task), std::move(b), envelope);
                   },
                   py::arg("task_id"), py::arg("model_root"), py::arg("rnn"), py::arg("electrodes"),
@@ -353,7 +343,7 @@ void BindCopac(py::module_& m) {
                   [](const std::string& task_id, const std::string& model_root, const brain::ModularRnn& rnn,
                      brain::ElectrodeSettings electrodes, safety::EnvelopeSettings envelope) {
                     auto task = sim::MakeTask(task_id, model_root);
-                    auto b = MakeMrnnBrain(task->spec(), rnn, brain::EvenLayout(rnn.units_per_module(), electrodes));
+                    auto b = HandBuiltMrnnBrain(task->spec(), rnn, brain::EvenLayout(rnn.units_per_module(), electrodes));
                     return std::make_unique<CoprocessorMdp>(std::move(task), std::move(b), envelope);
                   },
                   py::arg("task_id"), py::arg("model_root"), py::arg("rnn"), py::arg("electrodes"),
@@ -385,18 +375,6 @@ void BindCopac(py::module_& m) {
   py::class_<StimulatedBrain> stimulated(m, "StimulatedBrain",
                                          "A brain behind its envelope, for Python tasks (LunarLander).");
   stimulated
-      .def_static("with_mlp_brain",
-                  [](const nn::Mlp& actor, const DoubleArray& low, const DoubleArray& high, double lesion,
-                     uint64_t injury_seed, int stim_dim, uint64_t stim_seed, safety::EnvelopeSettings envelope) {
-                    auto l = Vector1d(low, "act_low"), h = Vector1d(high, "act_high");
-                    auto b = std::make_unique<brain::MlpBrain>(
-                        actor, std::vector<double>(l.data(), l.data() + l.size()),
-                        std::vector<double>(h.data(), h.data() + h.size()),
-                        brain::MlpBrainSettings{lesion, injury_seed, stim_dim, stim_seed});
-                    return std::make_unique<StimulatedBrain>(std::move(b), envelope);
-                  },
-                  py::arg("actor"), py::arg("act_low"), py::arg("act_high"), py::arg("lesion"), py::arg("injury_seed"),
-                  py::arg("stim_dim"), py::arg("stim_seed"), py::arg("envelope"))
       .def_static("with_mrnn_brain",
                   [](const brain::ModularRnn& rnn, const DoubleArray& low, const DoubleArray& high,
                      brain::ElectrodeLayout electrodes, safety::EnvelopeSettings envelope) {
@@ -423,6 +401,56 @@ void BindCopac(py::module_& m) {
       .def_property_readonly("stim_dim", &StimulatedBrain::stim_dim)
       .def("brain_state", [](StimulatedBrain& self) { return BrainState(self.brain()); });
   BindBrainStateApi(stimulated, [](StimulatedBrain& self) -> StimulatedBrain& { return self; });
+
+  // --- the one composition of an M-bar (cpp/copac/mbar_setup.h) ---
+  py::class_<MbarSetup>(m, "MbarSetup",
+                        "How an M-bar is composed: the task, the registered brain with its injury, stimulation "
+                        "channels and electrodes, and the envelope (validated when made).")
+      .def(py::init([](const std::string& task_id, const std::string& model_root,
+                       std::vector<std::string> network_roots, const std::string& brain, double lesion,
+                       uint64_t injury_seed, int stim_dim, uint64_t stim_seed, const std::string& electrode_preset,
+                       std::optional<brain::ElectrodeLayout> electrode_layout, safety::EnvelopeSettings envelope) {
+             MbarSetup s;
+             s.model_root = model_root;
+             s.brain = brain;
+             s.brain_spec = brain::BrainSpec{task_id,  std::move(network_roots), lesion,
+                                             injury_seed, stim_dim, stim_seed, electrode_preset,
+                                             std::move(electrode_layout)};
+             s.envelope = envelope;
+             s.Validate();
+             return s;
+           }),
+           py::kw_only(), py::arg("task_id"), py::arg("model_root"), py::arg("network_roots"),
+           py::arg("brain") = "mlp", py::arg("lesion") = 0.0, py::arg("injury_seed") = 0, py::arg("stim_dim") = 2,
+           py::arg("stim_seed") = 0, py::arg("electrode_preset") = "icml", py::arg("electrode_layout") = py::none(),
+           py::arg("envelope") = safety::EnvelopeSettings{})
+      .def_property_readonly("task_id", [](const MbarSetup& s) { return s.brain_spec.task_id; })
+      .def_readonly("model_root", &MbarSetup::model_root)
+      .def_property_readonly("network_roots", [](const MbarSetup& s) { return s.brain_spec.network_roots; })
+      .def_readonly("brain", &MbarSetup::brain)
+      .def_property_readonly("lesion", [](const MbarSetup& s) { return s.brain_spec.lesion; })
+      .def_property_readonly("injury_seed", [](const MbarSetup& s) { return s.brain_spec.injury_seed; })
+      .def_property_readonly("stim_dim", [](const MbarSetup& s) { return s.brain_spec.stim_dim; })
+      .def_property_readonly("stim_seed", [](const MbarSetup& s) { return s.brain_spec.stim_seed; })
+      .def_property_readonly("electrode_preset", [](const MbarSetup& s) { return s.brain_spec.electrode_preset; })
+      .def_property_readonly("electrode_layout", [](const MbarSetup& s) { return s.brain_spec.electrode_layout; })
+      .def_readonly("envelope", &MbarSetup::envelope);
+
+  m.def("make_coprocessor_mdp", &MakeCoprocessorMdp, py::arg("setup"),
+        "M-bar for a C++ task: the task, the registered brain injured as the setup says, the envelope");
+  m.def(
+      "make_stimulated_brain",
+      [](const MbarSetup& setup, py::object task) {
+        const sim::TaskSpec spec = PythonTask(std::move(task)).spec();  // reads the task's action box
+        return MakeStimulatedBrain(setup, spec);
+      },
+      py::arg("setup"), py::arg("task"),
+      "the setup's brain behind its envelope, for a task stepped from Python (LunarLander)");
+  m.def(
+      "injured_modular_rnn",
+      [](const MbarSetup& setup) { return brain::InjuredModularRnn(setup.brain_spec); }, py::arg("setup"),
+      "the modular RNN the setup's injury leaves (its unit mask places electrodes after the injury)");
+  m.def("brain_names", &brain::BrainNames, "the registered brains (brain/brain_registry.h)");
 
   py::class_<BrainModel>(m, "BrainModel", "f-hat: (obs, stim) -> world action in [-1, 1], fitted as docs/spec.md §5 says.")
       .def(py::init([](int obs_dim, int stim_dim, const DoubleArray& low, const DoubleArray& high, uint64_t seed,

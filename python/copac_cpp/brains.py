@@ -28,6 +28,11 @@ OFFLINE_HOW = (
 )
 
 
+def network_roots() -> list[str]:
+    """Where the brains' networks are looked for, in order (the C++ brain registry's BrainSpec.network_roots)."""
+    return [str(MODELS), str(TRAINED)]
+
+
 def _need(relative: str, how: str) -> Path:
     for root in (MODELS, TRAINED):
         if (root / relative).exists():

@@ -18,7 +18,7 @@ from gymnasium import spaces
 from . import _core, assets, brains
 from . import electrodes as electrode_placements
 from .envs import SteppedEnv, task_observation_space
-from .tasks import MYOSUITE_TASK_IDS, PYTHON_TASK_IDS, GymnasiumTask, make_task
+from .tasks import PYTHON_TASK_IDS, GymnasiumTask, make_task
 
 
 class _PythonCoprocessorMdp:
@@ -85,15 +85,36 @@ def probe_first_seed(seed: int) -> int:
     return 3_000_000 + 1000 * seed
 
 
+def mbar_setup(
+    task_id: str,
+    brain: str = "mlp",
+    lesion: float = 0.0,
+    stim_dim: int = 2,
+    injury_seed: int = 0,
+    stim_seed: int = 0,
+    electrode_layout: _core.ElectrodeLayout | None = None,
+    envelope=None,
+) -> _core.MbarSetup:
+    """The C++ composition of an M-bar (cpp/copac/mbar_setup.h), with the package's model root and
+    network directories; it validates every field (the lesion among them) when made."""
+    return _core.MbarSetup(
+        task_id=task_id,
+        model_root=str(assets.model_root()),
+        network_roots=brains.network_roots(),
+        brain=brain,
+        lesion=lesion,
+        injury_seed=injury_seed,
+        stim_dim=stim_dim,
+        stim_seed=stim_seed,
+        electrode_layout=electrode_layout,
+        envelope=envelope or _core.EnvelopeSettings(),
+    )
+
+
 def injured_mrnn(task_id: str, lesion: float, seed: int) -> _core.ModularRnn:
-    """The task's healthy modular RNN with a fraction ``lesion`` of its M1 units silenced (injury seed ``seed``)."""
-    if task_id not in MYOSUITE_TASK_IDS:
-        raise ValueError(f"the modular RNN brain is for the MyoSuite tasks, not {task_id}")
-    if not 0.0 <= lesion <= 1.0:
-        raise ValueError(f"lesion should be in [0, 1], got {lesion}")
-    rnn = brains.healthy_mrnn(task_id)
-    rnn.silence_fraction("M1", lesion, seed)
-    return rnn
+    """The task's healthy modular RNN with a fraction ``lesion`` of its M1 units silenced (injury
+    seed ``seed``), as the M-bar's brain has it (lesioned in C++, brain::InjuredModularRnn)."""
+    return _core.injured_modular_rnn(mbar_setup(task_id, "mrnn", lesion, injury_seed=seed))
 
 
 def place_electrodes(
@@ -118,15 +139,17 @@ def place_electrodes(
         if options:
             raise ValueError(f"the {placement} preset takes no options, got {sorted(options)}")
         return electrode_placements.Placement(placement, electrode_placements.preset_layout(placement, stim_dim), seed)
-    rnn = injured_mrnn(task_id, lesion, seed if injury_seed is None else injury_seed)
+    injury_seed = seed if injury_seed is None else injury_seed
     if placement == "perilesional":
-        layout = electrode_placements.perilesional_layout(rnn.unit_mask, stim_dim, seed, **options)
+        unit_mask = injured_mrnn(task_id, lesion, injury_seed).unit_mask
+        layout = electrode_placements.perilesional_layout(unit_mask, stim_dim, seed, **options)
         return electrode_placements.Placement(placement, layout, seed)
     make_task(task_id)  # validates the id and installs the model files
-    root = str(assets.model_root())
     options.setdefault("first_episode_seed", probe_first_seed(seed))
     return electrode_placements.probe_layout(
-        lambda layout: _core.CoprocessorMdp.with_mrnn_brain(task_id, root, rnn, layout, envelope),
+        lambda layout: _core.make_coprocessor_mdp(
+            mbar_setup(task_id, "mrnn", lesion, layout.count, injury_seed, seed, layout, envelope)
+        ),
         stim_dim,
         seed,
         envelope.amplitude,
@@ -189,44 +212,38 @@ def make_coprocessor_mdp(
 
 
 def _make_coprocessor_mdp(task_id, brain, lesion, stim_dim, seed, electrodes, envelope, injury_seed, stim_seed):
-    if not 0.0 <= lesion <= 1.0:
-        raise ValueError(f"lesion should be in [0, 1], got {lesion}")
     injury_seed = seed if injury_seed is None else injury_seed
     stim_seed = seed if stim_seed is None else stim_seed
-    if brain == "mlp":
-        actor = brains.world_actor(task_id)
-        if task_id in PYTHON_TASK_IDS:
-            task = make_task(task_id)
-            stimulated = _core.StimulatedBrain.with_mlp_brain(
-                actor, task.act_low, task.act_high, lesion, injury_seed, stim_dim, stim_seed, envelope
-            )
-            return _PythonCoprocessorMdp(task, stimulated)
-        make_task(task_id)  # validates the id and installs the model files
-        return _core.CoprocessorMdp.with_mlp_brain(
-            task_id, str(assets.model_root()), actor, lesion, injury_seed, stim_dim, stim_seed, envelope
-        )
+    # electrode placements are chosen in Python (copac_cpp.electrodes) on the modular RNN's M1,
+    # the one brain with electrodes; the composition itself, lesion included, is C++'s
+    placement = None
     if brain == "mrnn":
-        rnn = injured_mrnn(task_id, lesion, injury_seed)
-        if isinstance(electrodes, str):
-            placement = place_electrodes(
-                task_id, electrodes, lesion, stim_dim, stim_seed, envelope, injury_seed=injury_seed
-            )
-        elif isinstance(electrodes, electrode_placements.Placement):
-            placement = electrodes
-        elif isinstance(electrodes, _core.ElectrodeLayout):
-            placement = electrode_placements.Placement("layout", electrodes, stim_seed)
-        else:
-            raise ValueError(
-                f"electrodes should be a placement name ({', '.join(electrode_placements.PLACEMENTS)}), "
-                f"a Placement or an ElectrodeLayout, got {electrodes!r}"
-            )
-        if placement.layout.count != stim_dim:
-            raise ValueError(f"the electrode layout has {placement.layout.count} electrodes; stim_dim is {stim_dim}")
-        make_task(task_id)
-        mdp = _core.CoprocessorMdp.with_mrnn_brain(task_id, str(assets.model_root()), rnn, placement.layout, envelope)
+        placement = _placement(task_id, electrodes, lesion, stim_dim, stim_seed, envelope, injury_seed)
+    setup = mbar_setup(
+        task_id, brain, lesion, stim_dim, injury_seed, stim_seed, placement and placement.layout, envelope
+    )
+    if task_id in PYTHON_TASK_IDS:
+        task = make_task(task_id)
+        return _PythonCoprocessorMdp(task, _core.make_stimulated_brain(setup, task))
+    make_task(task_id)  # validates the id and installs the model files
+    mdp = _core.make_coprocessor_mdp(setup)
+    if placement is not None:
         mdp.placement = placement
-        return mdp
-    raise ValueError(f"brain should be 'mlp' or 'mrnn', got {brain!r}")
+    return mdp
+
+
+def _placement(task_id, electrodes, lesion, stim_dim, stim_seed, envelope, injury_seed):
+    """The modular RNN's electrodes as a Placement: a placement name, a Placement or a layout."""
+    if isinstance(electrodes, str):
+        return place_electrodes(task_id, electrodes, lesion, stim_dim, stim_seed, envelope, injury_seed=injury_seed)
+    if isinstance(electrodes, electrode_placements.Placement):
+        return electrodes
+    if isinstance(electrodes, _core.ElectrodeLayout):
+        return electrode_placements.Placement("layout", electrodes, stim_seed)
+    raise ValueError(
+        f"electrodes should be a placement name ({', '.join(electrode_placements.PLACEMENTS)}), "
+        f"a Placement or an ElectrodeLayout, got {electrodes!r}"
+    )
 
 
 def _build_mdp(recipe: tuple):

@@ -65,7 +65,7 @@ def test_bad_arguments_raise():
         copac_cpp.coprocessor_env("Pendulum-v1", lesion=1.5)
     with pytest.raises(ValueError, match="brain"):
         copac_cpp.coprocessor_env("Pendulum-v1", brain="transformer")
-    with pytest.raises(ValueError, match="MyoSuite"):
+    with pytest.raises(FileNotFoundError, match="mrnn/Pendulum-v1.rnn.*MyoSuite"):  # no modular RNN for Pendulum
         copac_cpp.coprocessor_env("Pendulum-v1", brain="mrnn")
     env = copac_cpp.coprocessor_env("Swimmer-v4")
     env.reset(seed=0)
@@ -132,3 +132,29 @@ def test_brain_model_learns_a_brain_and_grid_search_uses_it():
         search.argmax(np.zeros(4), model.net, q1, q2)
     with pytest.raises(ValueError, match="world_action"):
         model.add(obs, np.zeros(2), np.zeros(2))
+
+
+def test_the_mbar_is_composed_in_cpp_from_the_brain_registry():
+    assert copac_cpp.brain_names()[:2] == ["mlp", "mrnn"]
+    setup = copac_cpp.coprocessor.mbar_setup("Pendulum-v1", "mlp", 0.5, 2, injury_seed=3, stim_seed=4)
+    assert (setup.task_id, setup.brain, setup.lesion, setup.injury_seed, setup.stim_seed) == (
+        "Pendulum-v1",
+        "mlp",
+        0.5,
+        3,
+        4,
+    )
+    assert setup.network_roots == copac_cpp.brains.network_roots() and setup.electrode_layout is None
+    composed = copac_cpp._core.make_coprocessor_mdp(setup)
+    through_python = copac_cpp.coprocessor.make_coprocessor_mdp(
+        "Pendulum-v1", "mlp", 0.5, 2, injury_seed=3, stim_seed=4
+    )
+    assert list(composed.brain_state()["stim_units"]) == list(through_python.brain_state()["stim_units"])
+    with pytest.raises(ValueError, match=r"BrainSpec.lesion should be in \[0, 1\], got 1.5"):
+        copac_cpp.coprocessor.mbar_setup("Pendulum-v1", "mlp", 1.5)
+    with pytest.raises(
+        ValueError, match=r"MbarSetup.brain should be a registered brain \(mlp, mrnn\), got 'transformer'"
+    ):
+        copac_cpp.coprocessor.mbar_setup("Pendulum-v1", "transformer")
+    with pytest.raises(ValueError, match="BrainSpec.stim_dim should be >= 1, got 0"):
+        copac_cpp.coprocessor.mbar_setup("Pendulum-v1", "mlp", 0.5, 0)

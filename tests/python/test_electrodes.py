@@ -195,7 +195,7 @@ def test_bad_electrodes_raise_clear_errors(capsys):
         make_coprocessor_mdp(ELBOW, "mrnn", 0.5, 2, 0, "everywhere")
     with pytest.raises(ValueError, match="16 electrodes; stim_dim is 2"):
         make_coprocessor_mdp(ELBOW, "mrnn", 0.5, 2, 0, "bryan")
-    with pytest.raises(ValueError, match="3 electrodes; stim_dim is 2"):
+    with pytest.raises(ValueError, match="stim_dim should be the electrode layout's count, 3, got 2"):
         make_coprocessor_mdp(ELBOW, "mrnn", 0.5, 2, 0, copac_cpp.ElectrodeLayout.from_units(100, [[1], [2], [3]]))
     with pytest.raises(ValueError, match="covers 50 units, M1 has 100"):
         make_coprocessor_mdp(ELBOW, "mrnn", 0.5, 1, 0, copac_cpp.ElectrodeLayout.from_units(50, [[1]]))

@@ -409,18 +409,7 @@ def test_the_mbar_object_itself_copies():
         np.testing.assert_array_equal(a[0], b[0])
         np.testing.assert_array_equal(a[4]["world_action"], b[4]["world_action"])
     with pytest.raises(TypeError, match="built by hand"):
-        pickle.dumps(
-            copac_cpp.CoprocessorMdp.with_mlp_brain(
-                "Pendulum-v1",
-                str(copac_cpp.assets.model_root()),
-                copac_cpp.brains.world_actor("Pendulum-v1"),
-                0.5,
-                0,
-                2,
-                0,
-                copac_cpp.EnvelopeSettings(),
-            )
-        )
+        pickle.dumps(copac_cpp._core.make_coprocessor_mdp(copac_cpp.coprocessor.mbar_setup("Pendulum-v1", "mlp", 0.5)))
 
 
 def test_an_env_that_renders_refuses_to_pickle():

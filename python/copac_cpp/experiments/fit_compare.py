@@ -38,7 +38,7 @@ FITTERS = ("adam", "lm")
 def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--task", required=True)
-    p.add_argument("--brain", choices=("mlp", "mrnn"), default="mlp")
+    p.add_argument("--brain", choices=tuple(_core.brain_names()), default="mlp")
     p.add_argument("--electrodes", default="icml", help="placement for the mrnn brain (e.g. bryan)")
     p.add_argument("--stim-dim", type=int, default=2)
     p.add_argument("--lesion", type=float, default=0.5)

@@ -17,10 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-from copac_cpp import task_table
+from copac_cpp import _core, task_table
 from copac_cpp.coprocessor import make_coprocessor_mdp
 
-BRAINS = ("mlp", "mrnn")
+BRAINS = tuple(_core.brain_names())  # the C++ brain registry
 LESIONS = [0.0, 0.25, 0.5, 0.75, 1.0]
 EPISODE_SEED_BASE = 10_000  # the same evaluation episodes for every lesion level
 

@@ -154,7 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--brain",
-        choices=("mlp", "mrnn"),
+        choices=tuple(_core.brain_names()),  # the C++ brain registry
         default=None,
         help="default: mlp for the Gym tasks, mrnn for the MyoSuite tasks",
     )
