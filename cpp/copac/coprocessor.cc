@@ -19,7 +19,7 @@ void CheckSize(const Eigen::Ref<const sim::Vec>& v, int size, const char* what) 
 
 CoprocessorMdp::CoprocessorMdp(std::unique_ptr<sim::Task> task, std::unique_ptr<brain::Brain> brain,
                                safety::EnvelopeSettings envelope)
-    : task_(std::move(task)), brain_(std::move(brain), envelope), obs_(task_->spec().obs_dim) {
+    : task_(std::move(task)), brain_(std::move(brain), envelope), obs_(sim::Vec::Zero(task_->spec().obs_dim)) {
   const sim::TaskSpec& spec = task_->spec();
   if (brain_.brain().obs_dim() != spec.obs_dim || brain_.brain().act_dim() != spec.act_dim) {
     throw std::invalid_argument("the brain maps " + std::to_string(brain_.brain().obs_dim()) + " observations to " +
@@ -138,7 +138,7 @@ ModelMdp::ModelMdp(std::unique_ptr<sim::Task> task, nn::Mlp brain_model, safety:
     : task_(std::move(task)),
       model_(std::move(brain_model)),
       envelope_(model_.input_size() - task_->spec().obs_dim, envelope),
-      obs_(task_->spec().obs_dim) {
+      obs_(sim::Vec::Zero(task_->spec().obs_dim)) {
   const sim::TaskSpec& spec = task_->spec();
   if (model_.output_size() != spec.act_dim || model_.settings().output != nn::Activation::kTanh) {
     throw std::invalid_argument("the brain model should output " + std::to_string(spec.act_dim) +

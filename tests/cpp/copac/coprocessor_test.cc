@@ -199,6 +199,24 @@ TEST(CoprocessorMdp, AnObservationBeyondFloatIsRefused) {
   }
 }
 
+TEST(CoprocessorMdp, AnMbarNeverResetSavesAStateThatLoads) {
+  // a Gymnasium env is pickled before its first reset (AsyncVectorEnv ships it to a worker): the
+  // observation it saves must be defined (zeros), not whatever memory the vector was given
+  const nn::Mlp actor = nn::Mlp::Load(std::string(COPAC_MODELS_DIR) + "/world/Pendulum-v1/actor.mlp");
+  auto make = [&] {
+    return CoprocessorMdp(sim::MakeTask("Pendulum-v1", ""),
+                          std::make_unique<brain::MlpBrain>(actor, std::vector<double>{-2.0}, std::vector<double>{2.0},
+                                                            brain::MlpBrainSettings{0.5, 0, 2, 0}),
+                          safety::EnvelopeSettings{});
+  };
+  CoprocessorMdp a = make(), b = make();
+  EXPECT_EQ(a.observation(), sim::Vec::Zero(3));
+  nn::BinaryWriter out;
+  a.SaveState(out);
+  nn::BinaryReader in(out.bytes(), "state");
+  EXPECT_NO_THROW(b.LoadState(in));
+}
+
 TEST(CoprocessorMdp, SaveStateOfAStatelessBrainRoundTrips) {
   // the MLP brain has no state: its part of the M-bar's state is an empty vector (whose null
   // data() once reached memcpy, undefined behaviour; found by fuzz/fuzz_mbar_state)
