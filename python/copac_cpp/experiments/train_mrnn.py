@@ -5,13 +5,26 @@ the expert labels what it sees), each fitted by backpropagation through time.
     python -m copac_cpp.experiments.train_mrnn --task myoElbowPose1D6MRandom-v0 \
         --out runs/mrnn-elbow [--install models/mrnn]
 
-Writes ``OUT/<task>.rnn``, ``OUT/progress.csv`` (round, epoch, loss) and ``OUT/summary.json``
-with the healthy RNN's return next to the expert's (deterministic episodes, same seeds).
+Writes ``OUT/<task>.rnn``, ``OUT/progress.csv`` (round, epoch, loss, and the closed-loop return
+on the selection seeds where it was measured) and ``OUT/summary.json`` with the healthy RNN's
+return next to the expert's (deterministic episodes, same seeds).
+
+Why the imitation loss alone misleads: the network cannot act on what it sees in the same step.
+The observation enters AIP, AIP reaches only F5 and F5 reaches M1, whose rates the head reads,
+so the action at step t depends on observations up to t - 2 (the world SAC policy with its
+observation two steps late returns about a quarter of its undelayed return on the elbow). The
+RNN therefore has to predict the expert's reaction, which it does well on the expert's own
+smooth trajectories (low loss) and badly on the trajectories its own errors create: a brain with
+a lower training loss may drive worse. So the brain kept is the one with the best closed-loop
+return on held-out selection seeds (``--select-episodes``), measured during training, and the
+data can be widened by noise on the expert's executed actions (``--expert-noise``, DART) and by
+DAgger episodes in which the expert keeps the wheel with probability beta (``--beta``).
 """
 
 from __future__ import annotations
 
 import argparse
+import pickle
 import shutil
 import time
 from pathlib import Path
@@ -23,6 +36,8 @@ from copac_cpp import assets, brains, task_table
 from copac_cpp.experiments.run_dir import RunDir
 
 EVAL_SEED_BASE = 50_000
+# the seeds the kept brain is chosen on: disjoint from training (0.., 1000 r..) and evaluation
+SELECT_SEED_BASE = 40_000
 
 
 class Expert:
@@ -36,10 +51,20 @@ class Expert:
         return np.tanh(out[:, : self.act_dim])
 
 
-def expert_episode(task, expert, seed):
+def expert_episode(task, expert, seed, noise=0.0, rng=None, hold=1):
+    """The expert drives; with noise > 0 its executed action is perturbed by N(0, noise^2) noise
+    (clipped to [-1, 1]), redrawn every `hold` steps, so that the states it visits include the
+    recoveries from errors (DART). Noise held over several steps moves the arm where i.i.d. noise,
+    filtered by the muscles' activation dynamics, barely does. The labels are computed later from
+    the observations, so they stay the clean expert's."""
     obs, seqs, total, done = task.reset(seed), [], 0.0, False
+    offset = np.zeros(task.act_dim)
     while not done:
         action = expert(obs)[0]
+        if noise > 0:
+            if len(seqs) % hold == 0:
+                offset = noise * rng.standard_normal(task.act_dim)
+            action = np.clip(action + offset, -1.0, 1.0)
         seqs.append(obs)
         obs, reward, terminated, truncated, _ = task.step(action)
         total += reward
@@ -48,7 +73,8 @@ def expert_episode(task, expert, seed):
 
 
 def rnn_episode(task_id, rnn, seed):
-    """The RNN drives (no stimulation); returns the observations it saw and its return."""
+    """The RNN drives as the healthy brain of M-bar (no stimulation); returns the observations it
+    saw and its return. This is the evaluation: the same path the stroke experiments run."""
     mdp = copac_cpp.CoprocessorMdp.with_mrnn_brain(
         task_id,
         str(assets.model_root()),
@@ -66,8 +92,57 @@ def rnn_episode(task_id, rnn, seed):
     return np.array(seqs), total
 
 
-def fit(rnn, obs_seqs, expert, epochs, batch, rng, run, round_index):
-    """BPTT on full-length sequences labelled by the expert."""
+def mixed_episode(task, rnn, expert, seed, beta, rng):
+    """A DAgger episode in which each step's action is the expert's with probability beta and the
+    RNN's otherwise. The RNN runs every step either way, so its state is the one it would have
+    along these observations (the state BPTT reproduces); beta = 0 is rnn_episode's episode."""
+    brain = copac_cpp.StimulatedBrain.with_mrnn_brain(
+        rnn, task.act_low, task.act_high, copac_cpp.ElectrodeLayout.preset("icml", 2), copac_cpp.EnvelopeSettings()
+    )
+    obs, seqs, total, done = task.reset(seed), [], 0.0, False
+    brain.reset(seed)
+    zero = np.zeros(2)
+    while not done:
+        seqs.append(obs)
+        action = brain.act(obs, zero)[0]
+        if beta > 0 and rng.random() < beta:
+            action = expert(obs)[0]
+        obs, reward, terminated, truncated, _ = task.step(action)
+        total += reward
+        done = terminated or truncated
+    return np.array(seqs), total
+
+
+def copy_rnn(rnn):
+    return pickle.loads(pickle.dumps(rnn))
+
+
+def sequence_loss(rnn, obs_seqs, expert):
+    """The imitation loss of rnn on these sequences, without training it (a copy takes the step)."""
+    steps = obs_seqs.shape[1]
+    targets = expert(obs_seqs.reshape(-1, obs_seqs.shape[2])).reshape(len(obs_seqs), -1)
+    return copy_rnn(rnn).train_sequences(
+        obs_seqs.reshape(len(obs_seqs), -1).astype(np.float32), targets.astype(np.float32), steps
+    )
+
+
+class Selector:
+    """Keeps the brain with the best mean closed-loop return on the selection seeds."""
+
+    def __init__(self, task_id, episodes):
+        self.task_id, self.episodes = task_id, episodes
+        self.best, self.best_return, self.where = None, -np.inf, None
+
+    def __call__(self, rnn, round_index, epoch):
+        ret = float(np.mean([rnn_episode(self.task_id, rnn, SELECT_SEED_BASE + e)[1] for e in range(self.episodes)]))
+        if ret > self.best_return:
+            self.best, self.best_return, self.where = copy_rnn(rnn), ret, (round_index, epoch)
+        return ret
+
+
+def fit(rnn, obs_seqs, expert, epochs, batch, rng, run, round_index, select=None, select_every=0):
+    """BPTT on full-length sequences labelled by the expert; every select_every epochs (and after
+    the last) the closed-loop return on the selection seeds is measured and the best brain kept."""
     steps = obs_seqs.shape[1]
     targets = expert(obs_seqs.reshape(-1, obs_seqs.shape[2])).reshape(len(obs_seqs), steps, -1)
     flat_obs = obs_seqs.reshape(len(obs_seqs), -1).astype(np.float32)
@@ -80,7 +155,14 @@ def fit(rnn, obs_seqs, expert, epochs, batch, rng, run, round_index):
             for idx in np.array_split(order, max(1, len(order) // batch))
         ]
         loss = float(np.mean(losses))
-        run.log({"round": round_index, "epoch": epoch, "loss": loss, "sequences": len(obs_seqs)})
+        row = {"round": round_index, "epoch": epoch, "loss": loss, "sequences": len(obs_seqs), "select_return": ""}
+        if select is not None and select.episodes and ((epoch + 1) % select_every == 0 or epoch == epochs - 1):
+            row["select_return"] = select(rnn, round_index, epoch)
+            print(
+                f"round {round_index} epoch {epoch}: loss {loss:.4f}, selection return {row['select_return']:.1f}",
+                flush=True,
+            )
+        run.log(row)
     return loss
 
 
@@ -89,40 +171,77 @@ def main(argv=None) -> dict:
     p.add_argument("--task", required=True, choices=task_table.ids(default_brain="mrnn"))
     p.add_argument("--expert", help="world SAC actor file (default: the packaged one)")
     p.add_argument("--expert-episodes", type=int, default=128)
+    p.add_argument(
+        "--expert-noise", type=float, default=0.0, help="DART: std of the noise on the expert's executed action"
+    )
+    p.add_argument("--noise-hold", type=int, default=1, help="steps each draw of the expert noise is held")
     p.add_argument("--dagger-rounds", type=int, default=1)
     p.add_argument("--dagger-episodes", type=int, default=32)
+    p.add_argument(
+        "--beta", type=float, default=0.0, help="DAgger round r: the expert drives a step with probability beta^r"
+    )
     p.add_argument("--epochs", type=int, default=200, help="passes over the data per round")
     p.add_argument("--batch", type=int, default=16)
     p.add_argument("--lr", type=float, default=2e-3)
+    p.add_argument("--lr-decay", type=float, default=1.0, help="learning rate factor per DAgger round")
+    p.add_argument(
+        "--select-episodes",
+        type=int,
+        default=10,
+        help="closed-loop episodes to choose the kept brain on (0: keep the last)",
+    )
+    p.add_argument("--select-every", type=int, default=20, help="epochs between closed-loop selections")
+    p.add_argument("--input-module", default="AIP", choices=["AIP", "F5", "M1"], help="where the observation enters")
     p.add_argument("--eval-episodes", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True)
     p.add_argument("--install", metavar="DIR", help="copy the trained RNN to DIR/<task>.rnn")
     args = p.parse_args(argv)
+    if args.expert_noise < 0 or args.select_episodes < 0:
+        p.error("--expert-noise and --select-episodes should be >= 0")
+    if not 0 <= args.beta <= 1:
+        p.error(f"--beta should be in [0, 1], got {args.beta}")
+    if args.select_every < 1 or args.noise_hold < 1:
+        p.error("--select-every and --noise-hold should be >= 1")
 
     task = copac_cpp.make_task(args.task)
     actor = copac_cpp.Mlp.load(args.expert) if args.expert else brains.world_actor(args.task)
     expert = Expert(actor, task.act_dim)
-    run = RunDir(args.out, {"experiment": "train_mrnn", **vars(args)}, ["round", "epoch", "loss", "sequences"])
+    run = RunDir(
+        args.out,
+        {"experiment": "train_mrnn", **vars(args)},
+        ["round", "epoch", "loss", "sequences", "select_return"],
+    )
     rng = np.random.default_rng(args.seed)
-    rnn = copac_cpp.ModularRnn(task.obs_dim, task.act_dim, seed=args.seed)
+    rnn = copac_cpp.ModularRnn(task.obs_dim, task.act_dim, input_module=args.input_module, seed=args.seed)
     rnn.set_learning_rate(args.lr)
+    select = Selector(args.task, args.select_episodes)
     start = time.perf_counter()
+    dropped = 0
 
     # full-length episodes only: BPTT runs every sequence over the same number of steps
     def collect(episode_fn, count, base):
-        seqs = [s for s, _ in (episode_fn(base + i) for i in range(count)) if len(s) == task.max_episode_steps]
-        return np.array(seqs)
+        nonlocal dropped
+        seqs = [s for s, _ in (episode_fn(base + i) for i in range(count))]
+        full = [s for s in seqs if len(s) == task.max_episode_steps]
+        dropped += len(seqs) - len(full)
+        return np.array(full)
 
-    data = collect(lambda s: expert_episode(task, expert, s), args.expert_episodes, 0)
-    loss = fit(rnn, data, expert, args.epochs, args.batch, rng, run, 0)
+    data = collect(
+        lambda s: expert_episode(task, expert, s, args.expert_noise, rng, args.noise_hold), args.expert_episodes, 0
+    )
+    loss = fit(rnn, data, expert, args.epochs, args.batch, rng, run, 0, select, args.select_every)
     for r in range(1, args.dagger_rounds + 1):
-        visited = collect(lambda s: rnn_episode(args.task, rnn, s), args.dagger_episodes, 1000 * r)
+        beta = args.beta**r
+        visited = collect(lambda s: mixed_episode(task, rnn, expert, s, beta, rng), args.dagger_episodes, 1000 * r)
         if len(visited):
             data = np.concatenate([data, visited])
-        loss = fit(rnn, data, expert, args.epochs, args.batch, rng, run, r)
+        rnn.set_learning_rate(args.lr * args.lr_decay**r)
+        loss = fit(rnn, data, expert, args.epochs, args.batch, rng, run, r, select, args.select_every)
         print(f"round {r}: {len(data)} sequences, loss {loss:.4f}", flush=True)
     train_wall = time.perf_counter() - start
+    if select.best is not None:
+        rnn = select.best
 
     rnn_returns = [rnn_episode(args.task, rnn, EVAL_SEED_BASE + e)[1] for e in range(args.eval_episodes)]
     expert_returns = [expert_episode(task, expert, EVAL_SEED_BASE + e)[1] for e in range(args.eval_episodes)]
@@ -135,6 +254,10 @@ def main(argv=None) -> dict:
         "task": args.task,
         "final_loss": loss,
         "sequences": int(len(data)),
+        "dropped_short_episodes": dropped,
+        "selected": None
+        if select.where is None
+        else {"round": select.where[0], "epoch": select.where[1], "return": select.best_return},
         "wall_s": train_wall,
         "healthy_rnn_return_mean": float(np.mean(rnn_returns)),
         "healthy_rnn_return_std": float(np.std(rnn_returns)),

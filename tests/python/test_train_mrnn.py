@@ -1,0 +1,156 @@
+"""train_mrnn: what BPTT fits is what the brain does in closed loop, the DAgger and DART episodes
+are the episodes they claim to be, the kept brain is the best one selected, and a tiny run works."""
+
+import json
+import pickle
+
+import numpy as np
+import pytest
+
+import copac_cpp
+from copac_cpp import brains
+from copac_cpp.experiments import train_mrnn as tm
+
+ELBOW = "myoElbowPose1D6MRandom-v0"
+
+
+@pytest.fixture(scope="module")
+def elbow():
+    task = copac_cpp.make_task(ELBOW)
+    return task, tm.Expert(brains.world_actor(ELBOW), task.act_dim)
+
+
+def small_rnn(task, seed=0):
+    return copac_cpp.ModularRnn(task.obs_dim, task.act_dim, units_per_module=100, head_hidden=[32], seed=seed)
+
+
+def test_bptt_forward_is_the_closed_loop_brain(elbow):
+    """train_sequences' loss against the actions the brain took in M-bar along the observations
+    it saw is zero: same initial state, input, step alignment and output range. If this fails,
+    a low imitation loss says nothing about the closed loop."""
+    task, _ = elbow
+    rnn = small_rnn(task, 3)
+    mdp = copac_cpp.CoprocessorMdp.with_mrnn_brain(
+        ELBOW,
+        str(copac_cpp.assets.model_root()),
+        rnn,
+        copac_cpp.ElectrodeSettings.preset("icml", 2),
+        copac_cpp.EnvelopeSettings(),
+    )
+    obs, seqs, actions, done = mdp.reset(7), [], [], False
+    while not done:
+        seqs.append(obs)
+        obs, _, terminated, truncated, info = mdp.step(np.zeros(2))
+        actions.append(info["world_action"])
+        done = terminated or truncated
+    seqs, actions = np.array(seqs, np.float32), np.array(actions, np.float32)
+    steps = len(seqs)
+    assert actions.std() > 0.01  # the check below would be empty for a constant brain
+    loss = tm.copy_rnn(rnn).train_sequences(seqs.reshape(1, -1), actions.reshape(1, -1), steps)
+    assert loss < 1e-10
+    shifted = np.concatenate([actions[1:], actions[-1:]])  # one step late: clearly not zero
+    assert tm.copy_rnn(rnn).train_sequences(seqs.reshape(1, -1), shifted.reshape(1, -1), steps) > 1e-6
+
+
+def test_mixed_episode_is_the_rnn_at_beta_0_and_the_expert_at_beta_1(elbow):
+    task, expert = elbow
+    rnn = small_rnn(task, 4)
+    rng = np.random.default_rng(0)
+    obs_rnn, ret_rnn = tm.rnn_episode(ELBOW, rnn, 11)
+    obs_mixed, ret_mixed = tm.mixed_episode(task, rnn, expert, 11, 0.0, rng)
+    np.testing.assert_array_equal(obs_rnn, obs_mixed)
+    assert ret_rnn == ret_mixed
+    obs_exp, ret_exp = tm.expert_episode(task, expert, 11)
+    obs_mixed, ret_mixed = tm.mixed_episode(task, rnn, expert, 11, 1.0, rng)
+    np.testing.assert_array_equal(obs_exp, obs_mixed)
+    assert ret_exp == ret_mixed
+    # halfway: neither
+    obs_half, _ = tm.mixed_episode(task, rnn, expert, 11, 0.5, rng)
+    assert not np.array_equal(obs_half, obs_exp) and not np.array_equal(obs_half, obs_rnn)
+
+
+def test_expert_noise_perturbs_the_states_not_the_labels(elbow):
+    task, expert = elbow
+    clean, _ = tm.expert_episode(task, expert, 5)
+    noisy, _ = tm.expert_episode(task, expert, 5, 0.3, np.random.default_rng(1))
+    assert np.array_equal(clean[0], noisy[0]) and not np.allclose(clean, noisy)
+    # held noise: the executed action's offset from the expert's is redrawn every `hold` steps
+    recorder = Recorder(task)
+    held, _ = tm.expert_episode(recorder, expert, 5, 0.05, np.random.default_rng(1), hold=20)
+    draws = np.random.default_rng(1)
+    offsets = np.repeat([0.05 * draws.standard_normal(task.act_dim) for _ in range(5)], 20, axis=0)
+    np.testing.assert_allclose(recorder.actions, np.clip(expert(held) + offsets, -1, 1), atol=1e-5)
+    assert not np.allclose(offsets[0], offsets[20])
+
+
+class Recorder:
+    """A task that records the actions it is given."""
+
+    def __init__(self, task):
+        self.task, self.act_dim, self.actions = task, task.act_dim, []
+
+    def reset(self, seed):
+        return self.task.reset(seed)
+
+    def step(self, action):
+        self.actions.append(np.array(action))
+        return self.task.step(action)
+
+
+def test_selector_keeps_the_best_brain_not_the_last(elbow):
+    task, _ = elbow
+    good = brains.healthy_mrnn(ELBOW)  # the packaged brain: far better than an untrained one
+    bad = small_rnn(task, 5)  # untrained
+    select = tm.Selector(ELBOW, 2)
+    r_good = select(good, 0, 0)
+    r_bad = select(bad, 1, 0)
+    assert r_good > r_bad
+    assert select.where == (0, 0) and select.best_return == r_good
+    assert pickle.dumps(select.best) == pickle.dumps(good)
+
+
+def test_a_tiny_run_works_and_reports(tmp_path):
+    summary = tm.main(
+        [
+            "--task",
+            ELBOW,
+            "--expert-episodes",
+            "2",
+            "--expert-noise",
+            "0.1",
+            "--epochs",
+            "2",
+            "--batch",
+            "1",
+            "--dagger-rounds",
+            "1",
+            "--dagger-episodes",
+            "1",
+            "--beta",
+            "0.5",
+            "--lr-decay",
+            "0.5",
+            "--select-episodes",
+            "1",
+            "--select-every",
+            "1",
+            "--eval-episodes",
+            "1",
+            "--out",
+            str(tmp_path),
+        ]
+    )
+    assert summary["sequences"] == 3 and summary["dropped_short_episodes"] == 0
+    assert summary["selected"]["round"] in (0, 1)
+    rnn = copac_cpp.ModularRnn.load(str(tmp_path / f"{ELBOW}.rnn"))
+    assert rnn.obs_dim == 9 and rnn.act_dim == 6
+    assert json.loads((tmp_path / "summary.json").read_text())["healthy_rnn_return_mean"] == pytest.approx(
+        summary["healthy_rnn_return_mean"]
+    )
+    rows = (tmp_path / "progress.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2 * 2  # header, 2 epochs in each of 2 rounds
+
+
+def test_bad_options_are_named(tmp_path):
+    with pytest.raises(SystemExit):
+        tm.main(["--task", ELBOW, "--beta", "1.5", "--out", str(tmp_path)])
