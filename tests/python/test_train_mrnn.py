@@ -154,3 +154,11 @@ def test_a_tiny_run_works_and_reports(tmp_path):
 def test_bad_options_are_named(tmp_path):
     with pytest.raises(SystemExit):
         tm.main(["--task", ELBOW, "--beta", "1.5", "--out", str(tmp_path)])
+
+
+def test_delayed_expert_at_delay_0_is_the_expert(elbow):
+    from copac_cpp.experiments import delayed_expert
+
+    task, expert = elbow
+    assert delayed_expert.delayed_episode(task, expert, 3, 0) == tm.expert_episode(task, expert, 3)[1]
+    assert delayed_expert.delayed_episode(task, expert, 3, 2) != tm.expert_episode(task, expert, 3)[1]
