@@ -114,16 +114,8 @@ def mixed_episode(task, rnn, expert, seed, beta, rng):
 
 
 def copy_rnn(rnn):
+    """A copy through the RNN's file format: the kept brain must not move when training goes on."""
     return pickle.loads(pickle.dumps(rnn))
-
-
-def sequence_loss(rnn, obs_seqs, expert):
-    """The imitation loss of rnn on these sequences, without training it (a copy takes the step)."""
-    steps = obs_seqs.shape[1]
-    targets = expert(obs_seqs.reshape(-1, obs_seqs.shape[2])).reshape(len(obs_seqs), -1)
-    return copy_rnn(rnn).train_sequences(
-        obs_seqs.reshape(len(obs_seqs), -1).astype(np.float32), targets.astype(np.float32), steps
-    )
 
 
 class Selector:
