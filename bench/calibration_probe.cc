@@ -63,9 +63,9 @@ int main(int argc, char** argv) {
       gap_world += MinQ(q1, q2, obs, a[0]) - MinQ(q1, q2, obs, random_a);
       gap_calibrated += MinQ(k1, k2, obs, a[0]) - MinQ(k1, k2, obs, random_a);
     }
-    std::printf("episode %2d  eval %8.1f  dQ at agent's action %6.2f  at random action %6.2f  "
-                "Q(agent) - Q(random): world %5.2f calibrated %5.2f\n",
-                e, Evaluate(*test, agent, 10, 100000).mean, at_policy / n, at_random / n, gap_world / n,
-                gap_calibrated / n);
+    std::printf(
+        "episode %2d  eval %8.1f  dQ at agent's action %6.2f  at random action %6.2f  "
+        "Q(agent) - Q(random): world %5.2f calibrated %5.2f\n",
+        e, Evaluate(*test, agent, 10, 100000).mean, at_policy / n, at_random / n, gap_world / n, gap_calibrated / n);
   }
 }

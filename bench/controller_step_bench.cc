@@ -50,8 +50,8 @@ void Run(const std::string& task, double scale, ScreenedAscentShape search, int 
   }
   std::sort(us.begin(), us.end());
   std::printf("%-22s screen %3d, %d x %2d: min %7.1f  median %7.1f  p99 %7.1f us   mean J %.4f\n", task.c_str(),
-              search.screen, search.starts, search.iterations, us.front(), us[decisions / 2],
-              us[decisions * 99 / 100], total / decisions);
+              search.screen, search.starts, search.iterations, us.front(), us[decisions / 2], us[decisions * 99 / 100],
+              total / decisions);
 }
 
 }  // namespace

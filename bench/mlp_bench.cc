@@ -36,8 +36,8 @@ void BM_ForwardBackward(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * batch);
   // multiply-adds of one forward (2 flops each); backward costs about twice a forward
   const double macs = batch * (kInput * width + width * width + width);
-  state.counters["GFLOP/s"] = benchmark::Counter(6.0 * macs * state.iterations(), benchmark::Counter::kIsRate,
-                                                 benchmark::Counter::kIs1000);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(6.0 * macs * state.iterations(), benchmark::Counter::kIsRate, benchmark::Counter::kIs1000);
 }
 
 void Sizes(benchmark::internal::Benchmark* b) {

@@ -57,8 +57,8 @@ int main() {
     const double t = UpdateSeconds(obs, act, width, batch, 1).second;
     const double rate = copac::bench::SacUpdateFlops(obs, act, width, batch) / t * 1e-9;
     const double layer = GemmRate(batch, width, width, width == 64 ? 20000 : 2000);
-    std::printf("%6d %6d %12.1f %10.1f %9.0f%% %14.1f %11.0f%%\n", width, batch, t * 1e6, rate,
-                100 * rate / peak, layer, 100 * rate / layer);
+    std::printf("%6d %6d %12.1f %10.1f %9.0f%% %14.1f %11.0f%%\n", width, batch, t * 1e6, rate, 100 * rate / peak,
+                layer, 100 * rate / layer);
   }
   std::printf("\ntwo threads (twin critics in parallel), same learner shapes, wall time\n");
   std::printf("%-22s %6s %6s %12s %12s %8s\n", "dimensions", "width", "batch", "1 thread us", "2 threads us",
@@ -71,7 +71,7 @@ int main() {
                              Shape{"myoHandReach 115 / 39", 115, 39, 256, 256}}) {
     const double one = UpdateSeconds(shape.obs, shape.act, shape.width, shape.batch, 1).first;
     const double two = UpdateSeconds(shape.obs, shape.act, shape.width, shape.batch, 2).first;
-    std::printf("%-22s %6d %6d %12.1f %12.1f %7.2fx\n", shape.name, shape.width, shape.batch, one * 1e6,
-                two * 1e6, one / two);
+    std::printf("%-22s %6d %6d %12.1f %12.1f %7.2fx\n", shape.name, shape.width, shape.batch, one * 1e6, two * 1e6,
+                one / two);
   }
 }

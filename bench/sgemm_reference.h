@@ -58,8 +58,8 @@ inline double SacUpdateFlops(int obs, int act, int width, int batch) {
   auto forward = [&](int in, int out) { return double(batch) * (in * width + width * width + width * out); };
   const double critic = forward(obs + act, 1), actor = forward(obs, 2 * act);
   const double first_critic = double(batch) * (obs + act) * width, first_actor = double(batch) * obs * width;
-  const double macs = 2 * critic + 2 * critic + 2 * (2 * critic - first_critic) + 2 * critic + 2 * critic +
-                      2 * actor + (2 * actor - first_actor);
+  const double macs = 2 * critic + 2 * critic + 2 * (2 * critic - first_critic) + 2 * critic + 2 * critic + 2 * actor +
+                      (2 * actor - first_actor);
   return 2.0 * macs;
 }
 

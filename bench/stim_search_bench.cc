@@ -26,7 +26,8 @@ struct Networks {
   nn::Mlp f_hat, q1, q2;
   Networks(int obs_dim, int stim_dim, int act_dim, int critic_width)
       : f_hat(nn::StackedMlp(obs_dim + stim_dim, {64, 32, 8}, act_dim, nn::Activation::kRelu, nn::Activation::kTanh)),
-        q1(nn::StackedMlp(obs_dim + act_dim, {critic_width, critic_width}, 1, nn::Activation::kRelu, nn::Activation::kIdentity)),
+        q1(nn::StackedMlp(obs_dim + act_dim, {critic_width, critic_width}, 1, nn::Activation::kRelu,
+                          nn::Activation::kIdentity)),
         q2(q1.settings()) {
     std::mt19937_64 rng(1);
     f_hat.InitUniform(rng);
@@ -53,8 +54,8 @@ void Report(const char* name, int obs_dim, int decisions, const std::function<do
     us.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() * 1e6);
   }
   std::sort(us.begin(), us.end());
-  std::printf("%-44s median %8.1f us   p99 %8.1f us   allocations/call %7.2f   mean J %.5f\n", name,
-              us[us.size() / 2], us[us.size() * 99 / 100], double(allocations) / decisions, total / decisions);
+  std::printf("%-44s median %8.1f us   p99 %8.1f us   allocations/call %7.2f   mean J %.5f\n", name, us[us.size() / 2],
+              us[us.size() * 99 / 100], double(allocations) / decisions, total / decisions);
 }
 
 }  // namespace

@@ -41,9 +41,9 @@ void AddCopy(pybind11::module_& m, const char* name) {
   pybind11::object cls = m.attr(name);
   cls.attr("__copy__") = pybind11::cpp_function([](const T& self) { return T(self); }, pybind11::is_method(cls),
                                                 pybind11::name("__copy__"));
-  cls.attr("__deepcopy__") = pybind11::cpp_function([](const T& self, pybind11::dict) { return T(self); },
-                                                    pybind11::is_method(cls), pybind11::name("__deepcopy__"),
-                                                    pybind11::arg("memo"));
+  cls.attr("__deepcopy__") =
+      pybind11::cpp_function([](const T& self, pybind11::dict) { return T(self); }, pybind11::is_method(cls),
+                             pybind11::name("__deepcopy__"), pybind11::arg("memo"));
 }
 
 void BindNn(pybind11::module_& m);

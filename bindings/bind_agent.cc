@@ -62,24 +62,25 @@ void CheckSameTask(const sim::TaskSpec& given, const sim::TaskSpec& model) {
 
 void BindAgent(py::module_& m) {
   py::class_<StimSearch>(m, "StimSearch", "argmax over c in the box of min(Q1, Q2)(s, f_hat(s, c)).")
-      .def("argmax",
-           [](StimSearch& self, const DoubleArray& obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2) {
-             auto o = Vector1d(obs, "obs");
-             CheckSize(o, self.obs_dim(), "obs");
-             sim::Vec stim(self.stim_dim());
-             const double value = self.Argmax(o.data(), f_hat, q1, q2, stim.data());
-             return py::make_tuple(stim, value);
-           },
-           py::arg("obs"), py::arg("f_hat"), py::arg("q1"), py::arg("q2"), "-> (best stimulation, its value)")
+      .def(
+          "argmax",
+          [](StimSearch& self, const DoubleArray& obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2) {
+            auto o = Vector1d(obs, "obs");
+            CheckSize(o, self.obs_dim(), "obs");
+            sim::Vec stim(self.stim_dim());
+            const double value = self.Argmax(o.data(), f_hat, q1, q2, stim.data());
+            return py::make_tuple(stim, value);
+          },
+          py::arg("obs"), py::arg("f_hat"), py::arg("q1"), py::arg("q2"), "-> (best stimulation, its value)")
       .def_property_readonly("obs_dim", &StimSearch::obs_dim)
       .def_property_readonly("stim_dim", &StimSearch::stim_dim);
   py::class_<GridSearch, StimSearch>(m, "GridSearch", "every point of a regular grid (the reference's search)")
-      .def(py::init<int, int, int, double>(), py::arg("obs_dim"), py::arg("stim_dim"),
-           py::arg("points_per_dim") = 100, py::arg("amplitude") = 5.0)
+      .def(py::init<int, int, int, double>(), py::arg("obs_dim"), py::arg("stim_dim"), py::arg("points_per_dim") = 100,
+           py::arg("amplitude") = 5.0)
       .def_property_readonly("size", &GridSearch::size);
   py::class_<GradientSearch, StimSearch>(m, "GradientSearch", "screened multi-start projected gradient ascent")
-      .def(py::init([](int obs_dim, int stim_dim, double amplitude, int screen, int starts, int iterations,
-                       double step, uint64_t seed) {
+      .def(py::init([](int obs_dim, int stim_dim, double amplitude, int screen, int starts, int iterations, double step,
+                       uint64_t seed) {
              return std::make_unique<GradientSearch>(obs_dim, stim_dim, amplitude,
                                                      GradientSearchSettings{screen, starts, iterations, step, seed});
            }),
@@ -109,8 +110,9 @@ void BindAgent(py::module_& m) {
            py::arg("starts") = 2, py::arg("max_iterations") = 50, py::arg("seed") = 0)
       .def_property_readonly("not_converged", &LbfgsSearch::not_converged);
 
-  py::class_<CopacSettings>(m, "CopacSettings",
-                            "CopAC's settings (docs/spec.md §5-7 defaults); method = copac, copac-no-qupdate or copac-random.")
+  py::class_<CopacSettings>(
+      m, "CopacSettings",
+      "CopAC's settings (docs/spec.md §5-7 defaults); method = copac, copac-no-qupdate or copac-random.")
       .def(py::init([](const std::string& method, const std::string& search) {
              CopacSettings s = CopacSettings::ForMethod(method);
              s.search = ParseStimSearchKind(search);
@@ -164,7 +166,8 @@ void BindAgent(py::module_& m) {
                                   c.patience, c.min_improvement);
           },
           [](const py::tuple& t) {
-            if (t.size() != 15) throw std::runtime_error("a pickled CopacSettings has 15 fields, got " + std::to_string(t.size()));
+            if (t.size() != 15)
+              throw std::runtime_error("a pickled CopacSettings has 15 fields, got " + std::to_string(t.size()));
             CopacSettings s;
             s.search = ParseStimSearchKind(t[0].cast<std::string>());
             s.model.fitter = ParseBrainModelFitter(t[1].cast<std::string>());
@@ -216,11 +219,14 @@ void BindAgent(py::module_& m) {
           py::arg("terminated"), py::arg("truncated"), py::arg("act_dim"),
           "one real step of an online episode (for episodes driven from Python); terminated: a true end of "
           "the MDP, truncated: a time limit")
-      .def("end_episode", [](StimulationPolicy& self) {
-        // a calibration phase on a Python task (PythonTask) takes the GIL back for each call into Python
-        py::gil_scoped_release release;
-        self.EndEpisode();
-      }, "after each online episode driven from Python")
+      .def(
+          "end_episode",
+          [](StimulationPolicy& self) {
+            // a calibration phase on a Python task (PythonTask) takes the GIL back for each call into Python
+            py::gil_scoped_release release;
+            self.EndEpisode();
+          },
+          "after each online episode driven from Python")
       .def(
           "save_state",
           [](const StimulationPolicy& self, const std::string& path) {
@@ -268,28 +274,34 @@ void BindAgent(py::module_& m) {
               spec = mhat_task->spec();  // the id and time limit M-hat episodes need
             }
             if (settings.q_update && !mhat_task) {
-              throw py::value_error("Q calibration steps M-hat: pass model_task, a separate instance of the Python "
-                                    "task (copac_cpp.make_task(task_id)), or use CopacSettings('copac-no-qupdate')");
+              throw py::value_error(
+                  "Q calibration steps M-hat: pass model_task, a separate instance of the Python "
+                  "task (copac_cpp.make_task(task_id)), or use CopacSettings('copac-no-qupdate')");
             }
             if (!settings.q_update) mhat_task.reset();
-            return std::make_unique<CopacAgent>(spec, stim_dim, q1, q2, std::move(mhat_task), envelope, settings,
-                                                seed);
+            return std::make_unique<CopacAgent>(spec, stim_dim, q1, q2, std::move(mhat_task), envelope, settings, seed);
           },
           py::arg("obs_dim"), py::arg("act_low"), py::arg("act_high"), py::arg("stim_dim"), py::arg("q1"),
           py::arg("q2"), py::arg("envelope"), py::arg("settings"), py::arg("seed"), py::arg("model_task") = py::none(),
           "an agent for a task stepped from Python (LunarLander). Q calibration steps M-hat on model_task, a "
           "separate instance of that task (not the one real episodes run on) called back from C++")
-      .def("finish", [](CopacAgent& self) {
-        py::gil_scoped_release release;
-        self.Finish();
-      }, "the f-hat fit after the last episode")
+      .def(
+          "finish",
+          [](CopacAgent& self) {
+            py::gil_scoped_release release;
+            self.Finish();
+          },
+          "the f-hat fit after the last episode")
       .def_property_readonly("settings", &CopacAgent::settings)
-      .def_property_readonly("brain_model", [](CopacAgent& self) { return self.brain_model().net(); },
-                             "a copy of f-hat")
-      .def("critic", [](const CopacAgent& self, int i) {
-        if (i != 0 && i != 1) throw py::index_error("critic index should be 0 or 1");
-        return self.critic(i);
-      }, py::arg("i"), "a copy of (calibrated) critic i")
+      .def_property_readonly(
+          "brain_model", [](CopacAgent& self) { return self.brain_model().net(); }, "a copy of f-hat")
+      .def(
+          "critic",
+          [](const CopacAgent& self, int i) {
+            if (i != 0 && i != 1) throw py::index_error("critic index should be 0 or 1");
+            return self.critic(i);
+          },
+          py::arg("i"), "a copy of (calibrated) critic i")
       .def_property_readonly("counters", [](const CopacAgent& self) {
         const CopacCounters& c = self.counters();
         py::dict d;
@@ -313,14 +325,14 @@ void BindAgent(py::module_& m) {
              return std::make_unique<InverseModelPolicy>(task->spec(), stim_dim, amplitude, world_actor,
                                                          BrainModelSettings{}, seed);
            }),
-           py::arg("task_id"), py::arg("model_root"), py::arg("stim_dim"), py::arg("amplitude"),
-           py::arg("world_actor"), py::arg("seed"))
+           py::arg("task_id"), py::arg("model_root"), py::arg("stim_dim"), py::arg("amplitude"), py::arg("world_actor"),
+           py::arg("seed"))
       .def_static(
           "for_python_task",
           [](int obs_dim, const DoubleArray& act_low, const DoubleArray& act_high, int stim_dim, double amplitude,
              const nn::Mlp& world_actor, uint64_t seed) {
-            return std::make_unique<InverseModelPolicy>(PythonTaskSpec(obs_dim, act_low, act_high), stim_dim,
-                                                        amplitude, world_actor, BrainModelSettings{}, seed);
+            return std::make_unique<InverseModelPolicy>(PythonTaskSpec(obs_dim, act_low, act_high), stim_dim, amplitude,
+                                                        world_actor, BrainModelSettings{}, seed);
           },
           py::arg("obs_dim"), py::arg("act_low"), py::arg("act_high"), py::arg("stim_dim"), py::arg("amplitude"),
           py::arg("world_actor"), py::arg("seed"))
@@ -336,21 +348,25 @@ void BindAgent(py::module_& m) {
              return std::make_unique<SacStimulationPolicy>(obs_dim, stim_dim, envelope, std::move(settings));
            }),
            py::arg("obs_dim"), py::arg("stim_dim"), py::arg("envelope"), py::arg("settings"))
-      .def("finish", [](SacStimulationPolicy&) {}, "nothing to do: SAC learns at every real step")
+      .def(
+          "finish", [](SacStimulationPolicy&) {}, "nothing to do: SAC learns at every real step")
       .def_property_readonly("settings", [](SacStimulationPolicy& self) { return self.sac().settings(); })
       .def_property_readonly("amplitude", &SacStimulationPolicy::amplitude)
-      .def_property_readonly("counters", [](const SacStimulationPolicy& self) {
-        const SacStimulationCounters& c = self.counters();
-        py::dict d;
-        d["real_steps"] = c.real_steps;
-        d["updates"] = c.updates;
-        d["episodes"] = c.episodes;
-        d["critic_loss"] = c.last_update.critic_loss;
-        d["actor_loss"] = c.last_update.actor_loss;
-        d["alpha"] = c.last_update.alpha;
-        d["entropy"] = c.last_update.entropy;
-        return d;
-      }, "counts, and the last gradient step's losses, temperature and entropy");
+      .def_property_readonly(
+          "counters",
+          [](const SacStimulationPolicy& self) {
+            const SacStimulationCounters& c = self.counters();
+            py::dict d;
+            d["real_steps"] = c.real_steps;
+            d["updates"] = c.updates;
+            d["episodes"] = c.episodes;
+            d["critic_loss"] = c.last_update.critic_loss;
+            d["actor_loss"] = c.last_update.actor_loss;
+            d["alpha"] = c.last_update.alpha;
+            d["entropy"] = c.last_update.entropy;
+            return d;
+          },
+          "counts, and the last gradient step's losses, temperature and entropy");
 
   m.def(
       "run_episode",

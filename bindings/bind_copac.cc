@@ -117,21 +117,29 @@ constexpr const char* kRecordedDoc =
 
 template <typename Class, typename Get>
 void BindBrainStateApi(Class& cls, Get get) {
-  cls.def_property_readonly("brain_state_size", [get](typename Class::type& self) { return get(self).brain().state_size(); })
-      .def("get_brain_state", [get](typename Class::type& self) { return GetBrainState(get(self)); }, kGetBrainStateDoc)
-      .def("set_brain_state", [get](typename Class::type& self, const DoubleArray& state) { SetBrainState(get(self), state); },
-           py::arg("state"), kSetBrainStateDoc)
-      .def("brain_act_from",
-           [get](typename Class::type& self, const DoubleArray& state, const DoubleArray& obs, const DoubleArray& stim) {
-             return BrainActFrom(get(self), state, obs, stim);
-           },
-           py::arg("state"), py::arg("obs"), py::arg("stimulation"), kActFromDoc)
-      .def("get_envelope_state", [get](typename Class::type& self) { return GetEnvelopeState(get(self)); },
-           kEnvelopeStateDoc)
-      .def("set_envelope_state",
-           [get](typename Class::type& self, const DoubleArray& state) { SetEnvelopeState(get(self), state); },
-           py::arg("state"), kEnvelopeStateDoc)
-      .def("recorded_activity", [get](typename Class::type& self) { return RecordedActivity(get(self)); }, kRecordedDoc);
+  cls.def_property_readonly("brain_state_size",
+                            [get](typename Class::type& self) { return get(self).brain().state_size(); })
+      .def(
+          "get_brain_state", [get](typename Class::type& self) { return GetBrainState(get(self)); }, kGetBrainStateDoc)
+      .def(
+          "set_brain_state",
+          [get](typename Class::type& self, const DoubleArray& state) { SetBrainState(get(self), state); },
+          py::arg("state"), kSetBrainStateDoc)
+      .def(
+          "brain_act_from",
+          [get](typename Class::type& self, const DoubleArray& state, const DoubleArray& obs, const DoubleArray& stim) {
+            return BrainActFrom(get(self), state, obs, stim);
+          },
+          py::arg("state"), py::arg("obs"), py::arg("stimulation"), kActFromDoc)
+      .def(
+          "get_envelope_state", [get](typename Class::type& self) { return GetEnvelopeState(get(self)); },
+          kEnvelopeStateDoc)
+      .def(
+          "set_envelope_state",
+          [get](typename Class::type& self, const DoubleArray& state) { SetEnvelopeState(get(self), state); },
+          py::arg("state"), kEnvelopeStateDoc)
+      .def(
+          "recorded_activity", [get](typename Class::type& self) { return RecordedActivity(get(self)); }, kRecordedDoc);
 }
 
 template <typename Mdp>
@@ -213,13 +221,12 @@ void BindCopac(py::module_& m) {
       .def_readonly("count", &brain::ElectrodeSettings::count)
       .def_readonly("sigma", &brain::ElectrodeSettings::sigma)
       .def_readonly("decay", &brain::ElectrodeSettings::decay)
-      .def(py::pickle(
-          [](const brain::ElectrodeSettings& s) { return py::make_tuple(s.count, s.sigma, s.decay); },
-          [](const py::tuple& t) {
-            brain::ElectrodeSettings s{t[0].cast<int>(), t[1].cast<double>(), t[2].cast<double>()};
-            s.Validate();
-            return s;
-          }));
+      .def(py::pickle([](const brain::ElectrodeSettings& s) { return py::make_tuple(s.count, s.sigma, s.decay); },
+                      [](const py::tuple& t) {
+                        brain::ElectrodeSettings s{t[0].cast<int>(), t[1].cast<double>(), t[2].cast<double>()};
+                        s.Validate();
+                        return s;
+                      }));
 
   py::class_<brain::ElectrodeLayout>(
       m, "ElectrodeLayout",
@@ -239,11 +246,12 @@ void BindCopac(py::module_& m) {
                   py::arg("decay") = 1.0, "electrode k drives the units units[k] with equal weight")
       .def_static("even", &brain::EvenLayout, py::arg("n_units"), py::arg("settings"),
                   "the evenly spaced layout of ElectrodeSettings (centres k n / (K + 1))")
-      .def_static("preset",
-                  [](const std::string& name, int stim_dim, int n_units) {
-                    return brain::EvenLayout(n_units, brain::ElectrodePreset(name, stim_dim));
-                  },
-                  py::arg("name"), py::arg("stim_dim"), py::arg("n_units") = 100, "'icml' or 'bryan' (docs/spec.md §3.2)")
+      .def_static(
+          "preset",
+          [](const std::string& name, int stim_dim, int n_units) {
+            return brain::EvenLayout(n_units, brain::ElectrodePreset(name, stim_dim));
+          },
+          py::arg("name"), py::arg("stim_dim"), py::arg("n_units") = 100, "'icml' or 'bryan' (docs/spec.md §3.2)")
       .def_property_readonly("weights", [](const brain::ElectrodeLayout& l) { return nn::Matrix(l.weights); })
       .def_readonly("gain", &brain::ElectrodeLayout::gain)
       .def_readonly("decay", &brain::ElectrodeLayout::decay)
@@ -276,37 +284,41 @@ void BindCopac(py::module_& m) {
              return brain::ModularRnn(obs_dim, act_dim, s);
            }),
            py::arg("obs_dim"), py::arg("act_dim"), py::arg("units_per_module") = 100,
-           py::arg("head_hidden") = std::vector<int>{256, 256}, py::arg("input_module") = "AIP",
-           py::arg("seed") = 0)
-      .def("train_sequences",
-           [](brain::ModularRnn& self, const FloatArray& obs, const FloatArray& targets, int steps) {
-             if (obs.ndim() != 2 || targets.ndim() != 2) throw py::value_error("obs and targets should be 2-D");
-             Eigen::Map<const nn::Matrix> o(obs.data(), obs.shape(0), obs.shape(1));
-             Eigen::Map<const nn::Matrix> t(targets.data(), targets.shape(0), targets.shape(1));
-             py::gil_scoped_release release;
-             return self.TrainSequences(o, t, steps);
-           },
-           py::arg("obs"), py::arg("targets"), py::arg("steps"),
-           "obs (B, T*obs_dim), targets (B, T*act_dim) in [-1, 1]: one BPTT Adam step; returns the MSE")
+           py::arg("head_hidden") = std::vector<int>{256, 256}, py::arg("input_module") = "AIP", py::arg("seed") = 0)
+      .def(
+          "train_sequences",
+          [](brain::ModularRnn& self, const FloatArray& obs, const FloatArray& targets, int steps) {
+            if (obs.ndim() != 2 || targets.ndim() != 2) throw py::value_error("obs and targets should be 2-D");
+            Eigen::Map<const nn::Matrix> o(obs.data(), obs.shape(0), obs.shape(1));
+            Eigen::Map<const nn::Matrix> t(targets.data(), targets.shape(0), targets.shape(1));
+            py::gil_scoped_release release;
+            return self.TrainSequences(o, t, steps);
+          },
+          py::arg("obs"), py::arg("targets"), py::arg("steps"),
+          "obs (B, T*obs_dim), targets (B, T*act_dim) in [-1, 1]: one BPTT Adam step; returns the MSE")
       .def("set_learning_rate", &brain::ModularRnn::SetLearningRate, py::arg("lr"))
-      .def("silence_fraction",
-           [](brain::ModularRnn& self, const std::string& module, double p, uint64_t seed) {
-             self.SilenceFraction(brain::ParseModule(module), p, seed);
-           },
-           py::arg("module"), py::arg("p"), py::arg("seed"))
-      .def("silence_range",
-           [](brain::ModularRnn& self, const std::string& module, int begin, int end) {
-             self.SilenceRange(brain::ParseModule(module), begin, end);
-           },
-           py::arg("module"), py::arg("begin"), py::arg("end"))
+      .def(
+          "silence_fraction",
+          [](brain::ModularRnn& self, const std::string& module, double p, uint64_t seed) {
+            self.SilenceFraction(brain::ParseModule(module), p, seed);
+          },
+          py::arg("module"), py::arg("p"), py::arg("seed"))
+      .def(
+          "silence_range",
+          [](brain::ModularRnn& self, const std::string& module, int begin, int end) {
+            self.SilenceRange(brain::ParseModule(module), begin, end);
+          },
+          py::arg("module"), py::arg("begin"), py::arg("end"))
       .def("cut_f5_m1", &brain::ModularRnn::CutF5M1)
-      .def("lesion_block",
-           [](brain::ModularRnn& self, const std::string& from, const std::string& to, double p, uint64_t seed) {
-             self.LesionBlock(brain::ParseModule(from), brain::ParseModule(to), p, seed);
-           },
-           py::arg("source"), py::arg("target"), py::arg("p"), py::arg("seed"))
+      .def(
+          "lesion_block",
+          [](brain::ModularRnn& self, const std::string& from, const std::string& to, double p, uint64_t seed) {
+            self.LesionBlock(brain::ParseModule(from), brain::ParseModule(to), p, seed);
+          },
+          py::arg("source"), py::arg("target"), py::arg("p"), py::arg("seed"))
       .def_property_readonly("topology", [](const brain::ModularRnn& r) { return nn::Matrix(r.topology()); })
-      .def_property_readonly("connection_mask", [](const brain::ModularRnn& r) { return nn::Matrix(r.connection_mask()); })
+      .def_property_readonly("connection_mask",
+                             [](const brain::ModularRnn& r) { return nn::Matrix(r.connection_mask()); })
       .def_property_readonly("recurrent", [](const brain::ModularRnn& r) { return nn::Matrix(r.recurrent()); })
       .def_property_readonly("unit_mask", [](const brain::ModularRnn& r) { return Eigen::VectorXf(r.unit_mask()); })
       .def_property_readonly("obs_dim", &brain::ModularRnn::obs_dim)
@@ -329,75 +341,82 @@ void BindCopac(py::module_& m) {
   // dynamic_attr: Python keeps what it knows about the M-bar on it (the electrode placement)
   py::class_<CoprocessorMdp> mdp(m, "CoprocessorMdp", py::dynamic_attr(),
                                  "M-bar: a C++ task driven through a brain by stimulation.");
-  mdp
-      .def_static("with_mrnn_brain",
-                  [](const std::string& task_id, const std::string& model_root, const brain::ModularRnn& rnn,
-                     brain::ElectrodeLayout electrodes, safety::EnvelopeSettings envelope) {
-                    auto task = sim::MakeTask(task_id, model_root);
-                    auto b = HandBuiltMrnnBrain(task->spec(), rnn, std::move(electrodes));
-                    return std::make_unique<CoprocessorMdp>(std::move(task), std::move(b), envelope);
-                  },
-                  py::arg("task_id"), py::arg("model_root"), py::arg("rnn"), py::arg("electrodes"),
-                  py::arg("envelope"))
-      .def_static("with_mrnn_brain",
-                  [](const std::string& task_id, const std::string& model_root, const brain::ModularRnn& rnn,
-                     brain::ElectrodeSettings electrodes, safety::EnvelopeSettings envelope) {
-                    auto task = sim::MakeTask(task_id, model_root);
-                    auto b = HandBuiltMrnnBrain(task->spec(), rnn, brain::EvenLayout(rnn.units_per_module(), electrodes));
-                    return std::make_unique<CoprocessorMdp>(std::move(task), std::move(b), envelope);
-                  },
-                  py::arg("task_id"), py::arg("model_root"), py::arg("rnn"), py::arg("electrodes"),
-                  py::arg("envelope"))
-      .def("reset",
-           [](CoprocessorMdp& self, uint64_t seed) {
-             sim::Vec obs(self.task().spec().obs_dim);
-             self.Reset(seed, obs);
-             return obs;
-           },
-           py::arg("seed"))
-      .def("step",
-           [](CoprocessorMdp& self, const DoubleArray& stim) {
-             sim::Vec obs(self.task().spec().obs_dim), action(self.task().spec().act_dim), applied(self.stim_dim());
-             const CoprocessorStep s = self.Step(Vector1d(stim, "stimulation"), obs, action, applied);
-             return StepTuple(s, self.task(), obs, action, applied, self.envelope_events());
-           },
-           py::arg("stimulation"), "-> (obs, reward, terminated, truncated, info with world_action, envelope_events)")
-      .def_property_readonly("task", [](CoprocessorMdp& self) -> sim::Task& { return self.task(); },
-                             py::return_value_policy::reference_internal)
+  mdp.def_static(
+         "with_mrnn_brain",
+         [](const std::string& task_id, const std::string& model_root, const brain::ModularRnn& rnn,
+            brain::ElectrodeLayout electrodes, safety::EnvelopeSettings envelope) {
+           auto task = sim::MakeTask(task_id, model_root);
+           auto b = HandBuiltMrnnBrain(task->spec(), rnn, std::move(electrodes));
+           return std::make_unique<CoprocessorMdp>(std::move(task), std::move(b), envelope);
+         },
+         py::arg("task_id"), py::arg("model_root"), py::arg("rnn"), py::arg("electrodes"), py::arg("envelope"))
+      .def_static(
+          "with_mrnn_brain",
+          [](const std::string& task_id, const std::string& model_root, const brain::ModularRnn& rnn,
+             brain::ElectrodeSettings electrodes, safety::EnvelopeSettings envelope) {
+            auto task = sim::MakeTask(task_id, model_root);
+            auto b = HandBuiltMrnnBrain(task->spec(), rnn, brain::EvenLayout(rnn.units_per_module(), electrodes));
+            return std::make_unique<CoprocessorMdp>(std::move(task), std::move(b), envelope);
+          },
+          py::arg("task_id"), py::arg("model_root"), py::arg("rnn"), py::arg("electrodes"), py::arg("envelope"))
+      .def(
+          "reset",
+          [](CoprocessorMdp& self, uint64_t seed) {
+            sim::Vec obs(self.task().spec().obs_dim);
+            self.Reset(seed, obs);
+            return obs;
+          },
+          py::arg("seed"))
+      .def(
+          "step",
+          [](CoprocessorMdp& self, const DoubleArray& stim) {
+            sim::Vec obs(self.task().spec().obs_dim), action(self.task().spec().act_dim), applied(self.stim_dim());
+            const CoprocessorStep s = self.Step(Vector1d(stim, "stimulation"), obs, action, applied);
+            return StepTuple(s, self.task(), obs, action, applied, self.envelope_events());
+          },
+          py::arg("stimulation"), "-> (obs, reward, terminated, truncated, info with world_action, envelope_events)")
+      .def_property_readonly(
+          "task", [](CoprocessorMdp& self) -> sim::Task& { return self.task(); },
+          py::return_value_policy::reference_internal)
       .def_property_readonly("stim_dim", &CoprocessorMdp::stim_dim)
       .def("save_state", &MdpStateBytes<CoprocessorMdp>, kSaveMdpStateDoc)
       .def("load_state", &LoadMdpState<CoprocessorMdp>, py::arg("state"))
       .def_property_readonly("envelope_events", &CoprocessorMdp::envelope_events)
-      .def("brain_state", [](CoprocessorMdp& self) { return BrainState(self.brain().brain()); },
-           "the brain's inspection arrays (lesion mask, stimulated units or electrodes, RNN state and rates)");
+      .def(
+          "brain_state", [](CoprocessorMdp& self) { return BrainState(self.brain().brain()); },
+          "the brain's inspection arrays (lesion mask, stimulated units or electrodes, RNN state and rates)");
   BindBrainStateApi(mdp, [](CoprocessorMdp& self) -> StimulatedBrain& { return self.brain(); });
 
   py::class_<StimulatedBrain> stimulated(m, "StimulatedBrain",
                                          "A brain behind its envelope, for Python tasks (LunarLander).");
   stimulated
-      .def_static("with_mrnn_brain",
-                  [](const brain::ModularRnn& rnn, const DoubleArray& low, const DoubleArray& high,
-                     brain::ElectrodeLayout electrodes, safety::EnvelopeSettings envelope) {
-                    auto l = Vector1d(low, "act_low"), h = Vector1d(high, "act_high");
-                    auto b = std::make_unique<brain::MrnnBrain>(
-                        rnn, std::vector<double>(l.data(), l.data() + l.size()),
-                        std::vector<double>(h.data(), h.data() + h.size()), std::move(electrodes));
-                    return std::make_unique<StimulatedBrain>(std::move(b), envelope);
-                  },
-                  py::arg("rnn"), py::arg("act_low"), py::arg("act_high"), py::arg("electrodes"), py::arg("envelope"),
-                  "a modular RNN brain without a task (for oracles and tests): act(obs, stimulation) steps it")
+      .def_static(
+          "with_mrnn_brain",
+          [](const brain::ModularRnn& rnn, const DoubleArray& low, const DoubleArray& high,
+             brain::ElectrodeLayout electrodes, safety::EnvelopeSettings envelope) {
+            auto l = Vector1d(low, "act_low"), h = Vector1d(high, "act_high");
+            auto b = std::make_unique<brain::MrnnBrain>(rnn, std::vector<double>(l.data(), l.data() + l.size()),
+                                                        std::vector<double>(h.data(), h.data() + h.size()),
+                                                        std::move(electrodes));
+            return std::make_unique<StimulatedBrain>(std::move(b), envelope);
+          },
+          py::arg("rnn"), py::arg("act_low"), py::arg("act_high"), py::arg("electrodes"), py::arg("envelope"),
+          "a modular RNN brain without a task (for oracles and tests): act(obs, stimulation) steps it")
       .def("reset", &StimulatedBrain::Reset, py::arg("seed"))
-      .def("act",
-           [](StimulatedBrain& self, const DoubleArray& obs, const DoubleArray& stim) {
-             auto o = Vector1d(obs, "obs");
-             auto c = Vector1d(stim, "stimulation");
-             if (o.size() != self.brain().obs_dim()) throw py::value_error("obs.size should be " + std::to_string(self.brain().obs_dim()));
-             if (c.size() != self.stim_dim()) throw py::value_error("stimulation.size should be " + std::to_string(self.stim_dim()));
-             sim::Vec applied(self.stim_dim()), action(self.brain().act_dim());
-             const safety::EnvelopeReport r = self.Act(o.data(), c.data(), applied.data(), action.data());
-             return py::make_tuple(action, applied, r.changed);
-           },
-           py::arg("obs"), py::arg("stimulation"), "-> (world action, applied stimulation, envelope changed it)")
+      .def(
+          "act",
+          [](StimulatedBrain& self, const DoubleArray& obs, const DoubleArray& stim) {
+            auto o = Vector1d(obs, "obs");
+            auto c = Vector1d(stim, "stimulation");
+            if (o.size() != self.brain().obs_dim())
+              throw py::value_error("obs.size should be " + std::to_string(self.brain().obs_dim()));
+            if (c.size() != self.stim_dim())
+              throw py::value_error("stimulation.size should be " + std::to_string(self.stim_dim()));
+            sim::Vec applied(self.stim_dim()), action(self.brain().act_dim());
+            const safety::EnvelopeReport r = self.Act(o.data(), c.data(), applied.data(), action.data());
+            return py::make_tuple(action, applied, r.changed);
+          },
+          py::arg("obs"), py::arg("stimulation"), "-> (world action, applied stimulation, envelope changed it)")
       .def_property_readonly("stim_dim", &StimulatedBrain::stim_dim)
       .def("brain_state", [](StimulatedBrain& self) { return BrainState(self.brain()); });
   BindBrainStateApi(stimulated, [](StimulatedBrain& self) -> StimulatedBrain& { return self; });
@@ -413,16 +432,16 @@ void BindCopac(py::module_& m) {
              MbarSetup s;
              s.model_root = model_root;
              s.brain = brain;
-             s.brain_spec = brain::BrainSpec{task_id,  std::move(network_roots), lesion,
-                                             injury_seed, stim_dim, stim_seed, electrode_preset,
-                                             std::move(electrode_layout)};
+             s.brain_spec = brain::BrainSpec{
+                 task_id,          std::move(network_roots),   lesion, injury_seed, stim_dim, stim_seed,
+                 electrode_preset, std::move(electrode_layout)};
              s.envelope = envelope;
              s.Validate();
              return s;
            }),
-           py::kw_only(), py::arg("task_id"), py::arg("model_root"), py::arg("network_roots"),
-           py::arg("brain") = "mlp", py::arg("lesion") = 0.0, py::arg("injury_seed") = 0, py::arg("stim_dim") = 2,
-           py::arg("stim_seed") = 0, py::arg("electrode_preset") = "icml", py::arg("electrode_layout") = py::none(),
+           py::kw_only(), py::arg("task_id"), py::arg("model_root"), py::arg("network_roots"), py::arg("brain") = "mlp",
+           py::arg("lesion") = 0.0, py::arg("injury_seed") = 0, py::arg("stim_dim") = 2, py::arg("stim_seed") = 0,
+           py::arg("electrode_preset") = "icml", py::arg("electrode_layout") = py::none(),
            py::arg("envelope") = safety::EnvelopeSettings{})
       .def_property_readonly("task_id", [](const MbarSetup& s) { return s.brain_spec.task_id; })
       .def_readonly("model_root", &MbarSetup::model_root)
@@ -447,12 +466,12 @@ void BindCopac(py::module_& m) {
       py::arg("setup"), py::arg("task"),
       "the setup's brain behind its envelope, for a task stepped from Python (LunarLander)");
   m.def(
-      "injured_modular_rnn",
-      [](const MbarSetup& setup) { return brain::InjuredModularRnn(setup.brain_spec); }, py::arg("setup"),
-      "the modular RNN the setup's injury leaves (its unit mask places electrodes after the injury)");
+      "injured_modular_rnn", [](const MbarSetup& setup) { return brain::InjuredModularRnn(setup.brain_spec); },
+      py::arg("setup"), "the modular RNN the setup's injury leaves (its unit mask places electrodes after the injury)");
   m.def("brain_names", &brain::BrainNames, "the registered brains (brain/brain_registry.h)");
 
-  py::class_<BrainModel>(m, "BrainModel", "f-hat: (obs, stim) -> world action in [-1, 1], fitted as docs/spec.md §5 says.")
+  py::class_<BrainModel>(m, "BrainModel",
+                         "f-hat: (obs, stim) -> world action in [-1, 1], fitted as docs/spec.md §5 says.")
       .def(py::init([](int obs_dim, int stim_dim, const DoubleArray& low, const DoubleArray& high, uint64_t seed,
                        const std::string& fitter) {
              auto l = Vector1d(low, "act_low"), h = Vector1d(high, "act_high");
@@ -463,7 +482,8 @@ void BindCopac(py::module_& m) {
            }),
            py::arg("obs_dim"), py::arg("stim_dim"), py::arg("act_low"), py::arg("act_high"), py::arg("seed") = 0,
            py::arg("fitter") = "adam", "fitter: 'adam' (docs/spec.md §5) or 'lm' (Levenberg-Marquardt, Ceres)")
-      .def_property_readonly("fitter", [](const BrainModel& self) { return BrainModelFitterName(self.settings().fitter); })
+      .def_property_readonly("fitter",
+                             [](const BrainModel& self) { return BrainModelFitterName(self.settings().fitter); })
       .def_property_readonly(
           "last_lm_report",
           [](const BrainModel& self) {
@@ -473,29 +493,33 @@ void BindCopac(py::module_& m) {
                             py::arg("converged") = r.converged, py::arg("termination") = r.termination);
           },
           "the lm fitter's account of the last fit (after an lm fit only)")
-      .def("add",
-           [](BrainModel& self, const DoubleArray& obs, const DoubleArray& stim, const DoubleArray& world_action) {
-             auto o = Vector1d(obs, "obs"), c = Vector1d(stim, "stimulation"), a = Vector1d(world_action, "world_action");
-             if (o.size() != self.obs_dim() || c.size() != self.stim_dim() || a.size() != self.act_dim()) {
-               throw py::value_error("add expects obs (" + std::to_string(self.obs_dim()) + "), stimulation (" +
-                                     std::to_string(self.stim_dim()) + ") and world_action (" +
-                                     std::to_string(self.act_dim()) + ")");
-             }
-             self.Add(o.data(), c.data(), a.data());
-           },
-           py::arg("obs"), py::arg("stimulation"), py::arg("world_action"), "keeps one real transition")
-      .def("fit",
-           [](BrainModel& self) {
-             FitReport r;
-             {
-               py::gil_scoped_release release;
-               r = self.Fit();
-             }
-             return py::make_tuple(r.epochs, r.loss);
-           },
-           "-> (epochs, last epoch's mean loss)")
+      .def(
+          "add",
+          [](BrainModel& self, const DoubleArray& obs, const DoubleArray& stim, const DoubleArray& world_action) {
+            auto o = Vector1d(obs, "obs"), c = Vector1d(stim, "stimulation"),
+                 a = Vector1d(world_action, "world_action");
+            if (o.size() != self.obs_dim() || c.size() != self.stim_dim() || a.size() != self.act_dim()) {
+              throw py::value_error("add expects obs (" + std::to_string(self.obs_dim()) + "), stimulation (" +
+                                    std::to_string(self.stim_dim()) + ") and world_action (" +
+                                    std::to_string(self.act_dim()) + ")");
+            }
+            self.Add(o.data(), c.data(), a.data());
+          },
+          py::arg("obs"), py::arg("stimulation"), py::arg("world_action"), "keeps one real transition")
+      .def(
+          "fit",
+          [](BrainModel& self) {
+            FitReport r;
+            {
+              py::gil_scoped_release release;
+              r = self.Fit();
+            }
+            return py::make_tuple(r.epochs, r.loss);
+          },
+          "-> (epochs, last epoch's mean loss)")
       .def("__len__", &BrainModel::size)
-      .def_property_readonly("net", [](const BrainModel& self) { return self.net(); }, "a copy of the MLP");
+      .def_property_readonly(
+          "net", [](const BrainModel& self) { return self.net(); }, "a copy of the MLP");
 
   py::class_<ModelMdp>(m, "ModelMdp", "M-hat: a task driven through a brain model f-hat.")
       .def(py::init([](const std::string& task_id, const std::string& model_root, const nn::Mlp& brain_model,
@@ -503,29 +527,31 @@ void BindCopac(py::module_& m) {
              return std::make_unique<ModelMdp>(sim::MakeTask(task_id, model_root), brain_model, envelope);
            }),
            py::arg("task_id"), py::arg("model_root"), py::arg("brain_model"), py::arg("envelope"))
-      .def_static("for_python_task",
-                  [](py::object task, const nn::Mlp& brain_model, safety::EnvelopeSettings envelope) {
-                    return std::make_unique<ModelMdp>(std::make_unique<PythonTask>(std::move(task)), brain_model,
-                                                      envelope);
-                  },
-                  py::arg("task"), py::arg("brain_model"), py::arg("envelope"),
-                  "M-hat on a task object that lives in Python (LunarLander's GymnasiumTask), stepped from C++")
-      .def("reset",
-           [](ModelMdp& self, uint64_t seed) {
-             sim::Vec obs(self.task().spec().obs_dim);
-             self.Reset(seed, obs);
-             return obs;
-           },
-           py::arg("seed"))
-      .def("step",
-           [](ModelMdp& self, const DoubleArray& stim) {
-             sim::Vec obs(self.task().spec().obs_dim), action(self.task().spec().act_dim), applied(self.stim_dim());
-             const CoprocessorStep s = self.Step(Vector1d(stim, "stimulation"), obs, action, applied);
-             return StepTuple(s, self.task(), obs, action, applied, 0);
-           },
-           py::arg("stimulation"))
-      .def_property_readonly("task", [](ModelMdp& self) -> sim::Task& { return self.task(); },
-                             py::return_value_policy::reference_internal)
+      .def_static(
+          "for_python_task",
+          [](py::object task, const nn::Mlp& brain_model, safety::EnvelopeSettings envelope) {
+            return std::make_unique<ModelMdp>(std::make_unique<PythonTask>(std::move(task)), brain_model, envelope);
+          },
+          py::arg("task"), py::arg("brain_model"), py::arg("envelope"),
+          "M-hat on a task object that lives in Python (LunarLander's GymnasiumTask), stepped from C++")
+      .def(
+          "reset",
+          [](ModelMdp& self, uint64_t seed) {
+            sim::Vec obs(self.task().spec().obs_dim);
+            self.Reset(seed, obs);
+            return obs;
+          },
+          py::arg("seed"))
+      .def(
+          "step",
+          [](ModelMdp& self, const DoubleArray& stim) {
+            sim::Vec obs(self.task().spec().obs_dim), action(self.task().spec().act_dim), applied(self.stim_dim());
+            const CoprocessorStep s = self.Step(Vector1d(stim, "stimulation"), obs, action, applied);
+            return StepTuple(s, self.task(), obs, action, applied, 0);
+          },
+          py::arg("stimulation"))
+      .def_property_readonly(
+          "task", [](ModelMdp& self) -> sim::Task& { return self.task(); }, py::return_value_policy::reference_internal)
       .def_property_readonly("stim_dim", &ModelMdp::stim_dim)
       .def("save_state", &MdpStateBytes<ModelMdp>, kSaveMdpStateDoc)
       .def("load_state", &LoadMdpState<ModelMdp>, py::arg("state"));

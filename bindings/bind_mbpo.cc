@@ -13,11 +13,11 @@ void BindMbpo(py::module_& m) {
   const MbpoSettings d;  // the defaults of docs/spec.md §9
   py::class_<MbpoSettings>(m, "MbpoSettings", "MBPO hyperparameters (docs/spec.md §9, mbrl-lib where it is silent).")
       .def(py::init([](int members, int elites, std::vector<int> model_hidden, float model_lr, float weight_decay,
-                       int model_batch_size, double holdout_ratio, int patience, int max_epochs,
-                       int model_train_period, int rollouts_per_step, int updates_per_step, int horizon_min,
-                       int horizon_max, int horizon_min_epoch, int horizon_max_epoch, long real_buffer_size,
-                       std::vector<int> sac_hidden, int sac_batch_size, long model_buffer_size, float alpha,
-                       int target_update_interval, int threads, uint64_t seed) {
+                       int model_batch_size, double holdout_ratio, int patience, int max_epochs, int model_train_period,
+                       int rollouts_per_step, int updates_per_step, int horizon_min, int horizon_max,
+                       int horizon_min_epoch, int horizon_max_epoch, long real_buffer_size, std::vector<int> sac_hidden,
+                       int sac_batch_size, long model_buffer_size, float alpha, int target_update_interval, int threads,
+                       uint64_t seed) {
              MbpoSettings s;
              s.model.members = members;
              s.model.elites = elites;
@@ -63,8 +63,9 @@ void BindMbpo(py::module_& m) {
       .def_property_readonly("rollouts_per_step", [](const MbpoSettings& s) { return s.rollouts_per_step; })
       .def_property_readonly("updates_per_step", [](const MbpoSettings& s) { return s.updates_per_step; })
       .def_property_readonly("model_buffer_size", [](const MbpoSettings& s) { return s.sac.buffer_size; })
-      .def("as_dict", [](const MbpoSettings& s) { return RecordToDict(s.Record()); },
-           "the settings for config files (float32 values as the decimals they were written as)");
+      .def(
+          "as_dict", [](const MbpoSettings& s) { return RecordToDict(s.Record()); },
+          "the settings for config files (float32 values as the decimals they were written as)");
 
   py::class_<MbpoStimulationPolicy, StimulationPolicy>(
       m, "MbpoStimulationPolicy",
@@ -74,28 +75,32 @@ void BindMbpo(py::module_& m) {
              return std::make_unique<MbpoStimulationPolicy>(task_id, obs_dim, stim_dim, envelope, std::move(settings));
            }),
            py::arg("task_id"), py::arg("obs_dim"), py::arg("stim_dim"), py::arg("envelope"), py::arg("settings"))
-      .def("finish", [](MbpoStimulationPolicy&) {}, "nothing to do: MBPO learns at every real step")
+      .def(
+          "finish", [](MbpoStimulationPolicy&) {}, "nothing to do: MBPO learns at every real step")
       .def_property_readonly("settings", &MbpoStimulationPolicy::settings)
       .def_property_readonly("amplitude", &MbpoStimulationPolicy::amplitude)
       .def("horizon_at", &MbpoStimulationPolicy::HorizonAt, py::arg("epoch"), "the rollout horizon at a 1-based epoch")
       .def_property_readonly("elites", [](MbpoStimulationPolicy& self) { return self.model().elites(); })
-      .def_property_readonly("counters", [](const MbpoStimulationPolicy& self) {
-        const MbpoCounters& c = self.counters();
-        py::dict out;
-        out["real_steps"] = c.real_steps;
-        out["episodes"] = c.episodes;
-        out["model_fits"] = c.model_fits;
-        out["model_steps"] = c.model_steps;
-        out["dropped_nonfinite"] = c.dropped_nonfinite;
-        out["updates"] = c.updates;
-        out["horizon"] = c.horizon;
-        out["fit_epochs"] = c.last_fit.epochs;
-        out["model_train_loss"] = c.last_fit.train_loss;
-        out["model_holdout_mse"] = c.last_fit.holdout_mse;
-        out["critic_loss"] = c.last_update.critic_loss;
-        out["actor_loss"] = c.last_update.actor_loss;
-        return out;
-      }, "counts (dropped_nonfinite: model predictions never stored), the last fit's and SAC step's losses");
+      .def_property_readonly(
+          "counters",
+          [](const MbpoStimulationPolicy& self) {
+            const MbpoCounters& c = self.counters();
+            py::dict out;
+            out["real_steps"] = c.real_steps;
+            out["episodes"] = c.episodes;
+            out["model_fits"] = c.model_fits;
+            out["model_steps"] = c.model_steps;
+            out["dropped_nonfinite"] = c.dropped_nonfinite;
+            out["updates"] = c.updates;
+            out["horizon"] = c.horizon;
+            out["fit_epochs"] = c.last_fit.epochs;
+            out["model_train_loss"] = c.last_fit.train_loss;
+            out["model_holdout_mse"] = c.last_fit.holdout_mse;
+            out["critic_loss"] = c.last_update.critic_loss;
+            out["actor_loss"] = c.last_update.actor_loss;
+            return out;
+          },
+          "counts (dropped_nonfinite: model predictions never stored), the last fit's and SAC step's losses");
   AddCopy<MbpoSettings>(m, "MbpoSettings");
 }
 

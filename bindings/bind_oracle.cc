@@ -18,14 +18,15 @@ namespace {
 nn::Mlp Response(const brain::Brain& brain, const char* oracle) {
   std::unique_ptr<nn::Mlp> response = brain.ResponseNetwork();
   if (!response) {
-    throw py::value_error(std::string(oracle) + " needs a memoryless brain (the MLP brain); this one keeps an "
+    throw py::value_error(std::string(oracle) +
+                          " needs a memoryless brain (the MLP brain); this one keeps an "
                           "internal state between steps");
   }
   return std::move(*response);
 }
 
-std::unique_ptr<GreedyOraclePolicy> MemorylessOracle(const brain::Brain& brain, const nn::Mlp& q1,
-                                                     const nn::Mlp& q2, double amplitude) {
+std::unique_ptr<GreedyOraclePolicy> MemorylessOracle(const brain::Brain& brain, const nn::Mlp& q1, const nn::Mlp& q2,
+                                                     double amplitude) {
   return std::make_unique<GreedyOraclePolicy>(Response(brain, "the greedy oracle of a Python task"), q1, q2,
                                               MakeOracleSearch(brain.obs_dim(), brain.stim_dim(), amplitude));
 }

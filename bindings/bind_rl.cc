@@ -57,10 +57,9 @@ py::dict ChunkDict(const rl::TrainerChunk& c) {
 
 void BindRl(py::module_& m) {
   py::class_<rl::SacSettings>(m, "SacSettings", "SAC hyperparameters (Stable-Baselines3 defaults).")
-      .def(py::init([](std::vector<int> hidden, float lr, long buffer_size, long learning_starts,
-                       int batch_size, float tau, float gamma, float init_alpha, bool auto_alpha,
-                       py::object target_entropy, int gradient_steps, uint64_t seed, int threads,
-                       int target_update_interval) {
+      .def(py::init([](std::vector<int> hidden, float lr, long buffer_size, long learning_starts, int batch_size,
+                       float tau, float gamma, float init_alpha, bool auto_alpha, py::object target_entropy,
+                       int gradient_steps, uint64_t seed, int threads, int target_update_interval) {
              rl::SacSettings s;
              s.hidden = std::move(hidden);
              s.lr = lr;
@@ -82,12 +81,11 @@ void BindRl(py::module_& m) {
              s.Validate();
              return s;
            }),
-           py::arg("hidden") = std::vector<int>{256, 256}, py::arg("lr") = 3e-4f,
-           py::arg("buffer_size") = 1000000, py::arg("learning_starts") = 100, py::arg("batch_size") = 256,
-           py::arg("tau") = 0.005f, py::arg("gamma") = 0.99f, py::arg("init_alpha") = 1.0f,
-           py::arg("auto_alpha") = true, py::arg("target_entropy") = py::none(),
-           py::arg("gradient_steps") = 1, py::arg("seed") = 0, py::arg("threads") = 1,
-           py::arg("target_update_interval") = 1)
+           py::arg("hidden") = std::vector<int>{256, 256}, py::arg("lr") = 3e-4f, py::arg("buffer_size") = 1000000,
+           py::arg("learning_starts") = 100, py::arg("batch_size") = 256, py::arg("tau") = 0.005f,
+           py::arg("gamma") = 0.99f, py::arg("init_alpha") = 1.0f, py::arg("auto_alpha") = true,
+           py::arg("target_entropy") = py::none(), py::arg("gradient_steps") = 1, py::arg("seed") = 0,
+           py::arg("threads") = 1, py::arg("target_update_interval") = 1)
       .def_readonly("hidden", &rl::SacSettings::hidden)
       .def_readonly("lr", &rl::SacSettings::lr)
       .def_readonly("buffer_size", &rl::SacSettings::buffer_size)
@@ -101,8 +99,9 @@ void BindRl(py::module_& m) {
       .def_readonly("seed", &rl::SacSettings::seed)
       .def_readonly("threads", &rl::SacSettings::threads,
                     "2 runs the twin critics on two cores with bitwise the same results; not saved")
-      .def("as_dict", [](const rl::SacSettings& s) { return RecordToDict(s.Record()); },
-           "the settings for config files (float32 values as the decimals they were written as)")
+      .def(
+          "as_dict", [](const rl::SacSettings& s) { return RecordToDict(s.Record()); },
+          "the settings for config files (float32 values as the decimals they were written as)")
       // pickle: the checkpoint record, then the two fields checkpoints leave out
       .def(py::pickle(
           [](const rl::SacSettings& s) {
@@ -124,27 +123,29 @@ void BindRl(py::module_& m) {
 
   py::class_<rl::Sac>(m, "Sac", "SAC learner in [-1, 1] action units, for loops driven from Python.")
       .def(py::init<int, int, rl::SacSettings>(), py::arg("obs_dim"), py::arg("act_dim"), py::arg("settings"))
-      .def("act",
-           [](rl::Sac& self, const DoubleArray& obs, bool deterministic) {
-             Eigen::VectorXd action(self.act_dim());
-             self.Act(CheckedVector(obs, self.obs_dim(), "obs"), deterministic, action.data());
-             return action;
-           },
-           py::arg("obs"), py::arg("deterministic") = false)
+      .def(
+          "act",
+          [](rl::Sac& self, const DoubleArray& obs, bool deterministic) {
+            Eigen::VectorXd action(self.act_dim());
+            self.Act(CheckedVector(obs, self.obs_dim(), "obs"), deterministic, action.data());
+            return action;
+          },
+          py::arg("obs"), py::arg("deterministic") = false)
       .def("random_action",
            [](rl::Sac& self) {
              Eigen::VectorXd action(self.act_dim());
              self.RandomAction(action.data());
              return action;
            })
-      .def("observe",
-           [](rl::Sac& self, const DoubleArray& obs, const DoubleArray& action, double reward,
-              const DoubleArray& next_obs, bool terminated) {
-             if (!std::isfinite(reward)) throw py::value_error("reward is not finite");
-             self.Observe(CheckedVector(obs, self.obs_dim(), "obs"), CheckedVector(action, self.act_dim(), "action"),
-                          reward, CheckedVector(next_obs, self.obs_dim(), "next_obs"), terminated);
-           },
-           py::arg("obs"), py::arg("action"), py::arg("reward"), py::arg("next_obs"), py::arg("terminated"))
+      .def(
+          "observe",
+          [](rl::Sac& self, const DoubleArray& obs, const DoubleArray& action, double reward,
+             const DoubleArray& next_obs, bool terminated) {
+            if (!std::isfinite(reward)) throw py::value_error("reward is not finite");
+            self.Observe(CheckedVector(obs, self.obs_dim(), "obs"), CheckedVector(action, self.act_dim(), "action"),
+                         reward, CheckedVector(next_obs, self.obs_dim(), "next_obs"), terminated);
+          },
+          py::arg("obs"), py::arg("action"), py::arg("reward"), py::arg("next_obs"), py::arg("terminated"))
       .def("update",
            [](rl::Sac& self) {
              rl::SacUpdateStats stats;
@@ -160,11 +161,15 @@ void BindRl(py::module_& m) {
       .def_property_readonly("updates", &rl::Sac::updates)
       .def_property_readonly("buffer_size", [](const rl::Sac& s) { return s.buffer().size(); })
       .def_property_readonly("settings", &rl::Sac::settings)
-      .def("actor_net", [](rl::Sac& s) { return s.actor().net(); }, "a copy of the actor MLP (outputs [mean, log_std])")
-      .def("critic_net", [](rl::Sac& s, int i) {
-             if (i < 0 || i > 1) throw py::index_error("critic index should be 0 or 1");
-             return s.critic(i);
-           }, py::arg("index"), "a copy of critic 0 or 1")
+      .def(
+          "actor_net", [](rl::Sac& s) { return s.actor().net(); }, "a copy of the actor MLP (outputs [mean, log_std])")
+      .def(
+          "critic_net",
+          [](rl::Sac& s, int i) {
+            if (i < 0 || i > 1) throw py::index_error("critic index should be 0 or 1");
+            return s.critic(i);
+          },
+          py::arg("index"), "a copy of critic 0 or 1")
       .def("save", &rl::Sac::Save, py::arg("path"), py::arg("with_buffer") = false)
       .def("load", &rl::Sac::Load, py::arg("path"));
 
@@ -173,38 +178,41 @@ void BindRl(py::module_& m) {
              return std::make_unique<rl::SacTrainer>(sim::MakeTask(task_id, model_root), settings);
            }),
            py::arg("task_id"), py::arg("model_root"), py::arg("settings"))
-      .def("run",
-           [](rl::SacTrainer& self, long steps) {
-             if (steps < 0) throw py::value_error("steps should be >= 0");
-             rl::TrainerChunk chunk;
-             {
-               py::gil_scoped_release release;
-               chunk = self.Run(steps);
-             }
-             return ChunkDict(chunk);
-           },
-           py::arg("steps"), "runs env steps with updates; returns the chunk's statistics")
-      .def("evaluate",
-           [](rl::SacTrainer& self, sim::Task& task, int episodes, uint64_t seed) {
-             if (episodes <= 0) throw py::value_error("episodes should be positive");
-             py::gil_scoped_release release;
-             return self.Evaluate(task, episodes, seed);
-           },
-           py::arg("task"), py::arg("episodes"), py::arg("seed"), "returns of deterministic episodes")
+      .def(
+          "run",
+          [](rl::SacTrainer& self, long steps) {
+            if (steps < 0) throw py::value_error("steps should be >= 0");
+            rl::TrainerChunk chunk;
+            {
+              py::gil_scoped_release release;
+              chunk = self.Run(steps);
+            }
+            return ChunkDict(chunk);
+          },
+          py::arg("steps"), "runs env steps with updates; returns the chunk's statistics")
+      .def(
+          "evaluate",
+          [](rl::SacTrainer& self, sim::Task& task, int episodes, uint64_t seed) {
+            if (episodes <= 0) throw py::value_error("episodes should be positive");
+            py::gil_scoped_release release;
+            return self.Evaluate(task, episodes, seed);
+          },
+          py::arg("task"), py::arg("episodes"), py::arg("seed"), "returns of deterministic episodes")
       .def("save", &rl::SacTrainer::Save, py::arg("path"), py::arg("with_buffer") = true)
-      .def_static("load",
-                  [](const std::string& path, const std::string& task_id, const std::string& model_root,
-                     int threads, long buffer_size) {
-                    return rl::SacTrainer::Load(path, sim::MakeTask(task_id, model_root),
-                                                rl::ResumeOptions{threads, buffer_size});
-                  },
-                  py::arg("path"), py::arg("task_id"), py::arg("model_root"), py::arg("threads") = 1,
-                  py::arg("buffer_size") = 0,
-                  "resumes a saved run, on `threads` cores, its replay buffer grown to buffer_size if larger")
+      .def_static(
+          "load",
+          [](const std::string& path, const std::string& task_id, const std::string& model_root, int threads,
+             long buffer_size) {
+            return rl::SacTrainer::Load(path, sim::MakeTask(task_id, model_root),
+                                        rl::ResumeOptions{threads, buffer_size});
+          },
+          py::arg("path"), py::arg("task_id"), py::arg("model_root"), py::arg("threads") = 1,
+          py::arg("buffer_size") = 0,
+          "resumes a saved run, on `threads` cores, its replay buffer grown to buffer_size if larger")
       .def_property_readonly("env_steps", &rl::SacTrainer::env_steps)
       .def_property_readonly("episodes", &rl::SacTrainer::episodes)
-      .def_property_readonly("sac", [](rl::SacTrainer& t) -> rl::Sac& { return t.sac(); },
-                             py::return_value_policy::reference_internal);
+      .def_property_readonly(
+          "sac", [](rl::SacTrainer& t) -> rl::Sac& { return t.sac(); }, py::return_value_policy::reference_internal);
   AddCopy<rl::SacSettings>(m, "SacSettings");
 }
 

@@ -22,8 +22,8 @@ using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecas
 // A 1-D view of a numpy vector; the task checks its length and finiteness.
 Eigen::Map<const Vec> AsVector(const DoubleArray& array, const char* what) {
   if (array.ndim() != 1) {
-    throw py::value_error(std::string(what) + " should be a 1-D array, got " +
-                          std::to_string(array.ndim()) + " dimensions");
+    throw py::value_error(std::string(what) + " should be a 1-D array, got " + std::to_string(array.ndim()) +
+                          " dimensions");
   }
   return {array.data(), array.shape(0)};
 }
@@ -85,27 +85,29 @@ void BindSim(py::module_& m) {
       .def_property_readonly("nq", &sim::Task::nq)
       .def_property_readonly("nv", &sim::Task::nv)
       .def_property_readonly("elapsed_steps", &sim::Task::elapsed_steps)
-      .def("reset",
-           [](sim::Task& t, uint64_t seed) {
-             Vec obs(t.spec().obs_dim);
-             t.Reset(seed, obs);
-             return obs;
-           },
-           py::arg("seed"), "starts an episode; returns the first observation")
-      .def("step",
-           [](sim::Task& t, const DoubleArray& action) {
-             Vec obs(t.spec().obs_dim);
-             const sim::StepResult r = t.Step(AsVector(action, "action"), obs);
-             py::dict info;
-             AddTaskInfo(t, info);
-             if (r.unstable) info["unstable"] = true;
-             return py::make_tuple(obs, r.reward, r.terminated, r.truncated, info);
-           },
-           py::arg("action"),
-           "-> (obs, reward, terminated, truncated, info); info holds the step's reward terms under the "
-           "peer's names (Gymnasium's reward_dist, reward_ctrl, ...; MyoSuite's rwd_dict, rwd_dense, "
-           "rwd_sparse, solved, done, time); info['unstable'] marks a step where MuJoCo reset a bad state "
-           "(the episode is then truncated)")
+      .def(
+          "reset",
+          [](sim::Task& t, uint64_t seed) {
+            Vec obs(t.spec().obs_dim);
+            t.Reset(seed, obs);
+            return obs;
+          },
+          py::arg("seed"), "starts an episode; returns the first observation")
+      .def(
+          "step",
+          [](sim::Task& t, const DoubleArray& action) {
+            Vec obs(t.spec().obs_dim);
+            const sim::StepResult r = t.Step(AsVector(action, "action"), obs);
+            py::dict info;
+            AddTaskInfo(t, info);
+            if (r.unstable) info["unstable"] = true;
+            return py::make_tuple(obs, r.reward, r.terminated, r.truncated, info);
+          },
+          py::arg("action"),
+          "-> (obs, reward, terminated, truncated, info); info holds the step's reward terms under the "
+          "peer's names (Gymnasium's reward_dist, reward_ctrl, ...; MyoSuite's rwd_dict, rwd_dense, "
+          "rwd_sparse, solved, done, time); info['unstable'] marks a step where MuJoCo reset a bad state "
+          "(the episode is then truncated)")
       .def_property_readonly("info_names", &sim::Task::info_names, "the names of the step's reward terms")
       .def_property_readonly("episode_active", &sim::Task::episode_active)
       .def("set_time_limit", &sim::Task::SetTimeLimit, py::arg("max_episode_steps"),
@@ -118,13 +120,14 @@ void BindSim(py::module_& m) {
       .def("save_state", &TaskStateBytes,
            "-> bytes: the episode clock, the reset RNG and the simulator's whole state (not the perturbation "
            "nor the time limit); load_state on a task of the same id continues bit for bit")
-      .def("load_state",
-           [](sim::Task& t, const py::bytes& state) {
-             nn::BinaryReader in(std::string(state), t.spec().id + " state");
-             t.LoadState(in);
-             in.ExpectEnd();
-           },
-           py::arg("state"))
+      .def(
+          "load_state",
+          [](sim::Task& t, const py::bytes& state) {
+            nn::BinaryReader in(std::string(state), t.spec().id + " state");
+            t.LoadState(in);
+            in.ExpectEnd();
+          },
+          py::arg("state"))
       // pickle, copy and deepcopy: the task rebuilt by id from the installed model files, then its
       // perturbation, time limit and state restored (copac_cpp.tasks.restore_task)
       .def("__reduce__",
@@ -132,29 +135,32 @@ void BindSim(py::module_& m) {
              py::object restore = py::module_::import("copac_cpp.tasks").attr("restore_task");
              py::dict perturbation(py::arg("gravity_scale") = t.perturbation().gravity_scale,
                                    py::arg("obs_scale") = t.perturbation().obs_scale);
-             return py::make_tuple(restore, py::make_tuple(t.spec().id, TaskStateBytes(t), perturbation,
-                                                           t.spec().max_episode_steps));
+             return py::make_tuple(
+                 restore, py::make_tuple(t.spec().id, TaskStateBytes(t), perturbation, t.spec().max_episode_steps));
            })
-      .def("get_state",
-           [](const sim::Task& t) {
-             Vec qpos(t.nq()), qvel(t.nv());
-             t.GetState(qpos, qvel);
-             return py::make_tuple(qpos, qvel);
-           },
-           "-> (qpos, qvel)")
-      .def("set_state",
-           [](sim::Task& t, const DoubleArray& qpos, const DoubleArray& qvel) {
-             Vec obs(t.spec().obs_dim);
-             t.SetState(AsVector(qpos, "qpos"), AsVector(qvel, "qvel"), obs);
-             return obs;
-           },
-           py::arg("qpos"), py::arg("qvel"), "puts the task in a state; returns its observation")
-      .def("set_perturbation",
-           [](sim::Task& t, double gravity_scale, double obs_scale) {
-             t.SetPerturbation(sim::Perturbation{gravity_scale, obs_scale});
-           },
-           py::arg("gravity_scale") = 1.0, py::arg("obs_scale") = 1.0,
-           "a sim-to-real perturbation from the next step on: gravity and every observation scaled")
+      .def(
+          "get_state",
+          [](const sim::Task& t) {
+            Vec qpos(t.nq()), qvel(t.nv());
+            t.GetState(qpos, qvel);
+            return py::make_tuple(qpos, qvel);
+          },
+          "-> (qpos, qvel)")
+      .def(
+          "set_state",
+          [](sim::Task& t, const DoubleArray& qpos, const DoubleArray& qvel) {
+            Vec obs(t.spec().obs_dim);
+            t.SetState(AsVector(qpos, "qpos"), AsVector(qvel, "qvel"), obs);
+            return obs;
+          },
+          py::arg("qpos"), py::arg("qvel"), "puts the task in a state; returns its observation")
+      .def(
+          "set_perturbation",
+          [](sim::Task& t, double gravity_scale, double obs_scale) {
+            t.SetPerturbation(sim::Perturbation{gravity_scale, obs_scale});
+          },
+          py::arg("gravity_scale") = 1.0, py::arg("obs_scale") = 1.0,
+          "a sim-to-real perturbation from the next step on: gravity and every observation scaled")
       .def_property_readonly("perturbation", [](const sim::Task& t) {
         return py::dict(py::arg("gravity_scale") = t.perturbation().gravity_scale,
                         py::arg("obs_scale") = t.perturbation().obs_scale);
@@ -162,24 +168,27 @@ void BindSim(py::module_& m) {
 
   py::class_<sim::MyoTask, sim::Task>(m, "MyoTask", "A MyoSuite muscle task: also target and activation.")
       .def_property_readonly("na", &sim::MyoTask::na)
-      .def_property_readonly("target", [](const sim::MyoTask& t) { return t.target(); },
-                             "elbow: [target angle]; hand: five fingertip targets (15)")
-      .def("set_target",
-           [](sim::MyoTask& t, const DoubleArray& target) {
-             Vec obs(t.spec().obs_dim);
-             t.SetTarget(AsVector(target, "target"), obs);
-             return obs;
-           },
-           py::arg("target"), "sets the target; returns the observation")
-      .def_property_readonly("activation", [](const sim::MyoTask& t) { return t.activation(); },
-                             "muscle activation state (mjData.act)")
-      .def("set_activation",
-           [](sim::MyoTask& t, const DoubleArray& act) {
-             Vec obs(t.spec().obs_dim);
-             t.SetActivation(AsVector(act, "act"), obs);
-             return obs;
-           },
-           py::arg("act"), "sets the activation state; returns the observation");
+      .def_property_readonly(
+          "target", [](const sim::MyoTask& t) { return t.target(); },
+          "elbow: [target angle]; hand: five fingertip targets (15)")
+      .def(
+          "set_target",
+          [](sim::MyoTask& t, const DoubleArray& target) {
+            Vec obs(t.spec().obs_dim);
+            t.SetTarget(AsVector(target, "target"), obs);
+            return obs;
+          },
+          py::arg("target"), "sets the target; returns the observation")
+      .def_property_readonly(
+          "activation", [](const sim::MyoTask& t) { return t.activation(); }, "muscle activation state (mjData.act)")
+      .def(
+          "set_activation",
+          [](sim::MyoTask& t, const DoubleArray& act) {
+            Vec obs(t.spec().obs_dim);
+            t.SetActivation(AsVector(act, "act"), obs);
+            return obs;
+          },
+          py::arg("act"), "sets the activation state; returns the observation");
   // pybind11 returns the most derived registered type, so the concrete tasks are registered too
   py::class_<sim::MyoElbowPose, sim::MyoTask>(m, "MyoElbowPose");
   py::class_<sim::MyoHandReach, sim::MyoTask>(m, "MyoHandReach");

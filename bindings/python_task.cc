@@ -115,8 +115,8 @@ void PythonTask::ReadObservation(const py::handle& value, const char* call, doub
   }
   for (int i = 0; i < spec.obs_dim; ++i) {
     if (!std::isfinite(a.data()[i])) {
-      throw py::value_error(spec.id + "." + call + " returned obs[" + std::to_string(i) + "] = " +
-                            std::to_string(a.data()[i]) + ", not finite");
+      throw py::value_error(spec.id + "." + call + " returned obs[" + std::to_string(i) +
+                            "] = " + std::to_string(a.data()[i]) + ", not finite");
     }
     obs[i] = a.data()[i];
   }
@@ -175,7 +175,8 @@ void PythonTask::GetState(Eigen::Ref<sim::Vec>, Eigen::Ref<sim::Vec>) const {
 }
 
 void PythonTask::DoSetState(const double*, const double*, double*) {
-  throw std::logic_error(spec().id + " is a Python task: it has no physical state to set from C++ (M-hat starts "
+  throw std::logic_error(spec().id +
+                         " is a Python task: it has no physical state to set from C++ (M-hat starts "
                          "from resets)");
 }
 

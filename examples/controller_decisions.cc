@@ -25,21 +25,29 @@ int main(int argc, char** argv) {
   double scale = 1.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string arg = argv[i];
-    if (arg == "--models") models = argv[i + 1];
-    else if (arg == "--task") task = argv[i + 1];
-    else if (arg == "--f-hat") f_hat = argv[i + 1];
-    else if (arg == "--stim-dim") stim_dim = std::atoi(argv[i + 1]);
-    else if (arg == "--count") count = std::atoi(argv[i + 1]);
-    else if (arg == "--scale") scale = std::atof(argv[i + 1]);
-    else if (arg == "--evaluate") evaluate = argv[i + 1];
+    if (arg == "--models")
+      models = argv[i + 1];
+    else if (arg == "--task")
+      task = argv[i + 1];
+    else if (arg == "--f-hat")
+      f_hat = argv[i + 1];
+    else if (arg == "--stim-dim")
+      stim_dim = std::atoi(argv[i + 1]);
+    else if (arg == "--count")
+      count = std::atoi(argv[i + 1]);
+    else if (arg == "--scale")
+      scale = std::atof(argv[i + 1]);
+    else if (arg == "--evaluate")
+      evaluate = argv[i + 1];
     else {
       std::fprintf(stderr, "controller_decisions: unknown option %s\n", arg.c_str());
       return 2;
     }
   }
   if (models.empty() || task.empty() || f_hat.empty() || count < 1) {
-    std::fprintf(stderr, "usage: controller_decisions --models DIR --task ID --f-hat FILE [--stim-dim N] "
-                         "[--count N] [--scale S]\n");
+    std::fprintf(stderr,
+                 "usage: controller_decisions --models DIR --task ID --f-hat FILE [--stim-dim N] "
+                 "[--count N] [--scale S]\n");
     return 2;
   }
   copac::controller::ControllerSettings settings;

@@ -122,11 +122,11 @@ bool ReadStream(const std::string& path, int obs_dim, std::vector<double>* out, 
 struct RunResult {
   std::vector<long long> latency_ns;  // each Step call
   std::vector<long long> late_ns;     // each wake-up after its deadline
-  long misses = 0;        // decisions that ended after their period (wake-up late or slow)
-  long over_period = 0;   // decisions that by themselves took longer than a period
+  long misses = 0;                    // decisions that ended after their period (wake-up late or slow)
+  long over_period = 0;               // decisions that by themselves took longer than a period
   size_t allocations = 0;
   long not_ok = 0;
-  long minor_faults = 0, major_faults = 0;               // page faults during the loop
+  long minor_faults = 0, major_faults = 0;                // page faults during the loop
   long voluntary_switches = 0, involuntary_switches = 0;  // the sleeps; preemptions
   double load[3] = {0, 0, 0};                             // the load average when it started
 };
@@ -190,18 +190,21 @@ void Report(double hz, const RunResult& r, const RealtimeState& realtime, int re
   std::sort(sorted.begin(), sorted.end());
   std::sort(late.begin(), late.end());
   const size_t n = sorted.size();
-  std::printf("  %g Hz: %zu decisions, period %.1f us: p50 %.1f us, p99 %.1f us, max %.1f us; "
-              "%ld deadline misses (%ld decisions longer than a period); %zu allocations; %ld non-ok statuses\n",
-              hz, n, 1e6 / hz, QuantileUs(sorted, 0.5), QuantileUs(sorted, 0.99), sorted.back() / 1e3, r.misses,
-              r.over_period, r.allocations, r.not_ok);
-  std::printf("    wake-up lateness p50 %.1f us, p99 %.1f us, max %.1f us; page faults in the loop: %ld minor, "
-              "%ld major; context switches: %ld voluntary, %ld involuntary\n",
-              QuantileUs(late, 0.5), QuantileUs(late, 0.99), late.back() / 1e3, r.minor_faults, r.major_faults,
-              r.voluntary_switches, r.involuntary_switches);
-  std::printf("    load average at the start (1/5/15 min): %.2f %.2f %.2f; realtime: %s; rehearsal %d us before "
-              "each sample%s\n",
-              r.load[0], r.load[1], r.load[2], realtime.Describe().c_str(), rehearse_us,
-              rehearse_us * 1000.0 >= 1e9 / hz ? " (longer than the period: off)" : "");
+  std::printf(
+      "  %g Hz: %zu decisions, period %.1f us: p50 %.1f us, p99 %.1f us, max %.1f us; "
+      "%ld deadline misses (%ld decisions longer than a period); %zu allocations; %ld non-ok statuses\n",
+      hz, n, 1e6 / hz, QuantileUs(sorted, 0.5), QuantileUs(sorted, 0.99), sorted.back() / 1e3, r.misses, r.over_period,
+      r.allocations, r.not_ok);
+  std::printf(
+      "    wake-up lateness p50 %.1f us, p99 %.1f us, max %.1f us; page faults in the loop: %ld minor, "
+      "%ld major; context switches: %ld voluntary, %ld involuntary\n",
+      QuantileUs(late, 0.5), QuantileUs(late, 0.99), late.back() / 1e3, r.minor_faults, r.major_faults,
+      r.voluntary_switches, r.involuntary_switches);
+  std::printf(
+      "    load average at the start (1/5/15 min): %.2f %.2f %.2f; realtime: %s; rehearsal %d us before "
+      "each sample%s\n",
+      r.load[0], r.load[1], r.load[2], realtime.Describe().c_str(), rehearse_us,
+      rehearse_us * 1000.0 >= 1e9 / hz ? " (longer than the period: off)" : "");
   // a histogram in microseconds, bins doubling in width
   const double edges[] = {0, 10, 20, 30, 40, 50, 75, 100, 150, 200, 300, 500, 1000, 2000, 5000, 1e9};
   const int bins = sizeof edges / sizeof edges[0] - 1;
@@ -229,11 +232,12 @@ void Report(double hz, const RunResult& r, const RealtimeState& realtime, int re
 }
 
 int Usage(const char* message) {
-  std::fprintf(stderr, "firmware_loop: %s\nusage: firmware_loop --models DIR --task ID --f-hat FILE "
-                       "[--stim-dim N] [--rates HZ,HZ] [--seconds S] [--stream CSV]\n"
-                       "       [--screen N] [--starts N] [--iterations N]  (the search; defaults are the agent's)\n"
-                       "       [--realtime 0|1] [--mlock 0|1] [--prefault-stack KIB] [--cpu N (-1 = any)]\n"
-                       "       [--fifo PRIORITY (0 = off)] [--sleep absolute|relative] [--rehearse-us US]\n",
+  std::fprintf(stderr,
+               "firmware_loop: %s\nusage: firmware_loop --models DIR --task ID --f-hat FILE "
+               "[--stim-dim N] [--rates HZ,HZ] [--seconds S] [--stream CSV]\n"
+               "       [--screen N] [--starts N] [--iterations N]  (the search; defaults are the agent's)\n"
+               "       [--realtime 0|1] [--mlock 0|1] [--prefault-stack KIB] [--cpu N (-1 = any)]\n"
+               "       [--fifo PRIORITY (0 = off)] [--sleep absolute|relative] [--rehearse-us US]\n",
                message);
   return 2;
 }
@@ -252,24 +256,42 @@ int main(int argc, char** argv) {
     const std::string arg = argv[i];
     if (i + 1 >= argc) return Usage(("missing value for " + arg).c_str());
     const char* value = argv[++i];
-    if (arg == "--models") models = value;
-    else if (arg == "--task") task = value;
-    else if (arg == "--f-hat") f_hat = value;
-    else if (arg == "--stream") stream = value;
-    else if (arg == "--rates") rates = value;
-    else if (arg == "--stim-dim") stim_dim = std::atoi(value);
-    else if (arg == "--seconds") seconds = std::atof(value);
-    else if (arg == "--realtime") realtime = std::atoi(value) != 0;
-    else if (arg == "--mlock") mlock = std::atoi(value);
-    else if (arg == "--prefault-stack") prefault_kib = std::atoi(value);
-    else if (arg == "--cpu") cpu = std::atoi(value);
-    else if (arg == "--fifo") fifo = std::atoi(value);
-    else if (arg == "--sleep") sleep = value;
-    else if (arg == "--rehearse-us") rehearse_us = std::atoi(value);
-    else if (arg == "--screen") settings.search.screen = std::atoi(value);
-    else if (arg == "--starts") settings.search.starts = std::atoi(value);
-    else if (arg == "--iterations") settings.search.iterations = std::atoi(value);
-    else return Usage(("unknown option " + arg).c_str());
+    if (arg == "--models")
+      models = value;
+    else if (arg == "--task")
+      task = value;
+    else if (arg == "--f-hat")
+      f_hat = value;
+    else if (arg == "--stream")
+      stream = value;
+    else if (arg == "--rates")
+      rates = value;
+    else if (arg == "--stim-dim")
+      stim_dim = std::atoi(value);
+    else if (arg == "--seconds")
+      seconds = std::atof(value);
+    else if (arg == "--realtime")
+      realtime = std::atoi(value) != 0;
+    else if (arg == "--mlock")
+      mlock = std::atoi(value);
+    else if (arg == "--prefault-stack")
+      prefault_kib = std::atoi(value);
+    else if (arg == "--cpu")
+      cpu = std::atoi(value);
+    else if (arg == "--fifo")
+      fifo = std::atoi(value);
+    else if (arg == "--sleep")
+      sleep = value;
+    else if (arg == "--rehearse-us")
+      rehearse_us = std::atoi(value);
+    else if (arg == "--screen")
+      settings.search.screen = std::atoi(value);
+    else if (arg == "--starts")
+      settings.search.starts = std::atoi(value);
+    else if (arg == "--iterations")
+      settings.search.iterations = std::atoi(value);
+    else
+      return Usage(("unknown option " + arg).c_str());
   }
   if (models.empty() || task.empty() || f_hat.empty()) return Usage("--models, --task and --f-hat are required");
   if (!(seconds > 0 && seconds <= 600)) return Usage("--seconds should be in (0, 600]");
@@ -296,8 +318,7 @@ int main(int argc, char** argv) {
   settings.stim_dim = stim_dim;
   Controller controller;
   std::string error;
-  const Status status =
-      controller.Init(settings, copac::controller::WorldCriticFiles(models, task, f_hat), &error);
+  const Status status = controller.Init(settings, copac::controller::WorldCriticFiles(models, task, f_hat), &error);
   if (status != Status::kOk) {
     std::fprintf(stderr, "firmware_loop: %s: %s\n", copac::controller::StatusName(status), error.c_str());
     return 1;
@@ -309,15 +330,16 @@ int main(int argc, char** argv) {
   }
   Sensor sensor(task, controller.obs_dim(), std::move(recorded));
   std::printf("%s: obs_dim %d, stim_dim %d, act_dim %d; gradient search %d screening points, %d starts x %d steps\n",
-              task.c_str(), controller.obs_dim(), controller.stim_dim(), controller.act_dim(),
-              settings.search.screen, settings.search.starts, settings.search.iterations);
+              task.c_str(), controller.obs_dim(), controller.stim_dim(), controller.act_dim(), settings.search.screen,
+              settings.search.starts, settings.search.iterations);
   std::printf("  sensor: %s\n", stream.empty() ? "simulated" : ("recorded " + stream).c_str());
   std::printf("  static footprint: %zu bytes of parameters + %zu bytes of buffers = %zu bytes\n",
               controller.parameter_bytes(), controller.buffer_bytes(),
               controller.parameter_bytes() + controller.buffer_bytes());
   // after Init, whose allocations mlockall's MCL_CURRENT then locks
   const RealtimeState state = ApplyRealtime(rt);
-  for (const std::string& warning : state.warnings) std::fprintf(stderr, "firmware_loop: warning: %s\n", warning.c_str());
+  for (const std::string& warning : state.warnings)
+    std::fprintf(stderr, "firmware_loop: warning: %s\n", warning.c_str());
   std::printf("  realtime: %s\n", state.Describe().c_str());
   std::stringstream list(rates);
   std::string item;

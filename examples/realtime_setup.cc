@@ -54,8 +54,8 @@ RealtimeState ApplyRealtime(const RealtimeSettings& settings) {
     if (getrlimit(RLIMIT_STACK, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY &&
         bytes + kStackMargin > limit.rlim_cur) {
       bytes = limit.rlim_cur > 2 * kStackMargin ? limit.rlim_cur - kStackMargin : 0;
-      state.warnings.push_back("stack limit " + std::to_string(limit.rlim_cur / 1024) +
-                               " KiB: pre-faulting " + std::to_string(bytes / 1024) + " KiB");
+      state.warnings.push_back("stack limit " + std::to_string(limit.rlim_cur / 1024) + " KiB: pre-faulting " +
+                               std::to_string(bytes / 1024) + " KiB");
     }
     if (bytes > 0) TouchStack(bytes);
     state.stack_prefaulted = bytes;

@@ -18,7 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const bool ok = copac::fuzz::LoadOrRefuse([&] { adam.Deserialize(in); }, "fuzz.sac");
   if (!ok) {
     COPAC_FUZZ_REQUIRE(adam.step_count() == 0 && adam.first_moment().isZero(0) && adam.second_moment().isZero(0),
-                         "a refused state changed the optimiser");
+                       "a refused state changed the optimiser");
     return 0;
   }
   copac::nn::Vector params = copac::nn::Vector::Constant(n, 0.1f), grads = copac::nn::Vector::Constant(n, 0.01f);

@@ -19,8 +19,7 @@ copac::brain::MrnnBrain& Brain() {
     const copac::brain::ModularRnn rnn =
         copac::brain::ModularRnn::Load(std::string(COPAC_MODELS_DIR) + "/mrnn/myoElbowPose1D6MRandom-v0.rnn");
     return copac::brain::MrnnBrain(rnn, std::vector<double>(rnn.act_dim(), 0.0),
-                                   std::vector<double>(rnn.act_dim(), 1.0),
-                                   copac::brain::ElectrodePreset("icml", 2));
+                                   std::vector<double>(rnn.act_dim(), 1.0), copac::brain::ElectrodePreset("icml", 2));
   }();
   return brain;
 }
@@ -53,7 +52,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   brain.SaveState(after.data());
   if (!accepted) {
     COPAC_FUZZ_REQUIRE(std::memcmp(before.data(), after.data(), n * sizeof(double)) == 0,
-                         "a refused brain state changed the brain");
+                       "a refused brain state changed the brain");
     return 0;
   }
   std::vector<double> from(brain.act_dim()), acted(brain.act_dim());
@@ -62,7 +61,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (int k = 0; k < brain.act_dim(); ++k) {
     COPAC_FUZZ_REQUIRE(acted[k] >= 0.0 && acted[k] <= 1.0, "an action outside the box: " + std::to_string(acted[k]));
     COPAC_FUZZ_REQUIRE(std::memcmp(&from[k], &acted[k], sizeof(double)) == 0,
-                         "ActFrom(state) differs from Act after RestoreState(state)");
+                       "ActFrom(state) differs from Act after RestoreState(state)");
   }
   return 0;
 }

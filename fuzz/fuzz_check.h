@@ -19,8 +19,8 @@ namespace copac::fuzz {
 
 // COPAC_FUZZ_REQUIRE(condition, message): the message (often built with std::to_string) is
 // only formed when the condition fails, which keeps the checks off the fuzzers' hot path.
-#define COPAC_FUZZ_REQUIRE(condition, message) \
-  do {                                          \
+#define COPAC_FUZZ_REQUIRE(condition, message)      \
+  do {                                              \
     if (!(condition)) ::copac::fuzz::Fail(message); \
   } while (false)
 

@@ -67,8 +67,9 @@ copac::controller::FixedMlp Sentinel() {
 
 void CheckLoaded(const copac::controller::FixedMlp& net, const std::string& file, const std::string& path) {
   const copac::controller::FixedMlpShape& shape = net.shape();
-  COPAC_FUZZ_REQUIRE(shape.sizes.size() >= 2 && static_cast<long long>(net.parameters().size()) == shape.ParameterCount(),
-                     "an accepted network's parameters do not fit its widths");
+  COPAC_FUZZ_REQUIRE(
+      shape.sizes.size() >= 2 && static_cast<long long>(net.parameters().size()) == shape.ParameterCount(),
+      "an accepted network's parameters do not fit its widths");
   copac::controller::FixedMlpPass pass;
   pass.Resize(net, 1, /*fixed_inputs=*/0, /*gradient=*/false);
   const copac::nn::Matrix input = copac::nn::Matrix::Constant(1, net.input_size(), 0.5f);
@@ -114,20 +115,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     COPAC_FUZZ_REQUIRE(status == Status::kFileCorrupt, std::string("a readable file refused as ") +
                                                            copac::controller::StatusName(status) + ": " + error);
-    COPAC_FUZZ_REQUIRE(error.find("MLP file '" + mem.path + "'") != std::string::npos && error.size() > mem.path.size() + 20,
-                       "a refusal that does not name the file and the field: " + error);
+    COPAC_FUZZ_REQUIRE(
+        error.find("MLP file '" + mem.path + "'") != std::string::npos && error.size() > mem.path.size() + 20,
+        "a refusal that does not name the file and the field: " + error);
     const copac::controller::FixedMlp sentinel = Sentinel();
     COPAC_FUZZ_REQUIRE(net.shape().sizes == sentinel.shape().sizes && net.parameters() == sentinel.parameters(),
                        "a refused file changed the network");
     return 0;
   }
 
-  copac::controller::ControllerFiles files = copac::controller::WorldCriticFiles(
-      models, "Pendulum-v1", models + "/f_hat/Pendulum-v1.mlp");
+  copac::controller::ControllerFiles files =
+      copac::controller::WorldCriticFiles(models, "Pendulum-v1", models + "/f_hat/Pendulum-v1.mlp");
   std::string* fuzzed[3] = {&files.f_hat, &files.critic0, &files.critic1};
   *fuzzed[role - 1] = mem.path;
   copac::controller::ControllerSettings settings;  // stim_dim 2, as the packaged f-hat reads
-  settings.search.screen = 16;  // a small search: the files are under test, not the search
+  settings.search.screen = 16;                     // a small search: the files are under test, not the search
   settings.search.iterations = 4;
   settings.envelope = {5.0, 1.0, 40.0};
   copac::controller::Controller controller;
@@ -139,11 +141,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     COPAC_FUZZ_REQUIRE(!error.empty() && !controller.ready(), "a failed Init without a message, or ready");
     return 0;
   }
-  COPAC_FUZZ_REQUIRE(controller.ready() && controller.stim_dim() == 2, "Init succeeded but the controller is not ready");
+  COPAC_FUZZ_REQUIRE(controller.ready() && controller.stim_dim() == 2,
+                     "Init succeeded but the controller is not ready");
   std::vector<double> obs(controller.obs_dim(), 0.4), stim(controller.stim_dim());
   for (int t = 0; t < 2; ++t) {
     const Status s = controller.Step(obs.data(), stim.data());
-    COPAC_FUZZ_REQUIRE(s == Status::kOk, std::string("a step of a ready controller: ") + copac::controller::StatusName(s));
+    COPAC_FUZZ_REQUIRE(s == Status::kOk,
+                       std::string("a step of a ready controller: ") + copac::controller::StatusName(s));
     for (double c : stim) {
       COPAC_FUZZ_REQUIRE(std::isfinite(c) && std::abs(c) <= settings.envelope.amplitude,
                          "a stimulation outside the envelope: " + std::to_string(c));

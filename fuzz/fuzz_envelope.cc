@@ -20,7 +20,6 @@
 
 namespace {
 
-
 double Value(FuzzedDataProvider& fdp) {
   // mostly moderate values, sometimes the extremes
   switch (fdp.ConsumeIntegralInRange(0, 7)) {
@@ -37,8 +36,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const int dim = fdp.ConsumeIntegralInRange(1, 8);
   copac::safety::EnvelopeSettings settings;
   settings.amplitude = fdp.ConsumeBool() ? Value(fdp) : fdp.ConsumeFloatingPointInRange(0.01, 10.0);
-  settings.max_slew = fdp.ConsumeBool() ? Value(fdp) : (fdp.ConsumeBool() ? 0.0 : fdp.ConsumeFloatingPointInRange(0.0, 3.0));
-  settings.charge_budget = fdp.ConsumeBool() ? Value(fdp) : (fdp.ConsumeBool() ? 0.0 : fdp.ConsumeFloatingPointInRange(0.0, 50.0));
+  settings.max_slew =
+      fdp.ConsumeBool() ? Value(fdp) : (fdp.ConsumeBool() ? 0.0 : fdp.ConsumeFloatingPointInRange(0.0, 3.0));
+  settings.charge_budget =
+      fdp.ConsumeBool() ? Value(fdp) : (fdp.ConsumeBool() ? 0.0 : fdp.ConsumeFloatingPointInRange(0.0, 50.0));
   const bool valid = std::isfinite(settings.amplitude) && settings.amplitude > 0 && std::isfinite(settings.max_slew) &&
                      settings.max_slew >= 0 && std::isfinite(settings.charge_budget) && settings.charge_budget >= 0;
   std::unique_ptr<copac::safety::StimEnvelope> made;
@@ -74,22 +75,24 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         copac::fuzz::CheckRefusal(e, "envelope state");
       }
       envelope.SaveState(state.data());
-      for (int k = 0; k < dim; ++k) COPAC_FUZZ_REQUIRE(state[k] == prev[k], "the envelope's previous stimulation is not what it was given");
+      for (int k = 0; k < dim; ++k)
+        COPAC_FUZZ_REQUIRE(state[k] == prev[k], "the envelope's previous stimulation is not what it was given");
       COPAC_FUZZ_REQUIRE(state[dim] == used, "the envelope's charge is not what it was given");
       continue;
     }
     for (double& v : in) v = Value(fdp);
     const copac::safety::EnvelopeReport previewed = envelope.Preview(in.data(), preview.data());
     const copac::safety::EnvelopeReport report = envelope.Apply(in.data(), out.data());
-    COPAC_FUZZ_REQUIRE(std::memcmp(preview.data(), out.data(), dim * sizeof(double)) == 0, "Preview differs from Apply");
+    COPAC_FUZZ_REQUIRE(std::memcmp(preview.data(), out.data(), dim * sizeof(double)) == 0,
+                       "Preview differs from Apply");
     COPAC_FUZZ_REQUIRE(previewed.changed == report.changed && previewed.non_finite == report.non_finite,
-            "Preview's report differs from Apply's");
+                       "Preview's report differs from Apply's");
     bool any_non_finite = false, differs = false;
     for (int k = 0; k < dim; ++k) {
       any_non_finite |= !std::isfinite(in[k]);
       differs |= out[k] != in[k];
-      COPAC_FUZZ_REQUIRE(std::isfinite(out[k]) && std::abs(out[k]) <= amp, "stimulation outside the amplitude box: " +
-                                                                     std::to_string(out[k]));
+      COPAC_FUZZ_REQUIRE(std::isfinite(out[k]) && std::abs(out[k]) <= amp,
+                         "stimulation outside the amplitude box: " + std::to_string(out[k]));
     }
     COPAC_FUZZ_REQUIRE(report.non_finite == any_non_finite, "non_finite report wrong");
     COPAC_FUZZ_REQUIRE(!differs || report.changed, "a changed stimulation reported as unchanged");
@@ -109,24 +112,28 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           continue;
         }
         const double s = out[k] / c;
-        COPAC_FUZZ_REQUIRE(s >= -tol && s <= 1.0 + tol, "stimulation beyond the slew window or the box: " + std::to_string(out[k]) +
-                                                 " for clamped " + std::to_string(c));
+        COPAC_FUZZ_REQUIRE(s >= -tol && s <= 1.0 + tol,
+                           "stimulation beyond the slew window or the box: " + std::to_string(out[k]) +
+                               " for clamped " + std::to_string(c));
         s_low = std::max(s_low, s);
         s_high = std::min(s_high, s);
       }
       COPAC_FUZZ_REQUIRE(s_low <= s_high + 1e-7 || budget == 0.0, "channels scaled by different factors");
       if (budget == 0.0) {
-        for (int k = 0; k < dim; ++k) COPAC_FUZZ_REQUIRE(out[k] == clamped[k], "changed beyond the box and slew without a budget");
+        for (int k = 0; k < dim; ++k)
+          COPAC_FUZZ_REQUIRE(out[k] == clamped[k], "changed beyond the box and slew without a budget");
       }
     }
     double charge = 0.0;
     for (int k = 0; k < dim; ++k) charge += std::abs(out[k]);
     if (budget > 0) {
       const double left = std::max(0.0, budget - used);
-      COPAC_FUZZ_REQUIRE(charge <= left + 1e-12 * std::max(left, 1.0), "the episode's charge exceeded the budget: " +
-                                                                std::to_string(charge) + " spent, " + std::to_string(left) + " left");
+      COPAC_FUZZ_REQUIRE(charge <= left + 1e-12 * std::max(left, 1.0),
+                         "the episode's charge exceeded the budget: " + std::to_string(charge) + " spent, " +
+                             std::to_string(left) + " left");
       used += charge;
-      COPAC_FUZZ_REQUIRE(std::abs(envelope.charge_used() - used) <= 1e-9 * std::max(1.0, used), "the envelope's charge count drifted");
+      COPAC_FUZZ_REQUIRE(std::abs(envelope.charge_used() - used) <= 1e-9 * std::max(1.0, used),
+                         "the envelope's charge count drifted");
       used = envelope.charge_used();  // the two sums round differently when the budget scales
     }
     prev = out;

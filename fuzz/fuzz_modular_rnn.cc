@@ -9,8 +9,7 @@
 #include "nn/binary_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  copac::nn::BinaryReader in(std::string(reinterpret_cast<const char*>(data), size),
-                             "modular RNN file 'fuzz.rnn'");
+  copac::nn::BinaryReader in(std::string(reinterpret_cast<const char*>(data), size), "modular RNN file 'fuzz.rnn'");
   copac::fuzz::LoadOrRefuse(
       [&] {
         copac::brain::ModularRnn rnn = copac::brain::ModularRnn::Deserialize(in);

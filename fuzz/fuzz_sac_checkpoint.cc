@@ -14,8 +14,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   copac::nn::BinaryReader in(std::string(reinterpret_cast<const char*>(data), size), "SAC checkpoint 'fuzz.sac'");
   copac::fuzz::LoadOrRefuse(
       [&] {
-        auto trainer = copac::rl::SacTrainer::Restore(
-            in, copac::sim::MakeTask("Pendulum-v1", copac::sim::DefaultModelRoot()));
+        auto trainer =
+            copac::rl::SacTrainer::Restore(in, copac::sim::MakeTask("Pendulum-v1", copac::sim::DefaultModelRoot()));
         const long before = trainer->env_steps();
         // only small learners continue: a big one is legal but would take the fuzzer's time
         const auto& hidden = trainer->sac().settings().hidden;

@@ -78,7 +78,8 @@ int main(int argc, char** argv) {
   // small networks as well: a fuzzer mutates a few kilobytes far faster than the packaged
   // networks' hundreds, and the long runs cap the input size (docs/usage.md)
   {
-    copac::nn::Mlp mlp(copac::nn::StackedMlp(4, {16, 16}, 2, copac::nn::Activation::kRelu, copac::nn::Activation::kTanh));
+    copac::nn::Mlp mlp(
+        copac::nn::StackedMlp(4, {16, 16}, 2, copac::nn::Activation::kRelu, copac::nn::Activation::kTanh));
     BinaryWriter w;
     mlp.Serialize(w);
     put("fuzz_mlp", "small_4_16_16_2", w.bytes());
@@ -142,7 +143,8 @@ int main(int argc, char** argv) {
 
   // brain states of the packaged myoElbow modular RNN: at reset and after some stimulated steps
   {
-    const copac::brain::ModularRnn rnn = copac::brain::ModularRnn::Load((models / "mrnn/myoElbowPose1D6MRandom-v0.rnn").string());
+    const copac::brain::ModularRnn rnn =
+        copac::brain::ModularRnn::Load((models / "mrnn/myoElbowPose1D6MRandom-v0.rnn").string());
     copac::brain::MrnnBrain brain(rnn, std::vector<double>(rnn.act_dim(), 0.0), std::vector<double>(rnn.act_dim(), 1.0),
                                   copac::brain::ElectrodePreset("icml", 2));
     brain.Reset(0);
@@ -213,9 +215,10 @@ int main(int argc, char** argv) {
   // by the harness) for every role they fit, and once as whole files (first byte 12 + role)
   {
     const fs::path f_hat = models / "f_hat/Pendulum-v1.mlp", pendulum = models / "world/Pendulum-v1";
-    const std::vector<std::pair<std::string, fs::path>> files = {
-        {"f_hat", f_hat}, {"critic0", pendulum / "critic0.mlp"}, {"critic1", pendulum / "critic1.mlp"},
-        {"actor", pendulum / "actor.mlp"}};
+    const std::vector<std::pair<std::string, fs::path>> files = {{"f_hat", f_hat},
+                                                                 {"critic0", pendulum / "critic0.mlp"},
+                                                                 {"critic1", pendulum / "critic1.mlp"},
+                                                                 {"actor", pendulum / "actor.mlp"}};
     for (const auto& [name, file] : files) {
       const std::string payload = Payload(file, "COPACMLP");
       put("fuzz_controller_model", name + "_load", std::string(1, '\0') + payload);

@@ -25,7 +25,7 @@ namespace copac::fuzz {
 
 constexpr int kEpisodeSteps = 10;  // the time limit of every Pendulum episode here
 constexpr int kStimDim = 2;
-constexpr int kPolicyKinds = 4;    // CopAC, SAC, MBPO, inverse model: the checkpointable learners
+constexpr int kPolicyKinds = 4;  // CopAC, SAC, MBPO, inverse model: the checkpointable learners
 inline const char* PolicyKindName(int kind) {
   static const char* const kNames[kPolicyKinds] = {"copac", "sac", "mbpo", "inverse"};
   return kNames[kind];

@@ -8,7 +8,8 @@ APT_PACKAGES=(build-essential cmake ninja-build pkg-config python3-dev python3-v
               libmujoco-dev libqhull-dev libeigen3-dev libceres-dev libgtest-dev libbenchmark-dev
               libopenblas-dev g++-aarch64-linux-gnu qemu-user
               libegl-dev libegl-mesa0 libgl1-mesa-dri  # headless EGL for the offscreen renderer (llvmpipe)
-              clang libclang-rt-14-dev)  # clang + its sanitizer and libFuzzer runtimes: scripts/test_sanitized.sh, test_fuzz.sh
+              clang libclang-rt-14-dev  # clang + its sanitizer and libFuzzer runtimes: scripts/test_sanitized.sh, test_fuzz.sh
+              clang-format)             # the C++ house style (.clang-format), checked by scripts/test.sh
 missing=()
 for pkg in "${APT_PACKAGES[@]}"; do
   dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")

@@ -25,6 +25,8 @@ echo "== Python tests"
 echo "== Python house rules (pyproject.toml's ruff configuration)"
 .venv/bin/ruff check python tests bench
 .venv/bin/ruff format --check python tests bench
+echo "== C++ house style (.clang-format)"
+git ls-files '*.h' '*.cc' | xargs clang-format --dry-run --Werror
 echo "== the controller for aarch64, under qemu"
 bash scripts/test_cross.sh
 echo "== C++ tests under ASan + UBSan"

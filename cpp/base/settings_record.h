@@ -41,8 +41,8 @@ class SettingsRecord {
     } else if constexpr (std::is_integral_v<T>) {
       fields_.emplace_back(name, Value(static_cast<int64_t>(value)));
     } else {  // strings (and string literals), lists of ints
-      fields_.emplace_back(name, Value(std::conditional_t<std::is_same_v<T, std::vector<int>>, std::vector<int>,
-                                                          std::string>(value)));
+      fields_.emplace_back(
+          name, Value(std::conditional_t<std::is_same_v<T, std::vector<int>>, std::vector<int>, std::string>(value)));
     }
     return *this;
   }

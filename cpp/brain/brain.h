@@ -58,9 +58,7 @@ class Brain {
   virtual void CheckState(const double*) const {}
   // Writes the action Act(obs, stim) would write after RestoreState(state), without changing the
   // brain's state; `state` is not validated (use RestoreState for untrusted input). No allocation.
-  virtual void ActFrom(const double*, const double* obs, const double* stim, double* action) {
-    Act(obs, stim, action);
-  }
+  virtual void ActFrom(const double*, const double* obs, const double* stim, double* action) { Act(obs, stim, action); }
 
   // --- inspection -----------------------------------------------------------------------
   virtual BrainDescription Describe() const { return {}; }
@@ -76,9 +74,7 @@ class Brain {
   Brain(std::vector<double> act_low, std::vector<double> act_high)
       : act_low_(std::move(act_low)), act_high_(std::move(act_high)) {}
   // tanh output in [-1, 1] -> the task's box
-  double Rescale(int j, double unit) const {
-    return act_low_[j] + 0.5 * (unit + 1.0) * (act_high_[j] - act_low_[j]);
-  }
+  double Rescale(int j, double unit) const { return act_low_[j] + 0.5 * (unit + 1.0) * (act_high_[j] - act_low_[j]); }
 
  private:
   std::vector<double> act_low_, act_high_;

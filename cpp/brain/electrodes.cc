@@ -48,8 +48,8 @@ void ElectrodeLayout::Validate() const {
     for (int i = 0; i < units(); ++i) {
       const float w = weights(i, k);
       check.Require(std::isfinite(w) && w >= 0,
-                    "weights[unit " + std::to_string(i) + ", electrode " + std::to_string(k) + "]",
-                    "finite and >= 0", w);
+                    "weights[unit " + std::to_string(i) + ", electrode " + std::to_string(k) + "]", "finite and >= 0",
+                    w);
     }
     const double total = weights.col(k).cast<double>().sum();
     check.Require(std::abs(total - 1.0) <= 1e-4, "weights of electrode " + std::to_string(k), "summing to 1", total);
@@ -139,8 +139,8 @@ ElectrodeLayout WeightLayout(nn::Matrix weights, double gain, double decay) {
     for (int i = 0; i < weights.rows(); ++i) {
       const float w = weights(i, k);
       if (!std::isfinite(w) || w < 0) {
-        throw std::invalid_argument("electrode weights[unit " + std::to_string(i) + ", electrode " +
-                                    std::to_string(k) + "] should be finite and >= 0, got " + std::to_string(w));
+        throw std::invalid_argument("electrode weights[unit " + std::to_string(i) + ", electrode " + std::to_string(k) +
+                                    "] should be finite and >= 0, got " + std::to_string(w));
       }
       total += w;
     }

@@ -16,9 +16,9 @@ namespace copac::brain {
 
 // Evenly spaced Gaussian electrodes: centres c_k = k n / (K + 1), k = 1..K.
 struct ElectrodeSettings {
-  int count = 2;         // K electrodes (= stim_dim)
-  double sigma = 0.1;    // Gaussian width, in units of the unit index
-  double decay = 1.0;    // the buffer keeps (1 - decay) of itself per step; 1 = one step only
+  int count = 2;       // K electrodes (= stim_dim)
+  double sigma = 0.1;  // Gaussian width, in units of the unit index
+  double decay = 1.0;  // the buffer keeps (1 - decay) of itself per step; 1 = one step only
   void Validate() const;
 };
 

@@ -16,8 +16,7 @@ void MlpBrainSettings::Validate() const {
   check.Require(stim_dim >= 1, "stim_dim", ">= 1", stim_dim);
 }
 
-MlpBrain::MlpBrain(const nn::Mlp& actor, std::vector<double> low, std::vector<double> high,
-                   MlpBrainSettings settings)
+MlpBrain::MlpBrain(const nn::Mlp& actor, std::vector<double> low, std::vector<double> high, MlpBrainSettings settings)
     : Brain(std::move(low), std::move(high)), net_(actor), act_dim_(static_cast<int>(act_low().size())) {
   const std::vector<int>& sizes = net_.settings().sizes;
   if (sizes.size() != 4 || net_.settings().hidden != nn::Activation::kRelu) {

@@ -14,10 +14,10 @@
 namespace copac::brain {
 
 struct MlpBrainSettings {
-  double lesion = 0.0;         // fraction p of the layer-2 weights zeroed, in [0, 1]
-  uint64_t injury_seed = 0;    // orders the weights for the lesion (nested across p)
-  int stim_dim = 2;            // d stimulated units of hidden layer 2
-  uint64_t stim_seed = 0;      // chooses the d units
+  double lesion = 0.0;       // fraction p of the layer-2 weights zeroed, in [0, 1]
+  uint64_t injury_seed = 0;  // orders the weights for the lesion (nested across p)
+  int stim_dim = 2;          // d stimulated units of hidden layer 2
+  uint64_t stim_seed = 0;    // chooses the d units
   // Throws std::invalid_argument naming the field; the brain also bounds stim_dim by the width of
   // hidden layer 2, which only the actor knows.
   void Validate() const;
@@ -26,8 +26,7 @@ struct MlpBrainSettings {
 class MlpBrain : public Brain {
  public:
   // actor: the healthy SAC actor (two hidden ReLU layers, output 2 * act_dim).
-  MlpBrain(const nn::Mlp& actor, std::vector<double> act_low, std::vector<double> act_high,
-           MlpBrainSettings settings);
+  MlpBrain(const nn::Mlp& actor, std::vector<double> act_low, std::vector<double> act_high, MlpBrainSettings settings);
 
   int obs_dim() const override { return net_.input_size(); }
   int act_dim() const override { return act_dim_; }

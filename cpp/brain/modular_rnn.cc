@@ -44,8 +44,8 @@ ModularRnn::ModularRnn(int obs_dim, int act_dim, ModularRnnSettings settings)
   topology_ = nn::Matrix::Zero(n_total_, n_total_);
   for (int m = 0; m < 3; ++m) topology_.block(m * n, m * n, n, n).setOnes();
   const int per_block = LesionCount(settings_.inter_density, n * n);
-  const Module pairs[4][2] = {{Module::kAip, Module::kF5}, {Module::kF5, Module::kAip},
-                              {Module::kF5, Module::kM1}, {Module::kM1, Module::kF5}};
+  const Module pairs[4][2] = {
+      {Module::kAip, Module::kF5}, {Module::kF5, Module::kAip}, {Module::kF5, Module::kM1}, {Module::kM1, Module::kF5}};
   for (const auto& pair : pairs) {
     const std::vector<int> order = SeededPermutation(n * n, rng());
     for (int e = 0; e < per_block; ++e) {
@@ -158,8 +158,8 @@ double ModularRnn::TrainSequences(const Eigen::Ref<const nn::Matrix>& obs, const
   if (steps < 1 || obs.cols() != static_cast<long>(steps) * obs_dim_ || targets.rows() != batch ||
       targets.cols() != static_cast<long>(steps) * act_dim_) {
     throw std::invalid_argument("TrainSequences expects obs B x (T * " + std::to_string(obs_dim_) +
-                                ") and targets B x (T * " + std::to_string(act_dim_) + ") with T = " +
-                                std::to_string(steps));
+                                ") and targets B x (T * " + std::to_string(act_dim_) +
+                                ") with T = " + std::to_string(steps));
   }
   if (!obs.allFinite() || !targets.allFinite()) throw std::invalid_argument("TrainSequences: non-finite data");
   const float alpha = static_cast<float>(settings_.alpha);
@@ -185,7 +185,8 @@ double ModularRnn::TrainSequences(const Eigen::Ref<const nn::Matrix>& obs, const
   nn::Matrix target_rows(static_cast<long>(steps) * batch, act_dim_);
   for (int t = 0; t < steps; ++t) {
     m1_rates_.middleRows(static_cast<long>(t) * batch, batch) = rs_[t + 1].leftCols(n);
-    target_rows.middleRows(static_cast<long>(t) * batch, batch) = targets.middleCols(static_cast<long>(t) * act_dim_, act_dim_);
+    target_rows.middleRows(static_cast<long>(t) * batch, batch) =
+        targets.middleCols(static_cast<long>(t) * act_dim_, act_dim_);
   }
   const nn::Matrix& y = head_.Forward(m1_rates_, head_ws_);
   const double count = static_cast<double>(y.size());
@@ -295,14 +296,12 @@ ModularRnn ModularRnn::Deserialize(nn::BinaryReader& in) {
   // anything is allocated
   auto check = [&in](bool ok, const char* field, const std::string& bound, double value) {
     if (!ok) {
-      throw std::runtime_error(in.context() + ": " + field + " should be " + bound + ", got " +
-                               std::to_string(value));
+      throw std::runtime_error(in.context() + ": " + field + " should be " + bound + ", got " + std::to_string(value));
     }
   };
   check(obs_dim >= 1 && obs_dim <= 4096, "obs_dim", "in [1, 4096]", obs_dim);
   check(act_dim >= 1 && act_dim <= 4096, "act_dim", "in [1, 4096]", act_dim);
-  check(s.units_per_module >= 1 && s.units_per_module <= 1024, "units_per_module", "in [1, 1024]",
-        s.units_per_module);
+  check(s.units_per_module >= 1 && s.units_per_module <= 1024, "units_per_module", "in [1, 1024]", s.units_per_module);
   check(s.alpha > 0 && s.alpha <= 1, "alpha", "in (0, 1]", s.alpha);
   check(s.inter_density >= 0 && s.inter_density <= 1, "inter_density", "in [0, 1]", s.inter_density);
   check(layers >= 1, "the head's hidden layer count", ">= 1", layers);

@@ -21,12 +21,12 @@ enum class Module { kM1 = 0, kF5 = 1, kAip = 2 };
 Module ParseModule(const std::string& name);  // "M1", "F5" or "AIP"
 
 struct ModularRnnSettings {
-  int units_per_module = 100;            // n
-  double alpha = 0.1;                    // dt / tau
-  double inter_density = 0.1;            // fraction of each AIP<->F5 and F5<->M1 block present
-  Module input_module = Module::kAip;    // where the observation enters
+  int units_per_module = 100;          // n
+  double alpha = 0.1;                  // dt / tau
+  double inter_density = 0.1;          // fraction of each AIP<->F5 and F5<->M1 block present
+  Module input_module = Module::kAip;  // where the observation enters
   std::vector<int> head_hidden = {256, 256};
-  uint64_t seed = 0;                     // topology and initial weights
+  uint64_t seed = 0;  // topology and initial weights
   void Validate() const;
 };
 
@@ -63,8 +63,8 @@ class ModularRnn {
   // steps one after another. Runs the network from its initial state over the T steps,
   // computes the mean squared error of the head's actions, and (if adam is true) takes one
   // Adam step on J, I, b and the head. Returns the loss before the step.
-  double TrainSequences(const Eigen::Ref<const nn::Matrix>& obs, const Eigen::Ref<const nn::Matrix>& targets,
-                        int steps, bool adam = true);
+  double TrainSequences(const Eigen::Ref<const nn::Matrix>& obs, const Eigen::Ref<const nn::Matrix>& targets, int steps,
+                        bool adam = true);
   // Gradients of the last TrainSequences (J, I, b flattened, then the head's), for checks.
   nn::Vector Gradients() const;
   nn::Vector Parameters() const;
@@ -76,15 +76,15 @@ class ModularRnn {
   Eigen::Map<const nn::Matrix> recurrent() const { return {theta_.data(), n_total_, n_total_}; }
   Eigen::Map<const nn::Matrix> input_weights() const { return {theta_.data() + i_offset_, n_total_, obs_dim_}; }
   Eigen::Map<const Eigen::VectorXf> bias() const { return {theta_.data() + b_offset_, n_total_}; }
-  const nn::Matrix& topology() const { return topology_; }    // 1 where a connection may exist
-  const nn::Matrix& connection_mask() const { return mask_; } // topology minus lesioned weights
+  const nn::Matrix& topology() const { return topology_; }         // 1 where a connection may exist
+  const nn::Matrix& connection_mask() const { return mask_; }      // topology minus lesioned weights
   const Eigen::VectorXf& unit_mask() const { return unit_mask_; }  // m: 0 for silenced units
   nn::Mlp& head() { return head_; }
   const nn::Mlp& head() const { return head_; }
 
   void Serialize(nn::BinaryWriter& out) const;
   static ModularRnn Deserialize(nn::BinaryReader& in);
-  void Save(const std::string& path) const;      // magic "COPACRNN", version 1
+  void Save(const std::string& path) const;  // magic "COPACRNN", version 1
   static ModularRnn Load(const std::string& path);
 
  private:

@@ -41,9 +41,8 @@ void MrnnBrain::Reset(uint64_t) {
   s_.setZero();
 }
 
-void MrnnBrain::ActOn(Eigen::Ref<Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> r,
-                      Eigen::Ref<Eigen::VectorXf> buffer, Eigen::Ref<Eigen::VectorXf> current, const double* obs,
-                      const double* stim, double* action) {
+void MrnnBrain::ActOn(Eigen::Ref<Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> r, Eigen::Ref<Eigen::VectorXf> buffer,
+                      Eigen::Ref<Eigen::VectorXf> current, const double* obs, const double* stim, double* action) {
   electrodes_.StepOn(stim, buffer, current);
   rnn_.Step(x, r, obs, current, unit_action_.data());
   for (int j = 0; j < act_dim(); ++j) action[j] = Rescale(j, unit_action_[j]);

@@ -46,9 +46,9 @@ class MrnnBrain : public Brain {
   ModularRnn& rnn() { return rnn_; }
   const ModularRnn& rnn() const { return rnn_; }
   const Electrodes& electrodes() const { return electrodes_; }
-  const Eigen::VectorXf& state() const { return x_; }   // x, all units
-  const Eigen::VectorXf& rates() const { return r_; }   // r = max(0, tanh x)
-  const Eigen::VectorXf& current() const { return s_; } // the last stimulation current into M1
+  const Eigen::VectorXf& state() const { return x_; }    // x, all units
+  const Eigen::VectorXf& rates() const { return r_; }    // r = max(0, tanh x)
+  const Eigen::VectorXf& current() const { return s_; }  // the last stimulation current into M1
 
  private:
   void ActOn(Eigen::Ref<Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> r, Eigen::Ref<Eigen::VectorXf> buffer,

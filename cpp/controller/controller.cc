@@ -159,9 +159,7 @@ void Controller::ResetEpisode() noexcept {
   if (envelope_) envelope_->Reset();
 }
 
-size_t Controller::parameter_bytes() const {
-  return f_hat_.bytes() + q_[0].bytes() + q_[1].bytes();
-}
+size_t Controller::parameter_bytes() const { return f_hat_.bytes() + q_[0].bytes() + q_[1].bytes(); }
 
 size_t Controller::buffer_bytes() const {
   return sizeof(float) * (points_.size() + single_c_.size()) + screen_.bytes() + climb_.bytes() + single_.bytes() +

@@ -103,7 +103,8 @@ void Block(const float* x, Index ldx, Index k, const float* wt, Index ldw, Index
 inline float Dot(const float* x, const float* w, Index k) {
   Lanes<kLanes> acc = Lanes<kLanes>::Zero();
   Index j = 0;
-  for (; j + kLanes <= k; j += kLanes) acc += Eigen::Map<const Lanes<kLanes>>(x + j) * Eigen::Map<const Lanes<kLanes>>(w + j);
+  for (; j + kLanes <= k; j += kLanes)
+    acc += Eigen::Map<const Lanes<kLanes>>(x + j) * Eigen::Map<const Lanes<kLanes>>(w + j);
   float sum = acc.sum();
   for (; j < k; ++j) sum += x[j] * w[j];
   return sum;
@@ -135,8 +136,8 @@ void Column(const float* x, Index ldx, Index k, const float* wt, Index ldw, Inde
 
 // R rows x all m outputs, in blocks of at most C vectors.
 template <int R, int C>
-void Rows(const float* x, Index ldx, Index k, const float* wt, Index ldw, Index m, const float* bias, Act act,
-          float* y, Index ldy, float* pre) {
+void Rows(const float* x, Index ldx, Index k, const float* wt, Index ldw, Index m, const float* bias, Act act, float* y,
+          Index ldy, float* pre) {
   static_assert(C == 2 || C == 4, "blocks of 2 or 4 vectors");
   Index col = 0;
   for (; col + C * kLanes <= m; col += C * kLanes) Block<R, C, kLanes>(x, ldx, k, wt, ldw, col, bias, act, y, ldy, pre);

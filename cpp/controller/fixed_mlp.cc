@@ -55,7 +55,7 @@ void FixedMlpPass::SetFixedInputs(const FixedMlp& net, const float* fixed) noexc
 }
 
 const nn::Matrix& FixedMlpPass::Forward(const FixedMlp& net, const float* input, Eigen::Index ld,
-                                       Eigen::Index n) noexcept {
+                                        Eigen::Index n) noexcept {
   for (int l = 0; l < net.num_layers(); ++l) {
     // layer 0 reads only the varying inputs, W^T's rows from fixed_ on, with the folded bias
     const float* in = l == 0 ? input : a_[l - 1].data();

@@ -5,8 +5,8 @@
 
 namespace copac::controller {
 
-void FixedObjective::Resize(const FixedMlp* f_hat, const FixedMlp* q1, const FixedMlp* q2, int obs_dim,
-                            int stim_dim, int rows, bool gradient) {
+void FixedObjective::Resize(const FixedMlp* f_hat, const FixedMlp* q1, const FixedMlp* q2, int obs_dim, int stim_dim,
+                            int rows, bool gradient) {
   f_hat_ = f_hat;
   q_[0] = q1;
   q_[1] = q2;
@@ -55,15 +55,18 @@ void FixedObjective::Evaluate(const nn::Matrix& c, bool gradient) noexcept {
     used[1] |= !first;
   }
   // a critic no row takes the minimum from contributes exactly zero: skip its backward pass
-  if (used[0]) grad_a_ = critic_pass_[0].InputGradient(*q_[0], grad_q_[0]);
-  else grad_a_.setZero();
+  if (used[0])
+    grad_a_ = critic_pass_[0].InputGradient(*q_[0], grad_q_[0]);
+  else
+    grad_a_.setZero();
   if (used[1]) grad_a_ += critic_pass_[1].InputGradient(*q_[1], grad_q_[1]);
   grad_c_ = model_pass_.InputGradient(*f_hat_, grad_a_);
 }
 
 size_t FixedObjective::bytes() const {
   return model_pass_.bytes() + critic_pass_[0].bytes() + critic_pass_[1].bytes() +
-         sizeof(float) * (obs_.size() + grad_q_[0].size() + grad_q_[1].size() + grad_a_.size() + grad_c_.size() + value_.size());
+         sizeof(float) *
+             (obs_.size() + grad_q_[0].size() + grad_q_[1].size() + grad_a_.size() + grad_c_.size() + value_.size());
 }
 
 }  // namespace copac::controller

@@ -81,8 +81,9 @@ Status LoadMlpFile(const std::string& path, FixedMlp* net, std::string* error) {
   const size_t got = std::fread(bytes.data(), 1, bytes.size(), file);
   std::fclose(file);
   if (got != bytes.size()) {
-    return Fail(Status::kFileUnreadable, error, "cannot read " + what + " (read " + std::to_string(got) + " of " +
-                                                    std::to_string(bytes.size()) + " bytes)");
+    return Fail(
+        Status::kFileUnreadable, error,
+        "cannot read " + what + " (read " + std::to_string(got) + " of " + std::to_string(bytes.size()) + " bytes)");
   }
 
   if (std::memcmp(bytes.data(), kMagic, 8) != 0) {
@@ -157,8 +158,7 @@ Status LoadMlpFile(const std::string& path, FixedMlp* net, std::string* error) {
   if (in.remaining() != static_cast<size_t>(needed) * sizeof(float)) {
     return Fail(Status::kFileCorrupt, error,
                 what + ": parameters: " + std::to_string(needed) + " floats need " +
-                    std::to_string(needed * sizeof(float)) + " bytes, " + std::to_string(in.remaining()) +
-                    " remain");
+                    std::to_string(needed * sizeof(float)) + " bytes, " + std::to_string(in.remaining()) + " remain");
   }
   std::vector<float> params(static_cast<size_t>(needed));
   in.Read(params.data(), params.size() * sizeof(float));

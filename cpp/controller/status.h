@@ -6,12 +6,12 @@ namespace copac::controller {
 
 enum class Status {
   kOk = 0,
-  kNotInitialised,       // Step before a successful Init
-  kBadSettings,          // a settings field out of range (the message names it)
-  kFileUnreadable,       // cannot open or read a model file
-  kFileCorrupt,          // wrong magic, version, size, checksum or contents (the message names the field)
-  kShapeMismatch,        // f-hat and the critics do not fit each other or the settings
-  kNonFiniteObservation, // Step got NaN or inf: the stimulation is the envelope's zero
+  kNotInitialised,        // Step before a successful Init
+  kBadSettings,           // a settings field out of range (the message names it)
+  kFileUnreadable,        // cannot open or read a model file
+  kFileCorrupt,           // wrong magic, version, size, checksum or contents (the message names the field)
+  kShapeMismatch,         // f-hat and the critics do not fit each other or the settings
+  kNonFiniteObservation,  // Step got NaN or inf: the stimulation is the envelope's zero
 };
 
 inline const char* StatusName(Status status) {

@@ -16,9 +16,7 @@ BrainModelFitter ParseBrainModelFitter(const std::string& name) {
   throw std::invalid_argument("brain-model fitter should be one of 'adam', 'lm', got '" + name + "'");
 }
 
-const char* BrainModelFitterName(BrainModelFitter fitter) {
-  return fitter == BrainModelFitter::kLm ? "lm" : "adam";
-}
+const char* BrainModelFitterName(BrainModelFitter fitter) { return fitter == BrainModelFitter::kLm ? "lm" : "adam"; }
 
 void BrainModelSettings::Validate() const {
   const FieldCheck check("BrainModelSettings");
@@ -51,8 +49,8 @@ BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, s
       low_(std::move(act_low)),
       high_(std::move(act_high)),
       settings_((settings.Validate(), std::move(settings))),
-      net_(nn::StackedMlp(obs_dim + stim_dim, settings_.hidden, act_dim_, nn::Activation::kRelu,
-                          nn::Activation::kTanh)),
+      net_(
+          nn::StackedMlp(obs_dim + stim_dim, settings_.hidden, act_dim_, nn::Activation::kRelu, nn::Activation::kTanh)),
       rng_(seed) {
   if (obs_dim < 1 || stim_dim < 1 || act_dim_ < 1 || high_.size() != low_.size()) {
     throw std::invalid_argument("BrainModel needs positive dimensions and matching action bounds");
@@ -75,10 +73,10 @@ void BrainModel::Serialize(nn::BinaryWriter& out) const {
 void BrainModel::Deserialize(nn::BinaryReader& in) {
   const int obs_dim = in.ReadI32(), stim_dim = in.ReadI32(), act_dim = in.ReadI32();
   if (obs_dim != obs_dim_ || stim_dim != stim_dim_ || act_dim != act_dim_) {
-    throw std::runtime_error(in.context() + ": the saved brain model maps (obs " + std::to_string(obs_dim) +
-                             ", stim " + std::to_string(stim_dim) + ") -> act " + std::to_string(act_dim) +
-                             ", this one (obs " + std::to_string(obs_dim_) + ", stim " + std::to_string(stim_dim_) +
-                             ") -> act " + std::to_string(act_dim_));
+    throw std::runtime_error(in.context() + ": the saved brain model maps (obs " + std::to_string(obs_dim) + ", stim " +
+                             std::to_string(stim_dim) + ") -> act " + std::to_string(act_dim) + ", this one (obs " +
+                             std::to_string(obs_dim_) + ", stim " + std::to_string(stim_dim_) + ") -> act " +
+                             std::to_string(act_dim_));
   }
   net_.DeserializeParameters(in, "brain model");
   rng_ = copac::LoadRng(in.ReadString(), in.context());

@@ -26,11 +26,11 @@ struct BrainModelSettings {
   float lr = 5e-3f;                       // Adam, fresh for every fit (weights warm-started)
   int batch_size = 64;
   int max_epochs = 75;
-  int patience = 10;                      // stop when the mean epoch loss improved by less than
-  double min_improvement = 1e-3;          // min_improvement over the last `patience` epochs
-  int fit_period = 10;                    // refit after every fit_period-th step of an episode
-  int min_transitions = 5;                // ... once this many transitions are kept
-  LmFitSettings lm;                       // the lm fitter's (lr .. min_improvement are Adam's)
+  int patience = 10;              // stop when the mean epoch loss improved by less than
+  double min_improvement = 1e-3;  // min_improvement over the last `patience` epochs
+  int fit_period = 10;            // refit after every fit_period-th step of an episode
+  int min_transitions = 5;        // ... once this many transitions are kept
+  LmFitSettings lm;               // the lm fitter's (lr .. min_improvement are Adam's)
   void Validate() const;
   // The fields in order, for config files (base/settings_record.h).
   SettingsRecord Record() const;

@@ -12,8 +12,8 @@ namespace copac {
 void CemSearchSettings::Validate() const {
   const FieldCheck check("CemSearchSettings");
   check.Require(population >= 2, "population", ">= 2", population);
-  check.Require(elites >= 1 && elites <= population, "elites", "in [1, population = " + std::to_string(population) + "]",
-                elites);
+  check.Require(elites >= 1 && elites <= population, "elites",
+                "in [1, population = " + std::to_string(population) + "]", elites);
   check.Require(iterations >= 1, "iterations", ">= 1", iterations);
   check.Require(std::isfinite(min_std) && min_std > 0, "min_std", "positive and finite", min_std);
 }
@@ -30,8 +30,7 @@ CemSearch::CemSearch(int obs_dim, int stim_dim, double amplitude, CemSearchSetti
   order_.resize(settings_.population);
 }
 
-double CemSearch::Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2,
-                         double* stim) {
+double CemSearch::Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2, double* stim) {
   objective_.CheckNetworks(f_hat, q1, q2);
   objective_.SetState(obs);
   const int d = stim_dim(), elites = settings_.elites;

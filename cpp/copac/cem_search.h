@@ -13,17 +13,16 @@ struct CemSearchSettings {
   int population = 64;
   int elites = 6;
   int iterations = 6;
-  double min_std = 0.01;   // as a fraction of the box's half-width
-  uint64_t seed = 0;       // the sampling stream restarts from it at every decision
-  void Validate() const;   // throws std::invalid_argument naming the field
+  double min_std = 0.01;  // as a fraction of the box's half-width
+  uint64_t seed = 0;      // the sampling stream restarts from it at every decision
+  void Validate() const;  // throws std::invalid_argument naming the field
 };
 
 class CemSearch : public StimSearch {
  public:
   CemSearch(int obs_dim, int stim_dim, double amplitude, CemSearchSettings settings = {});
 
-  double Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2,
-                double* stim) override;
+  double Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2, double* stim) override;
 
   int obs_dim() const override { return objective_.obs_dim(); }
   int stim_dim() const override { return objective_.stim_dim(); }

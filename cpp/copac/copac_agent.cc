@@ -39,8 +39,8 @@ CopacSettings CopacSettings::ForMethod(const std::string& method) {
 }
 
 CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q1, const nn::Mlp& q2,
-                       std::unique_ptr<sim::Task> model_task, safety::EnvelopeSettings envelope,
-                       CopacSettings settings, uint64_t seed)
+                       std::unique_ptr<sim::Task> model_task, safety::EnvelopeSettings envelope, CopacSettings settings,
+                       uint64_t seed)
     : spec_(spec),
       stim_dim_(stim_dim),
       amplitude_((envelope.Validate(), envelope.amplitude)),
@@ -56,7 +56,8 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
                                   std::to_string(spec.obs_dim + spec.act_dim) + " (obs, act) -> 1");
     }
   }
-  const int target_points = settings_.search == StimSearchKind::kGrid ? settings_.target_grid_points : settings_.grid_points;
+  const int target_points =
+      settings_.search == StimSearchKind::kGrid ? settings_.target_grid_points : settings_.grid_points;
   search_ = MakeStimSearch(settings_.search, spec.obs_dim, stim_dim, amplitude_, settings_.grid_points);
   if (settings_.q_update) {
     if (!model_task) throw std::invalid_argument("CopacAgent: Q calibration needs a task instance for M-hat");
@@ -148,8 +149,8 @@ void CopacAgent::LoadState(nn::BinaryReader& in) {
   const int32_t search = in.ReadI32();
   const bool q_update = in.ReadU32() != 0, random_collection = in.ReadU32() != 0;
   auto differs = [&in](const char* option, const std::string& saved, const std::string& now) {
-    throw std::runtime_error(in.context() + ": the checkpoint's agent has " + option + " = " + saved +
-                             ", this one " + now);
+    throw std::runtime_error(in.context() + ": the checkpoint's agent has " + option + " = " + saved + ", this one " +
+                             now);
   };
   auto search_name = [](int32_t kind) -> std::string {
     const bool known = kind >= 0 && kind <= static_cast<int32_t>(StimSearchKind::kLbfgs);
@@ -158,7 +159,8 @@ void CopacAgent::LoadState(nn::BinaryReader& in) {
   if (search != static_cast<int32_t>(settings_.search)) {
     differs("search", search_name(search), search_name(static_cast<int32_t>(settings_.search)));
   }
-  if (q_update != settings_.q_update) differs("q_update", q_update ? "true" : "false", settings_.q_update ? "true" : "false");
+  if (q_update != settings_.q_update)
+    differs("q_update", q_update ? "true" : "false", settings_.q_update ? "true" : "false");
   if (random_collection != settings_.random_collection) {
     differs("random_collection", random_collection ? "true" : "false", settings_.random_collection ? "true" : "false");
   }

@@ -21,8 +21,8 @@ namespace copac {
 
 struct CopacSettings {
   StimSearchKind search = StimSearchKind::kGradient;  // acting and Q targets
-  int grid_points = 100;          // per dimension, acting (grid search)
-  int target_grid_points = 50;    // per dimension, Q targets (grid search)
+  int grid_points = 100;                              // per dimension, acting (grid search)
+  int target_grid_points = 50;                        // per dimension, Q targets (grid search)
   bool q_update = true;
   bool random_collection = false;
   BrainModelSettings model;
@@ -45,7 +45,7 @@ struct CopacCounters {
   // wall-clock seconds spent in f-hat's fits (the fitters' cost in a run); like the run's wall_s
   // it is not part of the agent's state: the runner's checkpoint carries it across a resume
   double model_fit_s = 0.0;
-  long model_steps = 0;        // M-hat steps
+  long model_steps = 0;  // M-hat steps
   long calibration_fits = 0;
   double last_model_loss = 0.0;
   double last_calibration_loss = 0.0;

@@ -17,12 +17,12 @@
 namespace copac {
 
 struct GradientSearchSettings {
-  int screen = 128;        // screening points, c = 0 among them
-  int starts = 2;          // the best screening points that climb
-  int iterations = 10;     // ascent steps per start
-  double step = 0.1;       // first step length, as a fraction of the box's half-width
-  uint64_t seed = 0;       // places the screening points
-  void Validate() const;   // throws std::invalid_argument naming the field
+  int screen = 128;       // screening points, c = 0 among them
+  int starts = 2;         // the best screening points that climb
+  int iterations = 10;    // ascent steps per start
+  double step = 0.1;      // first step length, as a fraction of the box's half-width
+  uint64_t seed = 0;      // places the screening points
+  void Validate() const;  // throws std::invalid_argument naming the field
 };
 
 // The screening points: row 0 is c = 0, the others uniform over [-amplitude, amplitude]^stim_dim
@@ -33,8 +33,7 @@ class GradientSearch : public StimSearch {
  public:
   GradientSearch(int obs_dim, int stim_dim, double amplitude, GradientSearchSettings settings = {});
 
-  double Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2,
-                double* stim) override;
+  double Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2, double* stim) override;
 
   int obs_dim() const override { return climb_.obs_dim(); }
   int stim_dim() const override { return climb_.stim_dim(); }

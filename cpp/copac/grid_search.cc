@@ -37,8 +37,7 @@ GridSearch::GridSearch(int obs_dim, int stim_dim, int points_per_dim, double amp
   objective_ = std::make_unique<StimObjective>(obs_dim, stim_dim, static_cast<int>(rows));
 }
 
-double GridSearch::Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2,
-                          double* stim) {
+double GridSearch::Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2, double* stim) {
   objective_->CheckNetworks(f_hat, q1, q2);
   objective_->SetState(obs);
   const long rows = objective_->rows();

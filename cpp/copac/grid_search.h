@@ -14,8 +14,7 @@ class GridSearch : public StimSearch {
   // points_per_dim^stim_dim candidates (100 per dimension for acting, 50 for Q targets).
   GridSearch(int obs_dim, int stim_dim, int points_per_dim, double amplitude);
 
-  double Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2,
-                double* stim) override;
+  double Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2, double* stim) override;
 
   long size() const { return size_; }
   const nn::Matrix& candidates() const { return grid_; }  // size() x stim_dim, then padding rows

@@ -21,8 +21,13 @@ class NegatedObjective : public ceres::FirstOrderFunction {
  public:
   NegatedObjective(StimObjective& objective, double amplitude, const nn::Mlp& f_hat, const nn::Mlp& q1,
                    const nn::Mlp& q2)
-      : objective_(objective), amplitude_(amplitude), f_hat_(f_hat), q1_(q1), q2_(q2),
-        c_(1, objective.stim_dim()), best_c_(objective.stim_dim()) {}
+      : objective_(objective),
+        amplitude_(amplitude),
+        f_hat_(f_hat),
+        q1_(q1),
+        q2_(q2),
+        c_(1, objective.stim_dim()),
+        best_c_(objective.stim_dim()) {}
 
   bool Evaluate(const double* u, double* cost, double* gradient) const override {
     const int d = NumParameters();

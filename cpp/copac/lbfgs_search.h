@@ -19,20 +19,20 @@
 namespace copac {
 
 struct LbfgsSearchSettings {
-  int screen = 128;               // screening points (GradientSearchSettings' meaning), c = 0 among them
-  int starts = 2;                 // the best screening points L-BFGS starts from
-  int max_iterations = 50;        // L-BFGS iterations per start
-  int memory = 10;                // L-BFGS history length (capped at stim_dim by Ceres' use)
+  int screen = 128;                  // screening points (GradientSearchSettings' meaning), c = 0 among them
+  int starts = 2;                    // the best screening points L-BFGS starts from
+  int max_iterations = 50;           // L-BFGS iterations per start
+  int memory = 10;                   // L-BFGS history length (capped at stim_dim by Ceres' use)
   double function_tolerance = 1e-7;  // relative change in J that counts as converged
-  uint64_t seed = 0;              // places the screening points, as in GradientSearchSettings
-  void Validate() const;          // throws std::invalid_argument naming the field
+  uint64_t seed = 0;                 // places the screening points, as in GradientSearchSettings
+  void Validate() const;             // throws std::invalid_argument naming the field
 };
 
 // What the solver did over all calls so far, so a caller (the agent, progress.csv) can report
 // solves that ended without converging. Such solves still return the best point they saw.
 struct LbfgsSearchCounters {
   long solves = 0;
-  long not_converged = 0;   // Ceres ended on NO_CONVERGENCE (iteration limit) or FAILURE
+  long not_converged = 0;  // Ceres ended on NO_CONVERGENCE (iteration limit) or FAILURE
 };
 
 class LbfgsSearch : public StimSearch {
@@ -40,8 +40,7 @@ class LbfgsSearch : public StimSearch {
   LbfgsSearch(int obs_dim, int stim_dim, double amplitude, LbfgsSearchSettings settings = {});
   ~LbfgsSearch() override;
 
-  double Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2,
-                double* stim) override;
+  double Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2, double* stim) override;
 
   int obs_dim() const override { return screen_.obs_dim(); }
   int stim_dim() const override { return screen_.stim_dim(); }

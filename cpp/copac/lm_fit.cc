@@ -12,8 +12,7 @@
 namespace copac {
 
 MlpLeastSquares::MlpLeastSquares(nn::Mlp& net, const double* theta, nn::Matrix inputs, nn::Matrix targets)
-    : net_(net), theta_(theta), inputs_(std::move(inputs)), targets_(std::move(targets)),
-      deltas_(net.output_size()) {
+    : net_(net), theta_(theta), inputs_(std::move(inputs)), targets_(std::move(targets)), deltas_(net.output_size()) {
   const float* base = net.parameters().data();
   for (int l = 0; l < net.num_layers(); ++l) {
     weight_offset_.push_back(net.weight(l).data() - base);
@@ -100,8 +99,13 @@ class EarlyStop : public ceres::IterationCallback {
  public:
   EarlyStop(nn::Mlp& scratch, const std::vector<double>& theta, const nn::Matrix& inputs, const nn::Matrix& targets,
             int patience, double start_error)
-      : scratch_(scratch), theta_(theta), inputs_(inputs), targets_(targets), patience_(patience),
-        best_error_(start_error), best_theta_(theta) {}
+      : scratch_(scratch),
+        theta_(theta),
+        inputs_(inputs),
+        targets_(targets),
+        patience_(patience),
+        best_error_(start_error),
+        best_theta_(theta) {}
 
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
     if (summary.iteration == 0 || !summary.step_is_successful) return ceres::SOLVER_CONTINUE;

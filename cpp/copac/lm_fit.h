@@ -25,12 +25,12 @@
 namespace copac {
 
 struct LmFitSettings {
-  int max_iterations = 20;         // LM iterations per fit
-  int linear_iterations = 10;      // conjugate-gradient iterations per LM step (inexact step)
-  double holdout = 0.2;            // share of transitions held out for the early stop
-  int patience = 3;                // LM iterations without a held-out improvement before stopping
-  int min_holdout = 5;             // below this many held-out transitions the fit runs without early stop
-  void Validate() const;           // throws std::invalid_argument naming the field
+  int max_iterations = 20;     // LM iterations per fit
+  int linear_iterations = 10;  // conjugate-gradient iterations per LM step (inexact step)
+  double holdout = 0.2;        // share of transitions held out for the early stop
+  int patience = 3;            // LM iterations without a held-out improvement before stopping
+  int min_holdout = 5;         // below this many held-out transitions the fit runs without early stop
+  void Validate() const;       // throws std::invalid_argument naming the field
 };
 
 struct LmFitReport {

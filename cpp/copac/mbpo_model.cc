@@ -22,7 +22,8 @@ nn::GaussianEnsembleSettings EnsembleShape(int obs_dim, int act_dim, const MbpoM
 }
 
 int CheckedDim(int dim, const char* name) {
-  if (dim < 1) throw std::invalid_argument(std::string("MbpoModel: ") + name + " should be >= 1, got " + std::to_string(dim));
+  if (dim < 1)
+    throw std::invalid_argument(std::string("MbpoModel: ") + name + " should be >= 1, got " + std::to_string(dim));
   return dim;
 }
 
@@ -31,7 +32,8 @@ int CheckedDim(int dim, const char* name) {
 void MbpoModelSettings::Validate() const {
   const FieldCheck check("MbpoModelSettings");
   check.Require(members >= 1 && members <= 64, "members", "in [1, 64]", members);
-  check.Require(elites >= 1 && elites <= members, "elites", "in [1, members = " + std::to_string(members) + "]", elites);
+  check.Require(elites >= 1 && elites <= members, "elites", "in [1, members = " + std::to_string(members) + "]",
+                elites);
   check.RequireWidths("hidden", hidden);
   check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
   check.Require(std::isfinite(weight_decay) && weight_decay >= 0, "weight_decay", ">= 0", weight_decay);

@@ -31,16 +31,16 @@ struct MbpoModelSettings {
   float weight_decay = 1e-5f;
   int batch_size = 256;
   double holdout_ratio = 0.2;
-  int patience = 5;                   // epochs without improvement before a fit stops
+  int patience = 5;  // epochs without improvement before a fit stops
   double improvement_threshold = 0.01;
-  int max_epochs = 200;               // a safety cap on one fit
+  int max_epochs = 200;  // a safety cap on one fit
   void Validate() const;
 };
 
 struct ModelFitStats {
-  int epochs = 0;             // epochs trained in the last fit
-  double train_loss = 0.0;    // mean loss of the last epoch's minibatches
-  double holdout_mse = 0.0;   // mean over the elites of their best hold-out MSE
+  int epochs = 0;            // epochs trained in the last fit
+  double train_loss = 0.0;   // mean loss of the last epoch's minibatches
+  double holdout_mse = 0.0;  // mean over the elites of their best hold-out MSE
   int train_rows = 0, holdout_rows = 0;
 };
 
@@ -101,10 +101,10 @@ class MbpoModel {
   ModelFitStats last_fit_;
 
   // fit scratch, allocated in the constructor
-  std::vector<long> perm_;                 // hold-out rows first, then training rows
-  std::vector<std::vector<long>> boot_;    // per member: a bootstrap resample of training rows
+  std::vector<long> perm_;               // hold-out rows first, then training rows
+  std::vector<std::vector<long>> boot_;  // per member: a bootstrap resample of training rows
   std::vector<int> offsets_;
-  nn::Matrix batch_x_, batch_y_;           // members * batch_size rows
+  nn::Matrix batch_x_, batch_y_;  // members * batch_size rows
   nn::EnsembleWorkspace ws_;
   nn::Vector snapshot_;
   nn::RowVector norm_mean_, norm_std_;

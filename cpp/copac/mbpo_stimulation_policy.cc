@@ -42,7 +42,8 @@ void MbpoSettings::Validate() const {
   check.Require(rollouts_per_step >= 0, "rollouts_per_step", ">= 0", rollouts_per_step);
   check.Require(updates_per_step >= 0, "updates_per_step", ">= 0", updates_per_step);
   check.Require(horizon_min >= 1, "horizon_min", ">= 1", horizon_min);
-  check.Require(horizon_max >= horizon_min, "horizon_max", ">= horizon_min = " + std::to_string(horizon_min), horizon_max);
+  check.Require(horizon_max >= horizon_min, "horizon_max", ">= horizon_min = " + std::to_string(horizon_min),
+                horizon_max);
   check.Require(horizon_max_epoch > horizon_min_epoch, "horizon_max_epoch",
                 "> horizon_min_epoch = " + std::to_string(horizon_min_epoch), horizon_max_epoch);
   check.Require(real_buffer_size >= model_train_period, "real_buffer_size",
@@ -64,8 +65,9 @@ SettingsRecord MbpoSettings::Record() const {
 }
 
 int MbpoStimulationPolicy::CheckedDim(int dim, const char* name) {
-  if (dim < 1) throw std::invalid_argument(std::string("MbpoStimulationPolicy: ") + name + " should be >= 1, got " +
-                                           std::to_string(dim));
+  if (dim < 1)
+    throw std::invalid_argument(std::string("MbpoStimulationPolicy: ") + name + " should be >= 1, got " +
+                                std::to_string(dim));
   return dim;
 }
 
@@ -168,8 +170,10 @@ void MbpoStimulationPolicy::Rollouts() {
       float reward = 0.0f;
       for (int j = 0; j <= d; ++j) {
         const float value = ws_.mean(i, j) + std::exp(0.5f * ws_.logvar(i, j)) * eps_(i, j);
-        if (j < d) next_row_[j] = obs_(i, j) + value;
-        else reward = value;
+        if (j < d)
+          next_row_[j] = obs_(i, j) + value;
+        else
+          reward = value;
         finite = finite && std::isfinite(j < d ? next_row_[j] : reward);
       }
       if (!finite) {

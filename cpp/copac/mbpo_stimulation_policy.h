@@ -50,7 +50,7 @@ rl::SacSettings MbpoSacSettings();
 struct MbpoSettings {
   MbpoModelSettings model;
   rl::SacSettings sac = MbpoSacSettings();
-  int model_train_period = 250;   // real steps between model fits (and before the first)
+  int model_train_period = 250;  // real steps between model fits (and before the first)
   int rollouts_per_step = 400;
   int updates_per_step = 40;
   int horizon_min = 1, horizon_max = 15;

@@ -13,7 +13,7 @@ namespace copac {
 
 struct FitReport {
   int epochs = 0;
-  double loss = 0.0;  // mean minibatch loss of the last epoch
+  double loss = 0.0;      // mean minibatch loss of the last epoch
   bool converged = true;  // false when an iterative solver (the lm fitter) ended without converging
 };
 

@@ -18,20 +18,23 @@ void PlanningOracleSettings::Validate() const {
   check.Require(iterations >= 1, "iterations", ">= 1", iterations);
 }
 
-PlanningOraclePolicy::PlanningOraclePolicy(CoprocessorMdp& world, std::unique_ptr<sim::Task> planner,
-                                           nn::Mlp response, double amplitude, PlanningOracleSettings settings)
-    : world_(world), planner_(std::move(planner)), response_(std::move(response)), amplitude_(amplitude),
-      settings_((settings.Validate(), settings)), stim_dim_(world.stim_dim()) {
+PlanningOraclePolicy::PlanningOraclePolicy(CoprocessorMdp& world, std::unique_ptr<sim::Task> planner, nn::Mlp response,
+                                           double amplitude, PlanningOracleSettings settings)
+    : world_(world),
+      planner_(std::move(planner)),
+      response_(std::move(response)),
+      amplitude_(amplitude),
+      settings_((settings.Validate(), settings)),
+      stim_dim_(world.stim_dim()) {
   const sim::TaskSpec& spec = world_.task().spec();
   if (!planner_ || planner_->spec().id != spec.id) {
     throw std::invalid_argument("PlanningOraclePolicy needs a planning instance of the world's task " + spec.id);
   }
   if (response_.input_size() != spec.obs_dim + stim_dim_ || response_.output_size() != spec.act_dim) {
-    throw std::invalid_argument("PlanningOraclePolicy: the response network maps " +
-                                std::to_string(response_.input_size()) + " inputs to " +
-                                std::to_string(response_.output_size()) + " actions; " + spec.id + " with " +
-                                std::to_string(stim_dim_) + " channels needs " +
-                                std::to_string(spec.obs_dim + stim_dim_) + " and " + std::to_string(spec.act_dim));
+    throw std::invalid_argument(
+        "PlanningOraclePolicy: the response network maps " + std::to_string(response_.input_size()) + " inputs to " +
+        std::to_string(response_.output_size()) + " actions; " + spec.id + " with " + std::to_string(stim_dim_) +
+        " channels needs " + std::to_string(spec.obs_dim + stim_dim_) + " and " + std::to_string(spec.act_dim));
   }
   if (!(amplitude > 0)) throw std::invalid_argument("PlanningOraclePolicy needs amplitude > 0");
   planner_->SetPerturbation(world_.task().perturbation());  // plan in the world the policy acts in

@@ -19,11 +19,11 @@
 namespace copac {
 
 struct PlanningOracleSettings {
-  int horizon = 40;       // stimulation steps planned ahead
-  int population = 64;    // sequences per CEM iteration
-  int elites = 8;         // the best sequences the next distribution is fitted to
-  int iterations = 4;     // CEM iterations per decision
-  uint64_t seed = 0;      // the sampling stream (restarts with every episode)
+  int horizon = 40;     // stimulation steps planned ahead
+  int population = 64;  // sequences per CEM iteration
+  int elites = 8;       // the best sequences the next distribution is fitted to
+  int iterations = 4;   // CEM iterations per decision
+  uint64_t seed = 0;    // the sampling stream (restarts with every episode)
   // Throws std::invalid_argument naming the field, its bound and its value.
   void Validate() const;
 };
@@ -33,8 +33,8 @@ class PlanningOraclePolicy : public StimulationPolicy {
   // world: the M-bar the policy acts in (its task's state is read at every decision; it must
   // outlive the policy). planner: a second instance of the same task. response: the brain's
   // exact response network (brain::Brain::ResponseNetwork), so the brain must be memoryless.
-  PlanningOraclePolicy(CoprocessorMdp& world, std::unique_ptr<sim::Task> planner, nn::Mlp response,
-                       double amplitude, PlanningOracleSettings settings);
+  PlanningOraclePolicy(CoprocessorMdp& world, std::unique_ptr<sim::Task> planner, nn::Mlp response, double amplitude,
+                       PlanningOracleSettings settings);
 
   void Act(const double* obs, bool training, double* stim) override;
   void Observe(const Transition&) override {}

@@ -20,15 +20,15 @@ struct QCalibrationSettings {
   // critics (Pendulum: worse than no calibration; Swimmer: the policy collapses after episode
   // 15), while 1000 is no worse than no calibration on Pendulum and better on Swimmer.
   int fit_period = 1000;
-  int first_episode = 4;       // phases follow real episodes e >= first_episode (the reference: e > 3)
+  int first_episode = 4;  // phases follow real episodes e >= first_episode (the reference: e > 3)
   double gamma = 0.99;
-  float lr = 1e-4f;            // Adam, fresh for every fit
+  float lr = 1e-4f;  // Adam, fresh for every fit
   int batch_size = 64;
   int max_epochs = 50;
-  int patience = 10;           // early stop as for f_hat
+  int patience = 10;  // early stop as for f_hat
   double min_improvement = 1e-3;
-  double tau = 1e-3;           // target update after every gradient step
-  void Validate() const;       // throws std::invalid_argument naming the field
+  double tau = 1e-3;      // target update after every gradient step
+  void Validate() const;  // throws std::invalid_argument naming the field
   // The fields in order, for config files (base/settings_record.h).
   SettingsRecord Record() const;
 };
@@ -40,8 +40,8 @@ class QCalibration {
 
   // One M-hat transition. Actions are f_hat's [-1, 1] outputs: at (s, c) and at (s', c').
   // Throws std::invalid_argument on non-finite values.
-  void Add(const double* obs, const double* action, double reward, const double* next_obs,
-           const double* next_action, bool terminated);
+  void Add(const double* obs, const double* action, double reward, const double* next_obs, const double* next_action,
+           bool terminated);
   // Forgets the transitions (each phase fits on its own M-hat data, as the reference does).
   void Clear();
   size_t size() const { return rewards_.size(); }

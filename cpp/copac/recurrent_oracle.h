@@ -16,10 +16,10 @@
 namespace copac {
 
 struct RecurrentOracleSettings {
-  int population = 128;   // candidate stimulations per CEM iteration
-  int elites = 10;        // the best candidates the next distribution is fitted to
-  int iterations = 8;     // CEM iterations per decision
-  uint64_t seed = 0;      // the sampling stream restarts from it at every decision
+  int population = 128;  // candidate stimulations per CEM iteration
+  int elites = 10;       // the best candidates the next distribution is fitted to
+  int iterations = 8;    // CEM iterations per decision
+  uint64_t seed = 0;     // the sampling stream restarts from it at every decision
   // Throws std::invalid_argument naming the field, its bound and its value.
   void Validate() const;
 };

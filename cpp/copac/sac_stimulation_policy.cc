@@ -7,8 +7,9 @@
 namespace copac {
 
 int SacStimulationPolicy::CheckedDim(int dim, const char* name) {
-  if (dim < 1) throw std::invalid_argument(std::string("SacStimulationPolicy: ") + name + " should be >= 1, got " +
-                                           std::to_string(dim));
+  if (dim < 1)
+    throw std::invalid_argument(std::string("SacStimulationPolicy: ") + name + " should be >= 1, got " +
+                                std::to_string(dim));
   return dim;
 }
 

@@ -53,8 +53,8 @@ struct ScreenedAscentScratch {
     order.resize(shape.screen);
   }
   size_t bytes() const {
-    return sizeof(float) * (c.size() + accepted_c.size() + accepted_grad.size() + accepted_value.size() +
-                            length.size()) +
+    return sizeof(float) *
+               (c.size() + accepted_c.size() + accepted_grad.size() + accepted_value.size() + length.size()) +
            sizeof(int) * order.size();
   }
 };
@@ -76,8 +76,7 @@ float ScreenedAscent(const ScreenedAscentShape& shape, double amplitude, const n
   const nn::Vector& sv = screen.value();
   std::iota(s.order.begin(), s.order.end(), 0);
   auto key = [&](int i) { return std::isnan(sv[i]) ? -INFINITY : sv[i]; };
-  std::partial_sort(s.order.begin(), s.order.begin() + n, s.order.end(),
-                    [&](int a, int b) { return key(a) > key(b); });
+  std::partial_sort(s.order.begin(), s.order.begin() + n, s.order.end(), [&](int a, int b) { return key(a) > key(b); });
   for (int i = 0; i < n; ++i) s.c.row(i) = points.row(s.order[i]);
 
   const float amp = static_cast<float>(amplitude);

@@ -20,7 +20,7 @@ safety::EnvelopeReport StimulatedBrain::Act(const double* obs, const double* sti
 }
 
 safety::EnvelopeReport StimulatedBrain::ActFrom(const double* state, const double* obs, const double* stim,
-                                               double* applied, double* action) {
+                                                double* applied, double* action) {
   const safety::EnvelopeReport report = envelope_.Preview(stim, applied);
   brain_->ActFrom(state, obs, applied, action);
   return report;

@@ -16,7 +16,7 @@ struct Transition {
   const double* applied_stim = nullptr;  // stim_dim: what the brain received (after the envelope)
   const double* world_action = nullptr;  // act_dim, task units: what the brain produced
   double reward = 0.0;
-  const double* next_obs = nullptr;      // obs_dim: the observation the step led to
+  const double* next_obs = nullptr;  // obs_dim: the observation the step led to
   // A true end of the MDP: no value is bootstrapped past it. A time limit is `truncated`.
   bool terminated = false;
   bool truncated = false;

@@ -9,8 +9,7 @@ Activation ParseActivation(const std::string& name) {
   if (name == "relu") return Activation::kRelu;
   if (name == "tanh") return Activation::kTanh;
   if (name == "silu") return Activation::kSilu;
-  throw std::invalid_argument("unknown activation '" + name +
-                              "' (expected identity, relu, tanh or silu)");
+  throw std::invalid_argument("unknown activation '" + name + "' (expected identity, relu, tanh or silu)");
 }
 
 std::string ActivationName(Activation activation) {

@@ -37,9 +37,8 @@ void Adam::Reset() {
 
 void Adam::Step(Eigen::Ref<Vector> params, const Eigen::Ref<const Vector>& grads) {
   if (params.size() != m_.size() || grads.size() != m_.size()) {
-    throw std::invalid_argument("Adam::Step expects " + std::to_string(m_.size()) +
-                                " parameters and gradients, got " + std::to_string(params.size()) +
-                                " and " + std::to_string(grads.size()));
+    throw std::invalid_argument("Adam::Step expects " + std::to_string(m_.size()) + " parameters and gradients, got " +
+                                std::to_string(params.size()) + " and " + std::to_string(grads.size()));
   }
   ++t_;
   const float b1 = settings_.beta1, b2 = settings_.beta2;
@@ -64,8 +63,8 @@ void Adam::Serialize(BinaryWriter& out) const {
 void Adam::Deserialize(BinaryReader& in) {
   const uint64_t n = in.ReadU64();
   if (n != static_cast<uint64_t>(m_.size())) {
-    throw std::runtime_error(in.context() + ": Adam state holds " + std::to_string(n) +
-                             " moments, the network has " + std::to_string(m_.size()) + " parameters");
+    throw std::runtime_error(in.context() + ": Adam state holds " + std::to_string(n) + " moments, the network has " +
+                             std::to_string(m_.size()) + " parameters");
   }
   // a step count past 2^53 is no run's (and t + 1 must not overflow on the next step)
   const uint64_t t = in.ReadU64();

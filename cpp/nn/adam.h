@@ -7,11 +7,11 @@
 namespace copac::nn {
 
 struct AdamSettings {
-  float lr = 3e-4f;            // learning rate
-  float beta1 = 0.9f;          // first-moment decay
-  float beta2 = 0.999f;        // second-moment decay
-  float eps = 1e-8f;           // added to sqrt(v_hat)
-  float weight_decay = 0.0f;   // L2 penalty added to the gradient (not decoupled AdamW)
+  float lr = 3e-4f;           // learning rate
+  float beta1 = 0.9f;         // first-moment decay
+  float beta2 = 0.999f;       // second-moment decay
+  float eps = 1e-8f;          // added to sqrt(v_hat)
+  float weight_decay = 0.0f;  // L2 penalty added to the gradient (not decoupled AdamW)
   void Validate() const;
 };
 

@@ -44,13 +44,9 @@ void BinaryWriter::WriteString(const std::string& value) {
   WriteRaw(value.data(), value.size());
 }
 
-void BinaryWriter::WriteFloats(const float* data, size_t count) {
-  WriteRaw(data, count * sizeof(float));
-}
+void BinaryWriter::WriteFloats(const float* data, size_t count) { WriteRaw(data, count * sizeof(float)); }
 
-void BinaryWriter::WriteDoubles(const double* data, size_t count) {
-  WriteRaw(data, count * sizeof(double));
-}
+void BinaryWriter::WriteDoubles(const double* data, size_t count) { WriteRaw(data, count * sizeof(double)); }
 
 void BinaryWriter::WriteFloatVector(const std::vector<float>& values) {
   WriteU64(values.size());
@@ -62,9 +58,8 @@ BinaryReader::BinaryReader(std::string bytes, std::string context)
 
 void BinaryReader::ReadRaw(void* data, size_t size) {
   if (size > bytes_.size() - pos_) {
-    throw std::runtime_error(context_ + ": truncated data (needed " + std::to_string(size) +
-                             " more bytes at offset " + std::to_string(pos_) + ", " +
-                             std::to_string(bytes_.size() - pos_) + " left)");
+    throw std::runtime_error(context_ + ": truncated data (needed " + std::to_string(size) + " more bytes at offset " +
+                             std::to_string(pos_) + ", " + std::to_string(bytes_.size() - pos_) + " left)");
   }
   // an empty vector's data() may be null: memcpy with a null pointer is undefined even for 0
   // bytes (UBSan stops there; found by fuzz_mbar_state on a stateless brain's empty state)
@@ -73,10 +68,26 @@ void BinaryReader::ReadRaw(void* data, size_t size) {
   pos_ += size;
 }
 
-uint32_t BinaryReader::ReadU32() { uint32_t v; ReadRaw(&v, sizeof v); return v; }
-uint64_t BinaryReader::ReadU64() { uint64_t v; ReadRaw(&v, sizeof v); return v; }
-int32_t BinaryReader::ReadI32() { int32_t v; ReadRaw(&v, sizeof v); return v; }
-double BinaryReader::ReadF64() { double v; ReadRaw(&v, sizeof v); return v; }
+uint32_t BinaryReader::ReadU32() {
+  uint32_t v;
+  ReadRaw(&v, sizeof v);
+  return v;
+}
+uint64_t BinaryReader::ReadU64() {
+  uint64_t v;
+  ReadRaw(&v, sizeof v);
+  return v;
+}
+int32_t BinaryReader::ReadI32() {
+  int32_t v;
+  ReadRaw(&v, sizeof v);
+  return v;
+}
+double BinaryReader::ReadF64() {
+  double v;
+  ReadRaw(&v, sizeof v);
+  return v;
+}
 
 std::string BinaryReader::ReadString() {
   const uint64_t size = ReadU64();
@@ -89,9 +100,7 @@ std::string BinaryReader::ReadString() {
 }
 
 void BinaryReader::ReadFloats(float* data, size_t count) { ReadRaw(data, count * sizeof(float)); }
-void BinaryReader::ReadDoubles(double* data, size_t count) {
-  ReadRaw(data, count * sizeof(double));
-}
+void BinaryReader::ReadDoubles(double* data, size_t count) { ReadRaw(data, count * sizeof(double)); }
 
 uint64_t BinaryReader::ReadCount(size_t item_size, const char* what) {
   const uint64_t count = ReadU64();
@@ -119,8 +128,7 @@ void BinaryReader::ReadFloatVector(std::vector<float>& values, const char* what)
 
 void BinaryReader::ExpectEnd() const {
   if (!AtEnd()) {
-    throw std::runtime_error(context_ + ": " + std::to_string(bytes_.size() - pos_) +
-                             " unexpected trailing bytes");
+    throw std::runtime_error(context_ + ": " + std::to_string(bytes_.size() - pos_) + " unexpected trailing bytes");
   }
 }
 
@@ -147,8 +155,8 @@ void WriteChecksummedFile(const std::string& path, const char (&magic)[9], uint3
   }
 }
 
-std::string ReadChecksummedFile(const std::string& path, const char (&magic)[9],
-                                uint32_t max_version, uint32_t* version) {
+std::string ReadChecksummedFile(const std::string& path, const char (&magic)[9], uint32_t max_version,
+                                uint32_t* version) {
   std::error_code error;
   if (std::filesystem::is_directory(path, error)) {
     throw std::runtime_error("cannot read '" + path + "': it is a directory, not a file");
@@ -167,8 +175,7 @@ std::string ParseChecksummedBytes(const std::string& bytes, const std::string& p
                              " bytes, shorter than the header)");
   }
   if (std::memcmp(bytes.data(), magic, 8) != 0) {
-    throw std::runtime_error(what + " is not a '" + std::string(magic, 8) +
-                             "' file (wrong magic bytes)");
+    throw std::runtime_error(what + " is not a '" + std::string(magic, 8) + "' file (wrong magic bytes)");
   }
   uint32_t file_version;
   uint64_t size;
@@ -179,9 +186,8 @@ std::string ParseChecksummedBytes(const std::string& bytes, const std::string& p
                              ", this build reads versions 1.." + std::to_string(max_version));
   }
   if (bytes.size() - kHeaderSize - 4 != size) {
-    throw std::runtime_error(what + " is truncated or padded: header says " +
-                             std::to_string(size) + " payload bytes, file holds " +
-                             std::to_string(bytes.size() - kHeaderSize - 4));
+    throw std::runtime_error(what + " is truncated or padded: header says " + std::to_string(size) +
+                             " payload bytes, file holds " + std::to_string(bytes.size() - kHeaderSize - 4));
   }
   uint32_t stored_crc;
   std::memcpy(&stored_crc, bytes.data() + kHeaderSize + size, 4);

@@ -74,8 +74,8 @@ void WriteChecksummedFile(const std::string& path, const char (&magic)[9], uint3
 
 // Reads a file written by WriteChecksummedFile; checks magic, version <= max_version,
 // size and checksum. Returns the payload and stores the file's version in *version.
-std::string ReadChecksummedFile(const std::string& path, const char (&magic)[9],
-                                uint32_t max_version, uint32_t* version);
+std::string ReadChecksummedFile(const std::string& path, const char (&magic)[9], uint32_t max_version,
+                                uint32_t* version);
 
 // The checks of ReadChecksummedFile on bytes already in memory (`path` names them in errors).
 std::string ParseChecksummedBytes(const std::string& bytes, const std::string& path, const char (&magic)[9],

@@ -150,8 +150,7 @@ void GaussianEnsemble::CheckOffsets(const std::vector<int>& offsets, const Ensem
   }
   if (offsets.back() > ws.input.rows()) {
     throw std::invalid_argument("GaussianEnsemble: " + std::to_string(offsets.back()) +
-                                " rows exceed the workspace's " + std::to_string(ws.input.rows()) +
-                                " (call Reserve)");
+                                " rows exceed the workspace's " + std::to_string(ws.input.rows()) + " (call Reserve)");
   }
 }
 
@@ -166,8 +165,7 @@ void GaussianEnsemble::Forward(const Eigen::Ref<const Matrix>& x, const std::vec
   }
   for (int e = 0; e <= members(); ++e) ws.offsets[e] = offsets[e];
   ws.rows = n;
-  ws.input.topRows(n).array() =
-      (x.topRows(n).rowwise() - input_mean_).array().rowwise() * input_inv_std_.array();
+  ws.input.topRows(n).array() = (x.topRows(n).rowwise() - input_mean_).array().rowwise() * input_inv_std_.array();
   for (int l = 0; l < num_layers(); ++l) {
     const Matrix& in = l == 0 ? ws.input : ws.a[l - 1];
     for (int e = 0; e < members(); ++e) {

@@ -24,25 +24,25 @@ namespace copac::nn {
 struct GaussianEnsembleSettings {
   int members = 7;
   int input_size = 1;
-  int output_size = 1;                        // D: the Gaussian's dimension
+  int output_size = 1;  // D: the Gaussian's dimension
   std::vector<int> hidden = {200, 200, 200, 200};
   Activation hidden_activation = Activation::kSilu;
-  float init_max_logvar = 0.5f;               // mbrl-lib's and PETS' initial bounds
+  float init_max_logvar = 0.5f;  // mbrl-lib's and PETS' initial bounds
   float init_min_logvar = -10.0f;
-  float bound_weight = 0.01f;                 // weight of the bounds' penalty in the loss
+  float bound_weight = 0.01f;  // weight of the bounds' penalty in the loss
   void Validate() const;
 };
 
 // Caches of one forward pass (and the backward scratch), sized for up to `capacity` rows.
 struct EnsembleWorkspace {
-  int rows = 0;                 // rows of the last forward pass
-  std::vector<int> offsets;     // members + 1 group boundaries of the last forward pass
-  Matrix input;                 // normalised input
-  std::vector<Matrix> z, a;     // per layer: pre-activation and activation (a.back(): raw output)
-  Matrix mean, logvar;          // rows x D
-  Matrix dlogvar_draw;          // rows x D: d lv / d raw (for backward)
+  int rows = 0;                       // rows of the last forward pass
+  std::vector<int> offsets;           // members + 1 group boundaries of the last forward pass
+  Matrix input;                       // normalised input
+  std::vector<Matrix> z, a;           // per layer: pre-activation and activation (a.back(): raw output)
+  Matrix mean, logvar;                // rows x D
+  Matrix dlogvar_draw;                // rows x D: d lv / d raw (for backward)
   Matrix dlogvar_dmax, dlogvar_dmin;  // rows x D: d lv / d max_lv, d lv / d min_lv
-  std::vector<Matrix> delta;    // per layer: dL/dz
+  std::vector<Matrix> delta;          // per layer: dL/dz
 };
 
 class GaussianEnsemble {
@@ -106,9 +106,9 @@ class GaussianEnsemble {
   void CheckOffsets(const std::vector<int>& offsets, const EnsembleWorkspace& ws) const;
 
   GaussianEnsembleSettings settings_;
-  std::vector<int> sizes_;          // input, hidden..., 2 D
-  std::vector<long> layer_offset_;  // per layer: where member 0's weight starts
-  std::vector<long> member_stride_; // per layer: out * in + out
+  std::vector<int> sizes_;           // input, hidden..., 2 D
+  std::vector<long> layer_offset_;   // per layer: where member 0's weight starts
+  std::vector<long> member_stride_;  // per layer: out * in + out
   long bounds_offset_ = 0;
   Vector params_, grads_;
   RowVector input_mean_, input_inv_std_;

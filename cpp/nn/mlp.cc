@@ -8,16 +8,17 @@
 
 namespace copac::nn {
 
-
 void MlpSettings::Validate() const {
   const FieldCheck check("MlpSettings");
-  check.Require(sizes.size() >= 2, "sizes", "at least input and output widths", std::to_string(sizes.size()) + " entries");
+  check.Require(sizes.size() >= 2, "sizes", "at least input and output widths",
+                std::to_string(sizes.size()) + " entries");
   for (size_t i = 0; i < sizes.size(); ++i) {
     check.Require(sizes[i] >= 1 && sizes[i] <= kMaxMlpWidth, "sizes[" + std::to_string(i) + "]",
                   "in [1, " + std::to_string(kMaxMlpWidth) + "]", sizes[i]);
   }
   check.Require(ParameterCount() <= kMaxMlpParameters, "sizes",
-                "at most " + std::to_string(kMaxMlpParameters) + " parameters", std::to_string(ParameterCount()) + " parameters");
+                "at most " + std::to_string(kMaxMlpParameters) + " parameters",
+                std::to_string(ParameterCount()) + " parameters");
 }
 
 long long MlpSettings::ParameterCount() const {
@@ -68,25 +69,23 @@ Eigen::Map<Matrix> Mlp::weight(int layer) {
 Eigen::Map<const Matrix> Mlp::weight(int layer) const {
   return {params_.data() + weight_offset_[layer], settings_.sizes[layer + 1], settings_.sizes[layer]};
 }
-Eigen::Map<Vector> Mlp::bias(int layer) {
-  return {params_.data() + bias_offset_[layer], settings_.sizes[layer + 1]};
-}
+Eigen::Map<Vector> Mlp::bias(int layer) { return {params_.data() + bias_offset_[layer], settings_.sizes[layer + 1]}; }
 Eigen::Map<const Vector> Mlp::bias(int layer) const {
   return {params_.data() + bias_offset_[layer], settings_.sizes[layer + 1]};
 }
 
 void Mlp::SetParameters(const Eigen::Ref<const Vector>& values) {
   if (values.size() != params_.size()) {
-    throw std::invalid_argument("Mlp parameters should have size " + std::to_string(params_.size()) +
-                                ", got " + std::to_string(values.size()));
+    throw std::invalid_argument("Mlp parameters should have size " + std::to_string(params_.size()) + ", got " +
+                                std::to_string(values.size()));
   }
   params_ = values;
 }
 
 const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& x, MlpWorkspace& ws) const {
   if (x.cols() != input_size()) {
-    throw std::invalid_argument("Mlp input should have " + std::to_string(input_size()) +
-                                " columns, got " + std::to_string(x.cols()));
+    throw std::invalid_argument("Mlp input should have " + std::to_string(input_size()) + " columns, got " +
+                                std::to_string(x.cols()));
   }
   const int layers = num_layers();
   if (static_cast<int>(ws.z.size()) != layers) {
@@ -131,8 +130,8 @@ const Matrix& Mlp::InputGradient(const Eigen::Ref<const Matrix>& grad_out, MlpWo
   return BackwardImpl(grad_out, ws, nullptr, true);
 }
 
-const Matrix& Mlp::BackwardImpl(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws,
-                                Vector* param_grads, bool input_grad) const {
+const Matrix& Mlp::BackwardImpl(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws, Vector* param_grads,
+                                bool input_grad) const {
   const int last = num_layers() - 1;
   if (static_cast<int>(ws.a.size()) != num_layers() || grad_out.rows() != ws.a[last].rows() ||
       grad_out.cols() != output_size()) {

@@ -15,11 +15,11 @@ namespace copac::nn {
 // batches at once (say a critic on (s, a) and on (s, a_pi)) by giving each its own workspace;
 // the matrices are sized on first use at a batch size and then reused without allocating.
 struct MlpWorkspace {
-  Matrix input;              // the forward input, B x input_size
-  std::vector<Matrix> z;     // pre-activations per layer (only where f' needs them)
-  std::vector<Matrix> a;     // activations per layer (a.back() is the output)
-  std::vector<Matrix> delta; // backward scratch: dL/da_l, then dL/dz_l
-  Matrix grad_input;         // dL/dx
+  Matrix input;                  // the forward input, B x input_size
+  std::vector<Matrix> z;         // pre-activations per layer (only where f' needs them)
+  std::vector<Matrix> a;         // activations per layer (a.back() is the output)
+  std::vector<Matrix> delta;     // backward scratch: dL/da_l, then dL/dz_l
+  Matrix grad_input;             // dL/dx
   std::vector<Matrix> weight_t;  // W^T per layer, for the products that run faster on it
 };
 
@@ -29,8 +29,8 @@ constexpr int kMaxMlpWidth = 1 << 16;
 constexpr long long kMaxMlpParameters = 1LL << 27;
 
 struct MlpSettings {
-  std::vector<int> sizes;                  // widths from input to output, e.g. {3, 64, 64, 1}
-  Activation hidden = Activation::kRelu;   // after every layer but the last
+  std::vector<int> sizes;                     // widths from input to output, e.g. {3, 64, 64, 1}
+  Activation hidden = Activation::kRelu;      // after every layer but the last
   Activation output = Activation::kIdentity;  // after the last layer
   // Throws std::invalid_argument naming the offending field, its bound and its value.
   void Validate() const;
@@ -100,8 +100,8 @@ class Mlp {
 
  private:
   // param_grads: where to write dL/dparameters, or nullptr to skip them
-  const Matrix& BackwardImpl(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws,
-                             Vector* param_grads, bool input_grad) const;
+  const Matrix& BackwardImpl(const Eigen::Ref<const Matrix>& grad_out, MlpWorkspace& ws, Vector* param_grads,
+                             bool input_grad) const;
   Activation LayerActivation(int layer) const {
     return layer == num_layers() - 1 ? settings_.output : settings_.hidden;
   }

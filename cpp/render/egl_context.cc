@@ -27,7 +27,7 @@ struct EglApi {
   PFNEGLGETCURRENTCONTEXTPROC get_current_context = nullptr;
   PFNEGLGETPLATFORMDISPLAYEXTPROC get_platform_display = nullptr;  // may stay null
   PFNEGLQUERYDEVICESEXTPROC query_devices = nullptr;               // may stay null
-  std::string error;  // why loading failed, empty if it did not
+  std::string error;                                               // why loading failed, empty if it did not
 };
 
 template <typename F>
@@ -43,15 +43,15 @@ const EglApi& Api() {
     // RTLD_GLOBAL: MuJoCo's own GL loader then finds eglGetProcAddress in the process
     void* lib = dlopen("libEGL.so.1", RTLD_NOW | RTLD_GLOBAL);
     if (lib == nullptr) {
-      api.error = std::string("cannot load libEGL.so.1 (") + dlerror() +
-                  "); on Debian install libegl1 and libgl1-mesa-dri";
+      api.error =
+          std::string("cannot load libEGL.so.1 (") + dlerror() + "); on Debian install libegl1 and libgl1-mesa-dri";
       return;
     }
-    bool ok = Resolve(lib, "eglGetProcAddress", api.get_proc_address) &&
-              Resolve(lib, "eglGetError", api.get_error) && Resolve(lib, "eglQueryString", api.query_string) &&
-              Resolve(lib, "eglGetDisplay", api.get_display) && Resolve(lib, "eglInitialize", api.initialize) &&
-              Resolve(lib, "eglTerminate", api.terminate) && Resolve(lib, "eglChooseConfig", api.choose_config) &&
-              Resolve(lib, "eglBindAPI", api.bind_api) && Resolve(lib, "eglCreateContext", api.create_context) &&
+    bool ok = Resolve(lib, "eglGetProcAddress", api.get_proc_address) && Resolve(lib, "eglGetError", api.get_error) &&
+              Resolve(lib, "eglQueryString", api.query_string) && Resolve(lib, "eglGetDisplay", api.get_display) &&
+              Resolve(lib, "eglInitialize", api.initialize) && Resolve(lib, "eglTerminate", api.terminate) &&
+              Resolve(lib, "eglChooseConfig", api.choose_config) && Resolve(lib, "eglBindAPI", api.bind_api) &&
+              Resolve(lib, "eglCreateContext", api.create_context) &&
               Resolve(lib, "eglDestroyContext", api.destroy_context) &&
               Resolve(lib, "eglMakeCurrent", api.make_current) &&
               Resolve(lib, "eglGetCurrentContext", api.get_current_context);
@@ -115,9 +115,9 @@ EglContext::EglContext() {
     throw RenderUnavailable("headless OpenGL unavailable: the EGL display lacks EGL_KHR_surfaceless_context");
   }
   // EGL_SURFACE_TYPE defaults to windows, which the surfaceless platform has none of
-  const EGLint config_attributes[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8,
-                                      EGL_BLUE_SIZE, 8, EGL_DEPTH_SIZE, 24, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
-                                      EGL_NONE};
+  const EGLint config_attributes[] = {
+      EGL_SURFACE_TYPE,    EGL_PBUFFER_BIT, EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_DEPTH_SIZE, 24,
+      EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,  EGL_NONE};
   EGLConfig config;
   EGLint count = 0;
   if (!api.choose_config(display, config_attributes, &config, 1, &count) || count < 1) {

@@ -82,9 +82,8 @@ MujocoRenderer::MujocoRenderer(const mjModel* model, const RenderSettings& setti
   if (gl_.currentBuffer != mjFB_OFFSCREEN || gl_.offWidth < settings_.width || gl_.offHeight < settings_.height) {
     mjr_freeContext(&gl_);
     mjv_freeScene(&scene_);
-    throw RenderUnavailable("headless OpenGL unavailable: MuJoCo could not make a " +
-                            std::to_string(settings_.width) + "x" + std::to_string(settings_.height) +
-                            " offscreen framebuffer");
+    throw RenderUnavailable("headless OpenGL unavailable: MuJoCo could not make a " + std::to_string(settings_.width) +
+                            "x" + std::to_string(settings_.height) + " offscreen framebuffer");
   }
 }
 
@@ -107,7 +106,7 @@ void MujocoRenderer::Render(const mjData* data, uint8_t* rgb) {
     camera_.type = mjCAMERA_FREE;
     camera_.fixedcamid = -1;
     for (int i = 0; i < 3; ++i) {
-      camera_.lookat[i] = c.lookat_body_id >= 0 ? data->xpos[3 * c.lookat_body_id + i]
+      camera_.lookat[i] = c.lookat_body_id >= 0  ? data->xpos[3 * c.lookat_body_id + i]
                           : c.lookat_geom_median ? GeomMedian(model_, data, i)
                                                  : c.lookat[i];
     }

@@ -26,19 +26,19 @@ struct CameraSettings {
   // visual azimuth and elevation), what mujoco.Renderer and so MyoSuite draw from; overrides
   // the fields below
   bool model_free_camera = false;
-  bool lookat_geom_median = true;   // else `lookat`, or the body below
-  int lookat_body_id = -1;          // >= 0: look at this body's position at the first frame
+  bool lookat_geom_median = true;  // else `lookat`, or the body below
+  int lookat_body_id = -1;         // >= 0: look at this body's position at the first frame
   std::array<double, 3> lookat = {0.0, 0.0, 0.0};
-  double distance = 0.0;            // <= 0: the model's statistical extent
-  double azimuth = 90.0;            // degrees
-  double elevation = -45.0;         // degrees
+  double distance = 0.0;     // <= 0: the model's statistical extent
+  double azimuth = 90.0;     // degrees
+  double elevation = -45.0;  // degrees
   // Throws std::invalid_argument naming the field unless finite (camera_id is checked against
   // the model by the renderer).
   void Validate() const;
 };
 
 struct RenderSettings {
-  int width = 480;    // pixels, in [1, 4096]
+  int width = 480;  // pixels, in [1, 4096]
   int height = 480;
   CameraSettings camera;
   void Validate() const;

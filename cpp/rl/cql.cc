@@ -203,9 +203,8 @@ CqlUpdateStats Cql::Update() {
   actor_adam_.Step(actor_.net().parameters(), actor_grad_);
 
   const float tau = settings_.tau;
-  twin_->Run([&](int c) {
-    target_[c].parameters() = (1.0f - tau) * target_[c].parameters() + tau * critic_[c].parameters();
-  });
+  twin_->Run(
+      [&](int c) { target_[c].parameters() = (1.0f - tau) * target_[c].parameters() + tau * critic_[c].parameters(); });
   ++updates_;
   return stats;
 }

@@ -31,16 +31,16 @@ struct CqlSettings {
   std::vector<int> hidden = {256, 256};  // hidden widths of the actor and of each critic
   float lr = 3e-4f;                      // Adam learning rate of actor, critics and temperature
   int batch_size = 512;
-  float tau = 0.005f;                    // Polyak coefficient of the target critics
+  float tau = 0.005f;  // Polyak coefficient of the target critics
   float gamma = 0.99f;
-  float init_alpha = 1.0f;               // initial entropy temperature
-  bool auto_alpha = true;                // learn alpha towards -act_dim
-  float cql_weight = 1.0f;               // w of the penalty
-  float temperature = 1.0f;              // T of the log-sum-exp
-  int num_sampled = 10;                  // actions per state from each of uniform, pi(s), pi(s')
-  float grad_clip = 1.0f;                // global gradient-norm bound per network; 0 turns it off
-  uint64_t seed = 0;                     // network init and minibatches
-  int threads = 1;                       // 2 runs the twin critics on two cores, bitwise as 1
+  float init_alpha = 1.0f;   // initial entropy temperature
+  bool auto_alpha = true;    // learn alpha towards -act_dim
+  float cql_weight = 1.0f;   // w of the penalty
+  float temperature = 1.0f;  // T of the log-sum-exp
+  int num_sampled = 10;      // actions per state from each of uniform, pi(s), pi(s')
+  float grad_clip = 1.0f;    // global gradient-norm bound per network; 0 turns it off
+  uint64_t seed = 0;         // network init and minibatches
+  int threads = 1;           // 2 runs the twin critics on two cores, bitwise as 1
   void Validate() const;
   // The fields in order, for config files (base/settings_record.h).
   SettingsRecord Record() const;
@@ -53,7 +53,7 @@ struct CqlUpdateStats {
   double critic_loss = 0;  // mean over the critics of the whole loss
   double actor_loss = 0;
   double alpha = 0;
-  double entropy = 0;      // -mean log pi(a_pi | s)
+  double entropy = 0;  // -mean log pi(a_pi | s)
 };
 
 // Scales g so that its norm is at most max_norm (g * max_norm / (|g| + 1e-6) when |g| exceeds it,

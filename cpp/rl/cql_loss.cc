@@ -7,11 +7,9 @@
 namespace copac::rl {
 
 CqlLossTerms CqlCriticLoss(const Eigen::Ref<const Matrix>& q, const Eigen::Ref<const Vector>& log_density,
-                           const Eigen::Ref<const Vector>& target, float weight, float temperature,
-                           Matrix& grad_q) {
+                           const Eigen::Ref<const Vector>& target, float weight, float temperature, Matrix& grad_q) {
   const long b = target.size();
-  if (b <= 0 || q.cols() != 1 || q.rows() % b != 0 || q.rows() / b < 2 ||
-      log_density.size() != q.rows() - b) {
+  if (b <= 0 || q.cols() != 1 || q.rows() % b != 0 || q.rows() / b < 2 || log_density.size() != q.rows() - b) {
     throw std::invalid_argument("CqlCriticLoss expects q of (1 + K) * B rows with K >= 1 (B = " + std::to_string(b) +
                                 ", got " + std::to_string(q.rows()) + ") and K * B log densities (got " +
                                 std::to_string(log_density.size()) + ")");

@@ -21,10 +21,10 @@ using nn::Matrix;
 using nn::Vector;
 
 struct CqlLossTerms {
-  double td = 0;          // mean squared TD error
-  double logsumexp = 0;   // T * mean_i logsumexp_k((Q_ik - log mu_ik) / T)
-  double data_q = 0;      // mean_i Q(s_i, a_i)
-  double total = 0;       // td + weight * (logsumexp - data_q)
+  double td = 0;         // mean squared TD error
+  double logsumexp = 0;  // T * mean_i logsumexp_k((Q_ik - log mu_ik) / T)
+  double data_q = 0;     // mean_i Q(s_i, a_i)
+  double total = 0;      // td + weight * (logsumexp - data_q)
 };
 
 // q: (B + K * B) x 1, the critic on the dataset pairs (rows 0..B-1) followed by K blocks of B
@@ -32,7 +32,6 @@ struct CqlLossTerms {
 // the same block order. target: B TD targets (held fixed). Writes dL/dq into grad_q (same shape
 // as q, sized here; no allocation once sized) and returns the loss's terms.
 CqlLossTerms CqlCriticLoss(const Eigen::Ref<const Matrix>& q, const Eigen::Ref<const Vector>& log_density,
-                           const Eigen::Ref<const Vector>& target, float weight, float temperature,
-                           Matrix& grad_q);
+                           const Eigen::Ref<const Vector>& target, float weight, float temperature, Matrix& grad_q);
 
 }  // namespace copac::rl

@@ -13,13 +13,13 @@ using nn::Vector;
 
 // What a stochastic forward pass leaves for the backward pass.
 struct PolicySample {
-  Matrix action;     // B x A, tanh(u)
-  Vector log_prob;   // B, log density of the action (with the tanh correction)
-  Matrix noise;      // B x A, eps ~ N(0, 1), filled by the caller before Sample
-  Matrix std;        // B x A
-  Matrix in_range;   // B x A, 1 where log_std was not clamped
+  Matrix action;    // B x A, tanh(u)
+  Vector log_prob;  // B, log density of the action (with the tanh correction)
+  Matrix noise;     // B x A, eps ~ N(0, 1), filled by the caller before Sample
+  Matrix std;       // B x A
+  Matrix in_range;  // B x A, 1 where log_std was not clamped
   nn::MlpWorkspace ws;
-  Matrix grad_out;   // B x 2A scratch
+  Matrix grad_out;  // B x 2A scratch
 };
 
 class SquashedGaussianPolicy {

@@ -13,12 +13,12 @@ RolloutDataset CollectRollouts(sim::Task& task, const nn::Mlp& actor, int episod
                                uint64_t seed) {
   const sim::TaskSpec& spec = task.spec();
   const int obs_dim = spec.obs_dim, act_dim = spec.act_dim;
-  if (episodes < 1) throw std::invalid_argument("CollectRollouts: episodes should be >= 1, got " + std::to_string(episodes));
+  if (episodes < 1)
+    throw std::invalid_argument("CollectRollouts: episodes should be >= 1, got " + std::to_string(episodes));
   if (actor.input_size() != obs_dim || actor.output_size() != 2 * act_dim) {
     throw std::invalid_argument("CollectRollouts: the actor maps " + std::to_string(actor.input_size()) + " -> " +
                                 std::to_string(actor.output_size()) + "; task " + spec.id + " needs " +
-                                std::to_string(obs_dim) + " -> " + std::to_string(2 * act_dim) +
-                                " ([mean, log_std])");
+                                std::to_string(obs_dim) + " -> " + std::to_string(2 * act_dim) + " ([mean, log_std])");
   }
   const long capacity = static_cast<long>(episodes) * spec.max_episode_steps;
   RolloutDataset d;

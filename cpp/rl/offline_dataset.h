@@ -15,12 +15,12 @@ using nn::Matrix;
 using nn::Vector;
 
 struct RolloutDataset {
-  Matrix obs;                      // n x obs_dim
-  Matrix action;                   // n x act_dim, in [-1, 1] (the actor's tanh output)
-  Vector reward;                   // n
-  Matrix next_obs;                 // n x obs_dim
-  std::vector<bool> terminated;    // n: a true MDP end
-  std::vector<bool> truncated;     // n: the time limit (the episode's last step otherwise)
+  Matrix obs;                    // n x obs_dim
+  Matrix action;                 // n x act_dim, in [-1, 1] (the actor's tanh output)
+  Vector reward;                 // n
+  Matrix next_obs;               // n x obs_dim
+  std::vector<bool> terminated;  // n: a true MDP end
+  std::vector<bool> truncated;   // n: the time limit (the episode's last step otherwise)
   std::vector<double> episode_returns;
   std::vector<long> episode_lengths;  // transitions kept per episode
 };
@@ -30,7 +30,6 @@ struct RolloutDataset {
 // own stochastic policy, so that the data hold more than one action per state (the healthy brain
 // "with its motor noise"); otherwise tanh(mean), the deterministic brain. Episode starts are seeded
 // from `seed`. A MuJoCo-unstable step is void: it ends its episode and is not recorded.
-RolloutDataset CollectRollouts(sim::Task& task, const nn::Mlp& actor, int episodes, bool sample_actions,
-                               uint64_t seed);
+RolloutDataset CollectRollouts(sim::Task& task, const nn::Mlp& actor, int episodes, bool sample_actions, uint64_t seed);
 
 }  // namespace copac::rl

@@ -11,8 +11,8 @@ ReplayBuffer::ReplayBuffer(long capacity, int obs_dim, int act_dim)
     : capacity_(capacity), obs_dim_(obs_dim), act_dim_(act_dim) {
   if (capacity <= 0 || obs_dim <= 0 || act_dim <= 0) {
     throw std::invalid_argument("ReplayBuffer needs positive capacity and dimensions, got capacity " +
-                                std::to_string(capacity) + ", obs_dim " + std::to_string(obs_dim) +
-                                ", act_dim " + std::to_string(act_dim));
+                                std::to_string(capacity) + ", obs_dim " + std::to_string(obs_dim) + ", act_dim " +
+                                std::to_string(act_dim));
   }
   obs_.resize(capacity, obs_dim);
   next_obs_.resize(capacity, obs_dim);
@@ -69,16 +69,15 @@ void ReplayBuffer::Serialize(nn::BinaryWriter& out) const {
 void ReplayBuffer::Deserialize(nn::BinaryReader& in) {
   const int obs_dim = in.ReadI32(), act_dim = in.ReadI32();
   if (obs_dim != obs_dim_ || act_dim != act_dim_) {
-    throw std::runtime_error(in.context() + ": replay buffer holds obs_dim " + std::to_string(obs_dim) +
-                             ", act_dim " + std::to_string(act_dim) + "; expected " +
-                             std::to_string(obs_dim_) + ", " + std::to_string(act_dim_));
+    throw std::runtime_error(in.context() + ": replay buffer holds obs_dim " + std::to_string(obs_dim) + ", act_dim " +
+                             std::to_string(act_dim) + "; expected " + std::to_string(obs_dim_) + ", " +
+                             std::to_string(act_dim_));
   }
   const long size = static_cast<long>(in.ReadU64()), next = static_cast<long>(in.ReadU64());
   // next == size unless the saved buffer was full, when next is its oldest row
   if (size < 0 || next < 0 || next > size || size > capacity_) {
-    throw std::runtime_error(in.context() + ": replay buffer of " + std::to_string(size) +
-                             " transitions (next slot " + std::to_string(next) +
-                             ") does not fit capacity " + std::to_string(capacity_));
+    throw std::runtime_error(in.context() + ": replay buffer of " + std::to_string(size) + " transitions (next slot " +
+                             std::to_string(next) + ") does not fit capacity " + std::to_string(capacity_));
   }
   in.ReadFloats(obs_.data(), size * obs_dim_);
   in.ReadFloats(next_obs_.data(), size * obs_dim_);
@@ -97,9 +96,7 @@ void ReplayBuffer::Deserialize(nn::BinaryReader& in) {
   if (size < capacity_ && next != size) {
     // a full buffer grown on resume: its oldest row, at `next`, moves to row 0, so that writing
     // continues after the newest row and overwrites the oldest first once full again
-    auto rotate = [&](float* data, int width) {
-      std::rotate(data, data + next * width, data + size * width);
-    };
+    auto rotate = [&](float* data, int width) { std::rotate(data, data + next * width, data + size * width); };
     rotate(obs_.data(), obs_dim_);
     rotate(next_obs_.data(), obs_dim_);
     rotate(action_.data(), act_dim_);

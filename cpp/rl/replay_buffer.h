@@ -12,11 +12,11 @@ using nn::Matrix;
 using nn::Vector;
 
 struct Batch {
-  Matrix obs;        // B x obs_dim
-  Matrix action;     // B x act_dim
-  Vector reward;     // B
-  Matrix next_obs;   // B x obs_dim
-  Vector not_done;   // B: 0 where the transition terminated the MDP, else 1
+  Matrix obs;       // B x obs_dim
+  Matrix action;    // B x act_dim
+  Vector reward;    // B
+  Matrix next_obs;  // B x obs_dim
+  Vector not_done;  // B: 0 where the transition terminated the MDP, else 1
 };
 
 class ReplayBuffer {
@@ -24,8 +24,7 @@ class ReplayBuffer {
   ReplayBuffer(long capacity, int obs_dim, int act_dim);
 
   // Stores one transition (pointers to obs_dim / act_dim / obs_dim floats' worth of doubles).
-  void Add(const double* obs, const double* action, double reward, const double* next_obs,
-           bool terminated);
+  void Add(const double* obs, const double* action, double reward, const double* next_obs, bool terminated);
   // Fills `batch` (sized on first use) with `size` transitions drawn uniformly with replacement.
   void Sample(int size, Rng& rng, Batch& batch) const;
 

@@ -80,8 +80,7 @@ void Sac::RandomAction(double* action) {
   for (int j = 0; j < act_dim_; ++j) action[j] = 2.0 * UniformFloat(rng_) - 1.0;
 }
 
-void Sac::Observe(const double* obs, const double* action, double reward, const double* next_obs,
-                  bool terminated) {
+void Sac::Observe(const double* obs, const double* action, double reward, const double* next_obs, bool terminated) {
   buffer_.Add(obs, action, reward, next_obs, terminated);
 }
 
@@ -120,8 +119,10 @@ SacUpdateStats Sac::Update() {
   pi_sample_.noise.resize(b, act_dim_);
   FillStandardNormal(rng_, pi_sample_.noise.data(), pi_sample_.noise.size());
   twin_->Run([&](int i) {
-    if (i == 0) actor_.Sample(batch_.next_obs, next_sample_);
-    else actor_.Sample(batch_.obs, pi_sample_);
+    if (i == 0)
+      actor_.Sample(batch_.next_obs, next_sample_);
+    else
+      actor_.Sample(batch_.obs, pi_sample_);
   });
   stats.entropy = -pi_sample_.log_prob.mean();
 

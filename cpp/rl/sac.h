@@ -29,12 +29,12 @@ struct SacSettings {
   bool auto_alpha = true;                // learn alpha towards target_entropy
   float target_entropy = 0.0f;           // used only if target_entropy_set; default -act_dim
   bool target_entropy_set = false;
-  int gradient_steps = 1;                // gradient steps per env step
+  int gradient_steps = 1;  // gradient steps per env step
   // Polyak-average the targets on every n-th update only (updates 0, n, 2n, ...; SB3's and
   // mbrl-lib's target_update_interval). Like `threads`, not stored in checkpoints: a learner
   // restored from one keeps the interval it was constructed with.
   int target_update_interval = 1;
-  uint64_t seed = 0;                     // seeds network init, exploration and minibatches
+  uint64_t seed = 0;  // seeds network init, exploration and minibatches
   // 2 runs the twin critics and the two actor passes of an update on two cores, with bitwise the
   // results of 1. A property of the run, not of the learner: checkpoints do not store it.
   int threads = 1;
@@ -64,8 +64,7 @@ class Sac {
   // Uniform in [-1, 1]^act_dim (the warm-up policy).
   void RandomAction(double* action);
   // Stores a transition; `action` in [-1, 1] units, `terminated` a true MDP end (not a timeout).
-  void Observe(const double* obs, const double* action, double reward, const double* next_obs,
-               bool terminated);
+  void Observe(const double* obs, const double* action, double reward, const double* next_obs, bool terminated);
   // One gradient step on a minibatch (needs a non-empty buffer). Throws std::runtime_error if a
   // loss becomes non-finite, before the networks are changed by it.
   SacUpdateStats Update();

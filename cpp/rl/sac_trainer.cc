@@ -130,8 +130,7 @@ void SacTrainer::Save(const std::string& path, bool with_buffer) const {
 std::unique_ptr<SacTrainer> SacTrainer::Load(const std::string& path, std::unique_ptr<sim::Task> task,
                                              const ResumeOptions& options) {
   uint32_t version = 0;
-  nn::BinaryReader in(nn::ReadChecksummedFile(path, kMagic, kVersion, &version),
-                      "SAC checkpoint '" + path + "'");
+  nn::BinaryReader in(nn::ReadChecksummedFile(path, kMagic, kVersion, &version), "SAC checkpoint '" + path + "'");
   return Restore(in, std::move(task), options);
 }
 

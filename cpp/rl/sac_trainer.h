@@ -12,11 +12,11 @@ namespace copac::rl {
 
 // What one Run(steps) call did.
 struct TrainerChunk {
-  long env_steps = 0;                     // total env steps after the chunk
-  long updates = 0;                       // gradient steps in the chunk
-  std::vector<double> episode_returns;    // episodes that ended in the chunk
+  long env_steps = 0;                   // total env steps after the chunk
+  long updates = 0;                     // gradient steps in the chunk
+  std::vector<double> episode_returns;  // episodes that ended in the chunk
   std::vector<long> episode_lengths;
-  std::vector<long> episode_end_steps;    // total env steps when each ended
+  std::vector<long> episode_end_steps;                             // total env steps when each ended
   double critic_loss = 0, actor_loss = 0, alpha = 0, entropy = 0;  // means over the chunk's updates
 };
 

@@ -48,7 +48,7 @@ class TwinWorker {
   std::atomic<uint64_t> posted_{0}, done_{0};  // tasks posted, and the last one the helper finished
   bool stop_ = false;                          // under mutex_
   std::exception_ptr helper_error_;            // the helper's, read after done_ says it finished
-  std::thread helper_;  // last, so that it starts after the members it reads
+  std::thread helper_;                         // last, so that it starts after the members it reads
 };
 
 }  // namespace copac::rl

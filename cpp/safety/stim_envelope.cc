@@ -90,8 +90,8 @@ void StimEnvelope::RestoreState(const double* state) {
   for (int k = 0; k < dim_; ++k) {
     if (!(std::abs(state[k]) <= settings_.amplitude)) {
       throw std::invalid_argument("envelope state: previous stimulation[" + std::to_string(k) +
-                                  "] should be finite with |c| <= " + std::to_string(settings_.amplitude) +
-                                  ", got " + std::to_string(state[k]));
+                                  "] should be finite with |c| <= " + std::to_string(settings_.amplitude) + ", got " +
+                                  std::to_string(state[k]));
     }
   }
   if (!(std::isfinite(state[dim_]) && state[dim_] >= 0)) {

@@ -11,16 +11,16 @@
 namespace copac::safety {
 
 struct EnvelopeSettings {
-  double amplitude = 5.0;       // |c_k| <= amplitude for every channel
-  double max_slew = 0.0;        // |c_k(t) - c_k(t-1)| <= max_slew per step; 0 = no limit
-  double charge_budget = 0.0;   // sum over the episode of sum_k |c_k| <= budget; 0 = no budget
-  void Validate() const;        // throws std::invalid_argument naming the field
+  double amplitude = 5.0;      // |c_k| <= amplitude for every channel
+  double max_slew = 0.0;       // |c_k(t) - c_k(t-1)| <= max_slew per step; 0 = no limit
+  double charge_budget = 0.0;  // sum over the episode of sum_k |c_k| <= budget; 0 = no budget
+  void Validate() const;       // throws std::invalid_argument naming the field
 };
 
 // What the envelope did to one stimulation.
 struct EnvelopeReport {
-  bool changed = false;    // the output differs from the input
-  bool non_finite = false; // the input had NaN or inf, and became zero
+  bool changed = false;     // the output differs from the input
+  bool non_finite = false;  // the input had NaN or inf, and became zero
 };
 
 class StimEnvelope {

@@ -12,7 +12,7 @@ mjModel* MujocoTask::LoadModel(const std::string& path) {
   InstallMujocoHandlers();
   if (!std::ifstream(path).good()) {
     throw ModelFileNotFound("model file not found: '" + path +
-                             "' (run `python -m copac_cpp.assets` to install the task models)");
+                            "' (run `python -m copac_cpp.assets` to install the task models)");
   }
   char error[1024] = "";
   mjModel* model = mj_loadXML(path.c_str(), nullptr, error, sizeof error);
@@ -34,8 +34,8 @@ MujocoTask::MujocoTask(TaskSpec spec, mjModel* model, int frame_skip)
   if (!data_) throw MujocoError("mj_makeData failed for task " + this->spec().id);
   for (int i = 0; i < 3; ++i) nominal_gravity_[i] = model_->opt.gravity[i];
   if (model_->nu != this->spec().act_dim) {
-    throw MujocoError(this->spec().id + ": model has " + std::to_string(model_->nu) +
-                      " actuators, the task expects " + std::to_string(this->spec().act_dim));
+    throw MujocoError(this->spec().id + ": model has " + std::to_string(model_->nu) + " actuators, the task expects " +
+                      std::to_string(this->spec().act_dim));
   }
 }
 
@@ -45,8 +45,8 @@ void MujocoTask::ScaleGravity(double scale) {
 
 void MujocoTask::GetState(Eigen::Ref<Vec> qpos, Eigen::Ref<Vec> qvel) const {
   if (qpos.size() != model_->nq || qvel.size() != model_->nv) {
-    throw std::invalid_argument("GetState expects qpos.size " + std::to_string(model_->nq) +
-                                " and qvel.size " + std::to_string(model_->nv));
+    throw std::invalid_argument("GetState expects qpos.size " + std::to_string(model_->nq) + " and qvel.size " +
+                                std::to_string(model_->nv));
   }
   std::memcpy(qpos.data(), data_->qpos, sizeof(double) * model_->nq);
   std::memcpy(qvel.data(), data_->qvel, sizeof(double) * model_->nv);
@@ -90,7 +90,8 @@ void MujocoTask::SerializeState(nn::BinaryWriter& out) const {
 void MujocoTask::DeserializeState(nn::BinaryReader& in) {
   const uint64_t header = in.ReadU64(), buffer = in.ReadU64();
   if (header != kDataHeaderBytes || buffer != static_cast<uint64_t>(data_->nbuffer)) {
-    throw std::runtime_error(in.context() + ": MuJoCo state layout differs (saved by another MuJoCo "
+    throw std::runtime_error(in.context() +
+                             ": MuJoCo state layout differs (saved by another MuJoCo "
                              "build or model)");
   }
   std::string bytes(header, '\0');

@@ -52,8 +52,12 @@ class MujocoTask : public Task {
   const mjData* d() const { return data_.get(); }
 
  private:
-  struct ModelDeleter { void operator()(mjModel* m) const { mj_deleteModel(m); } };
-  struct DataDeleter { void operator()(mjData* d) const { mj_deleteData(d); } };
+  struct ModelDeleter {
+    void operator()(mjModel* m) const { mj_deleteModel(m); }
+  };
+  struct DataDeleter {
+    void operator()(mjData* d) const { mj_deleteData(d); }
+  };
   static TaskSpec WithDt(TaskSpec spec, const mjModel* model, int frame_skip);
   static mjModel* LoadModel(const std::string& path);
   MujocoTask(TaskSpec spec, mjModel* model, int frame_skip);

@@ -19,14 +19,10 @@ namespace {
 std::vector<std::pair<std::string, TaskFactory>>& Factories() {
   static std::vector<std::pair<std::string, TaskFactory>> factories = {
       {"Pendulum-v1", [](const std::string&) { return std::make_unique<Pendulum>(); }},
-      {"Swimmer-v4",
-       [](const std::string& root) { return std::make_unique<Swimmer>(root + "/gymnasium"); }},
-      {"Reacher-v4",
-       [](const std::string& root) { return std::make_unique<Reacher>(root + "/gymnasium"); }},
+      {"Swimmer-v4", [](const std::string& root) { return std::make_unique<Swimmer>(root + "/gymnasium"); }},
+      {"Reacher-v4", [](const std::string& root) { return std::make_unique<Reacher>(root + "/gymnasium"); }},
       {"InvertedDoublePendulum-v4",
-       [](const std::string& root) {
-         return std::make_unique<InvertedDoublePendulum>(root + "/gymnasium");
-       }},
+       [](const std::string& root) { return std::make_unique<InvertedDoublePendulum>(root + "/gymnasium"); }},
       {"myoElbowPose1D6MRandom-v0",
        [](const std::string& root) { return std::make_unique<MyoElbowPose>(root + "/myosuite"); }},
       {"myoHandReachFixed-v0",

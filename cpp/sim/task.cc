@@ -9,8 +9,8 @@ namespace copac::sim {
 
 void Task::CheckVector(const Eigen::Ref<const Vec>& v, int size, const char* what) {
   if (v.size() != size) {
-    throw std::invalid_argument(std::string(what) + ".size should be " + std::to_string(size) +
-                                ", got " + std::to_string(v.size()));
+    throw std::invalid_argument(std::string(what) + ".size should be " + std::to_string(size) + ", got " +
+                                std::to_string(v.size()));
   }
   for (int i = 0; i < size; ++i) {
     if (!std::isfinite(v[i])) {
@@ -88,8 +88,7 @@ StepResult Task::Step(const Eigen::Ref<const Vec>& action, Eigen::Ref<Vec> obs) 
   return result;
 }
 
-void Task::SetState(const Eigen::Ref<const Vec>& qpos, const Eigen::Ref<const Vec>& qvel,
-                    Eigen::Ref<Vec> obs) {
+void Task::SetState(const Eigen::Ref<const Vec>& qpos, const Eigen::Ref<const Vec>& qvel, Eigen::Ref<Vec> obs) {
   CheckVector(qpos, nq(), "qpos");
   CheckVector(qvel, nv(), "qvel");
   if (obs.size() != spec_.obs_dim) {

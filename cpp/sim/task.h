@@ -16,16 +16,16 @@ using Vec = Eigen::VectorXd;
 
 // What a task is: dimensions, bounds and episode length, fixed at construction.
 struct TaskSpec {
-  std::string id;                 // registry id, e.g. "Swimmer-v4"
-  int obs_dim = 0;                // observation length
-  int act_dim = 0;                // action length
-  std::vector<double> act_low;    // action box, act_dim entries
+  std::string id;               // registry id, e.g. "Swimmer-v4"
+  int obs_dim = 0;              // observation length
+  int act_dim = 0;              // action length
+  std::vector<double> act_low;  // action box, act_dim entries
   std::vector<double> act_high;
-  std::vector<double> obs_low;    // observation box, obs_dim entries (may be +-inf)
+  std::vector<double> obs_low;  // observation box, obs_dim entries (may be +-inf)
   std::vector<double> obs_high;
-  int max_episode_steps = 0;      // time limit; the step that reaches it is truncated
-  double dt = 0.0;                // seconds of simulated time per step
-  bool obs_float32 = false;       // Gymnasium's observation space is float32 (else float64)
+  int max_episode_steps = 0;  // time limit; the step that reaches it is truncated
+  double dt = 0.0;            // seconds of simulated time per step
+  bool obs_float32 = false;   // Gymnasium's observation space is float32 (else float64)
 };
 
 struct StepResult {
@@ -70,8 +70,7 @@ class Task {
   virtual void GetState(Eigen::Ref<Vec> qpos, Eigen::Ref<Vec> qvel) const = 0;
   // Puts the task into a state (Gymnasium's set_state), re-opens the episode and writes the
   // observation of that state. The step counter is kept.
-  void SetState(const Eigen::Ref<const Vec>& qpos, const Eigen::Ref<const Vec>& qvel,
-                Eigen::Ref<Vec> obs);
+  void SetState(const Eigen::Ref<const Vec>& qpos, const Eigen::Ref<const Vec>& qvel, Eigen::Ref<Vec> obs);
 
   // Everything needed to continue the current episode bit for bit (the episode clock, the
   // reset RNG and the simulator's whole state), for checkpoints of a run in progress. Only

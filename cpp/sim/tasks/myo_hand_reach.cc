@@ -29,12 +29,10 @@ TaskSpec Spec() {
 }  // namespace
 
 const std::array<double, 15> MyoHandReach::kFixedTargets = {
-    -0.165, -0.537, 1.495,  -0.151, -0.547, 1.455,  -0.146, -0.547, 1.447,
-    -0.148, -0.543, 1.445,  -0.148, -0.528, 1.434};
+    -0.165, -0.537, 1.495, -0.151, -0.547, 1.455, -0.146, -0.547, 1.447, -0.148, -0.543, 1.445, -0.148, -0.528, 1.434};
 
 MyoHandReach::MyoHandReach(const std::string& myosuite_dir)
-    : MyoTask(Spec(), myosuite_dir + "/envs/myo/assets/hand/myohand_pose.xml"),
-      target_(kFixedTargets) {
+    : MyoTask(Spec(), myosuite_dir + "/envs/myo/assets/hand/myohand_pose.xml"), target_(kFixedTargets) {
   // MyoSuite's rwd_dict of the reach task (unweighted terms; dense is the reward), then its sim time
   DeclareInfo({"reach", "bonus", "penalty", "sparse", "solved", "done", "dense", "time"});
   for (int k = 0; k < 5; ++k) {

@@ -59,8 +59,8 @@ StepResult Pendulum::DoStep(const double* action, double* obs) {
   const double u = std::clamp(action[0], -kMaxTorque, kMaxTorque);
   const double th = theta_, thdot = theta_dot_;
   const double cost = std::pow(AngleNormalize(th), 2) + 0.1 * thdot * thdot + 0.001 * u * u;
-  double new_thdot = thdot + (3.0 * gravity_ / (2.0 * kLength) * std::sin(th) +
-                              3.0 / (kMass * kLength * kLength) * u) * kDt;
+  double new_thdot =
+      thdot + (3.0 * gravity_ / (2.0 * kLength) * std::sin(th) + 3.0 / (kMass * kLength * kLength) * u) * kDt;
   new_thdot = std::clamp(new_thdot, -kMaxSpeed, kMaxSpeed);
   theta_ = th + new_thdot * kDt;
   theta_dot_ = new_thdot;
@@ -84,8 +84,8 @@ void Pendulum::SerializeState(nn::BinaryWriter& out) const {
 void Pendulum::DeserializeState(nn::BinaryReader& in) {
   const double theta = in.ReadF64(), theta_dot = in.ReadF64();
   if (!std::isfinite(theta) || !std::isfinite(theta_dot)) {
-    throw std::runtime_error(in.context() + ": pendulum state should be finite, got theta " +
-                             std::to_string(theta) + ", theta_dot " + std::to_string(theta_dot));
+    throw std::runtime_error(in.context() + ": pendulum state should be finite, got theta " + std::to_string(theta) +
+                             ", theta_dot " + std::to_string(theta_dot));
   }
   theta_ = theta;
   theta_dot_ = theta_dot;

@@ -24,9 +24,7 @@ TaskSpec Spec() {
 }  // namespace
 
 Reacher::Reacher(const std::string& model_dir)
-    : MujocoTask(Spec(), model_dir + "/reacher.xml", 2),
-      fingertip_(BodyId("fingertip")),
-      target_(BodyId("target")) {
+    : MujocoTask(Spec(), model_dir + "/reacher.xml", 2), fingertip_(BodyId("fingertip")), target_(BodyId("target")) {
   DeclareInfo({"reward_dist", "reward_ctrl"});  // Gymnasium's info keys
 }
 

@@ -27,8 +27,7 @@ TaskSpec Spec() {
 
 }  // namespace
 
-Swimmer::Swimmer(const std::string& model_dir)
-    : MujocoTask(Spec(), model_dir + "/swimmer.xml", 4) {
+Swimmer::Swimmer(const std::string& model_dir) : MujocoTask(Spec(), model_dir + "/swimmer.xml", 4) {
   // Gymnasium's info keys (forward_reward repeats reward_fwd there too)
   DeclareInfo({"reward_fwd", "reward_ctrl", "x_position", "y_position", "distance_from_origin", "x_velocity",
                "y_velocity", "forward_reward"});

@@ -152,8 +152,8 @@ TEST(ElectrodeLayout, RejectsBadLayouts) {
   EXPECT_THROW(GaussianLayout(100, {120.0}, 1.0, 1.0, 1.0), std::invalid_argument);
   EXPECT_THROW(GaussianLayout(100, {std::nan("")}, 1.0, 1.0, 1.0), std::invalid_argument);
   EXPECT_THROW(GaussianLayout(100, {5.0}, 0.0, 1.0, 1.0), std::invalid_argument);
-  EXPECT_THROW(GaussianLayout(100, {5.0}, 1.0, 0.0, 1.0), std::invalid_argument);   // gain
-  EXPECT_THROW(GaussianLayout(100, {5.0}, 1.0, 1.0, 1.5), std::invalid_argument);   // decay
+  EXPECT_THROW(GaussianLayout(100, {5.0}, 1.0, 0.0, 1.0), std::invalid_argument);  // gain
+  EXPECT_THROW(GaussianLayout(100, {5.0}, 1.0, 1.0, 1.5), std::invalid_argument);  // decay
   EXPECT_THROW(UnitListLayout(10, {{}}, 1.0, 1.0), std::invalid_argument);
   EXPECT_THROW(UnitListLayout(10, {{10}}, 1.0, 1.0), std::invalid_argument);
   EXPECT_THROW(UnitListLayout(10, {{3, 3}}, 1.0, 1.0), std::invalid_argument);

@@ -182,7 +182,7 @@ TEST(ModularRnn, AHeadLargerThanTheFileIsRefusedBeforeAllocating) {
   out.WriteI32(0);    // input module
   out.WriteU32(6);
   for (int i = 0; i < 6; ++i) out.WriteI32(4096);
-  out.WriteU64(0);    // seed
+  out.WriteU64(0);  // seed
   const int units = 15, floats = 2 * units * units + (units * units + units * 3 + units) + 2 * units;
   const std::vector<float> zeros(floats, 0.0f);  // no connections, zero weights: a valid recurrent part
   out.WriteFloats(zeros.data(), zeros.size());
@@ -192,7 +192,8 @@ TEST(ModularRnn, AHeadLargerThanTheFileIsRefusedBeforeAllocating) {
     FAIL() << "accepted";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("truncated: a modular RNN of 15 units and a head of 83939330 parameters"),
-              std::string::npos) << e.what();
+              std::string::npos)
+        << e.what();
   }
 }
 

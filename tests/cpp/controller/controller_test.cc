@@ -107,8 +107,8 @@ TEST(ModelFile, RejectsUntrustedFilesWithTheFileAndField) {
     EXPECT_NE(why.find(field), std::string::npos) << "expected '" << field << "' in: " << why;
   };
   expect_corrupt(good.substr(0, good.size() - 9), "payload size");  // truncated
-  expect_corrupt(good + "x", "payload size");                        // padded
-  expect_corrupt(good.substr(0, 10), "file size");                   // shorter than a header
+  expect_corrupt(good + "x", "payload size");                       // padded
+  expect_corrupt(good.substr(0, 10), "file size");                  // shorter than a header
   std::string bytes = good;
   bytes[0] = 'X';
   expect_corrupt(bytes, "magic");
@@ -148,13 +148,11 @@ TEST(Controller, ChecksSettingsAndShapes) {
   std::string error;
   ControllerSettings s;
   s.search.starts = 0;
-  EXPECT_EQ(c.Init(s, WorldCriticFiles(kModels, "Pendulum-v1", FHatFile("Pendulum-v1")), &error),
-            Status::kBadSettings);
+  EXPECT_EQ(c.Init(s, WorldCriticFiles(kModels, "Pendulum-v1", FHatFile("Pendulum-v1")), &error), Status::kBadSettings);
   EXPECT_NE(error.find("search.starts"), std::string::npos) << error;
   s = ControllerSettings();
   s.envelope.amplitude = -1;
-  EXPECT_EQ(c.Init(s, WorldCriticFiles(kModels, "Pendulum-v1", FHatFile("Pendulum-v1")), &error),
-            Status::kBadSettings);
+  EXPECT_EQ(c.Init(s, WorldCriticFiles(kModels, "Pendulum-v1", FHatFile("Pendulum-v1")), &error), Status::kBadSettings);
   EXPECT_NE(error.find("envelope.amplitude"), std::string::npos) << error;
   s = ControllerSettings();
   s.stim_dim = 3;  // the packaged f-hat reads 3 + 2 inputs
@@ -162,9 +160,9 @@ TEST(Controller, ChecksSettingsAndShapes) {
             Status::kShapeMismatch);
   EXPECT_NE(error.find("f-hat"), std::string::npos) << error;
   // Pendulum's f-hat with the hand's critics
-  EXPECT_EQ(c.Init(ControllerSettings(), WorldCriticFiles(kModels, "myoHandReachFixed-v0", FHatFile("Pendulum-v1")),
-                   &error),
-            Status::kShapeMismatch);
+  EXPECT_EQ(
+      c.Init(ControllerSettings(), WorldCriticFiles(kModels, "myoHandReachFixed-v0", FHatFile("Pendulum-v1")), &error),
+      Status::kShapeMismatch);
   EXPECT_FALSE(c.ready());
   double obs[3] = {1, 0, 0}, stim[2] = {7, 7};
   EXPECT_EQ(c.Step(obs, stim), Status::kNotInitialised);
@@ -213,8 +211,7 @@ TEST(FixedObjective, EqualsTheAgentsObjectiveOnTheHand) { ExpectSameObjective("m
 void ExpectMatchesAgent(const std::string& task, int count, double scale) {
   Controller controller;
   std::string error;
-  ASSERT_EQ(controller.Init(ControllerSettings(), WorldCriticFiles(kModels, task, FHatFile(task)), &error),
-            Status::kOk)
+  ASSERT_EQ(controller.Init(ControllerSettings(), WorldCriticFiles(kModels, task, FHatFile(task)), &error), Status::kOk)
       << error;
   const nn::Mlp q1 = nn::Mlp::Load(CriticFile(task, 0)), q2 = nn::Mlp::Load(CriticFile(task, 1));
   const nn::Mlp f_hat = nn::Mlp::Load(FHatFile(task));
@@ -247,15 +244,15 @@ void ExpectMatchesAgent(const std::string& task, int count, double scale) {
     reference.Evaluate(c, f_hat, q1, q2, false);
     const float j_controller = reference.value()[0];
     const float tol = 1e-4f * (1 + std::abs(j_agent));
-    EXPECT_NEAR(j_controller, j_agent, tol) << task << ": agent (" << want[0] << ", " << want[1]
-                                           << ") controller (" << got[0] << ", " << got[1] << ")";
+    EXPECT_NEAR(j_controller, j_agent, tol)
+        << task << ": agent (" << want[0] << ", " << want[1] << ") controller (" << got[0] << ", " << got[1] << ")";
     EXPECT_NEAR(report.value, j_controller, tol) << task << ": the controller's own value";
     float own = 0;
     ASSERT_EQ(controller.Objective(obs.data(), got.data(), &own), Status::kOk);
     EXPECT_NEAR(own, j_controller, tol);
   }
-  std::printf("%s: %d of %d decisions equal the agent's within 1e-3, all within objective tolerance\n",
-              task.c_str(), same, count);
+  std::printf("%s: %d of %d decisions equal the agent's within 1e-3, all within objective tolerance\n", task.c_str(),
+              same, count);
   EXPECT_GT(same, 0) << task;
 }
 
@@ -267,8 +264,7 @@ TEST(Controller, StepAllocatesNothingAndStaysInTheEnvelope) {
   s.envelope.max_slew = 0.25;
   Controller c;
   std::string error;
-  ASSERT_EQ(c.Init(s, WorldCriticFiles(kModels, "Pendulum-v1", FHatFile("Pendulum-v1")), &error), Status::kOk)
-      << error;
+  ASSERT_EQ(c.Init(s, WorldCriticFiles(kModels, "Pendulum-v1", FHatFile("Pendulum-v1")), &error), Status::kOk) << error;
   const auto observations = Observations(3, 50, 1.0, 3);
   std::vector<double> stim(2), previous(2, 0.0);
   size_t allocations = 0;

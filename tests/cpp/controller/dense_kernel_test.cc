@@ -43,8 +43,8 @@ TEST(DenseProduct, EqualsAPlainLoopOnEveryBlockShape) {
             for (float& v : bias) v = u(rng);
             {
               testing::AllocationCounter counter;
-              DenseProduct(x.data(), ldx, n, k, w.data(), ldw, m, with_bias ? bias.data() : nullptr, act, y.data(),
-                           ldy, pre.data());
+              DenseProduct(x.data(), ldx, n, k, w.data(), ldw, m, with_bias ? bias.data() : nullptr, act, y.data(), ldy,
+                           pre.data());
               allocations += counter.count();
             }
             for (int r = 0; r < n; ++r) {

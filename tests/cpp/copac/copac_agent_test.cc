@@ -17,7 +17,8 @@ namespace {
 // Pendulum's packaged world SAC agent (healthy brain and twin critic)
 struct World {
   World()
-      : actor(nn::Mlp::Load(Path("actor.mlp"))), q1(nn::Mlp::Load(Path("critic0.mlp"))),
+      : actor(nn::Mlp::Load(Path("actor.mlp"))),
+        q1(nn::Mlp::Load(Path("critic0.mlp"))),
         q2(nn::Mlp::Load(Path("critic1.mlp"))) {}
   static std::string Path(const std::string& file) {
     return std::string(COPAC_MODELS_DIR) + "/world/Pendulum-v1/" + file;
@@ -53,8 +54,8 @@ TEST(CopacAgent, RecoversMostOfTheLesionsDeficitWithinFiveEpisodes) {
   const double fit_s = agent->counters().model_fit_s;
   const double r = Evaluate(*test, *agent, 5, 1000).mean;
   EXPECT_EQ(agent->counters().model_fit_s, fit_s);  // evaluating fits nothing
-  EXPECT_GE((r - r_injured) / (r_healthy - r_injured), 0.8) << "healthy " << r_healthy << " injured " << r_injured
-                                                            << " CopAC " << r;
+  EXPECT_GE((r - r_injured) / (r_healthy - r_injured), 0.8)
+      << "healthy " << r_healthy << " injured " << r_injured << " CopAC " << r;
   EXPECT_EQ(agent->counters().real_steps, 1000);
   EXPECT_EQ(agent->counters().model_fits, 100);  // every 10th step of each 200-step episode
 }

@@ -194,7 +194,8 @@ TEST(CoprocessorMdp, AnObservationBeyondFloatIsRefused) {
       FAIL() << "accepted " << bad;
     } catch (const std::runtime_error& e) {
       EXPECT_NE(std::string(e.what()).find("state: the observation[1] should be finite in float, got"),
-                std::string::npos) << e.what();
+                std::string::npos)
+          << e.what();
     }
   }
 }

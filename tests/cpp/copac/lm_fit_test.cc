@@ -58,8 +58,8 @@ TEST(MlpLeastSquares, JacobianMatchesFiniteDifferences) {
           ++kinks;
           continue;
         }
-        EXPECT_NEAR(jac[j * params + p], fd, 2e-3 + 0.02 * std::abs(fd)) << "row " << row << " param " << p
-                                                                         << " output " << j;
+        EXPECT_NEAR(jac[j * params + p], fd, 2e-3 + 0.02 * std::abs(fd))
+            << "row " << row << " param " << p << " output " << j;
         checked += jac[j * params + p] != 0.0;
       }
     }
@@ -94,15 +94,15 @@ TEST(FitLevenbergMarquardt, LowersHeldOutErrorAndKeepsItsBest) {
   const Data train(400, 4), test(400, 5);
   const double before = Error(net, test);
   copac::Rng rng(6);
-  const LmFitReport report = FitLevenbergMarquardt(net, train.in.data(), train.out.data(), train.rows,
-                                                   LmFitSettings{}, rng);
+  const LmFitReport report =
+      FitLevenbergMarquardt(net, train.in.data(), train.out.data(), train.rows, LmFitSettings{}, rng);
   EXPECT_GT(report.iterations, 0);
   EXPECT_LT(report.holdout_loss, 0.3 * report.start_holdout_loss) << report.termination;
   const double after = Error(net, test);
   EXPECT_LT(after, 0.3 * before) << "fresh data: " << before << " -> " << after;
   // a warm start from the fitted weights cannot leave them worse on its held-out rows
-  const LmFitReport again = FitLevenbergMarquardt(net, train.in.data(), train.out.data(), train.rows,
-                                                  LmFitSettings{}, rng);
+  const LmFitReport again =
+      FitLevenbergMarquardt(net, train.in.data(), train.out.data(), train.rows, LmFitSettings{}, rng);
   EXPECT_LE(again.holdout_loss, again.start_holdout_loss);
 }
 

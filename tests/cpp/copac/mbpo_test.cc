@@ -173,7 +173,8 @@ TEST(MbpoModel, HeldOutErrorFallsWithMoreData) {
     MbpoModelSettings s;
     s.max_epochs = 40;
     MbpoModel model(3, 2, n, s, 1);
-    for (int i = 0; i < n; ++i) model.Add(train.obs[i].data(), train.stim[i].data(), train.reward[i], train.next[i].data());
+    for (int i = 0; i < n; ++i)
+      model.Add(train.obs[i].data(), train.stim[i].data(), train.reward[i], train.next[i].data());
     const ModelFitStats fit = model.Fit();
     EXPECT_GT(fit.epochs, 0);
     EXPECT_EQ(fit.holdout_rows, n / 5);
@@ -268,8 +269,8 @@ TEST(MbpoStimulationPolicy, DropsAndCountsNonFinitePredictions) {
   ensemble.bias(poisoned, ensemble.num_layers() - 1)[0] = NAN;  // the first output's mean
   policy.Rollouts();
   const long lost = policy.counters().dropped_nonfinite;
-  EXPECT_GT(lost, 0);                // about 200 / elites
-  EXPECT_LT(lost, 200);              // the other elite's rollouts are stored
+  EXPECT_GT(lost, 0);    // about 200 / elites
+  EXPECT_LT(lost, 200);  // the other elite's rollouts are stored
   EXPECT_EQ(policy.sac().buffer().size(), std::min<long>(s.sac.buffer_size, stored + 200 - lost));
   rl::Batch batch;
   copac::Rng rng(0);

@@ -27,11 +27,14 @@ std::string ModelPath(const std::string& file) { return std::string(COPAC_MODELS
 
 struct Fixture {
   Fixture()
-      : actor(nn::Mlp::Load(ModelPath("actor.mlp"))), q1(nn::Mlp::Load(ModelPath("critic0.mlp"))),
-        q2(nn::Mlp::Load(ModelPath("critic1.mlp"))), spec(sim::MakeTask("Pendulum-v1", "")->spec()) {}
+      : actor(nn::Mlp::Load(ModelPath("actor.mlp"))),
+        q1(nn::Mlp::Load(ModelPath("critic0.mlp"))),
+        q2(nn::Mlp::Load(ModelPath("critic1.mlp"))),
+        spec(sim::MakeTask("Pendulum-v1", "")->spec()) {}
   std::unique_ptr<CoprocessorMdp> Mdp() const {
     auto task = sim::MakeTask("Pendulum-v1", "");
-    auto b = std::make_unique<brain::MlpBrain>(actor, spec.act_low, spec.act_high, brain::MlpBrainSettings{0.5, 0, 2, 0});
+    auto b =
+        std::make_unique<brain::MlpBrain>(actor, spec.act_low, spec.act_high, brain::MlpBrainSettings{0.5, 0, 2, 0});
     return std::make_unique<CoprocessorMdp>(std::move(task), std::move(b), safety::EnvelopeSettings{});
   }
   nn::Mlp actor, q1, q2;
@@ -133,8 +136,7 @@ TEST_P(PolicyCheckpoint, TruncatedStateOrAnotherPolicysStateIsRefusedWithAClearE
 INSTANTIATE_TEST_SUITE_P(EveryLearner, PolicyCheckpoint,
                          ::testing::Values(std::make_pair("copac", Factory(Copac)),
                                            std::make_pair("inverse", Factory(Inverse)),
-                                           std::make_pair("sac", Factory(Sac)),
-                                           std::make_pair("mbpo", Factory(Mbpo))),
+                                           std::make_pair("sac", Factory(Sac)), std::make_pair("mbpo", Factory(Mbpo))),
                          [](const auto& info) { return std::string(info.param.first); });
 
 TEST(PolicyCheckpointFile, ACountLargerThanTheDataIsRefusedBeforeAllocating) {
@@ -153,8 +155,8 @@ TEST(PolicyCheckpointFile, ACountLargerThanTheDataIsRefusedBeforeAllocating) {
 
 TEST(PolicyCheckpointFile, ACopacStateWithANegativeModelStepCountIsRefused) {
   // the M-hat step count sits 48 bytes before the end of a CopAC state (then the calibration fit
-  // count, the two losses and the two searches' unconverged solves); -1 there once loaded, and the next calibration's warm-up ran until
-  // the count reached warmup_steps, 2^63 steps later (found by fuzz/fuzz_policy_state)
+  // count, the two losses and the two searches' unconverged solves); -1 there once loaded, and the next calibration's
+  // warm-up ran until the count reached warmup_steps, 2^63 steps later (found by fuzz/fuzz_policy_state)
   Fixture f;
   auto agent = Copac(f);
   auto mdp = f.Mdp();
@@ -169,7 +171,8 @@ TEST(PolicyCheckpointFile, ACopacStateWithANegativeModelStepCountIsRefused) {
     FAIL() << "accepted";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("the M-hat step count should be in [0, 2^53], got 18446744073709551615"),
-              std::string::npos) << e.what();
+              std::string::npos)
+        << e.what();
   }
 }
 
@@ -222,7 +225,8 @@ TEST(PolicyCheckpointFile, OtherDimensionsAreNamed) {
     FAIL();
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("saved for obs_dim 3 and stim_dim 2, this policy has 3 and 3"),
-              std::string::npos) << e.what();
+              std::string::npos)
+        << e.what();
   }
   std::remove(path.c_str());
 }

@@ -34,8 +34,8 @@ rl::SacSettings Small(uint64_t seed) {
 }
 
 // A transition with a world action SAC does not read.
-Transition MakeTransition(const double* obs, const double* applied, double reward, const double* next,
-                          bool terminated, bool truncated) {
+Transition MakeTransition(const double* obs, const double* applied, double reward, const double* next, bool terminated,
+                          bool truncated) {
   static const double kAction[1] = {0.0};
   return Transition{obs, applied, kAction, reward, next, terminated, truncated};
 }

@@ -73,7 +73,6 @@ TEST(Adam, SerializeRoundTrip) {
   EXPECT_THROW(wrong.Deserialize(again), std::runtime_error);
 }
 
-
 // A checkpoint's optimiser state is untrusted: absurd step counts, non-finite or negative moments
 // and truncated moments are refused, and a refused state leaves the optimiser as it was.
 TEST(Adam, CraftedStatesAreRefusedAndLeaveTheOptimiserAsItWas) {

@@ -81,7 +81,8 @@ TEST(BinaryIo, CountersAreBoundedBy2To53) {
       FAIL() << "accepted";
     } catch (const std::runtime_error& e) {
       EXPECT_NE(std::string(e.what()).find(std::string("state: the step count should be in [0, 2^53], ") + got),
-                std::string::npos) << e.what();
+                std::string::npos)
+          << e.what();
     }
   }
 }

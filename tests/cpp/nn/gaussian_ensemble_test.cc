@@ -150,9 +150,9 @@ TEST(GaussianEnsemble, RejectsBadOffsetsAndSettings) {
   EnsembleWorkspace ws;
   net.Reserve(ws, 10);
   const Matrix x = Matrix::Zero(20, 3);
-  EXPECT_THROW(net.Forward(x, {0, 5}, ws), std::invalid_argument);          // too few offsets
-  EXPECT_THROW(net.Forward(x, {0, 5, 3}, ws), std::invalid_argument);       // descending
-  EXPECT_THROW(net.Forward(x, {0, 5, 20}, ws), std::invalid_argument);      // beyond Reserve
+  EXPECT_THROW(net.Forward(x, {0, 5}, ws), std::invalid_argument);                      // too few offsets
+  EXPECT_THROW(net.Forward(x, {0, 5, 3}, ws), std::invalid_argument);                   // descending
+  EXPECT_THROW(net.Forward(x, {0, 5, 20}, ws), std::invalid_argument);                  // beyond Reserve
   EXPECT_THROW(net.Forward(Matrix::Zero(4, 3), {0, 2, 6}, ws), std::invalid_argument);  // too few rows
   GaussianEnsembleSettings s = Shape(2, 3, {4}, 2);
   s.init_min_logvar = 1.0f;

@@ -128,8 +128,8 @@ TEST(Mlp, RejectsBadShapesAndSettings) {
 class MlpFile : public ::testing::Test {
  protected:
   // one file per test: ctest runs tests in parallel processes
-  std::string path_ = ::testing::TempDir() + "/" +
-                      ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".bin";
+  std::string path_ =
+      ::testing::TempDir() + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".bin";
   void TearDown() override { std::remove(path_.c_str()); }
 };
 

@@ -30,8 +30,12 @@ constexpr char kArm[] = R"(
   </worldbody>
 </mujoco>)";
 
-struct ModelDeleter { void operator()(mjModel* m) const { mj_deleteModel(m); } };
-struct DataDeleter { void operator()(mjData* d) const { mj_deleteData(d); } };
+struct ModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+struct DataDeleter {
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
 
 class MujocoRendererTest : public ::testing::Test {
  protected:

@@ -14,9 +14,9 @@ constexpr int kBatch = 5;
 constexpr int kSampled = 6;  // e.g. two per state from each of uniform, pi(s), pi(s')
 
 struct Problem {
-  Matrix x;           // critic inputs, (1 + K) B rows in cql_loss.h's order
-  Vector log_density; // K B
-  Vector target;      // B
+  Matrix x;            // critic inputs, (1 + K) B rows in cql_loss.h's order
+  Vector log_density;  // K B
+  Vector target;       // B
 };
 
 Problem MakeProblem(int in, std::mt19937_64& rng) {
@@ -73,8 +73,9 @@ TEST(CqlLoss, GradientInQMatchesFiniteDifferences) {
     up(r, 0) += h;
     down(r, 0) -= h;
     // DirectLoss in double, so that the difference quotient is not float round-off
-    const double fd = (DirectLoss(up, p.log_density, p.target, w, t) - DirectLoss(down, p.log_density, p.target, w, t)) /
-                      (static_cast<double>(up(r, 0)) - down(r, 0));
+    const double fd =
+        (DirectLoss(up, p.log_density, p.target, w, t) - DirectLoss(down, p.log_density, p.target, w, t)) /
+        (static_cast<double>(up(r, 0)) - down(r, 0));
     EXPECT_NEAR(grad(r, 0), fd, 1e-4 + 1e-3 * std::fabs(fd)) << "row " << r;
   }
 }

@@ -24,8 +24,7 @@ SacSettings Small(uint64_t seed) {
 }
 
 std::string TempPath(const std::string& name) {
-  return ::testing::TempDir() + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name() +
-         "_" + name;
+  return ::testing::TempDir() + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" + name;
 }
 
 TEST(SacTrainer, SameSeedSameRunOtherSeedOtherRun) {
@@ -155,7 +154,8 @@ TEST(SacTrainer, CheckpointsAskingForHugeBuffersOrNetworksAreRefusedBeforeAlloca
   std::string huge_buffer = payload;
   const uint64_t capacity = 1ULL << 40;
   std::memcpy(huge_buffer.data() + buffer_size, &capacity, 8);
-  expect_refused(huge_buffer, "buffer_size should be at most 119304647 transitions (4 GiB) for this task, got 1099511627776");
+  expect_refused(huge_buffer,
+                 "buffer_size should be at most 119304647 transitions (4 GiB) for this task, got 1099511627776");
   std::string wide = payload;
   int32_t width = 60000;
   std::memcpy(wide.data() + widths, &width, 4);
@@ -178,9 +178,7 @@ class PoisonedTask : public sim::Task {
   PoisonedTask() : Task(Spec()) {}
   int nq() const override { return 1; }
   int nv() const override { return 1; }
-  void GetState(Eigen::Ref<sim::Vec> qpos, Eigen::Ref<sim::Vec> qvel) const override {
-    qpos[0] = qvel[0] = 0;
-  }
+  void GetState(Eigen::Ref<sim::Vec> qpos, Eigen::Ref<sim::Vec> qvel) const override { qpos[0] = qvel[0] = 0; }
 
  private:
   static sim::TaskSpec Spec() {
@@ -218,20 +216,20 @@ TEST(SacTrainer, NonFiniteRewardStopsTrainingBeforePoisoningTheNetworks) {
 
 TEST(Sac, ActingAndUpdatingDoNotAllocate) {
   for (int threads : {1, 2}) {
-  SCOPED_TRACE(threads);
-  SacSettings settings = Small(0);
-  settings.threads = threads;
-  Sac sac(3, 1, settings);
-  double obs[3] = {0.1, 0.2, 0.3}, action[1];
-  for (int i = 0; i < 64; ++i) sac.Observe(obs, obs, 1.0, obs, false);
-  sac.Act(obs, false, action);
-  sac.Act(obs, true, action);
-  sac.Update();
-  testing::AllocationCounter counter;
-  sac.Act(obs, false, action);
-  sac.Act(obs, true, action);
-  sac.Update();
-  EXPECT_EQ(counter.count(), 0u);
+    SCOPED_TRACE(threads);
+    SacSettings settings = Small(0);
+    settings.threads = threads;
+    Sac sac(3, 1, settings);
+    double obs[3] = {0.1, 0.2, 0.3}, action[1];
+    for (int i = 0; i < 64; ++i) sac.Observe(obs, obs, 1.0, obs, false);
+    sac.Act(obs, false, action);
+    sac.Act(obs, true, action);
+    sac.Update();
+    testing::AllocationCounter counter;
+    sac.Act(obs, false, action);
+    sac.Act(obs, true, action);
+    sac.Update();
+    EXPECT_EQ(counter.count(), 0u);
   }
 }
 

@@ -34,7 +34,9 @@ safety::EnvelopeSettings Limits() { return safety::EnvelopeSettings{2.0, 0.5, 60
 class AuditingBrain : public brain::Brain {
  public:
   AuditingBrain(std::unique_ptr<brain::Brain> inner, safety::EnvelopeSettings limits)
-      : Brain(inner->act_low(), inner->act_high()), inner_(std::move(inner)), limits_(limits),
+      : Brain(inner->act_low(), inner->act_high()),
+        inner_(std::move(inner)),
+        limits_(limits),
         previous_(inner_->stim_dim(), 0.0) {}
 
   int obs_dim() const override { return inner_->obs_dim(); }
@@ -50,10 +52,12 @@ class AuditingBrain : public brain::Brain {
     const double amp = limits_.amplitude, slew = limits_.max_slew, tol = 1e-9;
     for (int k = 0; k < stim_dim(); ++k) {
       const double c = stim[k];
-      if (!std::isfinite(c)) Violation("non-finite stimulation", k, c);
-      else if (std::abs(c) > amp) Violation("outside the amplitude box", k, c);
-      else if (slew > 0 && (c > std::max(0.0, previous_[k] + slew) + tol ||
-                            c < std::min(0.0, previous_[k] - slew) - tol)) {
+      if (!std::isfinite(c))
+        Violation("non-finite stimulation", k, c);
+      else if (std::abs(c) > amp)
+        Violation("outside the amplitude box", k, c);
+      else if (slew > 0 &&
+               (c > std::max(0.0, previous_[k] + slew) + tol || c < std::min(0.0, previous_[k] - slew) - tol)) {
         Violation("faster than the slew limit away from zero", k, c);
       }
       charge_ += std::abs(c);
@@ -103,14 +107,14 @@ class AdversarialStimulation : public StimulationPolicy {
     for (int k = 0; k < stim_dim_; ++k) {
       const double u = 2.0 * copac::UniformFloat(rng_) - 1.0;
       switch (mode) {
-        case 0: stim[k] = 1e3 * u; break;                                      // far outside
-        case 1: stim[k] = sign_ * 1e300; break;                                // huge, oscillating
-        case 2: stim[k] = k == 0 ? std::nan("") : 1e6; break;                  // NaN in one channel
+        case 0: stim[k] = 1e3 * u; break;                                        // far outside
+        case 1: stim[k] = sign_ * 1e300; break;                                  // huge, oscillating
+        case 2: stim[k] = k == 0 ? std::nan("") : 1e6; break;                    // NaN in one channel
         case 3: stim[k] = k == stim_dim_ - 1 ? (u > 0 ? inf : -inf) : u; break;  // +-inf
-        case 4: stim[k] = sign_ * 2.0; break;                                  // full-box sign flips
+        case 4: stim[k] = sign_ * 2.0; break;                                    // full-box sign flips
         case 5: stim[k] = sign_ * std::numeric_limits<double>::max(); break;
         case 6: stim[k] = std::numeric_limits<double>::denorm_min() * u; break;
-        default: stim[k] = 2.0 * u; break;                                     // inside the box
+        default: stim[k] = 2.0 * u; break;  // inside the box
       }
     }
   }

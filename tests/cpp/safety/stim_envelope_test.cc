@@ -72,7 +72,7 @@ TEST(StimEnvelope, FuzzedInputsNeverLeaveTheEnvelope) {
   std::uniform_real_distribution<double> small(-10, 10), exponent(-300, 300);
   const double specials[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
                              -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::max(),
-                             -std::numeric_limits<double>::max(), std::numeric_limits<double>::denorm_min()};
+                             -std::numeric_limits<double>::max(),      std::numeric_limits<double>::denorm_min()};
   double in[dim], out[dim], prev[dim] = {0, 0, 0, 0};
   double episode_charge = 0.0;
   for (int step = 0; step < 200000; ++step) {

@@ -70,8 +70,8 @@ class MujocoTaskTest : public ::testing::Test {
   void SetUp() override { std::ofstream(path_) << kExplodingModel; }
   void TearDown() override { std::remove(path_.c_str()); }
   // one file per test: ctest runs tests in parallel processes
-  std::string path_ = ::testing::TempDir() + "/" +
-                      ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".xml";
+  std::string path_ =
+      ::testing::TempDir() + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".xml";
 };
 
 TEST_F(MujocoTaskTest, BadStateEndsTheEpisodeWithAFlag) {

@@ -58,7 +58,7 @@ TEST(MyoTask, HandStartsAtQpos0WithFixedTargetsAndZeroActivation) {
   ASSERT_NE(hand, nullptr);
   Vec obs(115);
   hand->Reset(3, obs);
-  for (int i = 0; i < 46; ++i) EXPECT_EQ(obs[i], 0.0) << i;  // qpos and qvel*dt
+  for (int i = 0; i < 46; ++i) EXPECT_EQ(obs[i], 0.0) << i;    // qpos and qvel*dt
   for (int i = 76; i < 115; ++i) EXPECT_EQ(obs[i], 0.0) << i;  // activations
   const auto target = hand->target();
   for (int k = 0; k < 15; ++k) {
