@@ -103,6 +103,15 @@ TEST(ModelMdp, StepsTheTaskWithTheRescaledModelAction) {
 namespace copac {
 namespace {
 
+// M-bar on Pendulum with the packaged world actor as the brain, half of it lesioned, d = 2.
+CoprocessorMdp PackagedPendulumMbar(safety::EnvelopeSettings envelope) {
+  const nn::Mlp actor = nn::Mlp::Load(std::string(COPAC_MODELS_DIR) + "/world/Pendulum-v1/actor.mlp");
+  return CoprocessorMdp(sim::MakeTask("Pendulum-v1", ""),
+                        std::make_unique<brain::MlpBrain>(actor, std::vector<double>{-2.0}, std::vector<double>{2.0},
+                                                          brain::MlpBrainSettings{0.5, 0, 2, 0}),
+                        envelope);
+}
+
 // The per-step path of M-bar (envelope, brain, task) allocates nothing, for both brains.
 TEST(CoprocessorMdp, StepsWithoutAllocating) {
   nn::Mlp actor(nn::MlpSettings{{3, 32, 32, 2}});
@@ -169,13 +178,7 @@ TEST(CoprocessorMdp, SaveStateContinuesExactlyOnAnMdpBuiltAlike) {
 TEST(CoprocessorMdp, AnObservationBeyondFloatIsRefused) {
   // the brains read the observation in float: 1e71 would reach them as inf (fuzz/fuzz_mbar_state
   // found that an accepted 3e71 gives a NaN world action at the next step) and NaN as NaN
-  const nn::Mlp actor = nn::Mlp::Load(std::string(COPAC_MODELS_DIR) + "/world/Pendulum-v1/actor.mlp");
-  auto make = [&] {
-    return CoprocessorMdp(sim::MakeTask("Pendulum-v1", ""),
-                          std::make_unique<brain::MlpBrain>(actor, std::vector<double>{-2.0}, std::vector<double>{2.0},
-                                                            brain::MlpBrainSettings{0.5, 0, 2, 0}),
-                          safety::EnvelopeSettings{});
-  };
+  auto make = [] { return PackagedPendulumMbar(safety::EnvelopeSettings{}); };
   CoprocessorMdp a = make();
   sim::Vec obs(3);
   a.Reset(4, obs);
@@ -203,13 +206,7 @@ TEST(CoprocessorMdp, AnObservationBeyondFloatIsRefused) {
 TEST(CoprocessorMdp, AnMbarNeverResetSavesAStateThatLoads) {
   // a Gymnasium env is pickled before its first reset (AsyncVectorEnv ships it to a worker): the
   // observation it saves must be defined (zeros), not whatever memory the vector was given
-  const nn::Mlp actor = nn::Mlp::Load(std::string(COPAC_MODELS_DIR) + "/world/Pendulum-v1/actor.mlp");
-  auto make = [&] {
-    return CoprocessorMdp(sim::MakeTask("Pendulum-v1", ""),
-                          std::make_unique<brain::MlpBrain>(actor, std::vector<double>{-2.0}, std::vector<double>{2.0},
-                                                            brain::MlpBrainSettings{0.5, 0, 2, 0}),
-                          safety::EnvelopeSettings{});
-  };
+  auto make = [] { return PackagedPendulumMbar(safety::EnvelopeSettings{}); };
   CoprocessorMdp a = make(), b = make();
   EXPECT_EQ(a.observation(), sim::Vec::Zero(3));
   nn::BinaryWriter out;
@@ -221,13 +218,7 @@ TEST(CoprocessorMdp, AnMbarNeverResetSavesAStateThatLoads) {
 TEST(CoprocessorMdp, SaveStateOfAStatelessBrainRoundTrips) {
   // the MLP brain has no state: its part of the M-bar's state is an empty vector (whose null
   // data() once reached memcpy, undefined behaviour; found by fuzz/fuzz_mbar_state)
-  const nn::Mlp actor = nn::Mlp::Load(std::string(COPAC_MODELS_DIR) + "/world/Pendulum-v1/actor.mlp");
-  auto make = [&] {
-    return CoprocessorMdp(sim::MakeTask("Pendulum-v1", ""),
-                          std::make_unique<brain::MlpBrain>(actor, std::vector<double>{-2.0}, std::vector<double>{2.0},
-                                                            brain::MlpBrainSettings{0.5, 0, 2, 0}),
-                          safety::EnvelopeSettings{5.0, 1.0, 40.0});
-  };
+  auto make = [] { return PackagedPendulumMbar(safety::EnvelopeSettings{5.0, 1.0, 40.0}); };
   CoprocessorMdp a = make(), b = make();
   ASSERT_EQ(a.brain().brain().state_size(), 0);
   sim::Vec obs_a(3), obs_b(3), stim = sim::Vec::Constant(2, 3.0), act_a(1), act_b(1), applied_a(2), applied_b(2);
