@@ -311,6 +311,7 @@ void BindAgent(py::module_& m) {
         d["model_fit_s"] = c.model_fit_s;
         d["search_not_converged"] = self.search_not_converged();
         d["model_steps"] = c.model_steps;
+        d["dropped_nonfinite"] = c.dropped_nonfinite;
         d["calibration_fits"] = c.calibration_fits;
         d["last_model_loss"] = c.last_model_loss;
         d["last_calibration_loss"] = c.last_calibration_loss;

@@ -169,6 +169,7 @@ py::tuple StepTuple(const CoprocessorStep& s, const sim::Task& task, sim::Vec ob
   info["envelope_changed"] = s.envelope.changed;
   info["envelope_events"] = events;
   if (s.result.unstable) info["unstable"] = true;
+  if (s.model_nonfinite) info["model_nonfinite"] = true;
   return py::make_tuple(obs, s.result.reward, s.result.terminated, s.result.truncated, info);
 }
 

@@ -108,10 +108,12 @@ void CopacAgent::EndEpisode() {
 }
 
 namespace {
-// 2 added the counters model_fits_not_converged and the searches' unconverged solves; a /1
-// state still loads, with those at 0. (model_fit_s, wall-clock time, is not state: a restored
-// agent must save the same bytes as the original; the runner's checkpoint carries it.)
-constexpr char kCopacStateTag[] = "CopacAgent/2";
+// 2 added the counters model_fits_not_converged and the searches' unconverged solves, 3 the
+// dropped non-finite M-hat transitions; older states still load, with what they lack at 0.
+// (model_fit_s, wall-clock time, is not state: a restored agent must save the same bytes as the
+// original; the runner's checkpoint carries it.)
+constexpr char kCopacStateTag[] = "CopacAgent/3";
+constexpr char kCopacStateTagV2[] = "CopacAgent/2";
 constexpr char kCopacStateTagV1[] = "CopacAgent/1";
 }  // namespace
 
@@ -137,12 +139,13 @@ void CopacAgent::SaveState(nn::BinaryWriter& out) const {
   out.WriteF64(counters_.last_calibration_loss);
   out.WriteU64(static_cast<uint64_t>(search_->not_converged()));
   out.WriteU64(static_cast<uint64_t>(target_search_ ? target_search_->not_converged() : 0));
+  out.WriteU64(static_cast<uint64_t>(counters_.dropped_nonfinite));
 }
 
 void CopacAgent::LoadState(nn::BinaryReader& in) {
   const std::string tag = in.ReadString();
-  const bool v1 = tag == kCopacStateTagV1;
-  if (tag != kCopacStateTag && !v1) {
+  const bool v1 = tag == kCopacStateTagV1, v2 = tag == kCopacStateTagV2;
+  if (tag != kCopacStateTag && !v1 && !v2) {
     throw std::runtime_error(in.context() + ": holds the state of '" + tag + "', not of a CopAC agent ('" +
                              kCopacStateTag + "')");
   }
@@ -190,6 +193,7 @@ void CopacAgent::LoadState(nn::BinaryReader& in) {
     const long target = in.ReadCounter("the target search's unconverged solves");
     if (target_search_) target_search_->set_not_converged(target);
   }
+  counters_.dropped_nonfinite = v1 || v2 ? 0 : in.ReadCounter("the dropped non-finite M-hat transitions");
   const int32_t most = std::numeric_limits<int32_t>::max() - 1;
   if (step_in_episode_ < 0 || step_in_episode_ > most || episodes_ < 0 || episodes_ > most) {
     throw std::runtime_error(in.context() + ": the episode counters (step " + std::to_string(step_in_episode_) +
@@ -234,10 +238,18 @@ long CopacAgent::ModelEpisode(bool fit, long max_steps) {
     search_->Argmax(obs_.data(), model_.net(), q_[0], q_[1], stim_.data());
     const CoprocessorStep step = model_mdp_->Step(stim_, next_obs_, action_, applied_);
     if (step.result.unstable) break;  // MuJoCo reset itself: the transition is void
+    if (step.model_nonfinite) {
+      ++counters_.dropped_nonfinite;
+      break;
+    }
     ToUnit(action_.data(), unit_.data());
     // c' = argmax at s' with the critics of now, stored like the reference does
     target_search_->Argmax(next_obs_.data(), model_.net(), q_[0], q_[1], next_stim_.data());
     model_.PredictUnit(next_obs_.data(), next_stim_.data(), next_unit_.data());
+    if (!next_unit_.allFinite()) {  // a NaN target would reach every critic's fit
+      ++counters_.dropped_nonfinite;
+      break;
+    }
     calibration_->Add(obs_.data(), unit_.data(), step.result.reward, next_obs_.data(), next_unit_.data(),
                       step.result.terminated);
     ++kept;

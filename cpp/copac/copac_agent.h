@@ -45,7 +45,8 @@ struct CopacCounters {
   // wall-clock seconds spent in f-hat's fits (the fitters' cost in a run); like the run's wall_s
   // it is not part of the agent's state: the runner's checkpoint carries it across a resume
   double model_fit_s = 0.0;
-  long model_steps = 0;  // M-hat steps
+  long model_steps = 0;        // M-hat steps
+  long dropped_nonfinite = 0;  // M-hat transitions dropped: f-hat's action or next prediction not finite
   long calibration_fits = 0;
   double last_model_loss = 0.0;
   double last_calibration_loss = 0.0;

@@ -164,8 +164,17 @@ CoprocessorStep ModelMdp::Step(const Eigen::Ref<const sim::Vec>& stim, Eigen::Re
   for (int i = 0; i < spec.obs_dim; ++i) input_(0, i) = static_cast<float>(obs_[i]);
   for (int k = 0; k < stim_dim(); ++k) input_(0, spec.obs_dim + k) = static_cast<float>(applied_stim[k]);
   const nn::Matrix& unit = model_.Forward(input_, ws_);
+  bool finite = true;
   for (int j = 0; j < spec.act_dim; ++j) {
     world_action[j] = spec.act_low[j] + 0.5 * (unit(0, j) + 1.0) * (spec.act_high[j] - spec.act_low[j]);
+    finite &= std::isfinite(world_action[j]);
+  }
+  if (!finite) {
+    // a model that overflows must not reach the task (which would refuse the action) or a buffer
+    step.model_nonfinite = true;
+    step.result.truncated = true;
+    obs = obs_;
+    return step;
   }
   step.result = task_->Step(world_action, obs);
   obs_ = obs;

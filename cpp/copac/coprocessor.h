@@ -14,6 +14,9 @@ namespace copac {
 struct CoprocessorStep {
   sim::StepResult result;
   safety::EnvelopeReport envelope;
+  // M-hat only: f-hat's world action was not finite (its float arithmetic overflowed), so the
+  // task was not stepped; the observation is unchanged and the episode is over (truncated).
+  bool model_nonfinite = false;
 };
 
 // M-bar = task + brain: a = f(s, envelope(c)), s' ~ P(s, a).

@@ -1,6 +1,7 @@
 #include "copac/copac_agent.h"
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -76,6 +77,33 @@ TEST(CopacAgent, CalibratesQOnModelRolloutsFromTheFourthEpisode) {
   EXPECT_NE((agent->critic(0).parameters() - w.q1.parameters()).norm(), 0.0f);
   RunEpisode(*train, *agent, 5, true);
   EXPECT_EQ(agent->counters().model_steps, 500 + 10 * 200);  // no second warm-up
+}
+
+TEST(CopacAgent, DropsModelTransitionsWhoseBrainModelIsNotFinite) {
+  // a loaded state with finite but absurd f-hat weights made M-hat hand a NaN action to the task,
+  // which threw out of EndEpisode (found by fuzz/fuzz_policy_state); f-hat is NaN here from the
+  // fourth episode's end, when the first calibration phase begins
+  World w;
+  auto train = w.Mdp(0.5, 1);
+  auto agent = w.Agent(CopacSettings{}, 1);
+  for (int e = 1; e <= 3; ++e) RunEpisode(*train, *agent, e, true);
+  sim::Vec obs(3), next(3), action(1), stim(2), applied(2);
+  train->Reset(4, obs);
+  for (bool done = false; !done; obs.swap(next)) {
+    agent->Act(obs.data(), true, stim.data());
+    const CoprocessorStep step = train->Step(stim, next, action, applied);
+    done = step.result.terminated || step.result.truncated;
+    agent->Observe(Transition{obs.data(), applied.data(), action.data(), step.result.reward, next.data(),
+                              step.result.terminated, step.result.truncated});
+  }
+  agent->brain_model().net().parameters().setConstant(std::numeric_limits<float>::quiet_NaN());
+  const nn::Vector q1 = agent->critic(0).parameters();
+  agent->EndEpisode();
+  // the warm-up's first episode and the phase's five each stop at their first step
+  EXPECT_EQ(agent->counters().dropped_nonfinite, 1 + QCalibrationSettings{}.episodes_per_phase);
+  EXPECT_EQ(agent->counters().model_steps, 0);
+  EXPECT_EQ(agent->counters().calibration_fits, 0);
+  EXPECT_EQ(agent->critic(0).parameters(), q1);
 }
 
 TEST(CopacAgent, IsDeterministicUnderASeed) {

@@ -97,6 +97,23 @@ TEST(ModelMdp, StepsTheTaskWithTheRescaledModelAction) {
   EXPECT_THROW(ModelMdp(sim::MakeTask("Pendulum-v1", ""), wrong, safety::EnvelopeSettings{}), std::invalid_argument);
 }
 
+TEST(ModelMdp, ANonFiniteModelActionEndsTheEpisodeWithoutSteppingTheTask) {
+  // f-hat's float arithmetic can overflow (absurd weights from a file, a diverged fit); the task
+  // refuses a NaN action, so M-hat must stop before it: truncated, the observation unchanged
+  nn::Mlp model(nn::MlpSettings{{5, 4, 1}, nn::Activation::kRelu, nn::Activation::kTanh});
+  model.parameters().setZero();
+  model.bias(1)[0] = std::numeric_limits<float>::quiet_NaN();
+  ModelMdp mdp(sim::MakeTask("Pendulum-v1", ""), model, safety::EnvelopeSettings{});
+  sim::Vec obs(3), stim = sim::Vec::Zero(2), action(1), applied(2);
+  mdp.Reset(0, obs);
+  const sim::Vec first = obs;
+  const CoprocessorStep step = mdp.Step(stim, obs, action, applied);
+  EXPECT_TRUE(step.model_nonfinite);
+  EXPECT_TRUE(step.result.truncated);
+  EXPECT_EQ(obs, first);
+  EXPECT_EQ(mdp.task().elapsed_steps(), 0);
+}
+
 }  // namespace
 }  // namespace copac
 

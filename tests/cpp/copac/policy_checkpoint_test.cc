@@ -154,8 +154,9 @@ TEST(PolicyCheckpointFile, ACountLargerThanTheDataIsRefusedBeforeAllocating) {
 }
 
 TEST(PolicyCheckpointFile, ACopacStateWithANegativeModelStepCountIsRefused) {
-  // the M-hat step count sits 48 bytes before the end of a CopAC state (then the calibration fit
-  // count, the two losses and the two searches' unconverged solves); -1 there once loaded, and the next calibration's
+  // the M-hat step count sits 56 bytes before the end of a CopAC state (then the calibration fit
+  // count, the two losses, the two searches' unconverged solves and the dropped M-hat
+  // transitions); -1 there once loaded, and the next calibration's
   // warm-up ran until the count reached warmup_steps, 2^63 steps later (found by fuzz/fuzz_policy_state)
   Fixture f;
   auto agent = Copac(f);
@@ -163,7 +164,7 @@ TEST(PolicyCheckpointFile, ACopacStateWithANegativeModelStepCountIsRefused) {
   RunEpisode(*mdp, *agent, 1, true);
   std::string bytes = StateBytes(*agent);
   const uint64_t minus_one = ~uint64_t{0};
-  bytes.replace(bytes.size() - 48, 8, reinterpret_cast<const char*>(&minus_one), 8);
+  bytes.replace(bytes.size() - 56, 8, reinterpret_cast<const char*>(&minus_one), 8);
   auto fresh = Copac(f);
   nn::BinaryReader in(bytes, "state");
   try {
@@ -199,10 +200,19 @@ TEST(PolicyCheckpointFile, TheFitAndSearchCountersSurviveARestore) {
   EXPECT_EQ(restored->search_not_converged(), agent->search_not_converged());
   EXPECT_EQ(StateBytes(*restored), StateBytes(*agent));
 
-  // a state of the format before these counts ("CopacAgent/1": no unconverged-fit count before
-  // the M-hat step count, no search counts at the end) still loads, with the counts at 0
-  std::string v2 = StateBytes(*agent), v1 = v2.substr(0, v2.size() - 56) + v2.substr(v2.size() - 48, 32);
-  v1.replace(v1.find("CopacAgent/2"), 12, "CopacAgent/1");
+  // states of the older formats still load, with the counts they lack at 0: "CopacAgent/2" has no
+  // dropped-transition count at the end; "CopacAgent/1" neither, nor the unconverged-fit count
+  // before the M-hat step count, nor the search counts
+  const std::string v3 = StateBytes(*agent);
+  std::string v2 = v3.substr(0, v3.size() - 8);
+  v2.replace(v2.find("CopacAgent/3"), 12, "CopacAgent/2");
+  std::string v1 = v3.substr(0, v3.size() - 64) + v3.substr(v3.size() - 56, 32);
+  v1.replace(v1.find("CopacAgent/3"), 12, "CopacAgent/1");
+  auto from_v2 = make();
+  nn::BinaryReader in_v2(v2, "state");
+  from_v2->LoadState(in_v2);
+  EXPECT_EQ(from_v2->counters().model_fits_not_converged, agent->counters().model_fits_not_converged);
+  EXPECT_EQ(from_v2->counters().dropped_nonfinite, 0);
   auto old = make();
   nn::BinaryReader in_v1(v1, "state");
   old->LoadState(in_v1);
