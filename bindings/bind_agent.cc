@@ -115,13 +115,19 @@ void BindAgent(py::module_& m) {
       "CopAC's settings (docs/spec.md §5-7 defaults); method = copac, copac-no-qupdate or copac-random.")
       .def(py::init([](const std::string& method, const std::string& search) {
              CopacSettings s = CopacSettings::ForMethod(method);
-             s.search = ParseStimSearchKind(search);
+             s.search = search;
+             s.Validate();
              return s;
            }),
            py::arg("method") = "copac", py::arg("search") = "gradient")
       .def_property(
-          "search", [](const CopacSettings& s) { return StimSearchName(s.search); },
-          [](CopacSettings& s, const std::string& name) { s.search = ParseStimSearchKind(name); })
+          "search", [](const CopacSettings& s) { return s.search; },
+          [](CopacSettings& s, const std::string& name) {
+            CopacSettings changed = s;
+            changed.search = name;
+            changed.Validate();
+            s.search = name;
+          })
       .def_property(
           "fitter", [](const CopacSettings& s) { return BrainModelFitterName(s.model.fitter); },
           [](CopacSettings& s, const std::string& name) { s.model.fitter = ParseBrainModelFitter(name); })
@@ -160,16 +166,16 @@ void BindAgent(py::module_& m) {
       .def(py::pickle(
           [](const CopacSettings& s) {
             const QCalibrationSettings& c = s.calibration;
-            return py::make_tuple(StimSearchName(s.search), BrainModelFitterName(s.model.fitter), s.grid_points,
-                                  s.target_grid_points, s.q_update, s.random_collection, s.model.fit_period,
-                                  c.warmup_steps, c.episodes_per_phase, c.fit_period, c.gamma, c.lr, c.max_epochs,
-                                  c.patience, c.min_improvement);
+            return py::make_tuple(s.search, BrainModelFitterName(s.model.fitter), s.grid_points, s.target_grid_points,
+                                  s.q_update, s.random_collection, s.model.fit_period, c.warmup_steps,
+                                  c.episodes_per_phase, c.fit_period, c.gamma, c.lr, c.max_epochs, c.patience,
+                                  c.min_improvement);
           },
           [](const py::tuple& t) {
             if (t.size() != 15)
               throw std::runtime_error("a pickled CopacSettings has 15 fields, got " + std::to_string(t.size()));
             CopacSettings s;
-            s.search = ParseStimSearchKind(t[0].cast<std::string>());
+            s.search = t[0].cast<std::string>();
             s.model.fitter = ParseBrainModelFitter(t[1].cast<std::string>());
             s.grid_points = t[2].cast<int>();
             s.target_grid_points = t[3].cast<int>();
@@ -369,6 +375,7 @@ void BindAgent(py::module_& m) {
           },
           "counts, and the last gradient step's losses, temperature and entropy");
 
+  m.def("stim_search_names", &StimSearchNames, "the registered stimulation searches (copac/stim_search.h)");
   m.def(
       "run_episode",
       [](CoprocessorMdp& mdp, StimulationPolicy& policy, uint64_t seed, bool training) {

@@ -41,7 +41,7 @@ add_library(copac_core STATIC
   copac/q_calibration.cc
   copac/sac_stimulation_policy.cc
   copac/stim_objective.cc
-  copac/stim_search.cc
+  copac/stim_search_registry.cc
   copac/stimulated_brain.cc
   copac/termination.cc
   nn/activation.cc

@@ -1,6 +1,7 @@
 #include "copac/copac_agent.h"
 #include "base/field_check.h"
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <stdexcept>
@@ -12,13 +13,19 @@ void CopacSettings::Validate() const {
   model.Validate();
   calibration.Validate();
   const FieldCheck check("CopacSettings");
+  const std::vector<std::string> searches = StimSearchNames();
+  if (std::find(searches.begin(), searches.end(), search) == searches.end()) {
+    std::string known;
+    for (const std::string& name : searches) known += (known.empty() ? "" : ", ") + name;
+    check.Fail("search", "a registered stimulation search (" + known + ")", "'" + search + "'");
+  }
   check.Require(grid_points >= 2, "grid_points", ">= 2", grid_points);
   check.Require(target_grid_points >= 2, "target_grid_points", ">= 2", target_grid_points);
 }
 
 SettingsRecord CopacSettings::Record() const {
   SettingsRecord r;
-  r.Add("search", std::string(StimSearchName(search))).Add("grid_points", grid_points);
+  r.Add("search", search).Add("grid_points", grid_points);
   r.Add("target_grid_points", target_grid_points).Add("q_update", q_update).Add("random_collection", random_collection);
   r.Nest("model", model.Record()).Nest("calibration", calibration.Record());
   return r;
@@ -56,15 +63,13 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
                                   std::to_string(spec.obs_dim + spec.act_dim) + " (obs, act) -> 1");
     }
   }
-  const int target_points =
-      settings_.search == StimSearchKind::kGrid ? settings_.target_grid_points : settings_.grid_points;
   search_ = MakeStimSearch(settings_.search, spec.obs_dim, stim_dim, amplitude_, settings_.grid_points);
   if (settings_.q_update) {
     if (!model_task) throw std::invalid_argument("CopacAgent: Q calibration needs a task instance for M-hat");
     if (model_task->spec().id != spec.id) {
       throw std::invalid_argument("CopacAgent: the M-hat task is " + model_task->spec().id + ", not " + spec.id);
     }
-    target_search_ = MakeStimSearch(settings_.search, spec.obs_dim, stim_dim, amplitude_, target_points);
+    target_search_ = MakeStimSearch(settings_.search, spec.obs_dim, stim_dim, amplitude_, settings_.target_grid_points);
     model_mdp_ = std::make_unique<ModelMdp>(std::move(model_task), model_.net(), envelope);
     calibration_ = std::make_unique<QCalibration>(spec.obs_dim, q1, q2, settings_.calibration, rng_());
   }
@@ -109,18 +114,24 @@ void CopacAgent::EndEpisode() {
 
 namespace {
 // 2 added the counters model_fits_not_converged and the searches' unconverged solves, 3 the
-// dropped non-finite M-hat transitions; older states still load, with what they lack at 0.
+// dropped non-finite M-hat transitions and the search by name (a registered search has no fixed
+// index); older states still load, with what they lack at 0.
 // (model_fit_s, wall-clock time, is not state: a restored agent must save the same bytes as the
 // original; the runner's checkpoint carries it.)
 constexpr char kCopacStateTag[] = "CopacAgent/3";
 constexpr char kCopacStateTagV2[] = "CopacAgent/2";
 constexpr char kCopacStateTagV1[] = "CopacAgent/1";
+
+std::string LegacySearchName(int32_t index) {
+  constexpr const char* kNames[] = {"grid", "gradient", "cem", "lbfgs"};
+  return index >= 0 && index < 4 ? kNames[index] : "unknown (" + std::to_string(index) + ")";
+}
 }  // namespace
 
 void CopacAgent::SaveState(nn::BinaryWriter& out) const {
   out.WriteString(kCopacStateTag);
   // the options that change what the state means: a resumed agent must have the same ones
-  out.WriteI32(static_cast<int32_t>(settings_.search));
+  out.WriteString(settings_.search);
   out.WriteU32(settings_.q_update ? 1 : 0);
   out.WriteU32(settings_.random_collection ? 1 : 0);
   out.WriteString(copac::SaveRng(rng_));
@@ -149,19 +160,14 @@ void CopacAgent::LoadState(nn::BinaryReader& in) {
     throw std::runtime_error(in.context() + ": holds the state of '" + tag + "', not of a CopAC agent ('" +
                              kCopacStateTag + "')");
   }
-  const int32_t search = in.ReadI32();
+  // /1 and /2 saved the search as its index among the four built-in ones
+  const std::string search = v1 || v2 ? LegacySearchName(in.ReadI32()) : in.ReadString();
   const bool q_update = in.ReadU32() != 0, random_collection = in.ReadU32() != 0;
   auto differs = [&in](const char* option, const std::string& saved, const std::string& now) {
     throw std::runtime_error(in.context() + ": the checkpoint's agent has " + option + " = " + saved + ", this one " +
                              now);
   };
-  auto search_name = [](int32_t kind) -> std::string {
-    const bool known = kind >= 0 && kind <= static_cast<int32_t>(StimSearchKind::kLbfgs);
-    return known ? StimSearchName(static_cast<StimSearchKind>(kind)) : "unknown (" + std::to_string(kind) + ")";
-  };
-  if (search != static_cast<int32_t>(settings_.search)) {
-    differs("search", search_name(search), search_name(static_cast<int32_t>(settings_.search)));
-  }
+  if (search != settings_.search) differs("search", search, settings_.search);
   if (q_update != settings_.q_update)
     differs("q_update", q_update ? "true" : "false", settings_.q_update ? "true" : "false");
   if (random_collection != settings_.random_collection) {

@@ -20,9 +20,9 @@
 namespace copac {
 
 struct CopacSettings {
-  StimSearchKind search = StimSearchKind::kGradient;  // acting and Q targets
-  int grid_points = 100;                              // per dimension, acting (grid search)
-  int target_grid_points = 50;                        // per dimension, Q targets (grid search)
+  std::string search = "gradient";  // acting and Q targets: a name in StimSearchNames()
+  int grid_points = 100;            // per dimension, acting (grid search)
+  int target_grid_points = 50;      // per dimension, Q targets (grid search)
   bool q_update = true;
   bool random_collection = false;
   BrainModelSettings model;

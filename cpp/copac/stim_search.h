@@ -4,8 +4,10 @@
 // also work where no grid fits (d = 16).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "nn/mlp.h"
 
@@ -28,15 +30,21 @@ class StimSearch {
   virtual int stim_dim() const = 0;
 };
 
-enum class StimSearchKind { kGrid, kGradient, kCem, kLbfgs };
+// Builds a search for obs_dim observations and stim_dim channels in [-amplitude, amplitude]^d;
+// grid_points is a grid's points per dimension (the other searches ignore it).
+using StimSearchFactory =
+    std::function<std::unique_ptr<StimSearch>(int obs_dim, int stim_dim, double amplitude, int grid_points)>;
 
-// "grid", "gradient", "cem" or "lbfgs"; throws std::invalid_argument listing these otherwise.
-StimSearchKind ParseStimSearchKind(const std::string& name);
-// The name ParseStimSearchKind reads back.
-const char* StimSearchName(StimSearchKind kind);
-
-// A search with its default settings; grid_points is the grid's points per dimension.
-std::unique_ptr<StimSearch> MakeStimSearch(StimSearchKind kind, int obs_dim, int stim_dim, double amplitude,
+// The search registered as `name` ("grid", "gradient", "cem", "lbfgs", or one a program adds) with
+// its default settings. Throws std::invalid_argument for an unknown name, listing the known ones.
+std::unique_ptr<StimSearch> MakeStimSearch(const std::string& name, int obs_dim, int stim_dim, double amplitude,
                                            int grid_points);
+// The names MakeStimSearch knows: the built-in ones, then those added by RegisterStimSearch in order.
+std::vector<std::string> StimSearchNames();
+
+// Adds a search of one's own (or a test's) under `name`; CopacSettings.search, the agent and the
+// bindings know it from then on. Throws std::invalid_argument for an empty name, a name already
+// known or an empty factory. Not thread-safe: register at start-up.
+void RegisterStimSearch(const std::string& name, StimSearchFactory factory);
 
 }  // namespace copac

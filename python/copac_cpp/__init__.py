@@ -43,6 +43,7 @@ from ._core import (
     collect_rollouts,
     evaluate,
     run_episode,
+    stim_search_names,
 )
 from .coprocessor import CoprocessorEnv, coprocessor_env, model_env
 from .envs import TaskEnv, register_envs
@@ -92,6 +93,7 @@ __all__ = [
     "model_env",
     "register_envs",
     "run_episode",
+    "stim_search_names",
     "task_ids",
     "_core",
     "electrodes",

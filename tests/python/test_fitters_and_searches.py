@@ -47,7 +47,11 @@ def test_settings_name_the_fitters_and_reject_lm_without_copac(tmp_path):
     assert settings.as_dict()["model"]["fitter"] == "lm"
     with pytest.raises(ValueError, match="'adam', 'lm'"):
         settings.fitter = "sgd"
-    with pytest.raises(ValueError, match="'lbfgs'"):
+    with pytest.raises(ValueError, match="CopacSettings.search should be a registered stimulation search .*lbfgs"):
         _core.CopacSettings("copac", "annealing")
+    with pytest.raises(ValueError, match="got 'annealing'"):
+        settings.search = "annealing"
+    assert settings.search == "lbfgs"  # a refused name leaves the settings as they were
+    assert _core.stim_search_names()[:4] == ["grid", "gradient", "cem", "lbfgs"]
     with pytest.raises(ValueError, match="--fitter lm"):
         run.run(run.parse_args(["--task", "Pendulum-v1", "--method", "sac", "--fitter", "lm", "--out", str(tmp_path)]))

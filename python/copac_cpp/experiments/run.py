@@ -128,7 +128,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--search",
-        choices=("gradient", "grid", "cem", "lbfgs"),
+        choices=tuple(_core.stim_search_names()),  # the C++ search registry
         default="gradient",
         help="stimulation argmax (grid: the reference's, 100 per dimension; 50 for Q targets; "
         "lbfgs: Ceres' L-BFGS, the analysis path, allocates per decision)",

@@ -3,12 +3,15 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "brain/mlp_brain.h"
 #include "copac/inverse_model_policy.h"
 #include "copac/online_protocol.h"
+#include "copac/stim_objective.h"
+#include "nn/binary_io.h"
 #include "sim/registry.h"
 #include "support/alloc_counter.h"
 
@@ -141,10 +144,10 @@ TEST(CopacAgent, DecidesWithoutAllocating) {
   // the stimulation decision is what a stimulator's control loop would run
   World w;
   auto train = w.Mdp(0.5, 0);
-  for (StimSearchKind kind : {StimSearchKind::kGradient, StimSearchKind::kCem, StimSearchKind::kGrid}) {
+  for (const char* search : {"gradient", "cem", "grid"}) {
     CopacSettings s;
     s.q_update = false;
-    s.search = kind;
+    s.search = search;
     auto agent = w.Agent(s, 0);
     RunEpisode(*train, *agent, 1, true);
     const double obs[3] = {0.6, -0.8, 1.5};
@@ -152,7 +155,89 @@ TEST(CopacAgent, DecidesWithoutAllocating) {
     agent->Act(obs, false, c);
     testing::AllocationCounter counter;
     for (int i = 0; i < 10; ++i) agent->Act(obs, false, c);
-    EXPECT_EQ(counter.count(), 0u) << "search " << static_cast<int>(kind);
+    EXPECT_EQ(counter.count(), 0u) << "search " << search;
+  }
+}
+
+// A search of the test's own, added the way docs/design.md says: the best of the box's centre and
+// its 2^d corners. It counts its calls, so the test can see the agent decide with it.
+class CornerSearch : public StimSearch {
+ public:
+  CornerSearch(int obs_dim, int stim_dim, double amplitude)
+      : objective_(obs_dim, stim_dim, (1 << stim_dim) + 1), points_(objective_.rows(), stim_dim) {
+    points_.setZero();
+    for (int i = 1; i < points_.rows(); ++i) {
+      for (int k = 0; k < stim_dim; ++k) points_(i, k) = ((i - 1) >> k & 1) ? amplitude : -amplitude;
+    }
+  }
+  double Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2, double* stim) override {
+    ++calls;
+    objective_.CheckNetworks(f_hat, q1, q2);
+    objective_.SetState(obs);
+    objective_.Evaluate(points_, f_hat, q1, q2, false);
+    int best = 0;
+    objective_.value().maxCoeff(&best);
+    for (int k = 0; k < stim_dim(); ++k) stim[k] = points_(best, k);
+    return objective_.value()(best);
+  }
+  int obs_dim() const override { return objective_.obs_dim(); }
+  int stim_dim() const override { return objective_.stim_dim(); }
+  static inline long calls = 0;
+
+ private:
+  StimObjective objective_;
+  nn::Matrix points_;
+};
+
+TEST(StimSearchRegistry, ASearchOfOnesOwnIsOneRegistryLine) {
+  const StimSearchFactory corners = [](int obs_dim, int stim_dim, double amplitude, int) {
+    return std::make_unique<CornerSearch>(obs_dim, stim_dim, amplitude);
+  };
+  RegisterStimSearch("corners", corners);
+  const std::vector<std::string> names = StimSearchNames();
+  EXPECT_EQ(names.back(), "corners");
+  EXPECT_THROW(RegisterStimSearch("corners", corners), std::invalid_argument);
+  EXPECT_THROW(RegisterStimSearch("", corners), std::invalid_argument);
+  EXPECT_THROW(RegisterStimSearch("empty", StimSearchFactory{}), std::invalid_argument);
+
+  World w;
+  CopacSettings s;
+  s.q_update = false;
+  s.search = "corners";
+  auto agent = w.Agent(s, 0);
+  auto train = w.Mdp(0.5, 0);
+  RunEpisode(*train, *agent, 1, true);
+  const long before = CornerSearch::calls;
+  const double obs[3] = {0.6, -0.8, 1.5};
+  double c[2];
+  agent->Act(obs, false, c);
+  EXPECT_EQ(CornerSearch::calls, before + 1);
+  for (double ck : c) EXPECT_TRUE(ck == 0.0 || std::abs(ck) == safety::EnvelopeSettings{}.amplitude) << ck;
+
+  // the search's name is part of the agent's state: an agent with another search refuses it
+  nn::BinaryWriter out;
+  agent->SaveState(out);
+  CopacSettings gradient = s;
+  gradient.search = "gradient";
+  auto other = w.Agent(gradient, 0);
+  nn::BinaryReader in(out.bytes(), "state");
+  try {
+    other->LoadState(in);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("search = corners, this one gradient"), std::string::npos) << e.what();
+  }
+  // and an unknown name is refused by the settings, listing the registered searches
+  CopacSettings unknown = s;
+  unknown.search = "annealing";
+  try {
+    unknown.Validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("CopacSettings.search should be a registered stimulation search"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("corners"), std::string::npos) << e.what();
   }
 }
 

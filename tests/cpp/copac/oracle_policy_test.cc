@@ -71,9 +71,9 @@ TEST(GreedyOraclePolicy, GradientSearchMatchesTheGridOnTheTrueBrain) {
 
 TEST(GreedyOraclePolicy, RejectsAResponseThatDoesNotFitTheSearch) {
   InjuredPendulum p;
-  EXPECT_THROW(GreedyOraclePolicy(*p.mdp->brain().brain().ResponseNetwork(), p.q1, p.q2,
-                                  MakeStimSearch(StimSearchKind::kGrid, 3, 3, 5.0, 20)),
-               std::invalid_argument);
+  EXPECT_THROW(
+      GreedyOraclePolicy(*p.mdp->brain().brain().ResponseNetwork(), p.q1, p.q2, MakeStimSearch("grid", 3, 3, 5.0, 20)),
+      std::invalid_argument);
   EXPECT_THROW(GreedyOraclePolicy(*p.mdp->brain().brain().ResponseNetwork(), p.q1, p.q2, nullptr),
                std::invalid_argument);
 }

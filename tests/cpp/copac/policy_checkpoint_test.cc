@@ -183,7 +183,7 @@ TEST(PolicyCheckpointFile, TheFitAndSearchCountersSurviveARestore) {
   Fixture f;
   auto make = [&f] {
     CopacSettings s;
-    s.search = StimSearchKind::kLbfgs;
+    s.search = "lbfgs";
     s.q_update = false;
     s.model.fitter = BrainModelFitter::kLm;
     s.model.lm.max_iterations = 1;
@@ -202,12 +202,17 @@ TEST(PolicyCheckpointFile, TheFitAndSearchCountersSurviveARestore) {
 
   // states of the older formats still load, with the counts they lack at 0: "CopacAgent/2" has no
   // dropped-transition count at the end; "CopacAgent/1" neither, nor the unconverged-fit count
-  // before the M-hat step count, nor the search counts
+  // before the M-hat step count, nor the search counts; both saved the search as its index among
+  // the four built-in ones (lbfgs: 3) where /3 saves its name
+  auto older = [](std::string bytes, const std::string& tag) {
+    const size_t at = bytes.find("CopacAgent/3");
+    const int32_t lbfgs = 3;
+    bytes.replace(at + 12, 8 + std::string("lbfgs").size(), reinterpret_cast<const char*>(&lbfgs), 4);
+    return bytes.replace(at, 12, tag);
+  };
   const std::string v3 = StateBytes(*agent);
-  std::string v2 = v3.substr(0, v3.size() - 8);
-  v2.replace(v2.find("CopacAgent/3"), 12, "CopacAgent/2");
-  std::string v1 = v3.substr(0, v3.size() - 64) + v3.substr(v3.size() - 56, 32);
-  v1.replace(v1.find("CopacAgent/3"), 12, "CopacAgent/1");
+  const std::string v2 = older(v3.substr(0, v3.size() - 8), "CopacAgent/2");
+  const std::string v1 = older(v3.substr(0, v3.size() - 64) + v3.substr(v3.size() - 56, 32), "CopacAgent/1");
   auto from_v2 = make();
   nn::BinaryReader in_v2(v2, "state");
   from_v2->LoadState(in_v2);

@@ -1,6 +1,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -180,23 +181,26 @@ TEST(LbfgsSearch, WorksOnSixteenChannelsAndBeatsItsScreening) {
   EXPECT_EQ(search.counters().solves, 2 * 21);
 }
 
-TEST(StimSearch, ParsesItsKinds) {
-  EXPECT_EQ(ParseStimSearchKind("cem"), StimSearchKind::kCem);
-  EXPECT_EQ(ParseStimSearchKind("lbfgs"), StimSearchKind::kLbfgs);
-  for (auto kind : {StimSearchKind::kGrid, StimSearchKind::kGradient, StimSearchKind::kCem, StimSearchKind::kLbfgs}) {
-    EXPECT_EQ(ParseStimSearchKind(StimSearchName(kind)), kind);
-  }
-  EXPECT_THROW(ParseStimSearchKind("annealing"), std::invalid_argument);
+TEST(StimSearch, TheBuiltInSearchesAreMadeByName) {
+  const std::vector<std::string> names = StimSearchNames();
+  ASSERT_GE(names.size(), 4u);
+  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + 4),
+            (std::vector<std::string>{"grid", "gradient", "cem", "lbfgs"}));
+  EXPECT_NE(dynamic_cast<LbfgsSearch*>(MakeStimSearch("lbfgs", 3, 2, 5.0, 50).get()), nullptr);
+  EXPECT_NE(dynamic_cast<CemSearch*>(MakeStimSearch("cem", 3, 2, 5.0, 50).get()), nullptr);
+  EXPECT_NE(dynamic_cast<GradientSearch*>(MakeStimSearch("gradient", 3, 2, 5.0, 50).get()), nullptr);
+  auto grid = MakeStimSearch("grid", 3, 2, 5.0, 50);
+  EXPECT_EQ(dynamic_cast<GridSearch&>(*grid).size(), 50 * 50);  // the grid takes grid_points
+  EXPECT_EQ(grid->stim_dim(), 2);
   try {
-    ParseStimSearchKind("annealing");
+    MakeStimSearch("annealing", 3, 2, 5.0, 50);
+    FAIL();
   } catch (const std::invalid_argument& e) {
     const std::string message = e.what();
     for (const char* name : {"'grid'", "'gradient'", "'cem'", "'lbfgs'", "'annealing'"}) {
       EXPECT_NE(message.find(name), std::string::npos) << message;
     }
   }
-  EXPECT_EQ(MakeStimSearch(StimSearchKind::kLbfgs, 3, 2, 5.0, 50)->stim_dim(), 2);
-  EXPECT_EQ(MakeStimSearch(StimSearchKind::kGrid, 3, 2, 5.0, 50)->stim_dim(), 2);
 }
 
 }  // namespace
