@@ -1,7 +1,6 @@
 #include "copac/copac_agent.h"
 #include "base/field_check.h"
 
-#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <stdexcept>
@@ -13,12 +12,8 @@ void CopacSettings::Validate() const {
   model.Validate();
   calibration.Validate();
   const FieldCheck check("CopacSettings");
-  const std::vector<std::string> searches = StimSearchNames();
-  if (std::find(searches.begin(), searches.end(), search) == searches.end()) {
-    std::string known;
-    for (const std::string& name : searches) known += (known.empty() ? "" : ", ") + name;
-    check.Fail("search", "a registered stimulation search (" + known + ")", "'" + search + "'");
-  }
+  check.Require(IsStimSearch(search), "search", "a registered stimulation search (" + StimSearchNameList() + ")",
+                "'" + search + "'");
   check.Require(grid_points >= 2, "grid_points", ">= 2", grid_points);
   check.Require(target_grid_points >= 2, "target_grid_points", ">= 2", target_grid_points);
 }

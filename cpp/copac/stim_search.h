@@ -39,8 +39,11 @@ using StimSearchFactory =
 // its default settings. Throws std::invalid_argument for an unknown name, listing the known ones.
 std::unique_ptr<StimSearch> MakeStimSearch(const std::string& name, int obs_dim, int stim_dim, double amplitude,
                                            int grid_points);
-// The names MakeStimSearch knows: the built-in ones, then those added by RegisterStimSearch in order.
+// The names MakeStimSearch knows: the built-in ones, then those added by RegisterStimSearch in
+// order; as a list "grid, gradient, ..." for messages; whether `name` is one of them.
 std::vector<std::string> StimSearchNames();
+std::string StimSearchNameList();
+bool IsStimSearch(const std::string& name);
 
 // Adds a search of one's own (or a test's) under `name`; CopacSettings.search, the agent and the
 // bindings know it from then on. Throws std::invalid_argument for an empty name, a name already

@@ -2,6 +2,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "base/named_registry.h"
 #include "copac/cem_search.h"
 #include "copac/gradient_search.h"
 #include "copac/grid_search.h"
@@ -21,44 +22,32 @@ std::unique_ptr<StimSearch> MakeGrid(int obs_dim, int stim_dim, double amplitude
 }
 
 // RegisterStimSearch appends.
-std::vector<std::pair<std::string, StimSearchFactory>>& Factories() {
-  static std::vector<std::pair<std::string, StimSearchFactory>> factories = {
-      {"grid", MakeGrid},
-      {"gradient", Make<GradientSearch>},
-      {"cem", Make<CemSearch>},
-      {"lbfgs", Make<LbfgsSearch>},
-  };
+NamedRegistry<StimSearchFactory>& Factories() {
+  static NamedRegistry<StimSearchFactory> factories("stimulation search",  // in errors
+                                                    {
+                                                        {"grid", MakeGrid},
+                                                        {"gradient", Make<GradientSearch>},
+                                                        {"cem", Make<CemSearch>},
+                                                        {"lbfgs", Make<LbfgsSearch>},
+                                                    });
   return factories;
-}
-
-const StimSearchFactory* Find(const std::string& name) {
-  for (const auto& [known, factory] : Factories()) {
-    if (known == name) return &factory;
-  }
-  return nullptr;
 }
 
 }  // namespace
 
 std::unique_ptr<StimSearch> MakeStimSearch(const std::string& name, int obs_dim, int stim_dim, double amplitude,
                                            int grid_points) {
-  if (const StimSearchFactory* factory = Find(name)) return (*factory)(obs_dim, stim_dim, amplitude, grid_points);
-  std::string known;
-  for (const auto& [n, factory] : Factories()) known += (known.empty() ? "'" : ", '") + n + "'";
-  throw std::invalid_argument("stimulation search should be one of " + known + ", got '" + name + "'");
+  return Factories().Get(name)(obs_dim, stim_dim, amplitude, grid_points);
 }
 
-std::vector<std::string> StimSearchNames() {
-  std::vector<std::string> names;
-  for (const auto& [name, factory] : Factories()) names.push_back(name);
-  return names;
-}
+bool IsStimSearch(const std::string& name) { return Factories().Has(name); }
+
+std::vector<std::string> StimSearchNames() { return Factories().Names(); }
+
+std::string StimSearchNameList() { return Factories().NameList(); }
 
 void RegisterStimSearch(const std::string& name, StimSearchFactory factory) {
-  if (name.empty()) throw std::invalid_argument("RegisterStimSearch: the search name is empty");
-  if (!factory) throw std::invalid_argument("RegisterStimSearch('" + name + "'): the factory is empty");
-  if (Find(name)) throw std::invalid_argument("RegisterStimSearch: search '" + name + "' is already registered");
-  Factories().emplace_back(name, std::move(factory));
+  Factories().Add("RegisterStimSearch", name, std::move(factory));
 }
 
 }  // namespace copac

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "base/named_registry.h"
 #include "sim/tasks/inverted_double_pendulum.h"
 #include "sim/tasks/myo_elbow_pose.h"
 #include "sim/tasks/myo_hand_reach.h"
@@ -16,45 +17,33 @@ namespace copac::sim {
 namespace {
 
 // The built-in tasks, one line each; RegisterTask appends.
-std::vector<std::pair<std::string, TaskFactory>>& Factories() {
-  static std::vector<std::pair<std::string, TaskFactory>> factories = {
-      {"Pendulum-v1", [](const std::string&) { return std::make_unique<Pendulum>(); }},
-      {"Swimmer-v4", [](const std::string& root) { return std::make_unique<Swimmer>(root + "/gymnasium"); }},
-      {"Reacher-v4", [](const std::string& root) { return std::make_unique<Reacher>(root + "/gymnasium"); }},
-      {"InvertedDoublePendulum-v4",
-       [](const std::string& root) { return std::make_unique<InvertedDoublePendulum>(root + "/gymnasium"); }},
-      {"myoElbowPose1D6MRandom-v0",
-       [](const std::string& root) { return std::make_unique<MyoElbowPose>(root + "/myosuite"); }},
-      {"myoHandReachFixed-v0",
-       [](const std::string& root) { return std::make_unique<MyoHandReach>(root + "/myosuite"); }},
-  };
+NamedRegistry<TaskFactory>& Factories() {
+  static NamedRegistry<TaskFactory> factories(
+      "task id",
+      {
+          {"Pendulum-v1", [](const std::string&) { return std::make_unique<Pendulum>(); }},
+          {"Swimmer-v4", [](const std::string& root) { return std::make_unique<Swimmer>(root + "/gymnasium"); }},
+          {"Reacher-v4", [](const std::string& root) { return std::make_unique<Reacher>(root + "/gymnasium"); }},
+          {"InvertedDoublePendulum-v4",
+           [](const std::string& root) { return std::make_unique<InvertedDoublePendulum>(root + "/gymnasium"); }},
+          {"myoElbowPose1D6MRandom-v0",
+           [](const std::string& root) { return std::make_unique<MyoElbowPose>(root + "/myosuite"); }},
+          {"myoHandReachFixed-v0",
+           [](const std::string& root) { return std::make_unique<MyoHandReach>(root + "/myosuite"); }},
+      });
   return factories;
 }
 
 }  // namespace
 
 std::unique_ptr<Task> MakeTask(const std::string& id, const std::string& model_root) {
-  for (const auto& [name, factory] : Factories()) {
-    if (name == id) return factory(model_root);
-  }
-  std::string known;
-  for (const auto& [name, factory] : Factories()) known += (known.empty() ? "" : ", ") + name;
-  throw std::invalid_argument("unknown task id '" + id + "' (known: " + known + ")");
+  return Factories().Get(id)(model_root);
 }
 
-std::vector<std::string> TaskIds() {
-  std::vector<std::string> ids;
-  for (const auto& [name, factory] : Factories()) ids.push_back(name);
-  return ids;
-}
+std::vector<std::string> TaskIds() { return Factories().Names(); }
 
 void RegisterTask(const std::string& id, TaskFactory factory) {
-  if (id.empty()) throw std::invalid_argument("RegisterTask: the task id is empty");
-  if (!factory) throw std::invalid_argument("RegisterTask('" + id + "'): the factory is empty");
-  for (const auto& [name, existing] : Factories()) {
-    if (name == id) throw std::invalid_argument("RegisterTask: task id '" + id + "' is already registered");
-  }
-  Factories().emplace_back(id, std::move(factory));
+  Factories().Add("RegisterTask", id, std::move(factory));
 }
 
 std::string DefaultModelRoot() {

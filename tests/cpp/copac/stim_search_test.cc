@@ -196,10 +196,9 @@ TEST(StimSearch, TheBuiltInSearchesAreMadeByName) {
     MakeStimSearch("annealing", 3, 2, 5.0, 50);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    const std::string message = e.what();
-    for (const char* name : {"'grid'", "'gradient'", "'cem'", "'lbfgs'", "'annealing'"}) {
-      EXPECT_NE(message.find(name), std::string::npos) << message;
-    }
+    EXPECT_EQ(
+        std::string(e.what()).rfind("unknown stimulation search 'annealing' (known: grid, gradient, cem, lbfgs", 0), 0u)
+        << e.what();
   }
 }
 
