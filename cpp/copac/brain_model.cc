@@ -144,6 +144,10 @@ bool BrainModel::FitDue(int step_in_episode) const {
   return step_in_episode % settings_.fit_period == 0 && static_cast<int>(size()) >= settings_.min_transitions;
 }
 
+bool BrainModel::FitDueAtEnd(int steps_in_episode) const {
+  return steps_in_episode % settings_.fit_period != 0 && static_cast<int>(size()) >= settings_.min_transitions;
+}
+
 void BrainModel::PredictUnit(const double* obs, const double* stim, double* unit_action) {
   for (int i = 0; i < obs_dim_; ++i) one_(0, i) = static_cast<float>(obs[i]);
   for (int k = 0; k < stim_dim_; ++k) one_(0, obs_dim_ + k) = static_cast<float>(stim[k]);

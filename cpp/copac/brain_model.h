@@ -54,6 +54,10 @@ class BrainModel {
   // docs/spec.md §5's schedule: whether to fit after step `step_in_episode` (counted from 1) of a real
   // episode; a fit after the last episode is the caller's.
   bool FitDue(int step_in_episode) const;
+  // Whether an episode that ended after `steps_in_episode` steps left transitions unfitted (its last
+  // step was not a fit step, as when an injured Inverted Double Pendulum falls before step 10), so
+  // that the caller fits at its end (docs/spec.md §12).
+  bool FitDueAtEnd(int steps_in_episode) const;
 
   // f-hat(obs, stim) in [-1, 1] units (act_dim), for one input. No allocation.
   void PredictUnit(const double* obs, const double* stim, double* unit_action);

@@ -102,6 +102,7 @@ void CopacAgent::FitModel() {
 }
 
 void CopacAgent::EndEpisode() {
+  if (model_.FitDueAtEnd(step_in_episode_)) FitModel();  // the calibration phase uses f-hat as it is now
   ++episodes_;
   step_in_episode_ = 0;
   if (settings_.q_update && episodes_ >= settings_.calibration.first_episode && model_.size() > 0) CalibrationPhase();

@@ -44,6 +44,11 @@ void InverseModelPolicy::Observe(const Transition& step) {
   if (inverse_.FitDue(++step_in_episode_)) inverse_.Fit();
 }
 
+void InverseModelPolicy::EndEpisode() {
+  if (inverse_.FitDueAtEnd(step_in_episode_)) inverse_.Fit();
+  step_in_episode_ = 0;
+}
+
 namespace {
 constexpr char kInverseStateTag[] = "InverseModelPolicy/1";
 }  // namespace

@@ -19,7 +19,7 @@ class InverseModelPolicy : public StimulationPolicy {
 
   void Act(const double* obs, bool training, double* stim) override;
   void Observe(const Transition& step) override;
-  void EndEpisode() override { step_in_episode_ = 0; }
+  void EndEpisode() override;
   int obs_dim() const override { return spec_.obs_dim; }
   int stim_dim() const override { return stim_dim_; }
   // The inverse model (parameters, RNG, transitions) and the step count; the world actor is fixed.

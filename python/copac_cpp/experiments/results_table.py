@@ -1,12 +1,15 @@
-"""The README's table of online runs, from run directories laid out as ROOT/TASK/METHOD/seedS.
+"""Per-run tables of online runs: every summary.json below ROOT, grouped by task, method and seed.
 
     python -m copac_cpp.experiments.results_table ROOT [--episodes 0 5 10 25]
 
-Per task: the healthy and injured lines of each seed, then per method and seed the evaluation
-return at the chosen episodes, the recovered fraction (R - R_injured) / (R_healthy - R_injured)
-at the second and last of them, the mean training return and the wall time; and per method a
-row of the means over seeds (its recovered fraction is that of the mean returns against the
-mean lines).
+ROOT is any tree of run directories: ROOT/TASK/METHOD/seedS, or a sweep's ROOT/runs/TASK/METHOD/
+lesionP/seedS (a sweep's oracle runs are left out; the task and method come from each summary).
+Per task and lesion: the healthy and injured lines of each seed, then per method and seed the
+evaluation return at the chosen episodes, the recovered fraction (R - R_injured) / (R_healthy -
+R_injured) at the second and last of them, the first episode whose evaluation recovered 80% of
+the deficit, the mean training return and the wall time; and per method a row of the means over
+seeds (its recovered fraction is that of the mean returns against the mean lines; its episodes to
+80% the median over seeds, a seed that never got there counting as beyond the budget).
 """
 
 from __future__ import annotations
@@ -16,19 +19,38 @@ import json
 import statistics
 from pathlib import Path
 
+from copac_cpp.experiments.report_stats import episodes_to
+
 METHOD_ORDER = ["copac", "copac-no-qupdate", "copac-random", "inverse"]
 
 
 def load(root: Path) -> dict:
+    """{task label: {method: {seed: summary}}}; the label names the lesion when a task has several."""
     runs = {}
-    for path in sorted(root.glob("*/*/seed*/summary.json")):
+    for path in sorted(root.rglob("summary.json")):
         s = json.loads(path.read_text())
-        runs.setdefault(path.parts[-4], {}).setdefault(path.parts[-3], {})[int(path.parts[-2][4:])] = s
-    return runs
+        if "method" not in s or "eval_returns" not in s:
+            continue  # an oracle bound's summary
+        runs.setdefault((s["task"], s["lesion"]), {}).setdefault(s["method"], {})[s["seed"]] = s
+    lesions = {}
+    for task, lesion in runs:
+        lesions.setdefault(task, set()).add(lesion)
+    return {task if len(lesions[task]) == 1 else f"{task}, lesion {lesion}": m for (task, lesion), m in runs.items()}
 
 
 def method_key(name: str):
     return (METHOD_ORDER.index(name) if name in METHOD_ORDER else len(METHOD_ORDER), name)
+
+
+def shown(episode: int | None) -> str:
+    return "never" if episode is None else str(episode)
+
+
+def median_to_80(episodes, budget: int) -> str:
+    """The median over seeds, a seed that never reached 80% counting as beyond the budget."""
+    ranked = sorted(budget + 1 if e is None else e for e in episodes)
+    m = statistics.median(ranked)
+    return f"> {budget}" if m > budget else f"{m:g}"
 
 
 def table(task: str, methods: dict, episodes: list[int]) -> str:
@@ -50,15 +72,20 @@ def table(task: str, methods: dict, episodes: list[int]) -> str:
     lines.append(
         "| method | seed | "
         + " | ".join(f"ep {e}" for e in episodes)
-        + f" | recovered ep {early} | recovered ep {last} | mean train | wall s |"
+        + f" | recovered ep {early} | recovered ep {last} | ep to 80% | mean train | wall s |"
     )
-    lines.append("|---" * (len(episodes) + 6) + "|")
+    lines.append("|---" * (len(episodes) + 7) + "|")
 
     def fraction(r, h, i):
         return (r - i) / (h - i) if h != i else float("nan")
 
     for method in sorted(methods, key=method_key):
         runs = methods[method]
+        to_80 = {
+            seed: episodes_to([fraction(r, healthy[seed], injured[seed]) for r in runs[seed]["eval_returns"]])
+            for seed in runs
+        }
+        budget = max(len(runs[seed]["eval_returns"]) - 1 for seed in runs)
         for seed in sorted(runs):
             s = runs[seed]
             e = s["eval_returns"]
@@ -67,7 +94,7 @@ def table(task: str, methods: dict, episodes: list[int]) -> str:
                 + " | ".join(f"{e[k]:.1f}" for k in episodes)
                 + f" | {fraction(e[early], healthy[seed], injured[seed]):.2f}"
                 f" | {fraction(e[last], healthy[seed], injured[seed]):.2f}"
-                f" | {statistics.mean(s['train_returns']):.1f} | {s['wall_s']:.1f} |"
+                f" | {shown(to_80[seed])} | {statistics.mean(s['train_returns']):.1f} | {s['wall_s']:.1f} |"
             )
         if len(runs) > 1:
             mean = {k: statistics.mean(runs[s]["eval_returns"][k] for s in runs) for k in episodes}
@@ -78,7 +105,7 @@ def table(task: str, methods: dict, episodes: list[int]) -> str:
                 f"| **{method}** | mean | "
                 + " | ".join(f"{mean[k]:.1f}" for k in episodes)
                 + f" | {fraction(mean[early], h, i):.2f} | {fraction(mean[last], h, i):.2f}"
-                f" | {train:.1f} | |"
+                f" | {median_to_80(to_80.values(), budget)} | {train:.1f} | |"
             )
     return "\n".join(lines)
 

@@ -64,6 +64,22 @@ TEST(CopacAgent, RecoversMostOfTheLesionsDeficitWithinFiveEpisodes) {
   EXPECT_EQ(agent->counters().model_fits, 100);  // every 10th step of each 200-step episode
 }
 
+TEST(CopacAgent, FitsAnEpisodeThatEndsBetweenTwoFitSteps) {
+  // an injured Inverted Double Pendulum falls within a few steps: with fits only at steps 10, 20,
+  // ... f-hat was never fitted in 25 episodes, and CopAC decided with its initial weights
+  World w;
+  auto train = w.Mdp(0.5, 0);
+  CopacSettings s;
+  s.q_update = false;
+  auto agent = w.Agent(s, 0);
+  train->task().SetTimeLimit(7);
+  for (int e = 1; e <= 3; ++e) RunEpisode(*train, *agent, e, true);
+  EXPECT_EQ(agent->counters().model_fits, 3);  // one at the end of each 7-step episode
+  train->task().SetTimeLimit(20);
+  RunEpisode(*train, *agent, 4, true);
+  EXPECT_EQ(agent->counters().model_fits, 5);  // steps 10 and 20, nothing left for the end
+}
+
 TEST(CopacAgent, CalibratesQOnModelRolloutsFromTheFourthEpisode) {
   World w;
   auto train = w.Mdp(0.5, 1);
