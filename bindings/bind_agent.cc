@@ -1,5 +1,6 @@
 // Python face of CopAC's online phase: the stimulation searches, the agent and its ablations,
 // the inverse-model baseline, and the online protocol's episodes (run with the GIL released).
+#include <algorithm>
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -66,7 +67,9 @@ void BindAgent(py::module_& m) {
           "argmax",
           [](StimSearch& self, const DoubleArray& obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2) {
             auto o = Vector1d(obs, "obs");
-            CheckSize(o, self.obs_dim(), "obs");
+            // an f-hat that reads a context after the observation (the previous action) takes it here
+            const int state_dim = std::max(self.obs_dim(), f_hat.input_size() - self.stim_dim());
+            CheckSize(o, state_dim, "obs");
             sim::Vec stim(self.stim_dim());
             const double value = self.Argmax(o.data(), f_hat, q1, q2, stim.data());
             return py::make_tuple(stim, value);
@@ -139,6 +142,10 @@ void BindAgent(py::module_& m) {
           "model_fit_period", [](const CopacSettings& s) { return s.model.fit_period; },
           [](CopacSettings& s, int v) { s.model.fit_period = v; })
       .def_property(
+          "model_previous_action", [](const CopacSettings& s) { return s.model.previous_action; },
+          [](CopacSettings& s, bool v) { s.model.previous_action = v; },
+          "f-hat also reads the previous world action (docs/spec.md §5)")
+      .def_property(
           "calibration_warmup_steps", [](const CopacSettings& s) { return s.calibration.warmup_steps; },
           [](CopacSettings& s, int v) { s.calibration.warmup_steps = v; })
       .def_property(
@@ -169,11 +176,11 @@ void BindAgent(py::module_& m) {
             return py::make_tuple(s.search, BrainModelFitterName(s.model.fitter), s.grid_points, s.target_grid_points,
                                   s.q_update, s.random_collection, s.model.fit_period, c.warmup_steps,
                                   c.episodes_per_phase, c.fit_period, c.gamma, c.lr, c.max_epochs, c.patience,
-                                  c.min_improvement);
+                                  c.min_improvement, s.model.previous_action);
           },
           [](const py::tuple& t) {
-            if (t.size() != 15)
-              throw std::runtime_error("a pickled CopacSettings has 15 fields, got " + std::to_string(t.size()));
+            if (t.size() != 16 && t.size() != 15)  // 15: pickled before model_previous_action (false)
+              throw std::runtime_error("a pickled CopacSettings has 16 fields, got " + std::to_string(t.size()));
             CopacSettings s;
             s.search = t[0].cast<std::string>();
             s.model.fitter = ParseBrainModelFitter(t[1].cast<std::string>());
@@ -191,6 +198,7 @@ void BindAgent(py::module_& m) {
             c.max_epochs = t[12].cast<int>();
             c.patience = t[13].cast<int>();
             c.min_improvement = t[14].cast<double>();
+            if (t.size() == 16) s.model.previous_action = t[15].cast<bool>();
             s.Validate();
             return s;
           }))
@@ -225,6 +233,16 @@ void BindAgent(py::module_& m) {
           py::arg("terminated"), py::arg("truncated"), py::arg("act_dim"),
           "one real step of an online episode (for episodes driven from Python); terminated: a true end of "
           "the MDP, truncated: a time limit")
+      .def(
+          "after_step",
+          [](StimulationPolicy& self, const DoubleArray& world_action, bool episode_over, int act_dim) {
+            auto a = Vector1d(world_action, "world_action");
+            CheckSize(a, act_dim, "world_action");
+            self.AfterStep(a.data(), episode_over);
+          },
+          py::arg("world_action"), py::arg("episode_over"), py::arg("act_dim"),
+          "after every step of every episode driven from Python (training or evaluation), after observe: the "
+          "world action; a CopAC agent whose f-hat reads the previous action needs it")
       .def(
           "end_episode",
           [](StimulationPolicy& self) {

@@ -474,15 +474,19 @@ void BindCopac(py::module_& m) {
   py::class_<BrainModel>(m, "BrainModel",
                          "f-hat: (obs, stim) -> world action in [-1, 1], fitted as docs/spec.md §5 says.")
       .def(py::init([](int obs_dim, int stim_dim, const DoubleArray& low, const DoubleArray& high, uint64_t seed,
-                       const std::string& fitter) {
+                       const std::string& fitter, bool previous_action) {
              auto l = Vector1d(low, "act_low"), h = Vector1d(high, "act_high");
              BrainModelSettings settings;
              settings.fitter = ParseBrainModelFitter(fitter);
+             settings.previous_action = previous_action;
              return BrainModel(obs_dim, stim_dim, std::vector<double>(l.data(), l.data() + l.size()),
                                std::vector<double>(h.data(), h.data() + h.size()), settings, seed);
            }),
            py::arg("obs_dim"), py::arg("stim_dim"), py::arg("act_low"), py::arg("act_high"), py::arg("seed") = 0,
-           py::arg("fitter") = "adam", "fitter: 'adam' (docs/spec.md §5) or 'lm' (Levenberg-Marquardt, Ceres)")
+           py::arg("fitter") = "adam", py::arg("previous_action") = false,
+           "fitter: 'adam' (docs/spec.md §5) or 'lm' (Levenberg-Marquardt, Ceres); previous_action: f-hat also "
+           "reads the previous world action in [-1, 1] units (its obs argument is then obs followed by it)")
+      .def_property_readonly("state_dim", &BrainModel::state_dim, "f-hat's state input: obs_dim (+ act_dim)")
       .def_property_readonly("fitter",
                              [](const BrainModel& self) { return BrainModelFitterName(self.settings().fitter); })
       .def_property_readonly(
@@ -499,8 +503,8 @@ void BindCopac(py::module_& m) {
           [](BrainModel& self, const DoubleArray& obs, const DoubleArray& stim, const DoubleArray& world_action) {
             auto o = Vector1d(obs, "obs"), c = Vector1d(stim, "stimulation"),
                  a = Vector1d(world_action, "world_action");
-            if (o.size() != self.obs_dim() || c.size() != self.stim_dim() || a.size() != self.act_dim()) {
-              throw py::value_error("add expects obs (" + std::to_string(self.obs_dim()) + "), stimulation (" +
+            if (o.size() != self.state_dim() || c.size() != self.stim_dim() || a.size() != self.act_dim()) {
+              throw py::value_error("add expects obs (" + std::to_string(self.state_dim()) + "), stimulation (" +
                                     std::to_string(self.stim_dim()) + ") and world_action (" +
                                     std::to_string(self.act_dim()) + ")");
             }

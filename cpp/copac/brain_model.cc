@@ -37,7 +37,7 @@ SettingsRecord BrainModelSettings::Record() const {
   r.Add("lm_linear_iterations", lm.linear_iterations).Add("lm_holdout", lm.holdout).Add("lm_patience", lm.patience);
   r.Add("hidden", hidden).Add("lr", lr).Add("batch_size", batch_size).Add("max_epochs", max_epochs);
   r.Add("patience", patience).Add("min_improvement", min_improvement).Add("fit_period", fit_period);
-  r.Add("min_transitions", min_transitions);
+  r.Add("min_transitions", min_transitions).Add("previous_action", previous_action);
   return r;
 }
 
@@ -46,18 +46,19 @@ BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, s
     : obs_dim_(obs_dim),
       stim_dim_(stim_dim),
       act_dim_(static_cast<int>(act_low.size())),
+      state_dim_(obs_dim + (settings.previous_action ? act_dim_ : 0)),
       low_(std::move(act_low)),
       high_(std::move(act_high)),
       settings_((settings.Validate(), std::move(settings))),
-      net_(
-          nn::StackedMlp(obs_dim + stim_dim, settings_.hidden, act_dim_, nn::Activation::kRelu, nn::Activation::kTanh)),
+      net_(nn::StackedMlp(state_dim_ + stim_dim, settings_.hidden, act_dim_, nn::Activation::kRelu,
+                          nn::Activation::kTanh)),
       rng_(seed) {
   if (obs_dim < 1 || stim_dim < 1 || act_dim_ < 1 || high_.size() != low_.size()) {
     throw std::invalid_argument("BrainModel needs positive dimensions and matching action bounds");
   }
   std::mt19937_64 init(rng_());
   net_.InitUniform(init);
-  one_.resize(1, obs_dim + stim_dim);
+  one_.resize(1, state_dim_ + stim_dim);
 }
 
 void BrainModel::Serialize(nn::BinaryWriter& out) const {
@@ -82,7 +83,7 @@ void BrainModel::Deserialize(nn::BinaryReader& in) {
   rng_ = copac::LoadRng(in.ReadString(), in.context());
   in.ReadFloatVector(inputs_, "the brain model's inputs");
   in.ReadFloatVector(targets_, "the brain model's targets");
-  const size_t in_dim = static_cast<size_t>(obs_dim_ + stim_dim_);
+  const size_t in_dim = static_cast<size_t>(state_dim_ + stim_dim_);
   if (inputs_.size() % in_dim != 0 || targets_.size() % act_dim_ != 0 ||
       inputs_.size() / in_dim != targets_.size() / act_dim_) {
     throw std::runtime_error(in.context() + ": the brain model's inputs (" + std::to_string(inputs_.size()) +
@@ -91,9 +92,9 @@ void BrainModel::Deserialize(nn::BinaryReader& in) {
   }
 }
 
-void BrainModel::Add(const double* obs, const double* stim, const double* world_action) {
-  for (int i = 0; i < obs_dim_; ++i) {
-    if (!std::isfinite(obs[i])) throw std::invalid_argument("BrainModel::Add: obs is not finite");
+void BrainModel::Add(const double* state, const double* stim, const double* world_action) {
+  for (int i = 0; i < state_dim_; ++i) {
+    if (!std::isfinite(state[i])) throw std::invalid_argument("BrainModel::Add: the state (obs) is not finite");
   }
   for (int k = 0; k < stim_dim_; ++k) {
     if (!std::isfinite(stim[k])) throw std::invalid_argument("BrainModel::Add: stimulation is not finite");
@@ -101,7 +102,7 @@ void BrainModel::Add(const double* obs, const double* stim, const double* world_
   for (int j = 0; j < act_dim_; ++j) {
     if (!std::isfinite(world_action[j])) throw std::invalid_argument("BrainModel::Add: world action is not finite");
   }
-  for (int i = 0; i < obs_dim_; ++i) inputs_.push_back(static_cast<float>(obs[i]));
+  for (int i = 0; i < state_dim_; ++i) inputs_.push_back(static_cast<float>(state[i]));
   for (int k = 0; k < stim_dim_; ++k) inputs_.push_back(static_cast<float>(stim[k]));
   // target: the world action scaled from the task's box to [-1, 1]
   for (int j = 0; j < act_dim_; ++j) {
@@ -112,7 +113,7 @@ void BrainModel::Add(const double* obs, const double* stim, const double* world_
 FitReport BrainModel::Fit() {
   const long n = static_cast<long>(size());
   if (n == 0) throw std::logic_error("BrainModel::Fit without data");
-  const int in = obs_dim_ + stim_dim_;
+  const int in = state_dim_ + stim_dim_;
   if (settings_.fitter == BrainModelFitter::kLm) {
     last_lm_ = FitLevenbergMarquardt(net_, inputs_.data(), targets_.data(), n, settings_.lm, rng_);
     FitReport report;
@@ -148,9 +149,9 @@ bool BrainModel::FitDueAtEnd(int steps_in_episode) const {
   return steps_in_episode % settings_.fit_period != 0 && static_cast<int>(size()) >= settings_.min_transitions;
 }
 
-void BrainModel::PredictUnit(const double* obs, const double* stim, double* unit_action) {
-  for (int i = 0; i < obs_dim_; ++i) one_(0, i) = static_cast<float>(obs[i]);
-  for (int k = 0; k < stim_dim_; ++k) one_(0, obs_dim_ + k) = static_cast<float>(stim[k]);
+void BrainModel::PredictUnit(const double* state, const double* stim, double* unit_action) {
+  for (int i = 0; i < state_dim_; ++i) one_(0, i) = static_cast<float>(state[i]);
+  for (int k = 0; k < stim_dim_; ++k) one_(0, state_dim_ + k) = static_cast<float>(stim[k]);
   const nn::Matrix& y = net_.Forward(one_, predict_ws_);
   for (int j = 0; j < act_dim_; ++j) unit_action[j] = y(0, j);
 }

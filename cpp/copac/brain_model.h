@@ -30,7 +30,11 @@ struct BrainModelSettings {
   double min_improvement = 1e-3;  // min_improvement over the last `patience` epochs
   int fit_period = 10;            // refit after every fit_period-th step of an episode
   int min_transitions = 5;        // ... once this many transitions are kept
-  LmFitSettings lm;               // the lm fitter's (lr .. min_improvement are Adam's)
+  // f-hat also sees the world action of the step before, in [-1, 1] units (zero at an episode's
+  // first step): a recurrent brain's action depends on its hidden state, which the last action
+  // tells much of (docs/spec.md §5).
+  bool previous_action = false;
+  LmFitSettings lm;  // the lm fitter's (lr .. min_improvement are Adam's)
   void Validate() const;
   // The fields in order, for config files (base/settings_record.h).
   SettingsRecord Record() const;
@@ -41,9 +45,10 @@ class BrainModel {
   BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, std::vector<double> act_high,
              BrainModelSettings settings, uint64_t seed);
 
-  // Keeps one real transition: the observation, the stimulation the brain received and the
-  // world action it produced (task units). Throws std::invalid_argument on non-finite values.
-  void Add(const double* obs, const double* stim, const double* world_action);
+  // Keeps one real transition: the model state (state_dim: the observation, then the previous
+  // world action in [-1, 1] units if settings.previous_action), the stimulation the brain received
+  // and the world action it produced (task units). Throws std::invalid_argument on non-finite values.
+  void Add(const double* state, const double* stim, const double* world_action);
   size_t size() const { return targets_.size() / act_dim_; }
   // Fits on everything kept so far (docs/spec.md §5's schedule: fresh Adam, shuffled minibatches,
   // early stop; or the lm fitter). Throws std::logic_error with no data.
@@ -59,8 +64,8 @@ class BrainModel {
   // that the caller fits at its end (docs/spec.md §12).
   bool FitDueAtEnd(int steps_in_episode) const;
 
-  // f-hat(obs, stim) in [-1, 1] units (act_dim), for one input. No allocation.
-  void PredictUnit(const double* obs, const double* stim, double* unit_action);
+  // f-hat(state, stim) in [-1, 1] units (act_dim), for one input (state: state_dim). No allocation.
+  void PredictUnit(const double* state, const double* stim, double* unit_action);
 
   // f-hat as a standalone MLP file (nn::Mlp::Save: checksummed, written atomically); the file
   // copac::controller::Controller loads. The critics read f-hat's [-1, 1] units, so the action
@@ -75,11 +80,13 @@ class BrainModel {
   nn::Mlp& net() { return net_; }
   const nn::Mlp& net() const { return net_; }
   int obs_dim() const { return obs_dim_; }
+  // f-hat's state input: obs_dim, plus act_dim with settings.previous_action
+  int state_dim() const { return state_dim_; }
   int stim_dim() const { return stim_dim_; }
   int act_dim() const { return act_dim_; }
 
  private:
-  int obs_dim_, stim_dim_, act_dim_;
+  int obs_dim_, stim_dim_, act_dim_, state_dim_;
   std::vector<double> low_, high_;
   BrainModelSettings settings_;
   nn::Mlp net_;

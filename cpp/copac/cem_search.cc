@@ -32,7 +32,7 @@ CemSearch::CemSearch(int obs_dim, int stim_dim, double amplitude, CemSearchSetti
 
 double CemSearch::Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2, double* stim) {
   objective_.CheckNetworks(f_hat, q1, q2);
-  objective_.SetState(obs);
+  objective_.SetState(obs, f_hat);
   const int d = stim_dim(), elites = settings_.elites;
   const float amp = static_cast<float>(amplitude_), min_std = static_cast<float>(settings_.min_std * amplitude_);
   rng_.seed(settings_.seed);

@@ -65,7 +65,8 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
       throw std::invalid_argument("CopacAgent: the M-hat task is " + model_task->spec().id + ", not " + spec.id);
     }
     target_search_ = MakeStimSearch(settings_.search, spec.obs_dim, stim_dim, amplitude_, settings_.target_grid_points);
-    model_mdp_ = std::make_unique<ModelMdp>(std::move(model_task), model_.net(), envelope);
+    model_mdp_ =
+        std::make_unique<ModelMdp>(std::move(model_task), model_.net(), envelope, settings_.model.previous_action);
     calibration_ = std::make_unique<QCalibration>(spec.obs_dim, q1, q2, settings_.calibration, rng_());
   }
   obs_.resize(spec.obs_dim);
@@ -76,18 +77,45 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
   stim_.resize(stim_dim);
   next_stim_.resize(stim_dim);
   applied_.resize(stim_dim);
+  previous_unit_ = sim::Vec::Zero(spec.act_dim);
+  model_state_ = sim::Vec::Zero(model_.state_dim());
+}
+
+const sim::Vec& CopacAgent::ModelState(const double* obs) {
+  for (int i = 0; i < spec_.obs_dim; ++i) model_state_[i] = obs[i];
+  if (settings_.model.previous_action) model_state_.tail(spec_.act_dim) = previous_unit_;
+  return model_state_;
 }
 
 void CopacAgent::Act(const double* obs, bool training, double* stim) {
+  if (settings_.model.previous_action) {
+    // without AfterStep f-hat would read a stale previous action and decide wrongly, silently
+    if (awaiting_step_) {
+      throw std::logic_error(
+          "CopacAgent: f-hat reads the previous world action, so call after_step (AfterStep) after every step "
+          "(run_episode and evaluate do)");
+    }
+    awaiting_step_ = true;
+  }
   if (training && settings_.random_collection) {
     for (int k = 0; k < stim_dim_; ++k) stim[k] = amplitude_ * (2.0 * copac::UniformFloat(rng_) - 1.0);
     return;
   }
-  search_->Argmax(obs, model_.net(), q_[0], q_[1], stim);
+  search_->Argmax(ModelState(obs).data(), model_.net(), q_[0], q_[1], stim);
+}
+
+void CopacAgent::AfterStep(const double* world_action, bool episode_over) {
+  awaiting_step_ = false;
+  if (!settings_.model.previous_action) return;
+  if (episode_over) {
+    previous_unit_.setZero();
+  } else {
+    ToUnit(world_action, previous_unit_.data());
+  }
 }
 
 void CopacAgent::Observe(const Transition& step) {
-  model_.Add(step.obs, step.applied_stim, step.world_action);
+  model_.Add(ModelState(step.obs).data(), step.applied_stim, step.world_action);
   ++counters_.real_steps;
   if (model_.FitDue(++step_in_episode_)) FitModel();
 }
@@ -237,7 +265,8 @@ long CopacAgent::ModelEpisode(bool fit, long max_steps) {
   model_mdp_->Reset(rng_(), obs_);
   long kept = 0;
   for (long t = 0; t < max_steps; ++t) {
-    search_->Argmax(obs_.data(), model_.net(), q_[0], q_[1], stim_.data());
+    // f-hat's input: the observation, and its own last action if it reads one (model_state)
+    search_->Argmax(model_mdp_->model_state().data(), model_.net(), q_[0], q_[1], stim_.data());
     const CoprocessorStep step = model_mdp_->Step(stim_, next_obs_, action_, applied_);
     if (step.result.unstable) break;  // MuJoCo reset itself: the transition is void
     if (step.model_nonfinite) {
@@ -246,8 +275,9 @@ long CopacAgent::ModelEpisode(bool fit, long max_steps) {
     }
     ToUnit(action_.data(), unit_.data());
     // c' = argmax at s' with the critics of now, stored like the reference does
-    target_search_->Argmax(next_obs_.data(), model_.net(), q_[0], q_[1], next_stim_.data());
-    model_.PredictUnit(next_obs_.data(), next_stim_.data(), next_unit_.data());
+    const sim::Vec& next_state = model_mdp_->model_state();
+    target_search_->Argmax(next_state.data(), model_.net(), q_[0], q_[1], next_stim_.data());
+    model_.PredictUnit(next_state.data(), next_stim_.data(), next_unit_.data());
     if (!next_unit_.allFinite()) {  // a NaN target would reach every critic's fit
       ++counters_.dropped_nonfinite;
       break;

@@ -64,6 +64,9 @@ class CopacAgent : public StimulationPolicy {
 
   void Act(const double* obs, bool training, double* stim) override;
   void Observe(const Transition& step) override;
+  // With settings.model.previous_action: keeps the world action for the next decision (zero after
+  // an episode's end). Act refuses to decide again before it is told.
+  void AfterStep(const double* world_action, bool episode_over) override;
   void EndEpisode() override;
   int obs_dim() const override { return spec_.obs_dim; }
   int stim_dim() const override { return stim_dim_; }
@@ -91,6 +94,8 @@ class CopacAgent : public StimulationPolicy {
   // Returns the transitions it kept.
   long ModelEpisode(bool fit, long max_steps);
   void ToUnit(const double* world_action, double* unit) const;
+  // f-hat's state at observation `obs`: obs, then the previous world action if f-hat reads it.
+  const sim::Vec& ModelState(const double* obs);
 
   sim::TaskSpec spec_;
   int stim_dim_;
@@ -102,6 +107,8 @@ class CopacAgent : public StimulationPolicy {
   std::unique_ptr<StimSearch> search_, target_search_;
   std::unique_ptr<ModelMdp> model_mdp_;
   std::unique_ptr<QCalibration> calibration_;
+  sim::Vec previous_unit_, model_state_;  // the last real world action in [-1, 1]; f-hat's input
+  bool awaiting_step_ = false;            // Act has decided, AfterStep has not yet been called
   int step_in_episode_ = 0;
   int episodes_ = 0;
   bool warmed_up_ = false;

@@ -121,24 +121,39 @@ void CoprocessorMdp::LoadState(nn::BinaryReader& in) {
 
 void ModelMdp::SaveState(nn::BinaryWriter& out) const {
   task_->SaveState(out);
-  WriteVector(out, obs_);
+  WriteVector(out, state_.head(obs_dim_));
   WriteVector(out, EnvelopeState(envelope_));
+  if (context_dim_ > 0) WriteVector(out, state_.tail(context_dim_));
 }
 
 void ModelMdp::LoadState(nn::BinaryReader& in) {
   task_->LoadState(in);
-  const sim::Vec obs = ReadObservation(in, obs_.size());
+  const sim::Vec obs = ReadObservation(in, obs_dim_);
   const sim::Vec envelope_state = ReadVector(in, envelope_.state_size(), "the envelope state");
+  sim::Vec previous;
+  if (context_dim_ > 0) {
+    previous = ReadVector(in, context_dim_, "f-hat's previous action");
+    for (Eigen::Index j = 0; j < context_dim_; ++j) {
+      if (!(std::abs(previous[j]) <= 1.0)) {  // a tanh output; NaN fails too
+        throw std::runtime_error(in.context() + ": f-hat's previous action[" + std::to_string(j) +
+                                 "] should be in [-1, 1], got " + std::to_string(previous[j]));
+      }
+    }
+  }
   in.ExpectEnd();
   envelope_.RestoreState(envelope_state.data());
-  obs_ = obs;
+  state_.head(obs_dim_) = obs;
+  if (context_dim_ > 0) state_.tail(context_dim_) = previous;
 }
 
-ModelMdp::ModelMdp(std::unique_ptr<sim::Task> task, nn::Mlp brain_model, safety::EnvelopeSettings envelope)
+ModelMdp::ModelMdp(std::unique_ptr<sim::Task> task, nn::Mlp brain_model, safety::EnvelopeSettings envelope,
+                   bool previous_action)
     : task_(std::move(task)),
       model_(std::move(brain_model)),
-      envelope_(model_.input_size() - task_->spec().obs_dim, envelope),
-      obs_(sim::Vec::Zero(task_->spec().obs_dim)) {
+      obs_dim_(task_->spec().obs_dim),
+      context_dim_(previous_action ? task_->spec().act_dim : 0),
+      envelope_(model_.input_size() - obs_dim_ - context_dim_, envelope),
+      state_(sim::Vec::Zero(obs_dim_ + context_dim_)) {
   const sim::TaskSpec& spec = task_->spec();
   if (model_.output_size() != spec.act_dim || model_.settings().output != nn::Activation::kTanh) {
     throw std::invalid_argument("the brain model should output " + std::to_string(spec.act_dim) +
@@ -150,7 +165,8 @@ ModelMdp::ModelMdp(std::unique_ptr<sim::Task> task, nn::Mlp brain_model, safety:
 void ModelMdp::Reset(uint64_t seed, Eigen::Ref<sim::Vec> obs) {
   task_->Reset(seed, obs);
   envelope_.Reset();
-  obs_ = obs;
+  state_.head(obs_dim_) = obs;
+  state_.tail(context_dim_).setZero();
 }
 
 CoprocessorStep ModelMdp::Step(const Eigen::Ref<const sim::Vec>& stim, Eigen::Ref<sim::Vec> obs,
@@ -161,8 +177,9 @@ CoprocessorStep ModelMdp::Step(const Eigen::Ref<const sim::Vec>& stim, Eigen::Re
   CheckSize(applied_stim, stim_dim(), "applied_stim");
   CoprocessorStep step;
   step.envelope = envelope_.Apply(stim.data(), applied_stim.data());
-  for (int i = 0; i < spec.obs_dim; ++i) input_(0, i) = static_cast<float>(obs_[i]);
-  for (int k = 0; k < stim_dim(); ++k) input_(0, spec.obs_dim + k) = static_cast<float>(applied_stim[k]);
+  const int state_dim = obs_dim_ + context_dim_;
+  for (int i = 0; i < state_dim; ++i) input_(0, i) = static_cast<float>(state_[i]);
+  for (int k = 0; k < stim_dim(); ++k) input_(0, state_dim + k) = static_cast<float>(applied_stim[k]);
   const nn::Matrix& unit = model_.Forward(input_, ws_);
   bool finite = true;
   for (int j = 0; j < spec.act_dim; ++j) {
@@ -173,11 +190,12 @@ CoprocessorStep ModelMdp::Step(const Eigen::Ref<const sim::Vec>& stim, Eigen::Re
     // a model that overflows must not reach the task (which would refuse the action) or a buffer
     step.model_nonfinite = true;
     step.result.truncated = true;
-    obs = obs_;
+    obs = state_.head(obs_dim_);
     return step;
   }
   step.result = task_->Step(world_action, obs);
-  obs_ = obs;
+  state_.head(obs_dim_) = obs;
+  for (int j = 0; j < context_dim_; ++j) state_[obs_dim_ + j] = unit(0, j);
   return step;
 }
 

@@ -56,10 +56,13 @@ class CoprocessorMdp {
 };
 
 // M-hat = task + brain model: a = rescale(f_hat([s, envelope(c)])), f_hat's tanh output in
-// [-1, 1] mapped to the task's action box (the reference forgot this for Pendulum).
+// [-1, 1] mapped to the task's action box (the reference forgot this for Pendulum). With
+// `previous_action` f-hat reads [s, a_prev, envelope(c)], a_prev its own last output in [-1, 1]
+// units (zero after a reset), as BrainModelSettings.previous_action fits it.
 class ModelMdp {
  public:
-  ModelMdp(std::unique_ptr<sim::Task> task, nn::Mlp brain_model, safety::EnvelopeSettings envelope);
+  ModelMdp(std::unique_ptr<sim::Task> task, nn::Mlp brain_model, safety::EnvelopeSettings envelope,
+           bool previous_action = false);
 
   void Reset(uint64_t seed, Eigen::Ref<sim::Vec> obs);
   CoprocessorStep Step(const Eigen::Ref<const sim::Vec>& stim, Eigen::Ref<sim::Vec> obs,
@@ -68,16 +71,20 @@ class ModelMdp {
   sim::Task& task() { return *task_; }
   nn::Mlp& brain_model() { return model_; }
   int stim_dim() const { return envelope_.dim(); }
+  // f-hat's state input the next Step reads: the last observation, then a_prev if it has one.
+  const sim::Vec& model_state() const { return state_; }
 
-  // The task's SaveState, the last observation and the envelope's state (f-hat is fixed).
+  // The task's SaveState, the last observation, the envelope's state and a_prev if f-hat reads it
+  // (f-hat is fixed).
   void SaveState(nn::BinaryWriter& out) const;
   void LoadState(nn::BinaryReader& in);
 
  private:
   std::unique_ptr<sim::Task> task_;
   nn::Mlp model_;
+  int obs_dim_, context_dim_;  // context: a_prev's act_dim entries, or none
   safety::StimEnvelope envelope_;
-  sim::Vec obs_;
+  sim::Vec state_;  // [obs, a_prev]
   nn::Matrix input_;
   nn::MlpWorkspace ws_;
 };

@@ -62,8 +62,8 @@ GradientSearch::GradientSearch(int obs_dim, int stim_dim, double amplitude, Grad
 double GradientSearch::Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2,
                               double* stim) {
   screen_.CheckNetworks(f_hat, q1, q2);
-  screen_.SetState(obs);
-  climb_.SetState(obs);
+  screen_.SetState(obs, f_hat);
+  climb_.SetState(obs, f_hat);
   BoundObjective screen(screen_, f_hat, q1, q2), climb(climb_, f_hat, q1, q2);
   return ScreenedAscent(Shape(settings_), amplitude_, screen_points_, screen, climb, scratch_, stim);
 }

@@ -39,7 +39,7 @@ GridSearch::GridSearch(int obs_dim, int stim_dim, int points_per_dim, double amp
 
 double GridSearch::Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2, double* stim) {
   objective_->CheckNetworks(f_hat, q1, q2);
-  objective_->SetState(obs);
+  objective_->SetState(obs, f_hat);
   const long rows = objective_->rows();
   long best = 0;
   float best_value = -INFINITY;

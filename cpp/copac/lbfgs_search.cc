@@ -91,8 +91,8 @@ double LbfgsSearch::Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Ml
                            double* stim) {
   screen_.CheckNetworks(f_hat, q1, q2);
   const int n = settings_.starts, d = stim_dim();
-  screen_.SetState(obs);
-  one_.SetState(obs);
+  screen_.SetState(obs, f_hat);
+  one_.SetState(obs, f_hat);
   screen_.Evaluate(screen_points_, f_hat, q1, q2, /*gradient=*/false);
   const nn::Vector& sv = screen_.value();
   std::iota(order_.begin(), order_.end(), 0);

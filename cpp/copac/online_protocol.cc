@@ -21,6 +21,7 @@ EpisodeResult RunEpisode(CoprocessorMdp& mdp, StimulationPolicy& policy, uint64_
     const CoprocessorStep step = mdp.Step(stim, next, action, applied);
     if (step.result.unstable) {
       result.unstable = true;
+      policy.AfterStep(action.data(), true);
       break;
     }
     result.episode_return += step.result.reward;
@@ -29,7 +30,9 @@ EpisodeResult RunEpisode(CoprocessorMdp& mdp, StimulationPolicy& policy, uint64_
       policy.Observe(Transition{obs.data(), applied.data(), action.data(), step.result.reward, next.data(),
                                 step.result.terminated, step.result.truncated});
     }
-    if (step.result.terminated || step.result.truncated) break;
+    const bool over = step.result.terminated || step.result.truncated;
+    policy.AfterStep(action.data(), over);
+    if (over) break;
     obs.swap(next);
   }
   result.envelope_events = mdp.envelope_events();

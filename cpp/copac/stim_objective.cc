@@ -19,7 +19,7 @@ StimObjective::StimObjective(int obs_dim, int stim_dim, int rows)
 
 void StimObjective::CheckNetworks(const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2) const {
   const int act_dim = f_hat.output_size();
-  if (f_hat.input_size() != obs_dim_ + stim_dim_ || q1.input_size() != obs_dim_ + act_dim ||
+  if (f_hat.input_size() < obs_dim_ + stim_dim_ || q1.input_size() != obs_dim_ + act_dim ||
       q2.input_size() != obs_dim_ + act_dim || q1.output_size() != 1 || q2.output_size() != 1) {
     throw std::invalid_argument("stimulation search: f_hat (" + std::to_string(f_hat.input_size()) + " -> " +
                                 std::to_string(act_dim) + "), Q1 (" + std::to_string(q1.input_size()) + " -> " +
@@ -28,9 +28,11 @@ void StimObjective::CheckNetworks(const nn::Mlp& f_hat, const nn::Mlp& q1, const
   }
 }
 
-void StimObjective::SetState(const double* obs) {
-  for (int i = 0; i < obs_dim_; ++i) obs_[i] = static_cast<float>(obs[i]);
-  model_in_.leftCols(obs_dim_).rowwise() = obs_;
+void StimObjective::SetState(const double* state, const nn::Mlp& f_hat) {
+  // the width changes only when f_hat's does (once per agent): a one-time allocation
+  if (model_in_.cols() != f_hat.input_size()) model_in_ = nn::Matrix::Zero(rows_, f_hat.input_size());
+  for (int i = 0; i < obs_dim_; ++i) obs_[i] = static_cast<float>(state[i]);
+  for (int i = 0; i < f_hat.input_size() - stim_dim_; ++i) model_in_.col(i).setConstant(static_cast<float>(state[i]));
 }
 
 void StimObjective::Evaluate(const Eigen::Ref<const nn::Matrix>& c, const nn::Mlp& f_hat, const nn::Mlp& q1,

@@ -14,11 +14,13 @@ class StimObjective {
   // Evaluates exactly `rows` candidates per call (a fixed batch keeps the workspaces allocation-free).
   StimObjective(int obs_dim, int stim_dim, int rows);
 
-  // Throws std::invalid_argument unless f_hat maps (obs, stim) to act_dim actions and the
-  // critics map (obs, act) to one value.
+  // Throws std::invalid_argument unless f_hat maps (obs[, context], stim) to act_dim actions and
+  // the critics map (obs, act) to one value. The context is what f_hat reads besides the critics'
+  // observation (the previous world action with BrainModelSettings.previous_action, else nothing).
   void CheckNetworks(const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2) const;
-  // The state the following evaluations are at.
-  void SetState(const double* obs);
+  // The state the following evaluations are at: `state` holds f_hat.input_size() - stim_dim
+  // entries, the observation the critics read, then f_hat's context.
+  void SetState(const double* state, const nn::Mlp& f_hat);
   // value()(i) = J(c.row(i)); with `gradient`, gradient().row(i) = dJ/dc there. Networks must
   // have passed CheckNetworks.
   void Evaluate(const Eigen::Ref<const nn::Matrix>& c, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2,

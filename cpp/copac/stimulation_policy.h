@@ -30,6 +30,14 @@ class StimulationPolicy {
   virtual void Act(const double* obs, bool training, double* stim) = 0;
   // After each real step of an online episode (an unstable MuJoCo step is not one).
   virtual void Observe(const Transition& step) = 0;
+  // After every step of every episode, training or evaluation, once Observe (if any) has run: the
+  // world action the brain produced (act_dim, task units; unread when the episode is over, which
+  // an unstable MuJoCo step also ends). A policy that decides from the previous world action
+  // (CopAC with BrainModelSettings.previous_action) needs it; the others ignore it.
+  virtual void AfterStep(const double* world_action, bool episode_over) {
+    (void)world_action;
+    (void)episode_over;
+  }
   // After each online episode.
   virtual void EndEpisode() = 0;
   virtual int obs_dim() const = 0;

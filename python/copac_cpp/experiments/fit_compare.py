@@ -3,7 +3,7 @@ same data and seeds.
 
     python -m copac_cpp.experiments.fit_compare --task Pendulum-v1 --seeds 0 1 2
     python -m copac_cpp.experiments.fit_compare --task myoElbowPose1D6MRandom-v0 --brain mrnn \\
-        --electrodes bryan --stim-dim 16
+        --electrodes bryan --stim-dim 16 --fitters adam --inputs obs obs+action
 
 For each seed: the injured patient (lesion 0.5) is stepped for --episodes training episodes and
 --test-episodes held-out episodes under uniformly random stimulation (what CopAC's f-hat sees
@@ -18,12 +18,17 @@ the held-out episodes the script reports
                 f(s, c) - f(s, 0), the brain queried at its recorded state (brain_act_from);
   fit s:        wall time of the fit (one call, as CopAC makes it).
 
+--inputs chooses what f-hat reads besides the stimulation: ``obs`` (the paper's f-hat) or
+``obs+action``, the observation and the previous world action (BrainModelSettings.previous_action,
+zero at an episode's first step; ``run --model-previous-action``).
+
 Prints a table and, with --out, writes it as JSON.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import time
 
@@ -33,6 +38,7 @@ from copac_cpp import _core
 from copac_cpp.coprocessor import make_coprocessor_mdp
 
 FITTERS = ("adam", "lm")
+INPUTS = ("obs", "obs+action")  # what f-hat reads besides the stimulation
 
 
 def parse_args(argv=None):
@@ -47,6 +53,7 @@ def parse_args(argv=None):
     p.add_argument("--test-episodes", type=int, default=5)
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     p.add_argument("--fitters", nargs="+", choices=FITTERS, default=list(FITTERS))
+    p.add_argument("--inputs", nargs="+", choices=INPUTS, default=["obs"], help="f-hat's inputs besides c")
     p.add_argument("--out", default=None, help="JSON file for the table")
     args = p.parse_args(argv)
     if args.early < 1 or args.early > args.episodes:
@@ -78,8 +85,20 @@ def collect(mdp, episodes: int, first_seed: int, rng, amplitude: float, counterf
     return out
 
 
-def evaluate(net, test, low, high) -> tuple[float, float]:
-    obs = np.array([r[0] for ep in test for r in ep])
+def model_states(episodes, inputs: str, low, high) -> np.ndarray:
+    """f-hat's state input for every step: the observation, then (obs+action) the world action of
+    the step before in [-1, 1] units, zero at an episode's first step."""
+    states = []
+    for ep in episodes:
+        previous = np.zeros(len(low))
+        for r in ep:
+            states.append(np.concatenate([r[0], previous]) if inputs == "obs+action" else np.asarray(r[0]))
+            previous = 2.0 * (np.asarray(r[2]) - low) / (high - low) - 1.0
+    return np.array(states)
+
+
+def evaluate(net, test, low, high, inputs: str) -> tuple[float, float]:
+    obs = model_states(test, inputs, low, high)
     stim = np.array([r[1] for ep in test for r in ep])
     unit = lambda a: 2.0 * (np.asarray(a) - low) / (high - low) - 1.0  # noqa: E731
     target = unit([r[2] for ep in test for r in ep])
@@ -113,48 +132,54 @@ def compare(args) -> list[dict]:
         train = collect(mdp, args.episodes, 7_000_000 + 1000 * seed, rng, amplitude, counterfactual=False)
         test = collect(mdp, args.test_episodes, 8_000_000 + 1000 * seed, rng, amplitude, counterfactual=True)
         low, high = np.asarray(mdp.task.act_low), np.asarray(mdp.task.act_high)
-        for episodes in sorted({args.early, args.episodes}):
+        for episodes, fitter, inputs in itertools.product(
+            sorted({args.early, args.episodes}), args.fitters, args.inputs
+        ):
             data = [r for ep in train[:episodes] for r in ep]
-            for fitter in args.fitters:
-                model = _core.BrainModel(mdp.task.obs_dim, args.stim_dim, low, high, seed=seed, fitter=fitter)
-                for obs, stim, action in data:
-                    model.add(obs, stim, action)
-                start = time.perf_counter()
-                iterations, loss = model.fit()
-                wall = time.perf_counter() - start
-                mse, r = evaluate(model.net, test, low, high)
-                row = dict(
-                    task=args.task,
-                    seed=seed,
-                    episodes=episodes,
-                    transitions=len(data),
-                    fitter=fitter,
-                    iterations=iterations,
-                    train_loss=loss,
-                    heldout_mse=mse,
-                    effect_r=r,
-                    fit_s=wall,
-                )
-                if fitter == "lm":
-                    report = model.last_lm_report
-                    row.update(converged=report["converged"], termination=report["termination"])
-                rows.append(row)
-                print(
-                    f"{args.task} seed {seed} ep {episodes:>2} ({len(data):>5} transitions) {fitter:>4}: "
-                    f"held-out MSE {mse:.5f}  effect r {r:.3f}  fit {wall:7.2f} s  "
-                    f"({iterations} {'iterations' if fitter == 'lm' else 'epochs'})",
-                    flush=True,
-                )
+            states = model_states(train[:episodes], inputs, low, high)
+            model = _core.BrainModel(
+                mdp.task.obs_dim, args.stim_dim, low, high, seed=seed, fitter=fitter, previous_action=inputs != "obs"
+            )
+            for state, (_, stim, action) in zip(states, data):
+                model.add(state, stim, action)
+            start = time.perf_counter()
+            iterations, loss = model.fit()
+            wall = time.perf_counter() - start
+            mse, r = evaluate(model.net, test, low, high, inputs)
+            row = dict(
+                task=args.task,
+                seed=seed,
+                episodes=episodes,
+                transitions=len(data),
+                fitter=fitter,
+                inputs=inputs,
+                iterations=iterations,
+                train_loss=loss,
+                heldout_mse=mse,
+                effect_r=r,
+                fit_s=wall,
+            )
+            if fitter == "lm":
+                report = model.last_lm_report
+                row.update(converged=report["converged"], termination=report["termination"])
+            rows.append(row)
+            print(
+                f"{args.task} seed {seed} ep {episodes:>2} ({len(data):>5} transitions) {fitter:>4} {inputs}: "
+                f"held-out MSE {mse:.5f}  effect r {r:.3f}  fit {wall:7.2f} s  "
+                f"({iterations} {'iterations' if fitter == 'lm' else 'epochs'})",
+                flush=True,
+            )
     return rows
 
 
 def summarise(rows: list[dict]) -> None:
     print("\nmean over seeds:")
-    keys = sorted({(r["episodes"], r["fitter"]) for r in rows})
-    for episodes, fitter in keys:
-        sel = [r for r in rows if r["episodes"] == episodes and r["fitter"] == fitter]
+    keys = sorted({(r["episodes"], r["fitter"], r["inputs"]) for r in rows})
+    for episodes, fitter, inputs in keys:
+        sel = [r for r in rows if (r["episodes"], r["fitter"], r["inputs"]) == (episodes, fitter, inputs)]
+        mse = np.mean([r["heldout_mse"] for r in sel])
         print(
-            f"  ep {episodes:>2} {fitter:>4}: held-out MSE {np.mean([r['heldout_mse'] for r in sel]):.5f}  "
+            f"  ep {episodes:>2} {fitter:>4} {inputs:>10}: held-out MSE {mse:.5f}  "
             f"effect r {np.nanmean([r['effect_r'] for r in sel]):.3f}  fit {np.mean([r['fit_s'] for r in sel]):.2f} s"
             f"  (n={len(sel)})"
         )

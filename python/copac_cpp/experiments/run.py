@@ -56,6 +56,7 @@ LEARNER_ONLY_OPTIONS = (
     "learner_seed",
     "search",
     "fitter",
+    "model_previous_action",
     "calibration_fit_period",
     "calibration_episodes",
     "train_missing",
@@ -139,6 +140,12 @@ def build_parser() -> argparse.ArgumentParser:
         default="adam",
         help="how CopAC fits f-hat: Adam minibatches (docs/spec.md §5) or Ceres' Levenberg-Marquardt "
         "with a held-out early stop",
+    )
+    p.add_argument(
+        "--model-previous-action",
+        action="store_true",
+        help="CopAC's f-hat also reads the previous world action (docs/spec.md §5; for recurrent brains, "
+        "whose action depends on their hidden state)",
     )
     p.add_argument(
         "--calibration-fit-period",
@@ -282,6 +289,8 @@ def check_args(args, method_rules: bool = True) -> None:
         raise ValueError(f"a grid over {args.stim_dim} channels is infeasible; use --search gradient, cem or lbfgs")
     if method_rules and getattr(args, "fitter", "adam") != "adam" and not args.method.startswith("copac"):
         raise ValueError(f"--fitter {args.fitter} fits CopAC's f-hat; --method {args.method} does not use it")
+    if method_rules and getattr(args, "model_previous_action", False) and not args.method.startswith("copac"):
+        raise ValueError(f"--model-previous-action is an input of CopAC's f-hat; --method {args.method} has none")
 
 
 def warn_if_stimulation_cannot_act(mdp) -> list[int]:
@@ -328,6 +337,7 @@ def make_policy(args, q1, q2, envelope, task):
         return _core.InverseModelPolicy(args.task, root, args.stim_dim, envelope.amplitude, actor, learner_seed)
     settings = _core.CopacSettings(COPAC_SETTINGS_METHOD.get(args.method, args.method), args.search)
     settings.fitter = args.fitter
+    settings.model_previous_action = args.model_previous_action
     settings.calibration_fit_period = args.calibration_fit_period
     settings.calibration_episodes = args.calibration_episodes
     if task is not None:
@@ -360,6 +370,7 @@ def python_episode(mdp, policy, seed: int, training: bool) -> dict:
             policy.observe(
                 obs, info["applied_stimulation"], info["world_action"], reward, next_obs, terminated, truncated, act_dim
             )
+        policy.after_step(info["world_action"], terminated or truncated, act_dim)
         if terminated or truncated:
             break
         obs = next_obs
@@ -664,6 +675,7 @@ def run(args, on_last_evaluation=None) -> dict:
         **seeds(args),
         search=args.search,
         fitter=args.fitter,
+        model_previous_action=args.model_previous_action,
         brain=brain,
         eval_episodes=n,
         perturbation=perturbation(args),

@@ -62,6 +62,8 @@ def record_episode(mdp, task_id: str, policy, seed: int, size: int, max_steps: i
         episode.rewards.append(float(reward))
         episode.stimulation.append(np.asarray(info["applied_stimulation"], dtype=float))
         episode.frames.append(_fit(frames(info["world_action"]), size))
+        if policy is not None:
+            policy.after_step(info["world_action"], terminated or truncated, len(info["world_action"]))
         if terminated or truncated:
             break
     frames.close()

@@ -185,7 +185,7 @@ void ExpectSameObjective(const std::string& task, double scale) {
   nn::Matrix c(rows, 2);
   for (const auto& obs : Observations(obs_dim, 5, scale, 9)) {
     for (Eigen::Index i = 0; i < c.size(); ++i) c.data()[i] = u(rng);
-    reference.SetState(obs.data());
+    reference.SetState(obs.data(), f_hat);
     reference.Evaluate(c, f_hat, q1, q2, true);
     objective.SetState(obs.data());
     objective.Evaluate(c, true);
@@ -235,7 +235,7 @@ void ExpectMatchesAgent(const std::string& task, int count, double scale) {
     ASSERT_EQ(controller.Step(obs.data(), got.data(), &report), Status::kOk);
     same += std::abs(want[0] - got[0]) < 1e-3 && std::abs(want[1] - got[1]) < 1e-3;
     // both decisions under the agent's own objective
-    reference.SetState(obs.data());
+    reference.SetState(obs.data(), f_hat);
     nn::Matrix c(1, 2);
     c << static_cast<float>(want[0]), static_cast<float>(want[1]);
     reference.Evaluate(c, f_hat, q1, q2, false);

@@ -74,8 +74,8 @@ TEST(GridSearch, FindsTheArgmaxOfAKnownObjective) {
   search.Argmax(obs, f_hat, q, q, stim);
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_THROW(GridSearch(1, 6, 100, 5.0), std::invalid_argument);  // 10^12 candidates
-  nn::Mlp wrong(nn::MlpSettings{{4, 1, 1}});
-  EXPECT_THROW(search.Argmax(obs, wrong, q, q, stim), std::invalid_argument);
+  nn::Mlp narrow(nn::MlpSettings{{2, 1, 1}});  // cannot read (obs, stim); a wider one reads a context
+  EXPECT_THROW(search.Argmax(obs, narrow, q, q, stim), std::invalid_argument);
 }
 
 }  // namespace

@@ -189,7 +189,7 @@ class CornerSearch : public StimSearch {
   double Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2, double* stim) override {
     ++calls;
     objective_.CheckNetworks(f_hat, q1, q2);
-    objective_.SetState(obs);
+    objective_.SetState(obs, f_hat);
     objective_.Evaluate(points_, f_hat, q1, q2, false);
     int best = 0;
     objective_.value().maxCoeff(&best);

@@ -60,7 +60,7 @@ TEST(StimObjective, GradientMatchesFiniteDifferences) {
   Problem p;
   StimObjective objective(3, 2, 5);
   const double obs[3] = {0.3, -0.2, 0.6};
-  objective.SetState(obs);
+  objective.SetState(obs, p.model.net());
   nn::Matrix c(5, 2);
   c << 0.5, -1.0, 2.0, 3.0, -4.0, 0.1, 1.5, 1.5, -2.5, -0.7;
   objective.Evaluate(c, p.model.net(), p.critic[0], p.critic[1], true);
@@ -88,7 +88,7 @@ TEST(GridSearch, FindsTheBestCandidateAndRejectsWrongNetworks) {
   double c[2];
   const double best = grid.Argmax(obs, p.model.net(), p.critic[0], p.critic[1], c);
   StimObjective all(3, 2, 49);
-  all.SetState(obs);
+  all.SetState(obs, p.model.net());
   all.Evaluate(grid.candidates().topRows(49), p.model.net(), p.critic[0], p.critic[1], false);
   EXPECT_FLOAT_EQ(best, all.value().maxCoeff());
   nn::Mlp wrong(nn::MlpSettings{{5, 1}});
@@ -130,7 +130,7 @@ void WorksOnSixteenChannels(StimSearch& search, bool allocation_free = true) {
   for (double c : stim) ASSERT_LE(std::abs(c), 5.0);
   // never worse than no stimulation
   StimObjective at_zero(3, 16, 1);
-  at_zero.SetState(obs);
+  at_zero.SetState(obs, model.net());
   at_zero.Evaluate(Eigen::Map<const Eigen::RowVectorXd>(zero, 16).cast<float>(), model.net(), q, q, false);
   EXPECT_GE(best, at_zero.value()[0]);
   if (!allocation_free) return;
@@ -172,7 +172,7 @@ TEST(LbfgsSearch, WorksOnSixteenChannelsAndBeatsItsScreening) {
     const double obs[3] = {o(rng), o(rng), o(rng)};
     double stim[16];
     const double v = search.Argmax(obs, model.net(), q, q, stim);
-    screen.SetState(obs);
+    screen.SetState(obs, model.net());
     screen.Evaluate(points, model.net(), q, q, false);
     EXPECT_GE(v, screen.value().maxCoeff());
     better += v > screen.value().maxCoeff() + 1e-4;

@@ -1,0 +1,159 @@
+// f-hat that also reads the previous world action (BrainModelSettings.previous_action, docs/spec.md
+// §5): the agent tracks it through AfterStep, M-hat feeds f-hat its own last output.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "brain/brain.h"
+#include "copac/copac_agent.h"
+#include "copac/online_protocol.h"
+#include "nn/binary_io.h"
+#include "sim/registry.h"
+
+namespace copac {
+namespace {
+
+// A brain with inertia, as a recurrent one has: its torque follows its own last torque, so the
+// observation and the stimulation alone explain little of it.
+class LaggedBrain : public brain::Brain {
+ public:
+  LaggedBrain() : Brain({-2.0}, {2.0}) {}
+  int obs_dim() const override { return 3; }
+  int act_dim() const override { return 1; }
+  int stim_dim() const override { return 2; }
+  void Reset(uint64_t) override { last_ = 0.0; }
+  void Act(const double* obs, const double* stim, double* action) override {
+    last_ = 0.9 * last_ + 0.1 * 2.0 * std::tanh(obs[2]) + 0.04 * stim[0];
+    action[0] = std::clamp(last_, -2.0, 2.0);
+  }
+
+ private:
+  double last_ = 0.0;
+};
+
+nn::Mlp Critic(int obs_dim, int act_dim, uint64_t seed) {
+  nn::Mlp q(nn::MlpSettings{{obs_dim + act_dim, 16, 1}});
+  std::mt19937_64 init(seed);
+  q.InitUniform(init);
+  return q;
+}
+
+std::unique_ptr<CopacAgent> Agent(bool previous_action, bool q_update, bool random_collection) {
+  CopacSettings s;
+  s.q_update = q_update;
+  s.random_collection = random_collection;
+  s.model.previous_action = previous_action;
+  const sim::TaskSpec spec = sim::MakeTask("Pendulum-v1", "")->spec();
+  return std::make_unique<CopacAgent>(spec, 2, Critic(3, 1, 1), Critic(3, 1, 2),
+                                      q_update ? sim::MakeTask("Pendulum-v1", "") : nullptr, safety::EnvelopeSettings{},
+                                      s, 5);
+}
+
+TEST(PreviousAction, FHatThatReadsItLearnsABrainWithInertia) {
+  double loss[2];
+  for (bool previous : {false, true}) {
+    CoprocessorMdp mdp(sim::MakeTask("Pendulum-v1", ""), std::make_unique<LaggedBrain>(), safety::EnvelopeSettings{});
+    auto agent = Agent(previous, false, true);  // random stimulation, as f-hat's early data
+    for (int e = 0; e < 5; ++e) RunEpisode(mdp, *agent, e, true);
+    EXPECT_EQ(agent->brain_model().state_dim(), previous ? 4 : 3);
+    loss[previous] = agent->counters().last_model_loss;
+  }
+  // the agent handed f-hat the right previous actions: with them the fit is far better
+  EXPECT_LT(loss[1], 0.25 * loss[0]) << "without " << loss[0] << ", with " << loss[1];
+}
+
+TEST(PreviousAction, TheAgentRefusesToDecideTwiceWithoutBeingToldTheAction) {
+  auto agent = Agent(true, false, false);
+  const double obs[3] = {0.1, 0.9, -2.0}, action[1] = {1.5};
+  double c1[2], c2[2];
+  agent->Act(obs, false, c1);
+  EXPECT_THROW(agent->Act(obs, false, c2), std::logic_error);
+  agent->AfterStep(action, false);
+  agent->Act(obs, false, c2);  // told: decides again
+  auto plain = Agent(false, false, false);
+  plain->Act(obs, false, c1);
+  plain->Act(obs, false, c2);  // the paper's f-hat needs nothing
+}
+
+TEST(PreviousAction, TheDecisionDependsOnThePreviousAction) {
+  CoprocessorMdp mdp(sim::MakeTask("Pendulum-v1", ""), std::make_unique<LaggedBrain>(), safety::EnvelopeSettings{});
+  auto agent = Agent(true, false, true);
+  for (int e = 0; e < 3; ++e) RunEpisode(mdp, *agent, e, true);
+  const double obs[3] = {0.1, 0.9, -2.0};
+  double c[2][2];
+  for (int i = 0; i < 2; ++i) {
+    const double previous[1] = {i == 0 ? -1.5 : 1.5};
+    agent->AfterStep(previous, false);
+    agent->Act(obs, false, c[i]);
+    agent->AfterStep(previous, true);  // the episode ends: the next one starts from zero
+  }
+  EXPECT_TRUE(c[0][0] != c[1][0] || c[0][1] != c[1][1]);
+}
+
+TEST(PreviousAction, CalibratesOnModelRolloutsAndRestoresItsState) {
+  CoprocessorMdp mdp(sim::MakeTask("Pendulum-v1", ""), std::make_unique<LaggedBrain>(), safety::EnvelopeSettings{});
+  auto agent = Agent(true, true, false);
+  for (int e = 0; e < 4; ++e) RunEpisode(mdp, *agent, e, true);
+  EXPECT_GT(agent->counters().model_steps, 0);
+  EXPECT_EQ(agent->counters().dropped_nonfinite, 0);
+  nn::BinaryWriter out;
+  agent->SaveState(out);
+  auto restored = Agent(true, true, false);
+  nn::BinaryReader in(out.bytes(), "state");
+  restored->LoadState(in);
+  nn::BinaryWriter again;
+  restored->SaveState(again);
+  EXPECT_EQ(again.bytes(), out.bytes());
+  auto plain = Agent(false, true, false);  // f-hat of another width
+  nn::BinaryReader other(out.bytes(), "state");
+  EXPECT_THROW(plain->LoadState(other), std::runtime_error);
+}
+
+// f-hat = tanh(0.5 a_prev + 0.3): M-hat must feed it its own last output
+nn::Mlp ReadsOnlyThePreviousAction() {
+  nn::Mlp f(nn::MlpSettings{{3 + 1 + 2, 1, 1}, nn::Activation::kRelu, nn::Activation::kTanh});
+  f.parameters().setZero();
+  f.weight(0)(0, 3) = 1.0f;  // hidden = relu(a_prev + 10)
+  f.bias(0)[0] = 10.0f;
+  f.weight(1)(0, 0) = 0.5f;  // out = tanh(0.5 (hidden - 10) + 0.3)
+  f.bias(1)[0] = -5.0f + 0.3f;
+  return f;
+}
+
+TEST(PreviousAction, ModelMdpFeedsFHatItsOwnLastOutput) {
+  ModelMdp mhat(sim::MakeTask("Pendulum-v1", ""), ReadsOnlyThePreviousAction(), safety::EnvelopeSettings{}, true);
+  EXPECT_EQ(mhat.stim_dim(), 2);
+  sim::Vec obs(3), action(1), applied(2), stim = sim::Vec::Zero(2);
+  mhat.Reset(1, obs);
+  mhat.Step(stim, obs, action, applied);
+  const double u1 = std::tanh(0.3);
+  EXPECT_NEAR(action[0], 2.0 * u1, 1e-5);  // Pendulum's box is [-2, 2]
+  EXPECT_NEAR(mhat.model_state()[3], u1, 1e-6);
+  nn::BinaryWriter out;
+  mhat.SaveState(out);
+  mhat.Step(stim, obs, action, applied);
+  const double second = action[0];
+  EXPECT_NEAR(second, 2.0 * std::tanh(0.5 * u1 + 0.3), 1e-5);
+
+  ModelMdp copy(sim::MakeTask("Pendulum-v1", ""), ReadsOnlyThePreviousAction(), safety::EnvelopeSettings{}, true);
+  nn::BinaryReader in(out.bytes(), "state");
+  copy.LoadState(in);
+  copy.Step(stim, obs, action, applied);
+  EXPECT_EQ(action[0], second);  // the saved state carries f-hat's last output
+
+  mhat.Reset(2, obs);  // a reset starts from zero again
+  mhat.Step(stim, obs, action, applied);
+  EXPECT_NEAR(action[0], 2.0 * u1, 1e-5);
+
+  std::string bad = out.bytes();  // the last 8 bytes: the saved previous action
+  const double outside = 1.5;
+  std::memcpy(&bad[bad.size() - 8], &outside, 8);
+  nn::BinaryReader corrupt(bad, "state");
+  EXPECT_THROW(copy.LoadState(corrupt), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace copac
