@@ -1,6 +1,7 @@
 // Python face of CopAC's online phase: the stimulation searches, the agent and its ablations,
 // the inverse-model baseline, and the online protocol's episodes (run with the GIL released).
 #include <algorithm>
+#include <optional>
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -144,7 +145,11 @@ void BindAgent(py::module_& m) {
       .def_property(
           "model_previous_action", [](const CopacSettings& s) { return s.model.previous_action; },
           [](CopacSettings& s, bool v) { s.model.previous_action = v; },
-          "f-hat also reads the previous world action (docs/spec.md §5)")
+          "f-hat also reads the previous world action (docs/spec.md §11.8)")
+      .def_property(
+          "model_recorded", [](const CopacSettings& s) { return s.model.recorded; },
+          [](CopacSettings& s, bool v) { s.model.recorded = v; },
+          "f-hat also reads the electrodes' recording of M1 (docs/spec.md §11.8; without Q calibration)")
       .def_property(
           "calibration_warmup_steps", [](const CopacSettings& s) { return s.calibration.warmup_steps; },
           [](CopacSettings& s, int v) { s.calibration.warmup_steps = v; })
@@ -176,11 +181,11 @@ void BindAgent(py::module_& m) {
             return py::make_tuple(s.search, BrainModelFitterName(s.model.fitter), s.grid_points, s.target_grid_points,
                                   s.q_update, s.random_collection, s.model.fit_period, c.warmup_steps,
                                   c.episodes_per_phase, c.fit_period, c.gamma, c.lr, c.max_epochs, c.patience,
-                                  c.min_improvement, s.model.previous_action);
+                                  c.min_improvement, s.model.previous_action, s.model.recorded);
           },
           [](const py::tuple& t) {
-            if (t.size() != 16 && t.size() != 15)  // 15: pickled before model_previous_action (false)
-              throw std::runtime_error("a pickled CopacSettings has 16 fields, got " + std::to_string(t.size()));
+            if (t.size() != 17 && t.size() != 15)  // 15: pickled before model_previous_action and model_recorded
+              throw std::runtime_error("a pickled CopacSettings has 17 fields, got " + std::to_string(t.size()));
             CopacSettings s;
             s.search = t[0].cast<std::string>();
             s.model.fitter = ParseBrainModelFitter(t[1].cast<std::string>());
@@ -198,7 +203,10 @@ void BindAgent(py::module_& m) {
             c.max_epochs = t[12].cast<int>();
             c.patience = t[13].cast<int>();
             c.min_improvement = t[14].cast<double>();
-            if (t.size() == 16) s.model.previous_action = t[15].cast<bool>();
+            if (t.size() == 17) {
+              s.model.previous_action = t[15].cast<bool>();
+              s.model.recorded = t[16].cast<bool>();
+            }
             s.Validate();
             return s;
           }))
@@ -234,15 +242,19 @@ void BindAgent(py::module_& m) {
           "one real step of an online episode (for episodes driven from Python); terminated: a true end of "
           "the MDP, truncated: a time limit")
       .def(
-          "after_step",
-          [](StimulationPolicy& self, const DoubleArray& world_action, bool episode_over, int act_dim) {
-            auto a = Vector1d(world_action, "world_action");
-            CheckSize(a, act_dim, "world_action");
-            self.AfterStep(a.data(), episode_over);
+          "perceive",
+          [](StimulationPolicy& self, std::optional<DoubleArray> world_action, std::optional<DoubleArray> recorded,
+             bool episode_over) {
+            sim::Vec a, r;
+            if (world_action) a = Vector1d(*world_action, "world_action");
+            if (recorded) r = Vector1d(*recorded, "recorded");
+            self.Perceive(Percept{world_action ? a.data() : nullptr, recorded ? r.data() : nullptr,
+                                  static_cast<int>(r.size()), episode_over});
           },
-          py::arg("world_action"), py::arg("episode_over"), py::arg("act_dim"),
-          "after every step of every episode driven from Python (training or evaluation), after observe: the "
-          "world action; a CopAC agent whose f-hat reads the previous action needs it")
+          py::arg("world_action") = py::none(), py::arg("recorded") = py::none(), py::arg("episode_over") = false,
+          "after every reset (world_action None) and every step (after observe) of an episode driven from Python, "
+          "training or evaluation: the step's world action and the electrodes' recording (None for an MLP brain); "
+          "a CopAC agent whose f-hat reads them needs it")
       .def(
           "end_episode",
           [](StimulationPolicy& self) {

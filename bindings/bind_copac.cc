@@ -474,19 +474,22 @@ void BindCopac(py::module_& m) {
   py::class_<BrainModel>(m, "BrainModel",
                          "f-hat: (obs, stim) -> world action in [-1, 1], fitted as docs/spec.md §5 says.")
       .def(py::init([](int obs_dim, int stim_dim, const DoubleArray& low, const DoubleArray& high, uint64_t seed,
-                       const std::string& fitter, bool previous_action) {
+                       const std::string& fitter, bool previous_action, bool recorded) {
              auto l = Vector1d(low, "act_low"), h = Vector1d(high, "act_high");
              BrainModelSettings settings;
              settings.fitter = ParseBrainModelFitter(fitter);
              settings.previous_action = previous_action;
+             settings.recorded = recorded;
              return BrainModel(obs_dim, stim_dim, std::vector<double>(l.data(), l.data() + l.size()),
                                std::vector<double>(h.data(), h.data() + h.size()), settings, seed);
            }),
            py::arg("obs_dim"), py::arg("stim_dim"), py::arg("act_low"), py::arg("act_high"), py::arg("seed") = 0,
-           py::arg("fitter") = "adam", py::arg("previous_action") = false,
-           "fitter: 'adam' (docs/spec.md §5) or 'lm' (Levenberg-Marquardt, Ceres); previous_action: f-hat also "
-           "reads the previous world action in [-1, 1] units (its obs argument is then obs followed by it)")
-      .def_property_readonly("state_dim", &BrainModel::state_dim, "f-hat's state input: obs_dim (+ act_dim)")
+           py::arg("fitter") = "adam", py::arg("previous_action") = false, py::arg("recorded") = false,
+           "fitter: 'adam' (docs/spec.md §5) or 'lm' (Levenberg-Marquardt, Ceres); previous_action, recorded: f-hat "
+           "also reads the previous world action in [-1, 1] units and the electrodes' recording (stim_dim), so "
+           "its obs argument is the observation followed by them (docs/spec.md §11.8)")
+      .def_property_readonly("state_dim", &BrainModel::state_dim,
+                             "f-hat's state input: obs_dim (+ act_dim) (+ stim_dim)")
       .def_property_readonly("fitter",
                              [](const BrainModel& self) { return BrainModelFitterName(self.settings().fitter); })
       .def_property_readonly(

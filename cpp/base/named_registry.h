@@ -50,7 +50,7 @@ class NamedRegistry {
   // Throws std::invalid_argument, prefixed with `caller` (the public function that registers), for
   // an empty name, an empty factory or a name already known.
   void Add(const std::string& caller, const std::string& name, Factory factory) {
-    if (name.empty()) throw std::invalid_argument(caller + ": the " + what_ + " is empty");
+    if (name.empty()) throw std::invalid_argument(caller + ": the " + what_ + "'s name is empty");
     if (!factory) throw std::invalid_argument(caller + "('" + name + "'): the factory is empty");
     if (Has(name)) throw std::invalid_argument(caller + ": " + what_ + " '" + name + "' is already registered");
     entries_.emplace_back(name, std::move(factory));

@@ -37,7 +37,7 @@ SettingsRecord BrainModelSettings::Record() const {
   r.Add("lm_linear_iterations", lm.linear_iterations).Add("lm_holdout", lm.holdout).Add("lm_patience", lm.patience);
   r.Add("hidden", hidden).Add("lr", lr).Add("batch_size", batch_size).Add("max_epochs", max_epochs);
   r.Add("patience", patience).Add("min_improvement", min_improvement).Add("fit_period", fit_period);
-  r.Add("min_transitions", min_transitions).Add("previous_action", previous_action);
+  r.Add("min_transitions", min_transitions).Add("previous_action", previous_action).Add("recorded", recorded);
   return r;
 }
 
@@ -46,7 +46,7 @@ BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, s
     : obs_dim_(obs_dim),
       stim_dim_(stim_dim),
       act_dim_(static_cast<int>(act_low.size())),
-      state_dim_(obs_dim + (settings.previous_action ? act_dim_ : 0)),
+      state_dim_(obs_dim + (settings.previous_action ? act_dim_ : 0) + (settings.recorded ? stim_dim : 0)),
       low_(std::move(act_low)),
       high_(std::move(act_high)),
       settings_((settings.Validate(), std::move(settings))),

@@ -30,10 +30,12 @@ struct BrainModelSettings {
   double min_improvement = 1e-3;  // min_improvement over the last `patience` epochs
   int fit_period = 10;            // refit after every fit_period-th step of an episode
   int min_transitions = 5;        // ... once this many transitions are kept
-  // f-hat also sees the world action of the step before, in [-1, 1] units (zero at an episode's
-  // first step): a recurrent brain's action depends on its hidden state, which the last action
-  // tells much of (docs/spec.md §5).
+  // f-hat also reads, after the observation (docs/spec.md §11.8): the world action of the step
+  // before in [-1, 1] units (zero at an episode's first step), and the electrodes' recording of M1
+  // (one value per electrode, so stim_dim). A recurrent brain's action depends on its hidden state,
+  // of which both tell part.
   bool previous_action = false;
+  bool recorded = false;
   LmFitSettings lm;  // the lm fitter's (lr .. min_improvement are Adam's)
   void Validate() const;
   // The fields in order, for config files (base/settings_record.h).
@@ -46,7 +48,7 @@ class BrainModel {
              BrainModelSettings settings, uint64_t seed);
 
   // Keeps one real transition: the model state (state_dim: the observation, then the previous
-  // world action in [-1, 1] units if settings.previous_action), the stimulation the brain received
+  // world action in [-1, 1] units and the recording, as the settings ask), the stimulation the brain received
   // and the world action it produced (task units). Throws std::invalid_argument on non-finite values.
   void Add(const double* state, const double* stim, const double* world_action);
   size_t size() const { return targets_.size() / act_dim_; }
@@ -80,7 +82,7 @@ class BrainModel {
   nn::Mlp& net() { return net_; }
   const nn::Mlp& net() const { return net_; }
   int obs_dim() const { return obs_dim_; }
-  // f-hat's state input: obs_dim, plus act_dim with settings.previous_action
+  // f-hat's state input: obs_dim, + act_dim with settings.previous_action, + stim_dim with .recorded
   int state_dim() const { return state_dim_; }
   int stim_dim() const { return stim_dim_; }
   int act_dim() const { return act_dim_; }

@@ -2,6 +2,7 @@
 #include "base/field_check.h"
 
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -12,6 +13,8 @@ void CopacSettings::Validate() const {
   model.Validate();
   calibration.Validate();
   const FieldCheck check("CopacSettings");
+  // M-hat has no brain whose M1 could be recorded
+  check.Require(!(model.recorded && q_update), "model.recorded", "false with q_update (M-hat records nothing)", "true");
   check.Require(IsStimSearch(search), "search", "a registered stimulation search (" + StimSearchNameList() + ")",
                 "'" + search + "'");
   check.Require(grid_points >= 2, "grid_points", ">= 2", grid_points);
@@ -78,24 +81,31 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
   next_stim_.resize(stim_dim);
   applied_.resize(stim_dim);
   previous_unit_ = sim::Vec::Zero(spec.act_dim);
+  recorded_ = sim::Vec::Zero(settings_.model.recorded ? stim_dim : 0);
   model_state_ = sim::Vec::Zero(model_.state_dim());
+  awaiting_percept_ = reads_percepts();
 }
 
 const sim::Vec& CopacAgent::ModelState(const double* obs) {
   for (int i = 0; i < spec_.obs_dim; ++i) model_state_[i] = obs[i];
-  if (settings_.model.previous_action) model_state_.tail(spec_.act_dim) = previous_unit_;
+  int at = spec_.obs_dim;
+  if (settings_.model.previous_action) {
+    model_state_.segment(at, spec_.act_dim) = previous_unit_;
+    at += spec_.act_dim;
+  }
+  if (settings_.model.recorded) model_state_.segment(at, stim_dim_) = recorded_;
   return model_state_;
 }
 
 void CopacAgent::Act(const double* obs, bool training, double* stim) {
-  if (settings_.model.previous_action) {
-    // without AfterStep f-hat would read a stale previous action and decide wrongly, silently
-    if (awaiting_step_) {
+  if (reads_percepts()) {
+    // without Perceive f-hat would read a stale action or recording and decide wrongly, silently
+    if (awaiting_percept_) {
       throw std::logic_error(
-          "CopacAgent: f-hat reads the previous world action, so call after_step (AfterStep) after every step "
-          "(run_episode and evaluate do)");
+          "CopacAgent: f-hat reads the previous world action or the recording, so call perceive (Perceive) after "
+          "every reset and every step (run_episode and evaluate do)");
     }
-    awaiting_step_ = true;
+    awaiting_percept_ = true;
   }
   if (training && settings_.random_collection) {
     for (int k = 0; k < stim_dim_; ++k) stim[k] = amplitude_ * (2.0 * copac::UniformFloat(rng_) - 1.0);
@@ -104,14 +114,31 @@ void CopacAgent::Act(const double* obs, bool training, double* stim) {
   search_->Argmax(ModelState(obs).data(), model_.net(), q_[0], q_[1], stim);
 }
 
-void CopacAgent::AfterStep(const double* world_action, bool episode_over) {
-  awaiting_step_ = false;
-  if (!settings_.model.previous_action) return;
-  if (episode_over) {
-    previous_unit_.setZero();
-  } else {
-    ToUnit(world_action, previous_unit_.data());
+void CopacAgent::Perceive(const Percept& percept) {
+  if (!reads_percepts()) return;
+  if (settings_.model.recorded && !percept.episode_over) {
+    if (percept.recorded == nullptr || percept.recorded_size != stim_dim_) {
+      throw std::invalid_argument("CopacAgent: f-hat reads the recording of " + std::to_string(stim_dim_) +
+                                  " electrodes, perceived " +
+                                  (percept.recorded ? std::to_string(percept.recorded_size) : std::string("none")) +
+                                  " (a modular RNN brain records; an MLP brain does not)");
+    }
+    for (int k = 0; k < stim_dim_; ++k) {
+      if (!std::isfinite(percept.recorded[k])) throw std::invalid_argument("CopacAgent: the recording is not finite");
+      recorded_[k] = percept.recorded[k];
+    }
   }
+  if (percept.world_action == nullptr || percept.episode_over) {
+    previous_unit_.setZero();  // a reset, or the end: the next episode starts from zero
+  } else {
+    for (int j = 0; j < spec_.act_dim; ++j) {
+      if (!std::isfinite(percept.world_action[j])) {
+        throw std::invalid_argument("CopacAgent: the perceived world action is not finite");
+      }
+    }
+    ToUnit(percept.world_action, previous_unit_.data());
+  }
+  awaiting_percept_ = false;
 }
 
 void CopacAgent::Observe(const Transition& step) {

@@ -64,9 +64,11 @@ class CopacAgent : public StimulationPolicy {
 
   void Act(const double* obs, bool training, double* stim) override;
   void Observe(const Transition& step) override;
-  // With settings.model.previous_action: keeps the world action for the next decision (zero after
-  // an episode's end). Act refuses to decide again before it is told.
-  void AfterStep(const double* world_action, bool episode_over) override;
+  // With settings.model.previous_action or .recorded: keeps what f-hat reads at the next decision
+  // (the world action, zero after a reset; the recording). Act refuses to decide before it has
+  // been told since its last decision; Perceive throws std::invalid_argument if the recording it
+  // needs is missing or of another size.
+  void Perceive(const Percept& percept) override;
   void EndEpisode() override;
   int obs_dim() const override { return spec_.obs_dim; }
   int stim_dim() const override { return stim_dim_; }
@@ -94,8 +96,10 @@ class CopacAgent : public StimulationPolicy {
   // Returns the transitions it kept.
   long ModelEpisode(bool fit, long max_steps);
   void ToUnit(const double* world_action, double* unit) const;
-  // f-hat's state at observation `obs`: obs, then the previous world action if f-hat reads it.
+  // f-hat's state at observation `obs`: obs, then what the settings add (the previous world
+  // action, the recording), as last perceived.
   const sim::Vec& ModelState(const double* obs);
+  bool reads_percepts() const { return settings_.model.previous_action || settings_.model.recorded; }
 
   sim::TaskSpec spec_;
   int stim_dim_;
@@ -107,8 +111,8 @@ class CopacAgent : public StimulationPolicy {
   std::unique_ptr<StimSearch> search_, target_search_;
   std::unique_ptr<ModelMdp> model_mdp_;
   std::unique_ptr<QCalibration> calibration_;
-  sim::Vec previous_unit_, model_state_;  // the last real world action in [-1, 1]; f-hat's input
-  bool awaiting_step_ = false;            // Act has decided, AfterStep has not yet been called
+  sim::Vec previous_unit_, recorded_, model_state_;  // the last perceived; f-hat's input
+  bool awaiting_percept_;                            // f-hat reads percepts and none has come since the last decision
   int step_in_episode_ = 0;
   int episodes_ = 0;
   bool warmed_up_ = false;

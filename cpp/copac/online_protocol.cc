@@ -14,14 +14,23 @@ EpisodeResult RunEpisode(CoprocessorMdp& mdp, StimulationPolicy& policy, uint64_
                                 ") has " + std::to_string(spec.obs_dim) + " and " + std::to_string(mdp.stim_dim()));
   }
   sim::Vec obs(spec.obs_dim), next(spec.obs_dim), action(spec.act_dim), stim(mdp.stim_dim()), applied(mdp.stim_dim());
+  // what the electrodes record after the reset and after each step (docs/spec.md §11.5)
+  brain::Brain& brain = mdp.brain().brain();
+  sim::Vec recorded(brain.recorded_size());
+  auto perceive = [&](const double* world_action, bool over) {
+    if (recorded.size() > 0) brain.RecordedActivity(recorded.data());
+    policy.Perceive(Percept{world_action, recorded.size() > 0 ? recorded.data() : nullptr,
+                            static_cast<int>(recorded.size()), over});
+  };
   EpisodeResult result;
   mdp.Reset(seed, obs);
+  perceive(nullptr, false);
   while (true) {
     policy.Act(obs.data(), training, stim.data());
     const CoprocessorStep step = mdp.Step(stim, next, action, applied);
     if (step.result.unstable) {
       result.unstable = true;
-      policy.AfterStep(action.data(), true);
+      perceive(action.data(), true);
       break;
     }
     result.episode_return += step.result.reward;
@@ -31,7 +40,7 @@ EpisodeResult RunEpisode(CoprocessorMdp& mdp, StimulationPolicy& policy, uint64_
                                 step.result.terminated, step.result.truncated});
     }
     const bool over = step.result.terminated || step.result.truncated;
-    policy.AfterStep(action.data(), over);
+    perceive(action.data(), over);
     if (over) break;
     obs.swap(next);
   }

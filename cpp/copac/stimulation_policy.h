@@ -22,6 +22,15 @@ struct Transition {
   bool truncated = false;
 };
 
+// What a coprocessor senses at a decision besides the observation. The pointers are valid only
+// during the Perceive call that receives them.
+struct Percept {
+  const double* world_action = nullptr;  // act_dim, task units: the last step's; nullptr after a reset
+  const double* recorded = nullptr;      // recorded_size: the electrodes' recording of M1 now; nullptr if none
+  int recorded_size = 0;
+  bool episode_over = false;  // the step ended the episode (an unstable MuJoCo step too)
+};
+
 class StimulationPolicy {
  public:
   virtual ~StimulationPolicy() = default;
@@ -30,14 +39,11 @@ class StimulationPolicy {
   virtual void Act(const double* obs, bool training, double* stim) = 0;
   // After each real step of an online episode (an unstable MuJoCo step is not one).
   virtual void Observe(const Transition& step) = 0;
-  // After every step of every episode, training or evaluation, once Observe (if any) has run: the
-  // world action the brain produced (act_dim, task units; unread when the episode is over, which
-  // an unstable MuJoCo step also ends). A policy that decides from the previous world action
-  // (CopAC with BrainModelSettings.previous_action) needs it; the others ignore it.
-  virtual void AfterStep(const double* world_action, bool episode_over) {
-    (void)world_action;
-    (void)episode_over;
-  }
+  // After every reset and every step of every episode, training or evaluation (after Observe, if
+  // any): what the coprocessor senses besides the observation. A policy that decides from it (CopAC
+  // whose f-hat reads the previous world action or the recording, BrainModelSettings) needs it;
+  // the others ignore it.
+  virtual void Perceive(const Percept& percept) { (void)percept; }
   // After each online episode.
   virtual void EndEpisode() = 0;
   virtual int obs_dim() const = 0;

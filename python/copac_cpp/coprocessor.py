@@ -79,6 +79,15 @@ class _PythonCoprocessorMdp:
         return self.stimulated_brain.recorded_activity()
 
 
+def recording(mdp):
+    """The electrodes' recording of M1 now (``mdp.recorded_activity()``), or None for a brain that
+    records nothing (an MLP brain): what a Python episode loop hands ``policy.perceive``."""
+    try:
+        return mdp.recorded_activity()
+    except ValueError:
+        return None
+
+
 def probe_first_seed(seed: int) -> int:
     """The first episode seed of the probe placement's protocol at a run seed (apart from the
     runner's training and evaluation seeds)."""

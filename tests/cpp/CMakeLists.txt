@@ -30,7 +30,7 @@ copac_add_test(copac_test
   copac/copac_agent_test.cc
   copac/oracle_policy_test.cc
   copac/policy_checkpoint_test.cc
-  copac/previous_action_test.cc
+  copac/fhat_inputs_test.cc
   copac/coprocessor_test.cc
   copac/q_calibration_test.cc
   copac/mbpo_test.cc

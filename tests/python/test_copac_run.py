@@ -12,6 +12,7 @@ import yaml
 import copac_cpp
 from copac_cpp import brains, task_table
 from copac_cpp.experiments import demo, run
+from copac_cpp.tasks import make_task
 
 
 def run_args(tmp_path, *extra):
@@ -110,6 +111,55 @@ def test_searches_agree_with_the_grid_from_python():
         grid.argmax(np.zeros(4), f_hat, q1, q2)
     with pytest.raises(ValueError, match="do not fit"):
         grid.argmax(np.zeros(3), q1, q1, q2)
+
+
+@pytest.mark.parametrize("task", ["Pendulum-v1", "LunarLander-v2"])
+def test_runner_feeds_fhat_the_previous_world_action(tmp_path, task):
+    # Pendulum's loop runs in C++, LunarLander's in Python: both tell the agent every step's action,
+    # else it refuses to decide again (see test_an_agent_reading_the_previous_action_must_be_told_it)
+    out = tmp_path / "prev"
+    flags = f"--task {task} --method copac-no-qupdate --episodes 2 --eval-episodes 1 --model-previous-action --out"
+    summary = run.run(run.parse_args([*flags.split(), str(out)]))
+    spec = make_task(task)
+    f_hat = copac_cpp.Mlp.load(str(out / "f_hat.mlp"))
+    assert f_hat.sizes[0] == spec.obs_dim + len(spec.act_low) + 2  # (obs, previous action, stimulation)
+    assert summary["model_previous_action"] is True and all(np.isfinite(summary["eval_returns"]))
+    with pytest.raises(ValueError, match="--model-previous-action is an input of CopAC's f-hat"):
+        run.run(run_args(tmp_path, "--method", "sac", "--model-previous-action"))
+    with pytest.raises(ValueError, match="--model-recorded reads the electrodes' recording: it needs --brain mrnn"):
+        run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--model-recorded"))
+
+
+def test_runner_feeds_fhat_the_recording_of_a_modular_rnn(tmp_path):
+    out = tmp_path / "rec"
+    flags = "--task myoElbowPose1D6MRandom-v0 --method copac-no-qupdate --episodes 1 --eval-episodes 1 --stim-dim 16"
+    flags += " --electrodes bryan --model-previous-action --model-recorded --out"
+    summary = run.run(run.parse_args([*flags.split(), str(out)]))
+    f_hat = copac_cpp.Mlp.load(str(out / "f_hat.mlp"))
+    assert f_hat.sizes[0] == 9 + 6 + 16 + 16  # (obs, previous action, recording, stimulation)
+    assert summary["model_recorded"] is True and all(np.isfinite(summary["eval_returns"]))
+    with pytest.raises(ValueError, match="M-hat has no brain to record"):
+        run.run(run.parse_args([*flags.replace("copac-no-qupdate", "copac").split(), str(out / "x")]))
+
+
+def test_an_agent_reading_the_previous_action_must_be_told_it():
+    q1, q2 = brains.world_critics("Pendulum-v1")
+    settings = copac_cpp.CopacSettings("copac-no-qupdate")
+    settings.model_previous_action = True
+    agent = copac_cpp.CopacAgent("Pendulum-v1", "", 2, q1, q2, copac_cpp.EnvelopeSettings(), settings, 0)
+    obs = np.array([0.1, 0.9, -2.0])
+    with pytest.raises(RuntimeError, match="call perceive"):
+        agent.act(obs)  # not told of the reset
+    agent.perceive()
+    agent.act(obs)
+    with pytest.raises(RuntimeError, match="call perceive"):
+        agent.act(obs)
+    agent.perceive(np.array([1.5]))
+    assert agent.act(obs).shape == (2,)
+    with pytest.raises(ValueError, match="reads the recording of 2 electrodes, perceived none"):
+        recorded = copac_cpp.CopacSettings("copac-no-qupdate")
+        recorded.model_recorded = True
+        copac_cpp.CopacAgent("Pendulum-v1", "", 2, q1, q2, copac_cpp.EnvelopeSettings(), recorded, 0).perceive()
 
 
 def test_runner_warns_when_the_lesion_silences_every_electrode():

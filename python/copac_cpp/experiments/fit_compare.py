@@ -3,7 +3,7 @@ same data and seeds.
 
     python -m copac_cpp.experiments.fit_compare --task Pendulum-v1 --seeds 0 1 2
     python -m copac_cpp.experiments.fit_compare --task myoElbowPose1D6MRandom-v0 --brain mrnn \\
-        --electrodes bryan --stim-dim 16 --fitters adam --inputs obs obs+action
+        --electrodes bryan --stim-dim 16 --fitters adam --inputs obs obs+action obs+action+recorded
 
 For each seed: the injured patient (lesion 0.5) is stepped for --episodes training episodes and
 --test-episodes held-out episodes under uniformly random stimulation (what CopAC's f-hat sees
@@ -18,9 +18,10 @@ the held-out episodes the script reports
                 f(s, c) - f(s, 0), the brain queried at its recorded state (brain_act_from);
   fit s:        wall time of the fit (one call, as CopAC makes it).
 
---inputs chooses what f-hat reads besides the stimulation: ``obs`` (the paper's f-hat) or
-``obs+action``, the observation and the previous world action (BrainModelSettings.previous_action,
-zero at an episode's first step; ``run --model-previous-action``).
+--inputs chooses what f-hat reads besides the stimulation (docs/spec.md §11.8): ``obs`` (the
+paper's f-hat), and with ``+action`` the previous world action (zero at an episode's first step;
+``run --model-previous-action``), with ``+recorded`` the electrodes' recording of M1 before the
+step (a modular RNN brain; ``run --model-recorded``).
 
 Prints a table and, with --out, writes it as JSON.
 """
@@ -35,10 +36,10 @@ import time
 import numpy as np
 
 from copac_cpp import _core
-from copac_cpp.coprocessor import make_coprocessor_mdp
+from copac_cpp.coprocessor import make_coprocessor_mdp, recording
 
 FITTERS = ("adam", "lm")
-INPUTS = ("obs", "obs+action")  # what f-hat reads besides the stimulation
+INPUTS = ("obs", "obs+action", "obs+recorded", "obs+action+recorded")  # what f-hat reads besides c
 
 
 def parse_args(argv=None):
@@ -63,12 +64,15 @@ def parse_args(argv=None):
 
 def collect(mdp, episodes: int, first_seed: int, rng, amplitude: float, counterfactual: bool):
     """Steps `episodes` episodes under uniform random stimulation; per episode a list of
-    (obs, applied stimulation, world action[, action at zero stimulation from the same brain state])."""
-    out = []
+    (obs, applied stimulation, world action[, action at zero stimulation from the same brain state,
+    action at the applied one]), and per episode the electrodes' recording before each step (None
+    for a brain that records nothing)."""
+    out, recordings = [], []
     zero = np.zeros(mdp.stim_dim)
     for e in range(episodes):
-        obs, rows = mdp.reset(first_seed + e), []
+        obs, rows, recorded = mdp.reset(first_seed + e), [], []
         while True:
+            recorded.append(recording(mdp))
             stim = rng.uniform(-amplitude, amplitude, mdp.stim_dim)
             state = mdp.get_brain_state() if counterfactual else None
             next_obs, _, terminated, truncated, info = mdp.step(stim)
@@ -82,23 +86,31 @@ def collect(mdp, episodes: int, first_seed: int, rng, amplitude: float, counterf
             if terminated or truncated:
                 break
         out.append(rows)
-    return out
+        recordings.append(recorded)
+    return out, recordings
 
 
-def model_states(episodes, inputs: str, low, high) -> np.ndarray:
-    """f-hat's state input for every step: the observation, then (obs+action) the world action of
-    the step before in [-1, 1] units, zero at an episode's first step."""
+def model_states(episodes, recordings, inputs: str, low, high) -> np.ndarray:
+    """f-hat's state input for every step, as the agent builds it: the observation, then with
+    ``action`` in `inputs` the world action of the step before in [-1, 1] units (zero at an
+    episode's first step), then with ``recorded`` the electrodes' recording before the step."""
+    parts = inputs.split("+")
     states = []
-    for ep in episodes:
+    for ep, recorded in zip(episodes, recordings):
         previous = np.zeros(len(low))
-        for r in ep:
-            states.append(np.concatenate([r[0], previous]) if inputs == "obs+action" else np.asarray(r[0]))
+        for r, rec in zip(ep, recorded):
+            state = [np.asarray(r[0])]
+            if "action" in parts:
+                state.append(previous)
+            if "recorded" in parts:
+                state.append(np.asarray(rec))
+            states.append(np.concatenate(state))
             previous = 2.0 * (np.asarray(r[2]) - low) / (high - low) - 1.0
     return np.array(states)
 
 
-def evaluate(net, test, low, high, inputs: str) -> tuple[float, float]:
-    obs = model_states(test, inputs, low, high)
+def evaluate(net, test, test_recordings, low, high, inputs: str) -> tuple[float, float]:
+    obs = model_states(test, test_recordings, inputs, low, high)
     stim = np.array([r[1] for ep in test for r in ep])
     unit = lambda a: 2.0 * (np.asarray(a) - low) / (high - low) - 1.0  # noqa: E731
     target = unit([r[2] for ep in test for r in ep])
@@ -129,23 +141,30 @@ def compare(args) -> list[dict]:
         )
         amplitude = _core.EnvelopeSettings().amplitude
         rng = np.random.default_rng(seed)
-        train = collect(mdp, args.episodes, 7_000_000 + 1000 * seed, rng, amplitude, counterfactual=False)
-        test = collect(mdp, args.test_episodes, 8_000_000 + 1000 * seed, rng, amplitude, counterfactual=True)
+        train, train_rec = collect(mdp, args.episodes, 7_000_000 + 1000 * seed, rng, amplitude, counterfactual=False)
+        test, test_rec = collect(mdp, args.test_episodes, 8_000_000 + 1000 * seed, rng, amplitude, counterfactual=True)
         low, high = np.asarray(mdp.task.act_low), np.asarray(mdp.task.act_high)
         for episodes, fitter, inputs in itertools.product(
             sorted({args.early, args.episodes}), args.fitters, args.inputs
         ):
             data = [r for ep in train[:episodes] for r in ep]
-            states = model_states(train[:episodes], inputs, low, high)
+            states = model_states(train[:episodes], train_rec, inputs, low, high)
             model = _core.BrainModel(
-                mdp.task.obs_dim, args.stim_dim, low, high, seed=seed, fitter=fitter, previous_action=inputs != "obs"
+                mdp.task.obs_dim,
+                args.stim_dim,
+                low,
+                high,
+                seed=seed,
+                fitter=fitter,
+                previous_action="action" in inputs.split("+"),
+                recorded="recorded" in inputs.split("+"),
             )
             for state, (_, stim, action) in zip(states, data):
                 model.add(state, stim, action)
             start = time.perf_counter()
             iterations, loss = model.fit()
             wall = time.perf_counter() - start
-            mse, r = evaluate(model.net, test, low, high, inputs)
+            mse, r = evaluate(model.net, test, test_rec, low, high, inputs)
             row = dict(
                 task=args.task,
                 seed=seed,

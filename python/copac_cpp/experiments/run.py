@@ -38,7 +38,7 @@ import yaml
 
 import copac_cpp
 from copac_cpp import _core, assets, brains, task_table
-from copac_cpp.coprocessor import make_coprocessor_mdp, place_electrodes
+from copac_cpp.coprocessor import make_coprocessor_mdp, place_electrodes, recording
 from copac_cpp.electrodes import PLACEMENTS, silenced_electrodes
 from copac_cpp.experiments import config as config_layer
 from copac_cpp.experiments import train_world_sac
@@ -57,6 +57,7 @@ LEARNER_ONLY_OPTIONS = (
     "search",
     "fitter",
     "model_previous_action",
+    "model_recorded",
     "calibration_fit_period",
     "calibration_episodes",
     "train_missing",
@@ -146,6 +147,12 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="CopAC's f-hat also reads the previous world action (docs/spec.md §5; for recurrent brains, "
         "whose action depends on their hidden state)",
+    )
+    p.add_argument(
+        "--model-recorded",
+        action="store_true",
+        help="CopAC's f-hat also reads the electrodes' recording of M1 (docs/spec.md §11.8; a modular RNN "
+        "brain; no Q calibration: M-hat has no brain to record, so copac-no-qupdate or copac-random)",
     )
     p.add_argument(
         "--calibration-fit-period",
@@ -289,8 +296,18 @@ def check_args(args, method_rules: bool = True) -> None:
         raise ValueError(f"a grid over {args.stim_dim} channels is infeasible; use --search gradient, cem or lbfgs")
     if method_rules and getattr(args, "fitter", "adam") != "adam" and not args.method.startswith("copac"):
         raise ValueError(f"--fitter {args.fitter} fits CopAC's f-hat; --method {args.method} does not use it")
-    if method_rules and getattr(args, "model_previous_action", False) and not args.method.startswith("copac"):
-        raise ValueError(f"--model-previous-action is an input of CopAC's f-hat; --method {args.method} has none")
+    for flag in ("model_previous_action", "model_recorded"):
+        if method_rules and getattr(args, flag, False) and not args.method.startswith("copac"):
+            option = "--" + flag.replace("_", "-")
+            raise ValueError(f"{option} is an input of CopAC's f-hat; --method {args.method} has none")
+    if method_rules and getattr(args, "model_recorded", False):
+        if default_brain(args) != "mrnn":
+            raise ValueError("--model-recorded reads the electrodes' recording: it needs --brain mrnn")
+        if args.method not in ("copac-no-qupdate", "copac-random"):
+            raise ValueError(
+                "--model-recorded: M-hat has no brain to record, so Q calibration cannot run; use "
+                "--method copac-no-qupdate or copac-random"
+            )
 
 
 def warn_if_stimulation_cannot_act(mdp) -> list[int]:
@@ -338,6 +355,7 @@ def make_policy(args, q1, q2, envelope, task):
     settings = _core.CopacSettings(COPAC_SETTINGS_METHOD.get(args.method, args.method), args.search)
     settings.fitter = args.fitter
     settings.model_previous_action = args.model_previous_action
+    settings.model_recorded = args.model_recorded
     settings.calibration_fit_period = args.calibration_fit_period
     settings.calibration_episodes = args.calibration_episodes
     if task is not None:
@@ -361,6 +379,7 @@ def python_episode(mdp, policy, seed: int, training: bool) -> dict:
     """run_episode for an M-bar whose task lives in Python: the same protocol, stepped here."""
     obs, total, steps = mdp.reset(seed), 0.0, 0
     act_dim = len(mdp.task.act_low)
+    policy.perceive(None, recording(mdp))
     while True:
         stim = policy.act(obs, training)
         next_obs, reward, terminated, truncated, info = mdp.step(stim)
@@ -370,7 +389,7 @@ def python_episode(mdp, policy, seed: int, training: bool) -> dict:
             policy.observe(
                 obs, info["applied_stimulation"], info["world_action"], reward, next_obs, terminated, truncated, act_dim
             )
-        policy.after_step(info["world_action"], terminated or truncated, act_dim)
+        policy.perceive(info["world_action"], recording(mdp), terminated or truncated)
         if terminated or truncated:
             break
         obs = next_obs
@@ -676,6 +695,7 @@ def run(args, on_last_evaluation=None) -> dict:
         search=args.search,
         fitter=args.fitter,
         model_previous_action=args.model_previous_action,
+        model_recorded=args.model_recorded,
         brain=brain,
         eval_episodes=n,
         perturbation=perturbation(args),

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from copac_cpp import _core, rendering
+from copac_cpp.coprocessor import recording
 from copac_cpp.experiments import run as run_module
 
 PANELS = ("healthy brain", "injured brain", "injured + learned stimulation")
@@ -54,6 +55,8 @@ def record_episode(mdp, task_id: str, policy, seed: int, size: int, max_steps: i
     frames = rendering.frame_source(mdp.task, task_id, size=size)
     episode = Episode()
     obs = mdp.reset(seed)
+    if policy is not None:
+        policy.perceive(None, recording(mdp))
     episode.frames.append(_fit(frames(None), size))
     stim_dim = mdp.stim_dim
     while max_steps is None or len(episode.rewards) < max_steps:
@@ -63,7 +66,7 @@ def record_episode(mdp, task_id: str, policy, seed: int, size: int, max_steps: i
         episode.stimulation.append(np.asarray(info["applied_stimulation"], dtype=float))
         episode.frames.append(_fit(frames(info["world_action"]), size))
         if policy is not None:
-            policy.after_step(info["world_action"], terminated or truncated, len(info["world_action"]))
+            policy.perceive(info["world_action"], recording(mdp), terminated or truncated)
         if terminated or truncated:
             break
     frames.close()

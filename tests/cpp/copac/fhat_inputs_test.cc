@@ -1,9 +1,11 @@
-// f-hat that also reads the previous world action (BrainModelSettings.previous_action, docs/spec.md
-// §5): the agent tracks it through AfterStep, M-hat feeds f-hat its own last output.
+// f-hat that also reads the previous world action or the electrodes' recording
+// (BrainModelSettings.previous_action, .recorded; docs/spec.md §11.8): the agent tracks them
+// through Perceive, M-hat feeds f-hat its own last action.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -34,6 +36,28 @@ class LaggedBrain : public brain::Brain {
   double last_ = 0.0;
 };
 
+// A brain with a hidden drive that its electrodes record (as a recurrent brain's M1 rates): the
+// torque is the drive plus the stimulation's effect.
+class RecordedBrain : public LaggedBrain {
+ public:
+  void Reset(uint64_t seed) override {
+    LaggedBrain::Reset(seed);
+    drive_ = 0.5;
+  }
+  void Act(const double* obs, const double* stim, double* action) override {
+    action[0] = std::clamp(drive_ + 0.04 * stim[0], -2.0, 2.0);
+    drive_ = 0.8 * drive_ + 0.6 * std::sin(3.0 * obs[0] + obs[2]);
+  }
+  int recorded_size() const override { return 2; }
+  void RecordedActivity(double* out) const override {
+    out[0] = drive_;
+    out[1] = -drive_;
+  }
+
+ private:
+  double drive_ = 0.5;
+};
+
 nn::Mlp Critic(int obs_dim, int act_dim, uint64_t seed) {
   nn::Mlp q(nn::MlpSettings{{obs_dim + act_dim, 16, 1}});
   std::mt19937_64 init(seed);
@@ -41,11 +65,12 @@ nn::Mlp Critic(int obs_dim, int act_dim, uint64_t seed) {
   return q;
 }
 
-std::unique_ptr<CopacAgent> Agent(bool previous_action, bool q_update, bool random_collection) {
+std::unique_ptr<CopacAgent> Agent(bool previous_action, bool q_update, bool random_collection, bool recorded = false) {
   CopacSettings s;
   s.q_update = q_update;
   s.random_collection = random_collection;
   s.model.previous_action = previous_action;
+  s.model.recorded = recorded;
   const sim::TaskSpec spec = sim::MakeTask("Pendulum-v1", "")->spec();
   return std::make_unique<CopacAgent>(spec, 2, Critic(3, 1, 1), Critic(3, 1, 2),
                                       q_update ? sim::MakeTask("Pendulum-v1", "") : nullptr, safety::EnvelopeSettings{},
@@ -65,14 +90,44 @@ TEST(PreviousAction, FHatThatReadsItLearnsABrainWithInertia) {
   EXPECT_LT(loss[1], 0.25 * loss[0]) << "without " << loss[0] << ", with " << loss[1];
 }
 
+TEST(Recorded, FHatThatReadsTheRecordingLearnsAHiddenDrive) {
+  double loss[2];
+  for (bool recorded : {false, true}) {
+    CoprocessorMdp mdp(sim::MakeTask("Pendulum-v1", ""), std::make_unique<RecordedBrain>(), safety::EnvelopeSettings{});
+    auto agent = Agent(false, false, true, recorded);
+    for (int e = 0; e < 5; ++e) RunEpisode(mdp, *agent, e, true);
+    EXPECT_EQ(agent->brain_model().state_dim(), recorded ? 5 : 3);
+    loss[recorded] = agent->counters().last_model_loss;
+  }
+  EXPECT_LT(loss[1], 0.25 * loss[0]) << "without " << loss[0] << ", with " << loss[1];
+}
+
+TEST(Recorded, NeedsABrainThatRecordsAndNoModelRollouts) {
+  CoprocessorMdp mdp(sim::MakeTask("Pendulum-v1", ""), std::make_unique<LaggedBrain>(), safety::EnvelopeSettings{});
+  auto agent = Agent(false, false, true, true);
+  EXPECT_THROW(RunEpisode(mdp, *agent, 0, true), std::invalid_argument);  // the MLP-like brain records nothing
+  CopacSettings s;
+  s.model.recorded = true;  // with q_update: M-hat would have no recording to give f-hat
+  try {
+    s.Validate();
+    FAIL() << "Validate accepted recorded with q_update";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("model.recorded"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PreviousAction, TheAgentRefusesToDecideTwiceWithoutBeingToldTheAction) {
   auto agent = Agent(true, false, false);
   const double obs[3] = {0.1, 0.9, -2.0}, action[1] = {1.5};
   double c1[2], c2[2];
+  EXPECT_THROW(agent->Act(obs, false, c1), std::logic_error);  // not told of the reset
+  agent->Perceive(Percept{});
   agent->Act(obs, false, c1);
   EXPECT_THROW(agent->Act(obs, false, c2), std::logic_error);
-  agent->AfterStep(action, false);
+  agent->Perceive(Percept{action});
   agent->Act(obs, false, c2);  // told: decides again
+  const double nan[1] = {std::nan("")};
+  EXPECT_THROW(agent->Perceive(Percept{nan}), std::invalid_argument);
   auto plain = Agent(false, false, false);
   plain->Act(obs, false, c1);
   plain->Act(obs, false, c2);  // the paper's f-hat needs nothing
@@ -86,9 +141,9 @@ TEST(PreviousAction, TheDecisionDependsOnThePreviousAction) {
   double c[2][2];
   for (int i = 0; i < 2; ++i) {
     const double previous[1] = {i == 0 ? -1.5 : 1.5};
-    agent->AfterStep(previous, false);
+    agent->Perceive(Percept{previous});
     agent->Act(obs, false, c[i]);
-    agent->AfterStep(previous, true);  // the episode ends: the next one starts from zero
+    agent->Perceive(Percept{previous, nullptr, 0, true});  // the episode ends: the next starts from zero
   }
   EXPECT_TRUE(c[0][0] != c[1][0] || c[0][1] != c[1][1]);
 }
