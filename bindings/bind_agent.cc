@@ -139,6 +139,8 @@ void BindAgent(py::module_& m) {
       .def_readwrite("target_grid_points", &CopacSettings::target_grid_points)
       .def_readwrite("q_update", &CopacSettings::q_update)
       .def_readwrite("random_collection", &CopacSettings::random_collection)
+      .def_readwrite("collection_noise", &CopacSettings::collection_noise,
+                     "std of the Gaussian noise on the argmax while collecting, a fraction of the amplitude")
       .def_property(
           "model_fit_period", [](const CopacSettings& s) { return s.model.fit_period; },
           [](CopacSettings& s, int v) { s.model.fit_period = v; })
@@ -181,11 +183,11 @@ void BindAgent(py::module_& m) {
             return py::make_tuple(s.search, BrainModelFitterName(s.model.fitter), s.grid_points, s.target_grid_points,
                                   s.q_update, s.random_collection, s.model.fit_period, c.warmup_steps,
                                   c.episodes_per_phase, c.fit_period, c.gamma, c.lr, c.max_epochs, c.patience,
-                                  c.min_improvement, s.model.previous_action, s.model.recorded);
+                                  c.min_improvement, s.model.previous_action, s.model.recorded, s.collection_noise);
           },
           [](const py::tuple& t) {
-            if (t.size() != 17 && t.size() != 15)  // 15: pickled before model_previous_action and model_recorded
-              throw std::runtime_error("a pickled CopacSettings has 17 fields, got " + std::to_string(t.size()));
+            if (t.size() != 18 && t.size() != 15)  // 15: pickled before the last three fields
+              throw std::runtime_error("a pickled CopacSettings has 18 fields, got " + std::to_string(t.size()));
             CopacSettings s;
             s.search = t[0].cast<std::string>();
             s.model.fitter = ParseBrainModelFitter(t[1].cast<std::string>());
@@ -203,9 +205,10 @@ void BindAgent(py::module_& m) {
             c.max_epochs = t[12].cast<int>();
             c.patience = t[13].cast<int>();
             c.min_improvement = t[14].cast<double>();
-            if (t.size() == 17) {
+            if (t.size() == 18) {
               s.model.previous_action = t[15].cast<bool>();
               s.model.recorded = t[16].cast<bool>();
+              s.collection_noise = t[17].cast<double>();
             }
             s.Validate();
             return s;

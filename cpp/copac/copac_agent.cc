@@ -1,6 +1,7 @@
 #include "copac/copac_agent.h"
 #include "base/field_check.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -18,6 +19,7 @@ void CopacSettings::Validate() const {
   check.Require(IsStimSearch(search), "search", "a registered stimulation search (" + StimSearchNameList() + ")",
                 "'" + search + "'");
   check.Require(grid_points >= 2, "grid_points", ">= 2", grid_points);
+  check.Require(collection_noise >= 0 && collection_noise <= 10, "collection_noise", "in [0, 10]", collection_noise);
   check.Require(target_grid_points >= 2, "target_grid_points", ">= 2", target_grid_points);
 }
 
@@ -25,6 +27,7 @@ SettingsRecord CopacSettings::Record() const {
   SettingsRecord r;
   r.Add("search", search).Add("grid_points", grid_points);
   r.Add("target_grid_points", target_grid_points).Add("q_update", q_update).Add("random_collection", random_collection);
+  r.Add("collection_noise", collection_noise);
   r.Nest("model", model.Record()).Nest("calibration", calibration.Record());
   return r;
 }
@@ -84,6 +87,7 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
   recorded_ = sim::Vec::Zero(settings_.model.recorded ? stim_dim : 0);
   model_state_ = sim::Vec::Zero(model_.state_dim());
   awaiting_percept_ = reads_percepts();
+  noise_.resize(stim_dim);
 }
 
 const sim::Vec& CopacAgent::ModelState(const double* obs) {
@@ -112,6 +116,11 @@ void CopacAgent::Act(const double* obs, bool training, double* stim) {
     return;
   }
   search_->Argmax(ModelState(obs).data(), model_.net(), q_[0], q_[1], stim);
+  if (training && settings_.collection_noise > 0) {
+    FillStandardNormal(rng_, noise_.data(), stim_dim_);
+    const double sigma = settings_.collection_noise * amplitude_;
+    for (int k = 0; k < stim_dim_; ++k) stim[k] = std::clamp(stim[k] + sigma * noise_[k], -amplitude_, amplitude_);
+  }
 }
 
 void CopacAgent::Perceive(const Percept& percept) {

@@ -8,6 +8,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "base/settings_record.h"
 #include "copac/brain_model.h"
@@ -25,6 +26,10 @@ struct CopacSettings {
   int target_grid_points = 50;      // per dimension, Q targets (grid search)
   bool q_update = true;
   bool random_collection = false;
+  // Gaussian noise added to the argmax while collecting, its std a fraction of the amplitude (then
+  // clipped to the box): data in which f-hat can tell what stimulation does (docs/spec.md §11.8).
+  // 0 is the paper's collection.
+  double collection_noise = 0.0;
   BrainModelSettings model;
   QCalibrationSettings calibration;
   void Validate() const;  // this struct's fields and the nested settings; names the field
@@ -118,6 +123,7 @@ class CopacAgent : public StimulationPolicy {
   bool warmed_up_ = false;
   CopacCounters counters_;
   sim::Vec obs_, next_obs_, action_, unit_, next_unit_, stim_, next_stim_, applied_;
+  std::vector<float> noise_;  // stim_dim: collection_noise's draw
 };
 
 }  // namespace copac

@@ -124,7 +124,7 @@ def test_runner_feeds_fhat_the_previous_world_action(tmp_path, task):
     f_hat = copac_cpp.Mlp.load(str(out / "f_hat.mlp"))
     assert f_hat.sizes[0] == spec.obs_dim + len(spec.act_low) + 2  # (obs, previous action, stimulation)
     assert summary["model_previous_action"] is True and all(np.isfinite(summary["eval_returns"]))
-    with pytest.raises(ValueError, match="--model-previous-action is an input of CopAC's f-hat"):
+    with pytest.raises(ValueError, match="--model-previous-action is a CopAC option"):
         run.run(run_args(tmp_path, "--method", "sac", "--model-previous-action"))
     with pytest.raises(ValueError, match="--model-recorded reads the electrodes' recording: it needs --brain mrnn"):
         run.run(run_args(tmp_path, "--method", "copac-no-qupdate", "--model-recorded"))

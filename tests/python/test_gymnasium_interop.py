@@ -341,10 +341,12 @@ def test_modular_rnn_and_settings_copies():
     copac.calibration_lr = 3.3e-4  # not a decimal in float32: the pickle keeps the float, not as_dict's rounding
     copac.fitter = "lm"
     copac.model_previous_action = copac.model_recorded = True
+    copac.collection_noise = 0.3
     twin = pickle.loads(pickle.dumps(copac))
     assert twin.as_dict() == copac.as_dict() and twin.calibration_lr == copac.calibration_lr
     assert (twin.search, twin.fitter, twin.grid_points, twin.q_update) == ("cem", "lm", 7, False)
     assert twin.model_previous_action and twin.as_dict()["model"]["previous_action"] and twin.model_recorded
+    assert twin.collection_noise == 0.3
     for settings in (sac, copac, copac_cpp.CqlSettings(), copac_cpp.MbpoSettings()):
         for how in ("copy", "deepcopy"):
             twin = COPIES[how](settings)

@@ -58,6 +58,7 @@ LEARNER_ONLY_OPTIONS = (
     "fitter",
     "model_previous_action",
     "model_recorded",
+    "collection_noise",
     "calibration_fit_period",
     "calibration_episodes",
     "train_missing",
@@ -153,6 +154,13 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="CopAC's f-hat also reads the electrodes' recording of M1 (docs/spec.md §11.8; a modular RNN "
         "brain; no Q calibration: M-hat has no brain to record, so copac-no-qupdate or copac-random)",
+    )
+    p.add_argument(
+        "--collection-noise",
+        type=float,
+        default=0.0,
+        help="CopAC: Gaussian noise on the argmax while collecting, its std this fraction of the amplitude "
+        "(docs/spec.md §11.8; 0: the paper's collection)",
     )
     p.add_argument(
         "--calibration-fit-period",
@@ -296,10 +304,10 @@ def check_args(args, method_rules: bool = True) -> None:
         raise ValueError(f"a grid over {args.stim_dim} channels is infeasible; use --search gradient, cem or lbfgs")
     if method_rules and getattr(args, "fitter", "adam") != "adam" and not args.method.startswith("copac"):
         raise ValueError(f"--fitter {args.fitter} fits CopAC's f-hat; --method {args.method} does not use it")
-    for flag in ("model_previous_action", "model_recorded"):
+    for flag in ("model_previous_action", "model_recorded", "collection_noise"):
         if method_rules and getattr(args, flag, False) and not args.method.startswith("copac"):
             option = "--" + flag.replace("_", "-")
-            raise ValueError(f"{option} is an input of CopAC's f-hat; --method {args.method} has none")
+            raise ValueError(f"{option} is a CopAC option; --method {args.method} does not take it")
     if method_rules and getattr(args, "model_recorded", False):
         if default_brain(args) != "mrnn":
             raise ValueError("--model-recorded reads the electrodes' recording: it needs --brain mrnn")
@@ -356,6 +364,7 @@ def make_policy(args, q1, q2, envelope, task):
     settings.fitter = args.fitter
     settings.model_previous_action = args.model_previous_action
     settings.model_recorded = args.model_recorded
+    settings.collection_noise = args.collection_noise
     settings.calibration_fit_period = args.calibration_fit_period
     settings.calibration_episodes = args.calibration_episodes
     if task is not None:
@@ -696,6 +705,7 @@ def run(args, on_last_evaluation=None) -> dict:
         fitter=args.fitter,
         model_previous_action=args.model_previous_action,
         model_recorded=args.model_recorded,
+        collection_noise=args.collection_noise,
         brain=brain,
         eval_episodes=n,
         perturbation=perturbation(args),

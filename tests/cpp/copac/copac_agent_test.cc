@@ -156,6 +156,31 @@ TEST(CopacAgent, StimulatesInsideTheBox) {
   }
 }
 
+TEST(CopacAgent, CollectionNoiseStaysInTheBoxAndOnlyWhileCollecting) {
+  World w;
+  CopacSettings s;
+  s.q_update = false;
+  auto plain = w.Agent(s, 3);
+  s.collection_noise = 0.5;
+  auto noisy = w.Agent(s, 3);
+  const double obs[3] = {0.1, 0.9, -2.0};
+  double c[2], c_plain[2];
+  plain->Act(obs, false, c_plain);
+  noisy->Act(obs, false, c);
+  EXPECT_EQ(c[0], c_plain[0]);  // evaluation: the argmax itself
+  EXPECT_EQ(c[1], c_plain[1]);
+  int moved = 0;
+  for (int i = 0; i < 200; ++i) {
+    noisy->Act(obs, true, c);
+    ASSERT_LE(std::abs(c[0]), 5.0);
+    ASSERT_LE(std::abs(c[1]), 5.0);
+    moved += c[0] != c_plain[0] || c[1] != c_plain[1];  // unchanged where the box clips it back
+  }
+  EXPECT_GT(moved, 120);
+  s.collection_noise = -0.1;
+  EXPECT_THROW(s.Validate(), std::invalid_argument);
+}
+
 TEST(CopacAgent, DecidesWithoutAllocating) {
   // the stimulation decision is what a stimulator's control loop would run
   World w;
