@@ -216,7 +216,21 @@ def test_results_table_summarises_run_directories(tmp_path, capsys):
     results_table.main([str(tmp_path), "--episodes", "0", "1", "2"])
     printed = capsys.readouterr().out
     assert "| copac-no-qupdate | 1 |" in printed and "| **copac-no-qupdate** | mean |" in printed
-    assert "recovered ep 2" in printed
+    assert "recovered ep 2" in printed and "of bound" not in printed
+    # a variant is its own group; an injury's oracle bound (here: healthy) adds the shares of it
+    flags = "--task Pendulum-v1 --method copac-no-qupdate --episodes 2 --eval-episodes 1 --model-previous-action"
+    run.run(run.parse_args([*flags.split(), "--out", str(tmp_path / "variant")]))
+    for seed in (0, 1):
+        s = json.loads((tmp_path / "Pendulum-v1" / "copac-no-qupdate" / f"seed{seed}" / "summary.json").read_text())
+        bound = {k: s[k] for k in ("task", "lesion", "injury_seed", "stim_dim", "healthy_return", "injured_return")}
+        (tmp_path / f"oracle{seed}").mkdir()
+        (tmp_path / f"oracle{seed}" / "summary.json").write_text(
+            json.dumps({**bound, "oracle_return": s["healthy_return"]})
+        )
+    results_table.main([str(tmp_path), "--episodes", "0", "1", "2"])
+    printed = capsys.readouterr().out
+    assert "| copac-no-qupdate +action | 0 |" in printed and "Oracle bound (recovered fraction): 1.00 / 1.00" in printed
+    assert "of bound ep 1 | of bound ep 2 |" in printed
 
 
 def test_runner_trains_a_missing_world_agent_when_asked(tmp_path, monkeypatch):

@@ -10,6 +10,12 @@ R_injured) at the second and last of them, the first episode whose evaluation re
 the deficit, the mean training return and the wall time; and per method a row of the means over
 seeds (its recovered fraction is that of the mean returns against the mean lines; its episodes to
 80% the median over seeds, a seed that never got there counting as beyond the budget).
+
+A run made with options that change CopAC's f-hat or its collection (docs/spec.md §11.8) is its
+own row group, its method named with them: ``copac +action +recorded noise 0.3``. Where ROOT also
+holds the oracle bound of a run's injury (a sweep's ``--oracle``; matched by task, lesion, injury
+seed, stimulation channels and the healthy and injured returns), the table adds the bound's
+recovered fraction and each recovered fraction's share of it.
 """
 
 from __future__ import annotations
@@ -24,18 +30,40 @@ from copac_cpp.experiments.report_stats import episodes_to
 METHOD_ORDER = ["copac", "copac-no-qupdate", "copac-random", "inverse"]
 
 
-def load(root: Path) -> dict:
-    """{task label: {method: {seed: summary}}}; the label names the lesion when a task has several."""
-    runs = {}
+def label(summary: dict) -> str:
+    """The method, with the f-hat and collection options it ran with (docs/spec.md §11.8)."""
+    name = summary["method"]
+    if summary.get("model_previous_action"):
+        name += " +action"
+    if summary.get("model_recorded"):
+        name += " +recorded"
+    if summary.get("collection_noise"):
+        name += f" noise {summary['collection_noise']:g}"
+    return name
+
+
+def patient(summary: dict) -> tuple:
+    """What identifies an injury and its evaluation episodes, in a run's and an oracle's summary."""
+    keys = ("task", "lesion", "injury_seed", "stim_dim", "healthy_return", "injured_return")
+    return tuple(summary.get(k) for k in keys)
+
+
+def load(root: Path) -> tuple[dict, dict]:
+    """({task label: {method: {seed: summary}}}, {patient: oracle summary}); the label names the
+    lesion when a task has several."""
+    runs, oracles = {}, {}
     for path in sorted(root.rglob("summary.json")):
         s = json.loads(path.read_text())
+        if "oracle_return" in s:
+            oracles[patient(s)] = s
         if "method" not in s or "eval_returns" not in s:
             continue  # an oracle bound's summary
-        runs.setdefault((s["task"], s["lesion"]), {}).setdefault(s["method"], {})[s["seed"]] = s
+        runs.setdefault((s["task"], s["lesion"]), {}).setdefault(label(s), {})[s["seed"]] = s
     lesions = {}
     for task, lesion in runs:
         lesions.setdefault(task, set()).add(lesion)
-    return {task if len(lesions[task]) == 1 else f"{task}, lesion {lesion}": m for (task, lesion), m in runs.items()}
+    tables = {task if len(lesions[task]) == 1 else f"{task}, lesion {lesion}": m for (task, lesion), m in runs.items()}
+    return tables, oracles
 
 
 def method_key(name: str):
@@ -53,12 +81,20 @@ def median_to_80(episodes, budget: int) -> str:
     return f"> {budget}" if m > budget else f"{m:g}"
 
 
-def table(task: str, methods: dict, episodes: list[int]) -> str:
+def fraction(r: float, h: float, i: float) -> float:
+    """The recovered fraction (r - i) / (h - i) of a return r between injured i and healthy h."""
+    return (r - i) / (h - i) if h != i else float("nan")
+
+
+def table(task: str, methods: dict, episodes: list[int], oracles: dict | None = None) -> str:
     seeds = sorted({seed for runs in methods.values() for seed in runs})
     some = {seed: next(runs[seed] for runs in methods.values() if seed in runs) for seed in seeds}
     healthy = {seed: some[seed]["healthy_return"] for seed in seeds}
     injured = {seed: some[seed]["injured_return"] for seed in seeds}
     early, last = episodes[1] if len(episodes) > 1 else episodes[0], episodes[-1]
+    oracles = oracles or {}
+    bound = {seed: oracles[patient(some[seed])]["oracle_return"] for seed in seeds if patient(some[seed]) in oracles}
+    with_bound = len(bound) == len(seeds)  # a share of the bound only where every injury has one
     lines = [
         f"{task}: healthy (p = 0, no stimulation) "
         + " / ".join(f"{healthy[s]:.1f}" for s in seeds)
@@ -66,18 +102,25 @@ def table(task: str, methods: dict, episodes: list[int]) -> str:
         + " / ".join(f"{injured[s]:.1f}" for s in seeds)
         + " for seeds "
         + " / ".join(str(s) for s in seeds)
-        + ".",
+        + "."
+        + (" Oracle bound (recovered fraction): " if with_bound else "")
+        + " / ".join(f"{fraction(bound[s], healthy[s], injured[s]):.2f}" for s in seeds if with_bound)
+        + ("." if with_bound else ""),
         "",
     ]
+    extra = f" of bound ep {early} | of bound ep {last} |" if with_bound else ""
     lines.append(
         "| method | seed | "
         + " | ".join(f"ep {e}" for e in episodes)
-        + f" | recovered ep {early} | recovered ep {last} | ep to 80% | mean train | wall s |"
+        + f" | recovered ep {early} | recovered ep {last} |{extra} ep to 80% | mean train | wall s |"
     )
-    lines.append("|---" * (len(episodes) + 7) + "|")
+    lines.append("|---" * (len(episodes) + 7 + 2 * with_bound) + "|")
 
-    def fraction(r, h, i):
-        return (r - i) / (h - i) if h != i else float("nan")
+    def shares(returns, h: float, i: float, b: float) -> str:
+        """share of the bound at the early and last episodes |, or nothing without a bound."""
+        if not with_bound:
+            return ""
+        return "".join(f" {fraction(returns[k], h, i) / fraction(b, h, i):.2f} |" for k in (early, last))
 
     for method in sorted(methods, key=method_key):
         runs = methods[method]
@@ -93,19 +136,22 @@ def table(task: str, methods: dict, episodes: list[int]) -> str:
                 f"| {method} | {seed} | "
                 + " | ".join(f"{e[k]:.1f}" for k in episodes)
                 + f" | {fraction(e[early], healthy[seed], injured[seed]):.2f}"
-                f" | {fraction(e[last], healthy[seed], injured[seed]):.2f}"
-                f" | {shown(to_80[seed])} | {statistics.mean(s['train_returns']):.1f} | {s['wall_s']:.1f} |"
+                f" | {fraction(e[last], healthy[seed], injured[seed]):.2f} |"
+                + shares(e, healthy[seed], injured[seed], bound.get(seed, 0.0))
+                + f" {shown(to_80[seed])} | {statistics.mean(s['train_returns']):.1f} | {s['wall_s']:.1f} |"
             )
         if len(runs) > 1:
             mean = {k: statistics.mean(runs[s]["eval_returns"][k] for s in runs) for k in episodes}
             h = statistics.mean(healthy[s] for s in runs)
             i = statistics.mean(injured[s] for s in runs)
             train = statistics.mean(statistics.mean(runs[s]["train_returns"]) for s in runs)
+            b = statistics.mean(bound[s] for s in runs) if with_bound else 0.0
             lines.append(
                 f"| **{method}** | mean | "
                 + " | ".join(f"{mean[k]:.1f}" for k in episodes)
-                + f" | {fraction(mean[early], h, i):.2f} | {fraction(mean[last], h, i):.2f}"
-                f" | {median_to_80(to_80.values(), budget)} | {train:.1f} | |"
+                + f" | {fraction(mean[early], h, i):.2f} | {fraction(mean[last], h, i):.2f} |"
+                + shares(mean, h, i, b)
+                + f" {median_to_80(to_80.values(), budget)} | {train:.1f} | |"
             )
     return "\n".join(lines)
 
@@ -115,8 +161,9 @@ def main(argv=None) -> None:
     parser.add_argument("root")
     parser.add_argument("--episodes", type=int, nargs="+", default=[0, 5, 10, 25])
     args = parser.parse_args(argv)
-    for task, methods in load(Path(args.root)).items():
-        print(table(task, methods, args.episodes))
+    tables, oracles = load(Path(args.root))
+    for task, methods in tables.items():
+        print(table(task, methods, args.episodes, oracles))
         print()
 
 

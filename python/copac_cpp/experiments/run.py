@@ -707,6 +707,7 @@ def run(args, on_last_evaluation=None) -> dict:
         model_recorded=args.model_recorded,
         collection_noise=args.collection_noise,
         brain=brain,
+        electrodes=args.electrodes if brain == "mrnn" else None,
         eval_episodes=n,
         perturbation=perturbation(args),
         eval_returns=eval_means,
