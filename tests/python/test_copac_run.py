@@ -233,6 +233,29 @@ def test_results_table_summarises_run_directories(tmp_path, capsys):
     assert "of bound ep 1 | of bound ep 2 |" in printed
 
 
+def test_results_table_keeps_electrode_placements_apart(tmp_path, capsys):
+    from copac_cpp.experiments import results_table
+
+    # two placements on one injury: the same unstimulated lines, each with its own oracle bound
+    base = dict(task="myoHandReachFixed-v0", lesion=0.5, seed=0, injury_seed=0, stim_dim=16, brain="mrnn")
+    base.update(healthy_return=700.0, injured_return=100.0, train_returns=[0.0], wall_s=1.0)
+    for where, final, bound in (("bryan", 250.0, 400.0), ("probe", 400.0, 700.0)):
+        run_dir = tmp_path / where / "run"
+        run_dir.mkdir(parents=True)
+        (run_dir / "config.yaml").write_text(f"electrodes: {where}\n")  # as before summaries held it
+        (run_dir / "summary.json").write_text(json.dumps({**base, "method": "copac", "eval_returns": [100.0, final]}))
+        oracle = {**base, "electrodes": where, "oracle_return": bound}
+        (tmp_path / where / "oracle").mkdir()
+        (tmp_path / where / "oracle" / "summary.json").write_text(json.dumps(oracle))
+    results_table.main([str(tmp_path), "--episodes", "0", "1"])
+    printed = capsys.readouterr().out
+    assert "electrodes bryan, 16 channels" in printed and "electrodes probe, 16 channels" in printed
+    assert (
+        "Oracle bound (recovered fraction): 0.50." in printed and "Oracle bound (recovered fraction): 1.00." in printed
+    )
+    assert "| copac | 0 | 100.0 | 250.0 | 0.25 | 0.25 | 0.50 | 0.50 |" in printed  # bryan: half its bound
+
+
 def test_runner_trains_a_missing_world_agent_when_asked(tmp_path, monkeypatch):
     monkeypatch.setattr(brains, "MODELS", tmp_path / "models")
     monkeypatch.setattr(brains, "TRAINED", tmp_path / "trained")

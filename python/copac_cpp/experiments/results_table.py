@@ -25,6 +25,8 @@ import json
 import statistics
 from pathlib import Path
 
+import yaml
+
 from copac_cpp.experiments.report_stats import episodes_to
 
 METHOD_ORDER = ["copac", "copac-no-qupdate", "copac-random", "inverse"]
@@ -42,27 +44,45 @@ def label(summary: dict) -> str:
     return name
 
 
+def placement(summary: dict, run_dir: Path) -> str | None:
+    """A modular RNN's electrode placement and channels ("bryan, 16 channels"), from the summary or,
+    for a run made before summaries held it, its config.yaml; None for an MLP brain."""
+    if summary.get("brain") != "mrnn":
+        return None
+    electrodes = summary.get("electrodes")
+    if electrodes is None and (run_dir / "config.yaml").exists():
+        electrodes = yaml.safe_load((run_dir / "config.yaml").read_text()).get("electrodes")
+    return f"{electrodes}, {summary['stim_dim']} channels"
+
+
 def patient(summary: dict) -> tuple:
-    """What identifies an injury and its evaluation episodes, in a run's and an oracle's summary."""
-    keys = ("task", "lesion", "injury_seed", "stim_dim", "healthy_return", "injured_return")
+    """What identifies an injury, its electrodes and its evaluation episodes, in a run's and an
+    oracle's summary (an oracle's summary names its placement)."""
+    keys = ("task", "lesion", "injury_seed", "stim_dim", "healthy_return", "injured_return", "placement")
     return tuple(summary.get(k) for k in keys)
 
 
 def load(root: Path) -> tuple[dict, dict]:
-    """({task label: {method: {seed: summary}}}, {patient: oracle summary}); the label names the
-    lesion when a task has several."""
+    """({table label: {method: {seed: summary}}}, {patient: oracle summary}); a table per task,
+    lesion and electrode placement, its label naming the lesion and the placement where the task
+    has several."""
     runs, oracles = {}, {}
     for path in sorted(root.rglob("summary.json")):
         s = json.loads(path.read_text())
+        s["placement"] = placement(s, path.parent)
         if "oracle_return" in s:
             oracles[patient(s)] = s
         if "method" not in s or "eval_returns" not in s:
             continue  # an oracle bound's summary
-        runs.setdefault((s["task"], s["lesion"]), {}).setdefault(label(s), {})[s["seed"]] = s
-    lesions = {}
-    for task, lesion in runs:
-        lesions.setdefault(task, set()).add(lesion)
-    tables = {task if len(lesions[task]) == 1 else f"{task}, lesion {lesion}": m for (task, lesion), m in runs.items()}
+        runs.setdefault((s["task"], s["lesion"], s["placement"]), {}).setdefault(label(s), {})[s["seed"]] = s
+    variants = {}
+    for task, lesion, where in runs:
+        variants.setdefault(task, set()).add((lesion, where))
+    tables = {}
+    for (task, lesion, where), methods in runs.items():
+        several = len(variants[task]) > 1
+        name = task + (f", lesion {lesion}" if several else "") + (f", electrodes {where}" if several and where else "")
+        tables[name] = methods
     return tables, oracles
 
 
