@@ -15,7 +15,8 @@ A run made with options that change CopAC's f-hat or its collection (docs/spec.m
 own row group, its method named with them: ``copac +action +recorded noise 0.3``. Where ROOT also
 holds the oracle bound of a run's injury (a sweep's ``--oracle``; matched by task, lesion, injury
 seed, stimulation channels and the healthy and injured returns), the table adds the bound's
-recovered fraction and each recovered fraction's share of it.
+recovered fraction and each recovered fraction's share of it ("–" where the bound recovers less
+than 0.1 of the deficit: stimulation cannot help that injury).
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ import yaml
 from copac_cpp.experiments.report_stats import episodes_to
 
 METHOD_ORDER = ["copac", "copac-no-qupdate", "copac-random", "inverse"]
+# a bound that recovers less of the deficit than this leaves no share of it to speak of ("–")
+MIN_BOUND = 0.1
 
 
 def label(summary: dict) -> str:
@@ -140,6 +143,8 @@ def table(task: str, methods: dict, episodes: list[int], oracles: dict | None = 
         """share of the bound at the early and last episodes |, or nothing without a bound."""
         if not with_bound:
             return ""
+        if fraction(b, h, i) < MIN_BOUND:
+            return " – | – |"
         return "".join(f" {fraction(returns[k], h, i) / fraction(b, h, i):.2f} |" for k in (early, last))
 
     for method in sorted(methods, key=method_key):
