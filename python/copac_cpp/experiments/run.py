@@ -146,7 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--model-previous-action",
         action="store_true",
-        help="CopAC's f-hat also reads the previous world action (docs/spec.md §5; for recurrent brains, "
+        help="CopAC's f-hat also reads the previous world action (docs/spec.md §11.8; for recurrent brains, "
         "whose action depends on their hidden state)",
     )
     p.add_argument(
