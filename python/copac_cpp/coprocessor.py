@@ -79,13 +79,16 @@ class _PythonCoprocessorMdp:
         return self.stimulated_brain.recorded_activity()
 
 
-def recording(mdp):
-    """The electrodes' recording of M1 now (``mdp.recorded_activity()``), or None for a brain that
-    records nothing (an MLP brain): what a Python episode loop hands ``policy.perceive``."""
+def recorder(mdp):
+    """A function of no arguments giving the electrodes' recording of M1 now
+    (``mdp.recorded_activity()``), or None for a brain that records nothing (an MLP brain): what a
+    Python episode loop hands ``policy.perceive``. Whether the brain records is asked once, not at
+    every step."""
     try:
-        return mdp.recorded_activity()
+        mdp.recorded_activity()
     except ValueError:
-        return None
+        return lambda: None
+    return mdp.recorded_activity
 
 
 def probe_first_seed(seed: int) -> int:

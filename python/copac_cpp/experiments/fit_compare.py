@@ -36,7 +36,7 @@ import time
 import numpy as np
 
 from copac_cpp import _core
-from copac_cpp.coprocessor import make_coprocessor_mdp, recording
+from copac_cpp.coprocessor import make_coprocessor_mdp, recorder
 
 FITTERS = ("adam", "lm")
 INPUTS = ("obs", "obs+action", "obs+recorded", "obs+action+recorded")  # what f-hat reads besides c
@@ -69,10 +69,11 @@ def collect(mdp, episodes: int, first_seed: int, rng, amplitude: float, counterf
     for a brain that records nothing)."""
     out, recordings = [], []
     zero = np.zeros(mdp.stim_dim)
+    record = recorder(mdp)
     for e in range(episodes):
         obs, rows, recorded = mdp.reset(first_seed + e), [], []
         while True:
-            recorded.append(recording(mdp))
+            recorded.append(record())
             stim = rng.uniform(-amplitude, amplitude, mdp.stim_dim)
             state = mdp.get_brain_state() if counterfactual else None
             next_obs, _, terminated, truncated, info = mdp.step(stim)

@@ -38,7 +38,7 @@ import yaml
 
 import copac_cpp
 from copac_cpp import _core, assets, brains, task_table
-from copac_cpp.coprocessor import make_coprocessor_mdp, place_electrodes, recording
+from copac_cpp.coprocessor import make_coprocessor_mdp, place_electrodes, recorder
 from copac_cpp.electrodes import PLACEMENTS, silenced_electrodes
 from copac_cpp.experiments import config as config_layer
 from copac_cpp.experiments import train_world_sac
@@ -388,7 +388,8 @@ def python_episode(mdp, policy, seed: int, training: bool) -> dict:
     """run_episode for an M-bar whose task lives in Python: the same protocol, stepped here."""
     obs, total, steps = mdp.reset(seed), 0.0, 0
     act_dim = len(mdp.task.act_low)
-    policy.perceive(None, recording(mdp))
+    record = recorder(mdp)
+    policy.perceive(None, record())
     while True:
         stim = policy.act(obs, training)
         next_obs, reward, terminated, truncated, info = mdp.step(stim)
@@ -398,7 +399,7 @@ def python_episode(mdp, policy, seed: int, training: bool) -> dict:
             policy.observe(
                 obs, info["applied_stimulation"], info["world_action"], reward, next_obs, terminated, truncated, act_dim
             )
-        policy.perceive(info["world_action"], recording(mdp), terminated or truncated)
+        policy.perceive(info["world_action"], record(), terminated or truncated)
         if terminated or truncated:
             break
         obs = next_obs

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from copac_cpp import _core, rendering
-from copac_cpp.coprocessor import recording
+from copac_cpp.coprocessor import recorder
 from copac_cpp.experiments import run as run_module
 
 PANELS = ("healthy brain", "injured brain", "injured + learned stimulation")
@@ -55,8 +55,9 @@ def record_episode(mdp, task_id: str, policy, seed: int, size: int, max_steps: i
     frames = rendering.frame_source(mdp.task, task_id, size=size)
     episode = Episode()
     obs = mdp.reset(seed)
+    record = recorder(mdp)
     if policy is not None:
-        policy.perceive(None, recording(mdp))
+        policy.perceive(None, record())
     episode.frames.append(_fit(frames(None), size))
     stim_dim = mdp.stim_dim
     while max_steps is None or len(episode.rewards) < max_steps:
@@ -66,7 +67,7 @@ def record_episode(mdp, task_id: str, policy, seed: int, size: int, max_steps: i
         episode.stimulation.append(np.asarray(info["applied_stimulation"], dtype=float))
         episode.frames.append(_fit(frames(info["world_action"]), size))
         if policy is not None:
-            policy.perceive(info["world_action"], recording(mdp), terminated or truncated)
+            policy.perceive(info["world_action"], record(), terminated or truncated)
         if terminated or truncated:
             break
     frames.close()
