@@ -162,10 +162,6 @@ def test_train_sac_learning_curve_does_not_perturb_training(tmp_path):
     assert curve[kept["best"]["step"]] == max(curve.values())
     assert copac_cpp.Mlp.load(str(best_run / "best" / "critic0.mlp")).sizes == [4, 16, 16, 1]
     assert not (tmp_path / "best" / "best.new").exists()
-    with pytest.raises(SystemExit):
-        train_sac.main(
-            ["--task", "LunarLander-v2", "--steps", "10", "--eval-every", "5", "--out", str(tmp_path / "lander")]
-        )
 
 
 def test_a_resumed_run_keeps_only_a_best_from_before_its_checkpoint(tmp_path):
@@ -184,6 +180,21 @@ def test_train_sac_on_a_python_task(tmp_path):
         ]
     )
     assert summary["updates"] == 200 and summary["eval_return_mean"] is not None
+
+
+def test_train_sac_on_the_task_seen_late(tmp_path):
+    """--obs-delay 2: the actor reads the observation of 2 steps ago and the 2 actions since, the
+    learning curve and the kept best work from Python, and resuming is refused (no checkpoint of
+    the Python loop's state)."""
+    common = "--task Pendulum-v1 --steps 400 --hidden 16 16 --batch-size 32 --eval-episodes 1 --obs-delay 2"
+    summary = train_sac.main([*common.split(), "--eval-every", "200", "--keep-best", "--out", str(tmp_path)])
+    assert copac_cpp.Mlp.load(str(tmp_path / "actor.mlp")).input_size == 3 + 2 * 1
+    curve = list(csv.DictReader(open(tmp_path / "evaluations.csv")))
+    assert [int(r["step"]) for r in curve] == [200, 400]
+    assert summary["best"]["eval_return_mean"] == max(float(r["eval_return_mean"]) for r in curve)
+    for bad in ("--resume", "--obs-delay -1", "--obs-delay 0 --action-rate-cost 1"):
+        with pytest.raises(SystemExit):
+            train_sac.main([*common.split(), *bad.split(), "--out", str(tmp_path / "bad")])
 
 
 def test_train_sac_rejects_unknown_task(tmp_path):

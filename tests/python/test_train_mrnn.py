@@ -57,37 +57,41 @@ def test_mixed_episode_is_the_rnn_at_beta_0_and_the_expert_at_beta_1(elbow):
     rnn = small_rnn(task, 4)
     rng = np.random.default_rng(0)
     obs_rnn, ret_rnn = tm.rnn_episode(ELBOW, rnn, 11)
-    obs_mixed, ret_mixed = tm.mixed_episode(task, rnn, expert, 11, 0.0, rng)
+    obs_mixed, _, ret_mixed = tm.mixed_episode(task, rnn, expert, 11, 0.0, rng)
     np.testing.assert_array_equal(obs_rnn, obs_mixed)
     assert ret_rnn == ret_mixed
-    obs_exp, ret_exp = tm.expert_episode(task, expert, 11)
-    obs_mixed, ret_mixed = tm.mixed_episode(task, rnn, expert, 11, 1.0, rng)
+    obs_exp, act_exp, ret_exp = tm.expert_episode(task, expert, 11)
+    obs_mixed, act_mixed, ret_mixed = tm.mixed_episode(task, rnn, expert, 11, 1.0, rng)
     np.testing.assert_array_equal(obs_exp, obs_mixed)
+    np.testing.assert_array_equal(act_exp, act_mixed)
     assert ret_exp == ret_mixed
     # halfway: neither
-    obs_half, _ = tm.mixed_episode(task, rnn, expert, 11, 0.5, rng)
+    obs_half, _, _ = tm.mixed_episode(task, rnn, expert, 11, 0.5, rng)
     assert not np.array_equal(obs_half, obs_exp) and not np.array_equal(obs_half, obs_rnn)
 
 
 def test_expert_noise_perturbs_the_states_not_the_labels(elbow):
     task, expert = elbow
-    clean, _ = tm.expert_episode(task, expert, 5)
-    noisy, _ = tm.expert_episode(task, expert, 5, 0.3, np.random.default_rng(1))
+    clean, _, _ = tm.expert_episode(task, expert, 5)
+    noisy, _, _ = tm.expert_episode(task, expert, 5, 0.3, np.random.default_rng(1))
     assert np.array_equal(clean[0], noisy[0]) and not np.allclose(clean, noisy)
     # held noise: the executed action's offset from the expert's is redrawn every `hold` steps
     recorder = Recorder(task)
-    held, _ = tm.expert_episode(recorder, expert, 5, 0.05, np.random.default_rng(1), hold=20)
+    held, executed, _ = tm.expert_episode(recorder, expert, 5, 0.05, np.random.default_rng(1), hold=20)
     draws = np.random.default_rng(1)
     offsets = np.repeat([0.05 * draws.standard_normal(task.act_dim) for _ in range(5)], 20, axis=0)
     np.testing.assert_allclose(recorder.actions, np.clip(expert(held) + offsets, -1, 1), atol=1e-5)
     assert not np.allclose(offsets[0], offsets[20])
+    np.testing.assert_allclose(executed, recorder.actions, atol=1e-12)  # the episode's actions: the ones executed
 
 
 class Recorder:
     """A task that records the actions it is given."""
 
     def __init__(self, task):
-        self.task, self.act_dim, self.actions = task, task.act_dim, []
+        self.task, self.actions = task, []
+        self.obs_dim, self.act_dim, self.max_episode_steps = task.obs_dim, task.act_dim, task.max_episode_steps
+        self.act_low, self.act_high = task.act_low, task.act_high
 
     def reset(self, seed):
         return self.task.reset(seed)
@@ -160,5 +164,38 @@ def test_delayed_expert_at_delay_0_is_the_expert(elbow):
     from copac_cpp.experiments import delayed_expert
 
     task, expert = elbow
-    assert delayed_expert.delayed_episode(task, expert, 3, 0) == tm.expert_episode(task, expert, 3)[1]
-    assert delayed_expert.delayed_episode(task, expert, 3, 2) != tm.expert_episode(task, expert, 3)[1]
+    assert delayed_expert.delayed_episode(task, expert, 3, 0) == tm.expert_episode(task, expert, 3)[2]
+    assert delayed_expert.delayed_episode(task, expert, 3, 2) != tm.expert_episode(task, expert, 3)[2]
+
+
+def delayed_actor(task, delay, path):
+    """An untrained actor of the width a `delay`-steps-late SAC actor has, saved to path."""
+    actor = copac_cpp.Mlp([task.obs_dim + delay * task.act_dim, 16, 2 * task.act_dim], seed=delay)
+    actor.save(str(path))
+    return actor
+
+
+def test_a_delayed_expert_labels_from_the_episode_it_saw(elbow, tmp_path):
+    """A delayed expert drives on the observation of 2 steps ago and the actions since, and its
+    labels for an episode are the actions it took on it: labelling reads the same inputs."""
+    task, _ = elbow
+    expert = tm.Expert(delayed_actor(task, 2, tmp_path / "actor.mlp"), task.act_dim, delay=2)
+    obs, actions, _ = tm.expert_episode(task, expert, 4)
+    labels = expert.label(obs[None], actions[None])[0]
+    np.testing.assert_allclose(labels, actions, atol=1e-6)
+    # it does read the actions in flight: other actions give other labels
+    assert not np.allclose(expert.label(obs[None], np.zeros_like(actions)[None])[0], actions, atol=1e-3)
+
+
+def test_a_tiny_run_with_a_delayed_expert(elbow, tmp_path):
+    task, _ = elbow
+    delayed_actor(task, 2, tmp_path / "actor.mlp")
+    base = ["--task", ELBOW, "--expert", str(tmp_path / "actor.mlp"), "--expert-episodes", "2", "--epochs", "1"]
+    base += ["--dagger-episodes", "1", "--select-episodes", "1", "--eval-episodes", "1"]
+    summary = tm.main([*base, "--expert-delay", "2", "--out", str(tmp_path / "run")])
+    assert summary["expert_delay"] == 2 and summary["sequences"] == 3
+    assert summary["undelayed_world_sac_return_mean"] > 600  # the packaged world SAC policy
+    with pytest.raises(SystemExit):  # the actor reads 21 inputs, not 15
+        tm.main([*base, "--expert-delay", "1", "--out", str(tmp_path / "bad")])
+    with pytest.raises(SystemExit):  # a delay without the actor trained for it
+        tm.main(["--task", ELBOW, "--expert-delay", "2", "--out", str(tmp_path / "bad")])

@@ -33,6 +33,7 @@ import numpy as np
 
 import copac_cpp
 from copac_cpp import assets, brains, task_table
+from copac_cpp.delayed_observations import DelayedObservations, delayed_inputs
 from copac_cpp.experiments.run_dir import RunDir
 
 EVAL_SEED_BASE = 50_000
@@ -41,14 +42,23 @@ SELECT_SEED_BASE = 40_000
 
 
 class Expert:
-    """The world SAC actor's deterministic action tanh(mean), in [-1, 1] units."""
+    """The world SAC actor's deterministic action tanh(mean), in [-1, 1] units. With delay d > 0
+    it is an actor trained on the task seen d steps late (train_sac --obs-delay d), which reads
+    copac_cpp.delayed_observations' inputs instead of the observation."""
 
-    def __init__(self, actor: copac_cpp.Mlp, act_dim: int):
-        self.actor, self.act_dim = actor, act_dim
+    def __init__(self, actor: copac_cpp.Mlp, act_dim: int, delay: int = 0):
+        self.actor, self.act_dim, self.delay = actor, act_dim, delay
 
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
-        out = self.actor.forward(np.atleast_2d(obs).astype(np.float32))
+    def __call__(self, inputs: np.ndarray) -> np.ndarray:
+        out = self.actor.forward(np.atleast_2d(inputs).astype(np.float32))
         return np.tanh(out[:, : self.act_dim])
+
+    def label(self, obs_seqs: np.ndarray, act_seqs: np.ndarray) -> np.ndarray:
+        """The expert's action at every step of episodes (observations and the actions executed
+        on them, which a delayed expert also reads): (episodes, steps, act_dim)."""
+        inputs = [delayed_inputs(o, a, self.delay) for o, a in zip(obs_seqs, act_seqs)]
+        flat = np.concatenate(inputs)
+        return self(flat).reshape(len(obs_seqs), obs_seqs.shape[1], self.act_dim)
 
 
 def expert_episode(task, expert, seed, noise=0.0, rng=None, hold=1):
@@ -56,20 +66,20 @@ def expert_episode(task, expert, seed, noise=0.0, rng=None, hold=1):
     (clipped to [-1, 1]), redrawn every `hold` steps, so that the states it visits include the
     recoveries from errors (DART). Noise held over several steps moves the arm where i.i.d. noise,
     filtered by the muscles' activation dynamics, barely does. The labels are computed later from
-    the observations, so they stay the clean expert's."""
-    obs, seqs, total, done = task.reset(seed), [], 0.0, False
+    the episode, so they stay the clean expert's. Returns (observations, actions, return)."""
+    seen = DelayedObservations(task, expert.delay)
+    inputs, total, done = seen.reset(seed), 0.0, False
     offset = np.zeros(task.act_dim)
     while not done:
-        action = expert(obs)[0]
+        action = expert(inputs)[0]
         if noise > 0:
-            if len(seqs) % hold == 0:
+            if len(seen.actions) % hold == 0:
                 offset = noise * rng.standard_normal(task.act_dim)
             action = np.clip(action + offset, -1.0, 1.0)
-        seqs.append(obs)
-        obs, reward, terminated, truncated, _ = task.step(action)
+        inputs, reward, terminated, truncated, _ = seen.step(action)
         total += reward
         done = terminated or truncated
-    return np.array(seqs), total
+    return np.array(seen.observations[:-1]), np.array(seen.actions), total
 
 
 def rnn_episode(task_id, rnn, seed):
@@ -95,22 +105,23 @@ def rnn_episode(task_id, rnn, seed):
 def mixed_episode(task, rnn, expert, seed, beta, rng):
     """A DAgger episode in which each step's action is the expert's with probability beta and the
     RNN's otherwise. The RNN runs every step either way, so its state is the one it would have
-    along these observations (the state BPTT reproduces); beta = 0 is rnn_episode's episode."""
+    along these observations (the state BPTT reproduces); beta = 0 is rnn_episode's episode.
+    Returns (observations, actions, return)."""
     brain = copac_cpp.StimulatedBrain.with_mrnn_brain(
         rnn, task.act_low, task.act_high, copac_cpp.ElectrodeLayout.preset("icml", 2), copac_cpp.EnvelopeSettings()
     )
-    obs, seqs, total, done = task.reset(seed), [], 0.0, False
+    seen = DelayedObservations(task, expert.delay)
+    inputs, total, done = seen.reset(seed), 0.0, False
     brain.reset(seed)
     zero = np.zeros(2)
     while not done:
-        seqs.append(obs)
-        action = brain.act(obs, zero)[0]
+        action = brain.act(seen.observations[-1], zero)[0]
         if beta > 0 and rng.random() < beta:
-            action = expert(obs)[0]
-        obs, reward, terminated, truncated, _ = task.step(action)
+            action = expert(inputs)[0]
+        inputs, reward, terminated, truncated, _ = seen.step(action)
         total += reward
         done = terminated or truncated
-    return np.array(seqs), total
+    return np.array(seen.observations[:-1]), np.array(seen.actions), total
 
 
 def copy_rnn(rnn):
@@ -132,11 +143,11 @@ class Selector:
         return ret
 
 
-def fit(rnn, obs_seqs, expert, epochs, batch, rng, run, round_index, select=None, select_every=0):
+def fit(rnn, obs_seqs, act_seqs, expert, epochs, batch, rng, run, round_index, select=None, select_every=0):
     """BPTT on full-length sequences labelled by the expert; every select_every epochs (and after
     the last) the closed-loop return on the selection seeds is measured and the best brain kept."""
     steps = obs_seqs.shape[1]
-    targets = expert(obs_seqs.reshape(-1, obs_seqs.shape[2])).reshape(len(obs_seqs), steps, -1)
+    targets = expert.label(obs_seqs, act_seqs)
     flat_obs = obs_seqs.reshape(len(obs_seqs), -1).astype(np.float32)
     flat_targets = targets.reshape(len(obs_seqs), -1).astype(np.float32)
     loss = float("nan")
@@ -162,6 +173,12 @@ def main(argv=None) -> dict:
     p = argparse.ArgumentParser(description="Train a healthy modular RNN brain by imitation (BPTT + DAgger).")
     p.add_argument("--task", required=True, choices=task_table.ids(default_brain="mrnn"))
     p.add_argument("--expert", help="world SAC actor file (default: the packaged one)")
+    p.add_argument(
+        "--expert-delay",
+        type=int,
+        default=0,
+        help="the --expert actor was trained on the task seen this many steps late (train_sac --obs-delay)",
+    )
     p.add_argument("--expert-episodes", type=int, default=128)
     p.add_argument(
         "--expert-noise", type=float, default=0.0, help="DART: std of the noise on the expert's executed action"
@@ -195,10 +212,18 @@ def main(argv=None) -> dict:
         p.error(f"--beta should be in [0, 1], got {args.beta}")
     if args.select_every < 1 or args.noise_hold < 1:
         p.error("--select-every and --noise-hold should be >= 1")
+    if args.expert_delay < 0 or (args.expert_delay and not args.expert):
+        p.error("--expert-delay should be >= 0 and needs the --expert actor trained with that delay")
 
     task = copac_cpp.make_task(args.task)
     actor = copac_cpp.Mlp.load(args.expert) if args.expert else brains.world_actor(args.task)
-    expert = Expert(actor, task.act_dim)
+    expert = Expert(actor, task.act_dim, args.expert_delay)
+    expected = task.obs_dim + args.expert_delay * task.act_dim
+    if actor.input_size != expected:
+        p.error(
+            f"the expert actor reads {actor.input_size} inputs; "
+            f"with --expert-delay {args.expert_delay} it should read {expected}"
+        )
     run = RunDir(
         args.out,
         {"experiment": "train_mrnn", **vars(args)},
@@ -213,30 +238,37 @@ def main(argv=None) -> dict:
 
     # full-length episodes only: BPTT runs every sequence over the same number of steps
     def collect(episode_fn, count, base):
+        """(observations, actions) of the full-length episodes, each (episodes, steps, dim)."""
         nonlocal dropped
-        seqs = [s for s, _ in (episode_fn(base + i) for i in range(count))]
-        full = [s for s in seqs if len(s) == task.max_episode_steps]
-        dropped += len(seqs) - len(full)
-        return np.array(full)
+        episodes = [episode_fn(base + i) for i in range(count)]
+        full = [(o, a) for o, a, _ in episodes if len(o) == task.max_episode_steps]
+        dropped += len(episodes) - len(full)
+        return np.array([o for o, _ in full]), np.array([a for _, a in full])
 
-    data = collect(
+    data, actions = collect(
         lambda s: expert_episode(task, expert, s, args.expert_noise, rng, args.noise_hold), args.expert_episodes, 0
     )
-    loss = fit(rnn, data, expert, args.epochs, args.batch, rng, run, 0, select, args.select_every)
+    loss = fit(rnn, data, actions, expert, args.epochs, args.batch, rng, run, 0, select, args.select_every)
     for r in range(1, args.dagger_rounds + 1):
         beta = args.beta**r
-        visited = collect(lambda s: mixed_episode(task, rnn, expert, s, beta, rng), args.dagger_episodes, 1000 * r)
+        visited, visited_actions = collect(
+            lambda s: mixed_episode(task, rnn, expert, s, beta, rng), args.dagger_episodes, 1000 * r
+        )
         if len(visited):
-            data = np.concatenate([data, visited])
+            data, actions = np.concatenate([data, visited]), np.concatenate([actions, visited_actions])
         rnn.set_learning_rate(args.lr * args.lr_decay**r)
-        loss = fit(rnn, data, expert, args.epochs, args.batch, rng, run, r, select, args.select_every)
+        loss = fit(rnn, data, actions, expert, args.epochs, args.batch, rng, run, r, select, args.select_every)
         print(f"round {r}: {len(data)} sequences, loss {loss:.4f}", flush=True)
     train_wall = time.perf_counter() - start
     if select.best is not None:
         rnn = select.best
 
     rnn_returns = [rnn_episode(args.task, rnn, EVAL_SEED_BASE + e)[1] for e in range(args.eval_episodes)]
-    expert_returns = [expert_episode(task, expert, EVAL_SEED_BASE + e)[1] for e in range(args.eval_episodes)]
+    expert_returns = [expert_episode(task, expert, EVAL_SEED_BASE + e)[2] for e in range(args.eval_episodes)]
+    # a delayed expert's return is what a brain with that latency can reach; the packaged world
+    # SAC policy's, acting at once, is the task's ceiling
+    world = Expert(brains.world_actor(args.task), task.act_dim)
+    world_returns = [expert_episode(task, world, EVAL_SEED_BASE + e)[2] for e in range(args.eval_episodes)]
     path = run.path / f"{args.task}.rnn"
     rnn.save(str(path))
     if args.install:
@@ -255,12 +287,16 @@ def main(argv=None) -> dict:
         "healthy_rnn_return_std": float(np.std(rnn_returns)),
         "world_sac_return_mean": float(np.mean(expert_returns)),
         "world_sac_return_std": float(np.std(expert_returns)),
+        "expert_delay": args.expert_delay,
+        "undelayed_world_sac_return_mean": float(np.mean(world_returns)),
+        "undelayed_world_sac_return_std": float(np.std(world_returns)),
     }
     run.finish(summary)
     print(
         f"{args.task}: healthy modular RNN {summary['healthy_rnn_return_mean']:.1f} ± "
         f"{summary['healthy_rnn_return_std']:.1f}, world SAC policy {summary['world_sac_return_mean']:.1f} ± "
-        f"{summary['world_sac_return_std']:.1f} ({train_wall:.0f} s)"
+        f"{summary['world_sac_return_std']:.1f} seeing {args.expert_delay} steps late, undelayed "
+        f"{summary['undelayed_world_sac_return_mean']:.1f} ({train_wall:.0f} s)"
     )
     return summary
 

@@ -5,11 +5,17 @@
 
 Writes ``DIR/config.yaml``, ``DIR/progress.csv`` (one row per training episode), the learner
 ``DIR/sac.ckpt`` (C++ tasks: the whole run, resumable with ``--resume``), the actor and twin
-critic as standalone MLP files, and ``DIR/summary.json``. With ``--eval-every N`` (C++ tasks)
+critic as standalone MLP files, and ``DIR/summary.json``. With ``--eval-every N``
 ``DIR/evaluations.csv`` holds the learning curve: the deterministic evaluation every N steps;
 ``--keep-best`` also keeps the networks of the best of those evaluations in ``DIR/best/``.
 C++ tasks train inside C++ in chunks with the GIL released; Python tasks (LunarLander) step
-the same learner from Python.
+the same learner from Python, and so does ``--obs-delay d``: SAC on the task seen d steps late
+(copac_cpp.delayed_observations), whose actor reads the observation of d steps ago and the d
+actions taken since, the teacher a modular RNN with that latency can imitate (train_mrnn);
+``--action-rate-cost`` makes that teacher smooth enough to imitate:
+
+    python -m copac_cpp.experiments.train_sac --task myoElbowPose1D6MRandom-v0 --steps 80000 \
+        --obs-delay 2 --action-rate-cost 4 --eval-every 10000 --keep-best --out runs/elbow-late
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ import yaml
 
 import copac_cpp
 from copac_cpp import assets
+from copac_cpp.delayed_observations import DelayedObservations
 from copac_cpp.experiments import config as config_layer
 from copac_cpp.experiments.run_dir import RunDir, progress_bar
 from copac_cpp.tasks import PYTHON_TASK_IDS
@@ -77,6 +84,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--keep-best", action="store_true", help="with --eval-every: keep the best-evaluated networks in DIR/best/"
     )
     p.add_argument(
+        "--obs-delay",
+        type=int,
+        default=0,
+        help="train on the task seen this many steps late (Python-stepped; no --resume)",
+    )
+    p.add_argument(
+        "--action-rate-cost",
+        type=float,
+        default=0.0,
+        help="with --obs-delay: take this times mean((a_t - a_{t-1})^2) off the training reward (not the evaluation's)",
+    )
+    p.add_argument(
         "--threads",
         type=int,
         choices=[1, 2],
@@ -96,12 +115,22 @@ def check(args: TrainSacConfig) -> None:
         raise ValueError(f"unknown task {args.task!r}; known: {', '.join(copac_cpp.task_ids())}")
     if args.steps <= 0 or args.eval_episodes < 0 or args.chunk <= 0 or args.eval_every < 0:
         raise ValueError("--steps and --chunk should be positive, --eval-episodes and --eval-every >= 0")
-    if args.eval_every and (args.task in PYTHON_TASK_IDS or args.eval_episodes == 0):
-        raise ValueError("--eval-every needs a C++ task and --eval-episodes > 0")
+    if args.eval_every and args.eval_episodes == 0:
+        raise ValueError("--eval-every needs --eval-episodes > 0")
+    if args.obs_delay < 0:
+        raise ValueError(f"--obs-delay should be >= 0 steps, got {args.obs_delay}")
+    if not args.action_rate_cost >= 0 or (args.action_rate_cost and not args.obs_delay):
+        raise ValueError(f"--action-rate-cost should be >= 0 and needs --obs-delay, got {args.action_rate_cost}")
+    if args.resume and stepped_from_python(args):
+        raise ValueError("--resume is supported for C++ tasks without --obs-delay only")
     if args.keep_best and not args.eval_every:
         raise ValueError("--keep-best needs --eval-every")
     if not args.checkpoint_every > 0:
         raise ValueError(f"--checkpoint-every should be > 0 seconds, got {args.checkpoint_every}")
+
+
+def stepped_from_python(args) -> bool:
+    return args.task in PYTHON_TASK_IDS or args.obs_delay > 0
 
 
 def parse_args(argv=None) -> TrainSacConfig:
@@ -164,11 +193,41 @@ def best_so_far(best_dir, env_steps: int) -> float:
     return best["eval_return_mean"] if best and best["step"] <= env_steps else -math.inf
 
 
+class LearningCurve:
+    """--eval-every: the deterministic evaluation every N env steps into evaluations.csv and, with
+    --keep-best, the best-evaluated networks in DIR/best/."""
+
+    def __init__(self, args, run: RunDir, evaluate, env_steps: int):
+        self.args, self.evaluate = args, evaluate
+        self.csv = run.csv("evaluations.csv", EVALUATION_FIELDS) if args.eval_every else None
+        self.best_dir = run.path / "best"
+        self.best = best_so_far(self.best_dir, env_steps) if args.resume else -math.inf
+
+    def after(self, sac, env_steps: int, n: int) -> None:
+        """Called after n more env steps, env_steps in all."""
+        every = self.args.eval_every
+        if not self.csv or env_steps // every == (env_steps - n) // every:
+            return
+        start = time.perf_counter()
+        returns = self.evaluate(self.args.eval_episodes)
+        mean = float(np.mean(returns))
+        self.csv.log(
+            {
+                "step": env_steps,
+                "eval_return_mean": mean,
+                "eval_return_std": float(np.std(returns)),
+                "eval_wall_s": time.perf_counter() - start,
+            }
+        )
+        if self.args.keep_best and mean > self.best:
+            self.best = mean
+            replace_best(sac, self.best_dir, {"step": env_steps, "eval_return_mean": mean})
+
+
 def train_cpp_task(args, run: RunDir, settings):
     """Chunks of the C++ trainer; returns (sac, evaluate(episodes) -> returns, train wall s)."""
     root = str(assets.model_root())
     ckpt = run.path / "sac.ckpt"
-    curve = run.csv("evaluations.csv", EVALUATION_FIELDS) if args.eval_every else None
     eval_task = copac_cpp.make_task(args.task)
 
     def evaluate(episodes):
@@ -183,8 +242,7 @@ def train_cpp_task(args, run: RunDir, settings):
         run.keep_rows_up_to("step", trainer.env_steps)
     else:
         trainer = copac_cpp.SacTrainer(args.task, root, settings)
-    best_dir = run.path / "best"
-    best = best_so_far(best_dir, trainer.env_steps) if args.resume else -math.inf
+    curve = LearningCurve(args, run, evaluate, trainer.env_steps)
     episode, wall, saved = trainer.episodes, 0.0, time.perf_counter()
     with progress_bar(args.steps, args.task) as bar:
         bar.update(trainer.env_steps)
@@ -210,21 +268,7 @@ def train_cpp_task(args, run: RunDir, settings):
                 )
             bar.update(n)
             bar.set_postfix(ret=f"{chunk['episode_returns'][-1]:.1f}" if chunk["episode_returns"] else "-")
-            if curve and trainer.env_steps // args.eval_every > (trainer.env_steps - n) // args.eval_every:
-                start = time.perf_counter()
-                returns = evaluate(args.eval_episodes)
-                mean = float(np.mean(returns))
-                curve.log(
-                    {
-                        "step": trainer.env_steps,
-                        "eval_return_mean": mean,
-                        "eval_return_std": float(np.std(returns)),
-                        "eval_wall_s": time.perf_counter() - start,
-                    }
-                )
-                if args.keep_best and mean > best:
-                    best = mean
-                    replace_best(trainer.sac, best_dir, {"step": trainer.env_steps, "eval_return_mean": mean})
+            curve.after(trainer.sac, trainer.env_steps, n)
             if time.perf_counter() - saved > args.checkpoint_every:  # a long run survives being stopped
                 trainer.save(str(ckpt), with_buffer=True)
                 saved = time.perf_counter()
@@ -233,19 +277,35 @@ def train_cpp_task(args, run: RunDir, settings):
 
 
 def train_python_task(args, run: RunDir, settings):
-    """The same learner stepped from Python, for Gymnasium-backed tasks."""
-    if args.resume:
-        raise SystemExit("--resume is supported for C++ tasks only")
-    task = copac_cpp.make_task(args.task)
+    """The same learner stepped from Python: Gymnasium-backed tasks, and any task seen late."""
+
+    def make(rate_cost):
+        task = copac_cpp.make_task(args.task)
+        return DelayedObservations(task, args.obs_delay, rate_cost) if args.obs_delay else task
+
+    task, eval_task = make(args.action_rate_cost), make(0.0)
     sac = copac_cpp.Sac(task.obs_dim, task.act_dim, settings)
     low, high = task.act_low, task.act_high
 
     def to_task(unit):
         return low + 0.5 * (unit + 1.0) * (high - low)
 
+    def evaluate(episodes):
+        """The same episodes at every call."""
+        eval_rng, returns = np.random.default_rng(args.seed + EVAL_SEED_OFFSET), []
+        for _ in range(episodes):
+            o, total, done = eval_task.reset(int(eval_rng.integers(2**62))), 0.0, False
+            while not done:
+                o, r, term, trunc, _ = eval_task.step(to_task(sac.act(o, deterministic=True)))
+                total += r
+                done = term or trunc
+            returns.append(total)
+        return returns
+
+    curve = LearningCurve(args, run, evaluate, 0)
     rng = np.random.default_rng(args.seed)
     obs = task.reset(int(rng.integers(2**62)))
-    episode, ep_return, ep_len, stats, wall = 0, 0.0, 0, {}, 0.0
+    episode, ep_return, ep_len, stats, evaluating = 0, 0.0, 0, {}, 0.0
     start = time.perf_counter()
     last_log = (0, start)
     with progress_bar(args.steps, args.task) as bar:
@@ -277,23 +337,12 @@ def train_python_task(args, run: RunDir, settings):
                 )
                 last_log = (step, now)
                 obs, ep_return, ep_len = task.reset(int(rng.integers(2**62))), 0.0, 0
+            eval_start = time.perf_counter()
+            curve.after(sac, step, 1)
+            evaluating += time.perf_counter() - eval_start
             bar.update(1)
-    wall = time.perf_counter() - start
+    wall = time.perf_counter() - start - evaluating
     sac.save(str(run.path / "sac.ckpt"), with_buffer=False)
-    eval_task = copac_cpp.make_task(args.task)
-    eval_rng = np.random.default_rng(args.seed + EVAL_SEED_OFFSET)
-
-    def evaluate(episodes):
-        returns = []
-        for _ in range(episodes):
-            o, total, done = eval_task.reset(int(eval_rng.integers(2**62))), 0.0, False
-            while not done:
-                o, r, term, trunc, _ = eval_task.step(to_task(sac.act(o, deterministic=True)))
-                total += r
-                done = term or trunc
-            returns.append(total)
-        return returns
-
     return sac, evaluate, wall
 
 
@@ -317,7 +366,7 @@ def train(args: TrainSacConfig) -> dict:
     if args.resume and config.exists():  # refuse before the run directory is rewritten
         refuse_other_sizes(args, list(yaml.safe_load(config.read_text()).get("hidden", args.hidden)), config)
     run = RunDir(args.out, {"algorithm": "sac", **vars(args)}, PROGRESS_FIELDS, resume=args.resume)
-    train = train_python_task if args.task in PYTHON_TASK_IDS else train_cpp_task
+    train = train_python_task if stepped_from_python(args) else train_cpp_task
     sac, evaluate, wall = train(args, run, settings)
     save_networks(sac, run.path)
     start = time.perf_counter()
