@@ -61,6 +61,7 @@ add_library(copac_core STATIC
   rl/replay_buffer.cc
   rl/gaussian_policy.cc
   rl/cql.cc
+  rl/actor_critic.cc
   rl/critic.cc
   rl/cql_loss.cc
   rl/offline_dataset.cc

@@ -33,36 +33,17 @@ SettingsRecord CqlSettings::Record() const {
   return r;
 }
 
-double ClipGradientNorm(Eigen::Ref<Vector> g, float max_norm) {
-  const double norm = g.cast<double>().norm();
-  if (max_norm > 0 && norm > max_norm) g *= static_cast<float>(max_norm / (norm + 1e-6));
-  return norm;
-}
-
 Cql::Cql(int obs_dim, int act_dim, CqlSettings settings)
     : settings_((settings.Validate(), std::move(settings))),
       obs_dim_(obs_dim),
       act_dim_(act_dim),
       target_entropy_(-static_cast<float>(act_dim)),
-      rng_(settings_.seed),
-      actor_(obs_dim, act_dim, settings_.hidden),
-      critic_{NewCritic(obs_dim, act_dim, settings_.hidden, rng_), NewCritic(obs_dim, act_dim, settings_.hidden, rng_)},
-      target_{critic_[0], critic_[1]},
-      actor_adam_(nn::AdamSettings{settings_.lr}, actor_.net().parameters().size()),
-      critic_adam_{nn::Adam(nn::AdamSettings{settings_.lr}, critic_[0].parameters().size()),
-                   nn::Adam(nn::AdamSettings{settings_.lr}, critic_[1].parameters().size())},
-      log_alpha_(Vector::Constant(1, std::log(settings_.init_alpha))),
-      alpha_adam_(nn::AdamSettings{settings_.lr}, 1),
-      twin_(std::make_unique<TwinWorker>(settings_.threads == 2)) {
+      nets_(obs_dim, act_dim, settings_.hidden, settings_.lr, settings_.init_alpha, settings_.seed, settings_.threads) {
   if (obs_dim <= 0 || act_dim <= 0) {
     throw std::invalid_argument("Cql: obs_dim and act_dim should be positive, got " + std::to_string(obs_dim) +
                                 " and " + std::to_string(act_dim));
   }
-  std::mt19937_64 engine(rng_());
-  actor_.net().InitUniform(engine);
 }
-
-double Cql::alpha() const { return std::exp(static_cast<double>(log_alpha_[0])); }
 
 void Cql::SetDataset(const Eigen::Ref<const Matrix>& obs, const Eigen::Ref<const Matrix>& action,
                      const Eigen::Ref<const Vector>& reward, const Eigen::Ref<const Matrix>& next_obs,
@@ -102,8 +83,8 @@ void Cql::SetDataset(const Eigen::Ref<const Matrix>& obs, const Eigen::Ref<const
 
 void Cql::SampleActions(const Matrix& obs, PolicySample& sample) {
   sample.noise.resize(obs.rows(), act_dim_);
-  FillStandardNormal(rng_, sample.noise.data(), sample.noise.size());
-  actor_.Sample(obs, sample);
+  FillStandardNormal(nets_.rng, sample.noise.data(), sample.noise.size());
+  nets_.actor.Sample(obs, sample);
 }
 
 CqlUpdateStats Cql::Update() {
@@ -111,9 +92,8 @@ CqlUpdateStats Cql::Update() {
   const int b = settings_.batch_size;
   const int n = settings_.num_sampled;
   const int in = obs_dim_ + act_dim_;
-  const float inv_b = 1.0f / static_cast<float>(b);
-  data_->Sample(b, rng_, batch_);
-  const float alpha = std::exp(log_alpha_[0]);
+  data_->Sample(b, nets_.rng, batch_);
+  const float alpha = std::exp(nets_.log_alpha[0]);
   CqlUpdateStats stats;
   stats.alpha = alpha;
 
@@ -139,7 +119,7 @@ CqlUpdateStats Cql::Update() {
   for (int kind = 0; kind < 3; ++kind) sa_all_.block(b + kind * nb, 0, nb, obs_dim_) = obs_rep_;
   auto uniform = sa_all_.block(b, obs_dim_, nb, act_dim_);
   for (long i = 0; i < nb; ++i) {
-    for (int j = 0; j < act_dim_; ++j) uniform(i, j) = 2.0f * UniformFloat(rng_) - 1.0f;
+    for (int j = 0; j < act_dim_; ++j) uniform(i, j) = 2.0f * UniformFloat(nets_.rng) - 1.0f;
   }
   sa_all_.block(b + nb, obs_dim_, nb, act_dim_) = cql_s_sample_.action;
   sa_all_.block(b + 2 * nb, obs_dim_, nb, act_dim_) = cql_next_sample_.action;
@@ -148,19 +128,17 @@ CqlUpdateStats Cql::Update() {
   log_density_.segment(nb, nb) = cql_s_sample_.log_prob;
   log_density_.tail(nb) = cql_next_sample_.log_prob;
 
-  sa_next_.resize(b, in);
-  sa_next_.leftCols(obs_dim_) = batch_.next_obs;
-  sa_next_.rightCols(act_dim_) = next_sample_.action;
+  nets_.FillCriticInput(batch_.next_obs, next_sample_.action, sa_next_);
   const Matrix* q_next[2];
   const Matrix* q[2];
-  twin_->Run([&](int c) {
-    q_next[c] = &target_[c].Forward(sa_next_, target_ws_[c]);
-    q[c] = &critic_[c].Forward(sa_all_, ws_[c]);
+  nets_.twin->Run([&](int c) {
+    q_next[c] = &nets_.target[c].Forward(sa_next_, nets_.target_ws[c]);
+    q[c] = &nets_.critic[c].Forward(sa_all_, nets_.ws[c]);
   });
   SoftTdTarget(*q_next[0], *q_next[1], next_sample_.log_prob, batch_.reward, batch_.not_done, alpha, settings_.gamma,
                target_y_);
   CqlLossTerms terms[2];
-  twin_->Run([&](int c) {
+  nets_.twin->Run([&](int c) {
     terms[c] = CqlCriticLoss(*q[c], log_density_, target_y_, settings_.cql_weight, settings_.temperature, grad_q_[c]);
   });
   stats.td_loss = 0.5 * (terms[0].td + terms[1].td);
@@ -172,60 +150,21 @@ CqlUpdateStats Cql::Update() {
                              std::to_string(stats.critic_loss) + ") or entropy; the networks were not changed");
   }
 
-  if (settings_.auto_alpha) {
-    alpha_grad_.resize(1);
-    alpha_grad_[0] = -(pi_sample_.log_prob.array() + target_entropy_).mean();
-    alpha_adam_.Step(log_alpha_, alpha_grad_);
-  }
-
-  // critic steps, then Q_c(s, a_pi) with the updated critics for the actor
-  sa_pi_.resize(b, in);
-  sa_pi_.leftCols(obs_dim_) = batch_.obs;
-  sa_pi_.rightCols(act_dim_) = pi_sample_.action;
+  if (settings_.auto_alpha) nets_.StepTemperature(pi_sample_.log_prob, target_entropy_);
+  // critic steps, then the actor with the updated critics
+  nets_.FillCriticInput(batch_.obs, pi_sample_.action, sa_pi_);
   const Matrix* q_pi[2];
-  twin_->Run([&](int c) {
-    critic_[c].Backward(grad_q_[c], ws_[c], /*input_grad=*/false);
-    grads_[c] = critic_[c].gradients();
-    ClipGradientNorm(grads_[c], settings_.grad_clip);
-    critic_adam_[c].Step(critic_[c].parameters(), grads_[c]);
-    q_pi[c] = &critic_[c].Forward(sa_pi_, pi_ws_[c]);
-  });
-
-  stats.actor_loss = TwinMinActorLoss(*q_pi[0], *q_pi[1], pi_sample_.log_prob, alpha, grad_pi_[0], grad_pi_[1]);
-  const Matrix* dsa[2];
-  twin_->Run([&](int c) { dsa[c] = &critic_[c].InputGradient(grad_pi_[c], pi_ws_[c]); });
-  grad_action_ = dsa[0]->rightCols(act_dim_);
-  grad_action_ += dsa[1]->rightCols(act_dim_);
-  grad_log_prob_.setConstant(b, alpha * inv_b);
-  actor_.Backward(grad_action_, grad_log_prob_, pi_sample_);
-  actor_grad_ = actor_.net().gradients();
-  ClipGradientNorm(actor_grad_, settings_.grad_clip);
-  actor_adam_.Step(actor_.net().parameters(), actor_grad_);
-
-  const float tau = settings_.tau;
-  twin_->Run(
-      [&](int c) { target_[c].parameters() = (1.0f - tau) * target_[c].parameters() + tau * critic_[c].parameters(); });
+  nets_.StepCritics(grad_q_, settings_.grad_clip, sa_pi_, q_pi);
+  stats.actor_loss = nets_.StepActor(q_pi, pi_sample_, alpha, settings_.grad_clip);
+  nets_.UpdateTargets(settings_.tau);
   ++updates_;
   return stats;
 }
 
 Vector Cql::QValue(const Eigen::Ref<const Matrix>& obs, const Eigen::Ref<const Matrix>& action) {
-  if (obs.cols() != obs_dim_ || action.cols() != act_dim_ || obs.rows() != action.rows()) {
-    throw std::invalid_argument("QValue expects obs (B x " + std::to_string(obs_dim_) + ") and action (B x " +
-                                std::to_string(act_dim_) + ")");
-  }
-  Matrix sa(obs.rows(), obs_dim_ + act_dim_);
-  sa << obs, action;
-  nn::MlpWorkspace ws;
-  Vector q = critic_[0].Forward(sa, ws).col(0);
-  return q.cwiseMin(critic_[1].Forward(sa, ws).col(0));
+  return nets_.QValue(obs, action);
 }
 
-void Cql::Act(const double* obs, double* action) {
-  obs_row_.resize(1, obs_dim_);
-  for (int j = 0; j < obs_dim_; ++j) obs_row_(0, j) = static_cast<float>(obs[j]);
-  actor_.Mean(obs_row_, act_ws_, act_row_);
-  for (int j = 0; j < act_dim_; ++j) action[j] = act_row_(0, j);
-}
+void Cql::Act(const double* obs, double* action) { nets_.ActMean(obs, action); }
 
 }  // namespace copac::rl

@@ -17,13 +17,9 @@
 #include <vector>
 
 #include "base/settings_record.h"
-#include "nn/adam.h"
-#include "nn/mlp.h"
+#include "rl/actor_critic.h"
 #include "rl/cql_loss.h"
-#include "rl/gaussian_policy.h"
-#include "base/random.h"
 #include "rl/replay_buffer.h"
-#include "rl/twin_worker.h"
 
 namespace copac::rl {
 
@@ -56,10 +52,6 @@ struct CqlUpdateStats {
   double entropy = 0;  // -mean log pi(a_pi | s)
 };
 
-// Scales g so that its norm is at most max_norm (g * max_norm / (|g| + 1e-6) when |g| exceeds it,
-// as torch.nn.utils.clip_grad_norm_); returns the norm before clipping.
-double ClipGradientNorm(Eigen::Ref<Vector> g, float max_norm);
-
 class Cql {
  public:
   Cql(int obs_dim, int act_dim, CqlSettings settings);
@@ -84,10 +76,10 @@ class Cql {
   const CqlSettings& settings() const { return settings_; }
   int obs_dim() const { return obs_dim_; }
   int act_dim() const { return act_dim_; }
-  double alpha() const;
+  double alpha() const { return nets_.alpha(); }
   long updates() const { return updates_; }
-  SquashedGaussianPolicy& actor() { return actor_; }
-  nn::Mlp& critic(int i) { return critic_[i]; }
+  SquashedGaussianPolicy& actor() { return nets_.actor; }
+  nn::Mlp& critic(int i) { return nets_.critic[i]; }
 
  private:
   void SampleActions(const Matrix& obs, PolicySample& sample);
@@ -95,25 +87,16 @@ class Cql {
   CqlSettings settings_;
   int obs_dim_, act_dim_;
   float target_entropy_;
-  Rng rng_;
-  SquashedGaussianPolicy actor_;
-  std::array<nn::Mlp, 2> critic_;
-  std::array<nn::Mlp, 2> target_;
-  nn::Adam actor_adam_;
-  std::array<nn::Adam, 2> critic_adam_;
-  Vector log_alpha_;
-  nn::Adam alpha_adam_;
+  ActorCritic nets_;  // networks, optimisers, temperature and the RNG
   std::unique_ptr<ReplayBuffer> data_;
   long updates_ = 0;
-  std::unique_ptr<TwinWorker> twin_;
 
   // scratch, sized on first use
   Batch batch_;
   PolicySample next_sample_, pi_sample_, cql_s_sample_, cql_next_sample_;
-  nn::MlpWorkspace act_ws_;
-  std::array<nn::MlpWorkspace, 2> ws_, target_ws_, pi_ws_;
-  Matrix obs_rep_, next_rep_, sa_all_, sa_next_, sa_pi_, grad_q_[2], grad_pi_[2], grad_action_, obs_row_, act_row_;
-  Vector log_density_, target_y_, grad_log_prob_, alpha_grad_, grads_[2], actor_grad_;
+  Matrix obs_rep_, next_rep_, sa_all_, sa_next_, sa_pi_;
+  std::array<Matrix, 2> grad_q_;
+  Vector log_density_, target_y_;
 };
 
 }  // namespace copac::rl

@@ -45,95 +45,67 @@ Sac::Sac(int obs_dim, int act_dim, SacSettings settings)
       obs_dim_(obs_dim),
       act_dim_(act_dim),
       target_entropy_(settings_.target_entropy_set ? settings_.target_entropy : -static_cast<float>(act_dim)),
-      rng_(settings_.seed),
-      actor_(obs_dim, act_dim, settings_.hidden),
-      critic_{NewCritic(obs_dim, act_dim, settings_.hidden, rng_), NewCritic(obs_dim, act_dim, settings_.hidden, rng_)},
-      target_{critic_[0], critic_[1]},
-      actor_adam_(nn::AdamSettings{settings_.lr}, actor_.net().parameters().size()),
-      critic_adam_{nn::Adam(nn::AdamSettings{settings_.lr}, critic_[0].parameters().size()),
-                   nn::Adam(nn::AdamSettings{settings_.lr}, critic_[1].parameters().size())},
-      log_alpha_(Vector::Constant(1, std::log(settings_.init_alpha))),
-      alpha_adam_(nn::AdamSettings{settings_.lr}, 1),
-      buffer_(settings_.buffer_size, obs_dim, act_dim),
-      twin_(std::make_unique<TwinWorker>(settings_.threads == 2)) {
-  std::mt19937_64 engine(rng_());
-  actor_.net().InitUniform(engine);
-}
-
-double Sac::alpha() const { return std::exp(static_cast<double>(log_alpha_[0])); }
+      nets_(obs_dim, act_dim, settings_.hidden, settings_.lr, settings_.init_alpha, settings_.seed, settings_.threads),
+      buffer_(settings_.buffer_size, obs_dim, act_dim) {}
 
 void Sac::Act(const double* obs, bool deterministic, double* action) {
-  obs_row_.resize(1, obs_dim_);
-  for (int j = 0; j < obs_dim_; ++j) obs_row_(0, j) = static_cast<float>(obs[j]);
   if (deterministic) {
-    actor_.Mean(obs_row_, act_ws_, act_row_);
-    for (int j = 0; j < act_dim_; ++j) action[j] = act_row_(0, j);
+    nets_.ActMean(obs, action);
     return;
   }
+  obs_row_.resize(1, obs_dim_);
+  for (int j = 0; j < obs_dim_; ++j) obs_row_(0, j) = static_cast<float>(obs[j]);
   act_sample_.noise.resize(1, act_dim_);
-  FillStandardNormal(rng_, act_sample_.noise.data(), act_dim_);
-  actor_.Sample(obs_row_, act_sample_);
+  FillStandardNormal(nets_.rng, act_sample_.noise.data(), act_dim_);
+  nets_.actor.Sample(obs_row_, act_sample_);
   for (int j = 0; j < act_dim_; ++j) action[j] = act_sample_.action(0, j);
 }
 
 void Sac::RandomAction(double* action) {
-  for (int j = 0; j < act_dim_; ++j) action[j] = 2.0 * UniformFloat(rng_) - 1.0;
+  for (int j = 0; j < act_dim_; ++j) action[j] = 2.0 * UniformFloat(nets_.rng) - 1.0;
 }
 
 void Sac::Observe(const double* obs, const double* action, double reward, const double* next_obs, bool terminated) {
   buffer_.Add(obs, action, reward, next_obs, terminated);
 }
 
-void Sac::FillCriticInput(const Matrix& obs, const Matrix& action, Matrix& out) const {
-  out.resize(obs.rows(), obs_dim_ + act_dim_);
-  out.leftCols(obs_dim_) = obs;
-  out.rightCols(act_dim_) = action;
-}
-
 Vector Sac::QValue(const Eigen::Ref<const Matrix>& obs, const Eigen::Ref<const Matrix>& action) {
-  if (obs.cols() != obs_dim_ || action.cols() != act_dim_ || obs.rows() != action.rows()) {
-    throw std::invalid_argument("QValue expects obs (B x " + std::to_string(obs_dim_) + ") and action (B x " +
-                                std::to_string(act_dim_) + ")");
-  }
-  Matrix sa(obs.rows(), obs_dim_ + act_dim_);
-  sa << obs, action;
-  nn::MlpWorkspace ws;
-  Vector q = critic_[0].Forward(sa, ws).col(0);
-  return q.cwiseMin(critic_[1].Forward(sa, ws).col(0));
+  return nets_.QValue(obs, action);
 }
 
 SacUpdateStats Sac::Update() {
   const int b = settings_.batch_size;
   const float inv_b = 1.0f / static_cast<float>(b);
-  buffer_.Sample(b, rng_, batch_);
-  const float alpha = std::exp(log_alpha_[0]);
+  Rng& rng = nets_.rng;
+  buffer_.Sample(b, rng, batch_);
+  const float alpha = std::exp(nets_.log_alpha[0]);
   SacUpdateStats stats;
   stats.alpha = alpha;
   // Work on index c touches only critic c, its target, Adam and workspaces (or one of the two
-  // actor samples), so twin_ may run both indices at once; everything else stays serial.
+  // actor samples), so the twin worker may run both indices at once; everything else stays serial.
 
   // a' ~ pi(s') for the target, and a_pi ~ pi(s) with the actor as it is now (its workspace is
   // kept for the actor's backward). Both noises are drawn first, in this order.
   next_sample_.noise.resize(b, act_dim_);
-  FillStandardNormal(rng_, next_sample_.noise.data(), next_sample_.noise.size());
+  FillStandardNormal(rng, next_sample_.noise.data(), next_sample_.noise.size());
   pi_sample_.noise.resize(b, act_dim_);
-  FillStandardNormal(rng_, pi_sample_.noise.data(), pi_sample_.noise.size());
-  twin_->Run([&](int i) {
+  FillStandardNormal(rng, pi_sample_.noise.data(), pi_sample_.noise.size());
+  nets_.twin->Run([&](int i) {
     if (i == 0)
-      actor_.Sample(batch_.next_obs, next_sample_);
+      nets_.actor.Sample(batch_.next_obs, next_sample_);
     else
-      actor_.Sample(batch_.obs, pi_sample_);
+      nets_.actor.Sample(batch_.obs, pi_sample_);
   });
   stats.entropy = -pi_sample_.log_prob.mean();
 
   // target y = r + gamma * not_done * (min Q'(s', a') - alpha log pi(a'|s')), and Q_c(s, a)
-  FillCriticInput(batch_.next_obs, next_sample_.action, sa_next_);
-  FillCriticInput(batch_.obs, batch_.action, sa_);
+  nets_.FillCriticInput(batch_.next_obs, next_sample_.action, sa_next_);
+  nets_.FillCriticInput(batch_.obs, batch_.action, sa_);
   const Matrix* q_next[2];
   const Matrix* q[2];
-  twin_->Run([&](int c) {
-    q_next[c] = &target_[c].Forward(sa_next_, target_ws_[c]);
-    q[c] = &critic_[c].Forward(sa_, ws_[c]);
+  nets_.twin->Run([&](int c) {
+    q_next[c] = &nets_.target[c].Forward(sa_next_, nets_.target_ws[c]);
+    q[c] = &nets_.critic[c].Forward(sa_, nets_.ws[c]);
   });
   SoftTdTarget(*q_next[0], *q_next[1], next_sample_.log_prob, batch_.reward, batch_.not_done, alpha, settings_.gamma,
                target_y_);
@@ -154,39 +126,15 @@ SacUpdateStats Sac::Update() {
                              std::to_string(critic_loss) + ") or entropy; the networks were not changed");
   }
 
-  // temperature: loss -log_alpha * mean(log_prob + target_entropy)
-  if (settings_.auto_alpha) {
-    alpha_grad_.resize(1);
-    alpha_grad_[0] = -(pi_sample_.log_prob.array() + target_entropy_).mean();
-    alpha_adam_.Step(log_alpha_, alpha_grad_);
-  }
-
-  // critic steps, then Q_c(s, a_pi) with the updated critics for the actor
-  FillCriticInput(batch_.obs, pi_sample_.action, sa_pi_);
+  if (settings_.auto_alpha) nets_.StepTemperature(pi_sample_.log_prob, target_entropy_);
+  // critic steps, then the actor with the updated critics (SAC clips no gradient)
+  nets_.FillCriticInput(batch_.obs, pi_sample_.action, sa_pi_);
   const Matrix* q_pi[2];
-  twin_->Run([&](int c) {
-    critic_[c].Backward(grad_q_[c], ws_[c], /*input_grad=*/false);
-    critic_adam_[c].Step(critic_[c].parameters(), critic_[c].gradients());
-    q_pi[c] = &critic_[c].Forward(sa_pi_, pi_ws_[c]);
-  });
-
-  // actor: mean(alpha * log_prob - min(Q1, Q2)(s, a_pi))
-  stats.actor_loss = TwinMinActorLoss(*q_pi[0], *q_pi[1], pi_sample_.log_prob, alpha, grad_q_[0], grad_q_[1]);
-  const Matrix* dsa[2];
-  twin_->Run([&](int c) { dsa[c] = &critic_[c].InputGradient(grad_q_[c], pi_ws_[c]); });
-  grad_action_ = dsa[0]->rightCols(act_dim_);
-  grad_action_ += dsa[1]->rightCols(act_dim_);
-  grad_log_prob_.setConstant(b, alpha * inv_b);
-  actor_.Backward(grad_action_, grad_log_prob_, pi_sample_);
-  actor_adam_.Step(actor_.net().parameters(), actor_.net().gradients());
+  nets_.StepCritics(grad_q_, /*grad_clip=*/0.0f, sa_pi_, q_pi);
+  stats.actor_loss = nets_.StepActor(q_pi, pi_sample_, alpha, /*grad_clip=*/0.0f);
 
   // Polyak averaging of the targets (on every update with the default interval of 1)
-  if (updates_ % settings_.target_update_interval == 0) {
-    const float tau = settings_.tau;
-    twin_->Run([&](int c) {
-      target_[c].parameters() = (1.0f - tau) * target_[c].parameters() + tau * critic_[c].parameters();
-    });
-  }
+  if (updates_ % settings_.target_update_interval == 0) nets_.UpdateTargets(settings_.tau);
   ++updates_;
   return stats;
 }
@@ -248,17 +196,17 @@ void Sac::Serialize(nn::BinaryWriter& out, bool with_buffer) const {
   out.WriteI32(obs_dim_);
   out.WriteI32(act_dim_);
   WriteSacSettings(out, settings_);
-  actor_.net().Serialize(out);
+  nets_.actor.net().Serialize(out);
   for (int c = 0; c < 2; ++c) {
-    critic_[c].Serialize(out);
-    target_[c].Serialize(out);
+    nets_.critic[c].Serialize(out);
+    nets_.target[c].Serialize(out);
   }
-  actor_adam_.Serialize(out);
-  for (int c = 0; c < 2; ++c) critic_adam_[c].Serialize(out);
-  out.WriteF64(log_alpha_[0]);
-  alpha_adam_.Serialize(out);
+  nets_.actor_adam.Serialize(out);
+  for (int c = 0; c < 2; ++c) nets_.critic_adam[c].Serialize(out);
+  out.WriteF64(nets_.log_alpha[0]);
+  nets_.alpha_adam.Serialize(out);
   out.WriteU64(static_cast<uint64_t>(updates_));
-  out.WriteString(SaveRng(rng_));
+  out.WriteString(SaveRng(nets_.rng));
   out.WriteU32(with_buffer ? 1 : 0);
   if (with_buffer) buffer_.Serialize(out);
 }
@@ -271,25 +219,25 @@ void Sac::Deserialize(nn::BinaryReader& in) {
                              ", act_dim " + std::to_string(act_dim) +
                              " or hidden sizes that differ from this learner's");
   }
-  ReadParameters(in, actor_.net());
+  ReadParameters(in, nets_.actor.net());
   for (int c = 0; c < 2; ++c) {
-    ReadParameters(in, critic_[c]);
-    ReadParameters(in, target_[c]);
+    ReadParameters(in, nets_.critic[c]);
+    ReadParameters(in, nets_.target[c]);
   }
-  actor_adam_.Deserialize(in);
-  for (int c = 0; c < 2; ++c) critic_adam_[c].Deserialize(in);
+  nets_.actor_adam.Deserialize(in);
+  for (int c = 0; c < 2; ++c) nets_.critic_adam[c].Deserialize(in);
   const double log_alpha = in.ReadF64();
   if (!(std::abs(log_alpha) <= 80.0)) {  // alpha = exp(log_alpha) finite and nonzero in float
     throw std::runtime_error(in.context() + ": log_alpha should be in [-80, 80], got " + std::to_string(log_alpha));
   }
-  log_alpha_[0] = static_cast<float>(log_alpha);
-  alpha_adam_.Deserialize(in);
+  nets_.log_alpha[0] = static_cast<float>(log_alpha);
+  nets_.alpha_adam.Deserialize(in);
   const uint64_t updates = in.ReadU64();
   if (updates > (1ULL << 53)) {
     throw std::runtime_error(in.context() + ": update count should be in [0, 2^53], got " + std::to_string(updates));
   }
   updates_ = static_cast<long>(updates);
-  rng_ = LoadRng(in.ReadString(), in.context());
+  nets_.rng = LoadRng(in.ReadString(), in.context());
   if (in.ReadU32() != 0) buffer_.Deserialize(in);
 }
 

@@ -8,12 +8,8 @@
 #include <vector>
 
 #include "base/settings_record.h"
-#include "nn/adam.h"
-#include "nn/mlp.h"
-#include "rl/gaussian_policy.h"
-#include "base/random.h"
+#include "rl/actor_critic.h"
 #include "rl/replay_buffer.h"
-#include "rl/twin_worker.h"
 
 namespace copac::rl {
 
@@ -75,14 +71,14 @@ class Sac {
   const SacSettings& settings() const { return settings_; }
   int obs_dim() const { return obs_dim_; }
   int act_dim() const { return act_dim_; }
-  double alpha() const;
+  double alpha() const { return nets_.alpha(); }
   float target_entropy() const { return target_entropy_; }
   long updates() const { return updates_; }
   const ReplayBuffer& buffer() const { return buffer_; }
-  SquashedGaussianPolicy& actor() { return actor_; }
-  nn::Mlp& critic(int i) { return critic_[i]; }
-  nn::Mlp& target_critic(int i) { return target_[i]; }
-  Rng& rng() { return rng_; }
+  SquashedGaussianPolicy& actor() { return nets_.actor; }
+  nn::Mlp& critic(int i) { return nets_.critic[i]; }
+  nn::Mlp& target_critic(int i) { return nets_.target[i]; }
+  Rng& rng() { return nets_.rng; }
 
   // Networks, optimiser moments, temperature, counters and RNG; the replay buffer if asked.
   void Serialize(nn::BinaryWriter& out, bool with_buffer) const;
@@ -95,30 +91,19 @@ class Sac {
   void Load(const std::string& path);
 
  private:
-  void FillCriticInput(const Matrix& obs, const Matrix& action, Matrix& out) const;
-
   SacSettings settings_;
   int obs_dim_, act_dim_;
   float target_entropy_;
-  Rng rng_;
-  SquashedGaussianPolicy actor_;
-  std::array<nn::Mlp, 2> critic_;
-  std::array<nn::Mlp, 2> target_;
-  nn::Adam actor_adam_;
-  std::array<nn::Adam, 2> critic_adam_;
-  Vector log_alpha_;  // one entry, so that Adam applies to it unchanged
-  nn::Adam alpha_adam_;
+  ActorCritic nets_;  // networks, optimisers, temperature and the RNG
   ReplayBuffer buffer_;
   long updates_ = 0;
-  std::unique_ptr<TwinWorker> twin_;  // behind a pointer so that Sac stays movable
 
   // scratch, sized on first use
   Batch batch_;
   PolicySample next_sample_, pi_sample_, act_sample_;
-  nn::MlpWorkspace act_ws_;
-  std::array<nn::MlpWorkspace, 2> ws_, target_ws_, pi_ws_;
-  Matrix obs_row_, act_row_, sa_, sa_next_, sa_pi_, grad_q_[2], grad_action_;
-  Vector target_y_, grad_log_prob_, alpha_grad_;
+  Matrix obs_row_, sa_, sa_next_, sa_pi_;
+  std::array<Matrix, 2> grad_q_;
+  Vector target_y_;
 };
 
 }  // namespace copac::rl
