@@ -75,6 +75,11 @@ void MujocoTask::SetQposQvel(const double* qpos, const double* qvel) {
   mj_forward(model_.get(), data_.get());
 }
 
+void MujocoTask::DoSetState(const double* qpos, const double* qvel, double* obs) {
+  SetQposQvel(qpos, qvel);
+  Observe(obs);
+}
+
 namespace {
 // mjData starts with plain sizes, diagnostics, time and energy, then the buffer pointers
 constexpr size_t kDataHeaderBytes = offsetof(mjData, buffer);

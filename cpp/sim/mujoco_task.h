@@ -40,6 +40,10 @@ class MujocoTask : public Task {
 
   // Gymnasium's set_state: copy qpos and qvel, then mj_forward.
   void SetQposQvel(const double* qpos, const double* qvel);
+  // The task's observation of the current state (obs_dim entries).
+  virtual void Observe(double* obs) const = 0;
+  // SetQposQvel, then Observe: a MuJoCo task's state is its qpos and qvel.
+  void DoSetState(const double* qpos, const double* qvel, double* obs) override;
 
   // Id lookups that throw MujocoError naming the missing element.
   int BodyId(const char* name) const;

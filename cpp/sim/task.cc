@@ -7,6 +7,21 @@
 
 namespace copac::sim {
 
+TaskSpec SymmetricBoxSpec(std::string id, int obs_dim, double obs_bound, int act_dim, double act_bound,
+                          int max_episode_steps, bool obs_float32) {
+  TaskSpec spec;
+  spec.id = std::move(id);
+  spec.obs_dim = obs_dim;
+  spec.act_dim = act_dim;
+  spec.act_low.assign(act_dim, -act_bound);
+  spec.act_high.assign(act_dim, act_bound);
+  spec.obs_low.assign(obs_dim, -obs_bound);
+  spec.obs_high.assign(obs_dim, obs_bound);
+  spec.max_episode_steps = max_episode_steps;
+  spec.obs_float32 = obs_float32;
+  return spec;
+}
+
 void Task::CheckVector(const Eigen::Ref<const Vec>& v, int size, const char* what) {
   if (v.size() != size) {
     throw std::invalid_argument(std::string(what) + ".size should be " + std::to_string(size) + ", got " +

@@ -28,6 +28,12 @@ struct TaskSpec {
   bool obs_float32 = false;   // Gymnasium's observation space is float32 (else float64)
 };
 
+// A spec whose boxes have one bound in every coordinate: actions in [-act_bound, act_bound]^act_dim,
+// observations in [-obs_bound, obs_bound]^obs_dim (infinity for unbounded ones). dt stays 0 for
+// the task to set (MujocoTask sets it from the model).
+TaskSpec SymmetricBoxSpec(std::string id, int obs_dim, double obs_bound, int act_dim, double act_bound,
+                          int max_episode_steps, bool obs_float32 = false);
+
 struct StepResult {
   double reward = 0.0;
   bool terminated = false;  // a true end of the MDP (the task's own rule)

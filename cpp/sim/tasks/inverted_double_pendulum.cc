@@ -6,26 +6,10 @@
 #include <vector>
 
 namespace copac::sim {
-namespace {
-
-TaskSpec Spec() {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  TaskSpec spec;
-  spec.id = "InvertedDoublePendulum-v4";
-  spec.obs_dim = 11;
-  spec.act_dim = 1;
-  spec.act_low = {-1.0};
-  spec.act_high = {1.0};
-  spec.obs_low.assign(11, -kInf);
-  spec.obs_high.assign(11, kInf);
-  spec.max_episode_steps = 1000;
-  return spec;
-}
-
-}  // namespace
-
 InvertedDoublePendulum::InvertedDoublePendulum(const std::string& model_dir)
-    : MujocoTask(Spec(), model_dir + "/inverted_double_pendulum.xml", 5) {}
+    : MujocoTask(
+          SymmetricBoxSpec("InvertedDoublePendulum-v4", 11, std::numeric_limits<double>::infinity(), 1, 1.0, 1000),
+          model_dir + "/inverted_double_pendulum.xml", 5) {}
 
 // [cart x, sin(hinges), cos(hinges), clip(qvel, +-10), clip(qfrc_constraint, +-10)]
 void InvertedDoublePendulum::Observe(double* obs) const {
@@ -62,11 +46,6 @@ StepResult InvertedDoublePendulum::DoStep(const double* action, double* obs) {
   result.reward = 10.0 - dist_penalty - vel_penalty;
   result.terminated = y <= 1.0;
   return result;
-}
-
-void InvertedDoublePendulum::DoSetState(const double* qpos, const double* qvel, double* obs) {
-  SetQposQvel(qpos, qvel);
-  Observe(obs);
 }
 
 }  // namespace copac::sim

@@ -13,8 +13,7 @@ class InvertedDoublePendulum : public MujocoTask {
  private:
   void DoReset(std::mt19937_64& rng, double* obs) override;
   StepResult DoStep(const double* action, double* obs) override;
-  void DoSetState(const double* qpos, const double* qvel, double* obs) override;
-  void Observe(double* obs) const;
+  void Observe(double* obs) const override;
 };
 
 }  // namespace copac::sim

@@ -11,24 +11,11 @@ constexpr double kTargetHigh = 2.27;
 constexpr double kPoseThreshold = 0.175;
 constexpr double kFarThreshold = 2.0 * M_PI;
 
-TaskSpec Spec() {
-  TaskSpec spec;
-  spec.id = "myoElbowPose1D6MRandom-v0";
-  spec.obs_dim = 9;
-  spec.act_dim = 6;
-  spec.act_low.assign(6, -1.0);
-  spec.act_high.assign(6, 1.0);
-  spec.obs_low.assign(9, -10.0);
-  spec.obs_high.assign(9, 10.0);
-  spec.max_episode_steps = 100;
-  spec.obs_float32 = true;
-  return spec;
-}
-
 }  // namespace
 
 MyoElbowPose::MyoElbowPose(const std::string& myosuite_dir)
-    : MyoTask(Spec(), myosuite_dir + "/envs/myo/assets/elbow/myoelbow_1dof6muscles.xml") {
+    : MyoTask(SymmetricBoxSpec("myoElbowPose1D6MRandom-v0", 9, 10.0, 6, 1.0, 100, /*obs_float32=*/true),
+              myosuite_dir + "/envs/myo/assets/elbow/myoelbow_1dof6muscles.xml") {
   // MyoSuite's rwd_dict of the pose task (unweighted terms; dense is the reward), then its sim time
   DeclareInfo({"pose", "bonus", "penalty", "act_reg", "sparse", "solved", "done", "dense", "time"});
 }

@@ -12,27 +12,15 @@ constexpr double kFarThreshold = 0.044 * 5;
 constexpr double kNearThreshold = 0.0125 * 5;
 constexpr const char* kTips[5] = {"THtip", "IFtip", "MFtip", "RFtip", "LFtip"};
 
-TaskSpec Spec() {
-  TaskSpec spec;
-  spec.id = "myoHandReachFixed-v0";
-  spec.obs_dim = 115;
-  spec.act_dim = 39;
-  spec.act_low.assign(39, -1.0);
-  spec.act_high.assign(39, 1.0);
-  spec.obs_low.assign(115, -10.0);
-  spec.obs_high.assign(115, 10.0);
-  spec.max_episode_steps = 100;
-  spec.obs_float32 = true;
-  return spec;
-}
-
 }  // namespace
 
 const std::array<double, 15> MyoHandReach::kFixedTargets = {
     -0.165, -0.537, 1.495, -0.151, -0.547, 1.455, -0.146, -0.547, 1.447, -0.148, -0.543, 1.445, -0.148, -0.528, 1.434};
 
 MyoHandReach::MyoHandReach(const std::string& myosuite_dir)
-    : MyoTask(Spec(), myosuite_dir + "/envs/myo/assets/hand/myohand_pose.xml"), target_(kFixedTargets) {
+    : MyoTask(SymmetricBoxSpec("myoHandReachFixed-v0", 115, 10.0, 39, 1.0, 100, /*obs_float32=*/true),
+              myosuite_dir + "/envs/myo/assets/hand/myohand_pose.xml"),
+      target_(kFixedTargets) {
   // MyoSuite's rwd_dict of the reach task (unweighted terms; dense is the reward), then its sim time
   DeclareInfo({"reach", "bonus", "penalty", "sparse", "solved", "done", "dense", "time"});
   for (int k = 0; k < 5; ++k) {

@@ -61,11 +61,6 @@ void MyoTask::SetTarget(const Eigen::Ref<const Vec>& target, Eigen::Ref<Vec> obs
   Observe(obs.data());
 }
 
-void MyoTask::DoSetState(const double* qpos, const double* qvel, double* obs) {
-  SetQposQvel(qpos, qvel);
-  Observe(obs);
-}
-
 void MyoTask::SerializeState(nn::BinaryWriter& out) const {
   MujocoTask::SerializeState(out);
   const std::vector<double> t = target();

@@ -38,10 +38,8 @@ class MyoTask : public MujocoTask {
   int ObserveJoints(double* obs) const;
   void ObserveActivation(double* obs) const;
 
-  virtual void Observe(double* obs) const = 0;
   virtual void StoreTarget(const double* target) = 0;
   virtual int target_size() const = 0;
-  void DoSetState(const double* qpos, const double* qvel, double* obs) override;
   // the physics plus the target
   void SerializeState(nn::BinaryWriter& out) const override;
   void DeserializeState(nn::BinaryReader& in) override;

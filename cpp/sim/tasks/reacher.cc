@@ -5,26 +5,11 @@
 #include <vector>
 
 namespace copac::sim {
-namespace {
-
-TaskSpec Spec() {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  TaskSpec spec;
-  spec.id = "Reacher-v4";
-  spec.obs_dim = 11;
-  spec.act_dim = 2;
-  spec.act_low = {-1.0, -1.0};
-  spec.act_high = {1.0, 1.0};
-  spec.obs_low.assign(11, -kInf);
-  spec.obs_high.assign(11, kInf);
-  spec.max_episode_steps = 50;
-  return spec;
-}
-
-}  // namespace
-
 Reacher::Reacher(const std::string& model_dir)
-    : MujocoTask(Spec(), model_dir + "/reacher.xml", 2), fingertip_(BodyId("fingertip")), target_(BodyId("target")) {
+    : MujocoTask(SymmetricBoxSpec("Reacher-v4", 11, std::numeric_limits<double>::infinity(), 2, 1.0, 50),
+                 model_dir + "/reacher.xml", 2),
+      fingertip_(BodyId("fingertip")),
+      target_(BodyId("target")) {
   DeclareInfo({"reward_dist", "reward_ctrl"});  // Gymnasium's info keys
 }
 
@@ -78,11 +63,6 @@ StepResult Reacher::DoStep(const double* action, double* obs) {
   result.unstable = !Simulate(action);
   Observe(obs);
   return result;
-}
-
-void Reacher::DoSetState(const double* qpos, const double* qvel, double* obs) {
-  SetQposQvel(qpos, qvel);
-  Observe(obs);
 }
 
 }  // namespace copac::sim

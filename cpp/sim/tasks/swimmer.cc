@@ -11,23 +11,11 @@ constexpr double kForwardRewardWeight = 1.0;
 constexpr double kCtrlCostWeight = 1e-4;
 constexpr double kResetNoise = 0.1;
 
-TaskSpec Spec() {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  TaskSpec spec;
-  spec.id = "Swimmer-v4";
-  spec.obs_dim = 8;
-  spec.act_dim = 2;
-  spec.act_low = {-1.0, -1.0};
-  spec.act_high = {1.0, 1.0};
-  spec.obs_low.assign(8, -kInf);
-  spec.obs_high.assign(8, kInf);
-  spec.max_episode_steps = 1000;
-  return spec;
-}
-
 }  // namespace
 
-Swimmer::Swimmer(const std::string& model_dir) : MujocoTask(Spec(), model_dir + "/swimmer.xml", 4) {
+Swimmer::Swimmer(const std::string& model_dir)
+    : MujocoTask(SymmetricBoxSpec("Swimmer-v4", 8, std::numeric_limits<double>::infinity(), 2, 1.0, 1000),
+                 model_dir + "/swimmer.xml", 4) {
   // Gymnasium's info keys (forward_reward repeats reward_fwd there too)
   DeclareInfo({"reward_fwd", "reward_ctrl", "x_position", "y_position", "distance_from_origin", "x_velocity",
                "y_velocity", "forward_reward"});
@@ -67,11 +55,6 @@ StepResult Swimmer::DoStep(const double* action, double* obs) {
   terms[6] = (y - y_before) / spec().dt;
   Observe(obs);
   return result;
-}
-
-void Swimmer::DoSetState(const double* qpos, const double* qvel, double* obs) {
-  SetQposQvel(qpos, qvel);
-  Observe(obs);
 }
 
 }  // namespace copac::sim

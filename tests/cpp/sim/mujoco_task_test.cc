@@ -28,22 +28,10 @@ constexpr char kExplodingModel[] = R"(
 
 class TinyTask : public MujocoTask {
  public:
-  explicit TinyTask(const std::string& path) : MujocoTask(MakeSpec(), path, 2) {}
+  explicit TinyTask(const std::string& path) : MujocoTask(SymmetricBoxSpec("tiny", 2, 1e9, 1, 1.0, 10), path, 2) {}
 
  private:
-  static TaskSpec MakeSpec() {
-    TaskSpec spec;
-    spec.id = "tiny";
-    spec.obs_dim = 2;
-    spec.act_dim = 1;
-    spec.act_low = {-1};
-    spec.act_high = {1};
-    spec.obs_low = {-1e9, -1e9};
-    spec.obs_high = {1e9, 1e9};
-    spec.max_episode_steps = 10;
-    return spec;
-  }
-  void Observe(double* obs) const {
+  void Observe(double* obs) const override {
     obs[0] = d()->qpos[0];
     obs[1] = d()->qvel[0];
   }
@@ -58,10 +46,6 @@ class TinyTask : public MujocoTask {
     r.unstable = !Simulate(action);
     Observe(obs);
     return r;
-  }
-  void DoSetState(const double* qpos, const double* qvel, double* obs) override {
-    SetQposQvel(qpos, qvel);
-    Observe(obs);
   }
 };
 
