@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 
 #include "base/settings_record.h"
+#include "nn/binary_io.h"
 
 namespace copac::sim {
 class Task;
@@ -16,6 +17,7 @@ class Task;
 namespace copac::bindings {
 
 using DoubleArray = pybind11::array_t<double, pybind11::array::c_style | pybind11::array::forcecast>;
+using FloatArray = pybind11::array_t<float, pybind11::array::c_style | pybind11::array::forcecast>;
 
 // A 1-D float64 array as an Eigen vector (no copy); ValueError naming `what` otherwise.
 inline Eigen::Map<const Eigen::VectorXd> Vector1d(const DoubleArray& a, const char* what) {
@@ -44,6 +46,35 @@ void AddCopy(pybind11::module_& m, const char* name) {
   cls.attr("__deepcopy__") =
       pybind11::cpp_function([](const T& self, pybind11::dict) { return T(self); }, pybind11::is_method(cls),
                              pybind11::name("__deepcopy__"), pybind11::arg("memo"));
+}
+
+// pickle (so also copy.copy and copy.deepcopy) of a type with Serialize(BinaryWriter&) const and a
+// static Deserialize(BinaryReader&): the bytes its save writes, every parameter bit for bit. `what`
+// names the type in the error of a truncated or overlong state.
+template <typename T>
+auto SerializedPickle(const char* what) {
+  return pybind11::pickle(
+      [](const T& self) {
+        nn::BinaryWriter out;
+        self.Serialize(out);
+        return pybind11::bytes(out.bytes());
+      },
+      [what](const pybind11::bytes& state) {
+        nn::BinaryReader in(std::string(state), std::string("pickled ") + what);
+        T value = T::Deserialize(in);
+        in.ExpectEnd();
+        return value;
+      });
+}
+
+// The terms every SAC-style update reports (rl::SacUpdateStats, rl::CqlUpdateStats, a trainer
+// chunk's means), added to d under their field names.
+template <typename Stats>
+void AddSacLosses(pybind11::dict& d, const Stats& s) {
+  d["critic_loss"] = s.critic_loss;
+  d["actor_loss"] = s.actor_loss;
+  d["alpha"] = s.alpha;
+  d["entropy"] = s.entropy;
 }
 
 void BindNn(pybind11::module_& m);

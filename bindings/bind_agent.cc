@@ -23,6 +23,15 @@ namespace py = pybind11;
 namespace copac::bindings {
 namespace {
 
+// A read-write property `name` for a field of one of the settings' parts (outer.*part.*field),
+// so that Python sees the nested settings as flat attributes.
+template <typename Outer, typename Part, typename T, typename... Doc>
+void DefPartField(py::class_<Outer>& cls, const char* name, Part Outer::*part, T Part::*field, const Doc&... doc) {
+  cls.def_property(
+      name, [part, field](const Outer& s) { return s.*part.*field; },
+      [part, field](Outer& s, T v) { s.*part.*field = v; }, doc...);
+}
+
 void CheckSize(const Eigen::Ref<const sim::Vec>& v, int size, const char* what) {
   if (v.size() != size) {
     throw py::value_error(std::string(what) + ".size should be " + std::to_string(size) + ", got " +
@@ -114,9 +123,10 @@ void BindAgent(py::module_& m) {
            py::arg("starts") = 2, py::arg("max_iterations") = 50, py::arg("seed") = 0)
       .def_property_readonly("not_converged", &LbfgsSearch::not_converged);
 
-  py::class_<CopacSettings>(
+  py::class_<CopacSettings> copac_settings(
       m, "CopacSettings",
-      "CopAC's settings (docs/spec.md §5-7 defaults); method = copac, copac-no-qupdate or copac-random.")
+      "CopAC's settings (docs/spec.md §5-7 defaults); method = copac, copac-no-qupdate or copac-random.");
+  copac_settings
       .def(py::init([](const std::string& method, const std::string& search) {
              CopacSettings s = CopacSettings::ForMethod(method);
              s.search = search;
@@ -140,42 +150,24 @@ void BindAgent(py::module_& m) {
       .def_readwrite("q_update", &CopacSettings::q_update)
       .def_readwrite("random_collection", &CopacSettings::random_collection)
       .def_readwrite("collection_noise", &CopacSettings::collection_noise,
-                     "std of the Gaussian noise on the argmax while collecting, a fraction of the amplitude")
-      .def_property(
-          "model_fit_period", [](const CopacSettings& s) { return s.model.fit_period; },
-          [](CopacSettings& s, int v) { s.model.fit_period = v; })
-      .def_property(
-          "model_previous_action", [](const CopacSettings& s) { return s.model.previous_action; },
-          [](CopacSettings& s, bool v) { s.model.previous_action = v; },
-          "f-hat also reads the previous world action (docs/spec.md §11.8)")
-      .def_property(
-          "model_recorded", [](const CopacSettings& s) { return s.model.recorded; },
-          [](CopacSettings& s, bool v) { s.model.recorded = v; },
-          "f-hat also reads the electrodes' recording of M1 (docs/spec.md §11.8; without Q calibration)")
-      .def_property(
-          "calibration_warmup_steps", [](const CopacSettings& s) { return s.calibration.warmup_steps; },
-          [](CopacSettings& s, int v) { s.calibration.warmup_steps = v; })
-      .def_property(
-          "calibration_episodes", [](const CopacSettings& s) { return s.calibration.episodes_per_phase; },
-          [](CopacSettings& s, int v) { s.calibration.episodes_per_phase = v; })
-      .def_property(
-          "calibration_fit_period", [](const CopacSettings& s) { return s.calibration.fit_period; },
-          [](CopacSettings& s, int v) { s.calibration.fit_period = v; })
-      .def_property(
-          "calibration_gamma", [](const CopacSettings& s) { return s.calibration.gamma; },
-          [](CopacSettings& s, double v) { s.calibration.gamma = v; })
-      .def_property(
-          "calibration_lr", [](const CopacSettings& s) { return Decimal(s.calibration.lr); },
-          [](CopacSettings& s, float v) { s.calibration.lr = v; })
-      .def_property(
-          "calibration_max_epochs", [](const CopacSettings& s) { return s.calibration.max_epochs; },
-          [](CopacSettings& s, int v) { s.calibration.max_epochs = v; })
-      .def_property(
-          "calibration_patience", [](const CopacSettings& s) { return s.calibration.patience; },
-          [](CopacSettings& s, int v) { s.calibration.patience = v; })
-      .def_property(
-          "calibration_min_improvement", [](const CopacSettings& s) { return s.calibration.min_improvement; },
-          [](CopacSettings& s, double v) { s.calibration.min_improvement = v; })
+                     "std of the Gaussian noise on the argmax while collecting, a fraction of the amplitude");
+  DefPartField(copac_settings, "model_fit_period", &CopacSettings::model, &BrainModelSettings::fit_period);
+  DefPartField(copac_settings, "model_previous_action", &CopacSettings::model, &BrainModelSettings::previous_action,
+               "f-hat also reads the previous world action (docs/spec.md §11.8)");
+  DefPartField(copac_settings, "model_recorded", &CopacSettings::model, &BrainModelSettings::recorded,
+               "f-hat also reads the electrodes' recording of M1 (docs/spec.md §11.8; without Q calibration)");
+  const auto calibration = &CopacSettings::calibration;
+  DefPartField(copac_settings, "calibration_warmup_steps", calibration, &QCalibrationSettings::warmup_steps);
+  DefPartField(copac_settings, "calibration_episodes", calibration, &QCalibrationSettings::episodes_per_phase);
+  DefPartField(copac_settings, "calibration_fit_period", calibration, &QCalibrationSettings::fit_period);
+  DefPartField(copac_settings, "calibration_gamma", calibration, &QCalibrationSettings::gamma);
+  copac_settings.def_property(
+      "calibration_lr", [](const CopacSettings& s) { return Decimal(s.calibration.lr); },
+      [](CopacSettings& s, float v) { s.calibration.lr = v; });
+  DefPartField(copac_settings, "calibration_max_epochs", calibration, &QCalibrationSettings::max_epochs);
+  DefPartField(copac_settings, "calibration_patience", calibration, &QCalibrationSettings::patience);
+  DefPartField(copac_settings, "calibration_min_improvement", calibration, &QCalibrationSettings::min_improvement);
+  copac_settings
       // pickle: the fields Python can set (every other field keeps its default), floats unrounded
       .def(py::pickle(
           [](const CopacSettings& s) {
@@ -400,10 +392,7 @@ void BindAgent(py::module_& m) {
             d["real_steps"] = c.real_steps;
             d["updates"] = c.updates;
             d["episodes"] = c.episodes;
-            d["critic_loss"] = c.last_update.critic_loss;
-            d["actor_loss"] = c.last_update.actor_loss;
-            d["alpha"] = c.last_update.alpha;
-            d["entropy"] = c.last_update.entropy;
+            AddSacLosses(d, c.last_update);
             return d;
           },
           "counts, and the last gradient step's losses, temperature and entropy");

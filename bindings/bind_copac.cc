@@ -20,8 +20,6 @@ namespace py = pybind11;
 namespace copac::bindings {
 namespace {
 
-using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
-
 // an M-bar over a modular RNN built by hand (train_mrnn's network in training, tests); the
 // packaged brains are composed by copac::MakeCoprocessorMdp (copac/mbar_setup.h)
 std::unique_ptr<brain::Brain> HandBuiltMrnnBrain(const sim::TaskSpec& spec, const brain::ModularRnn& rnn,
@@ -171,6 +169,33 @@ py::tuple StepTuple(const CoprocessorStep& s, const sim::Task& task, sim::Vec ob
   if (s.result.unstable) info["unstable"] = true;
   if (s.model_nonfinite) info["model_nonfinite"] = true;
   return py::make_tuple(obs, s.result.reward, s.result.terminated, s.result.truncated, info);
+}
+
+// What M-bar (CoprocessorMdp) and M-hat (ModelMdp) show Python alike: reset, step, the task, the
+// stimulation size and the state bytes; events(self) is the envelope events a step's info reports.
+template <typename Mdp, typename Events>
+void BindMdpApi(py::class_<Mdp>& cls, Events events) {
+  cls.def(
+         "reset",
+         [](Mdp& self, uint64_t seed) {
+           sim::Vec obs(self.task().spec().obs_dim);
+           self.Reset(seed, obs);
+           return obs;
+         },
+         py::arg("seed"))
+      .def(
+          "step",
+          [events](Mdp& self, const DoubleArray& stim) {
+            sim::Vec obs(self.task().spec().obs_dim), action(self.task().spec().act_dim), applied(self.stim_dim());
+            const CoprocessorStep s = self.Step(Vector1d(stim, "stimulation"), obs, action, applied);
+            return StepTuple(s, self.task(), obs, action, applied, events(self));
+          },
+          py::arg("stimulation"), "-> (obs, reward, terminated, truncated, info with world_action, envelope_events)")
+      .def_property_readonly(
+          "task", [](Mdp& self) -> sim::Task& { return self.task(); }, py::return_value_policy::reference_internal)
+      .def_property_readonly("stim_dim", &Mdp::stim_dim)
+      .def("save_state", &MdpStateBytes<Mdp>, kSaveMdpStateDoc)
+      .def("load_state", &LoadMdpState<Mdp>, py::arg("state"));
 }
 
 // inspection of whichever brain sits behind the envelope
@@ -325,18 +350,7 @@ void BindCopac(py::module_& m) {
       .def_property_readonly("obs_dim", &brain::ModularRnn::obs_dim)
       .def_property_readonly("act_dim", &brain::ModularRnn::act_dim)
       .def("save", &brain::ModularRnn::Save, py::arg("path"))
-      .def(py::pickle(
-          [](const brain::ModularRnn& self) {
-            nn::BinaryWriter out;
-            self.Serialize(out);
-            return py::bytes(out.bytes());
-          },
-          [](const py::bytes& state) {
-            nn::BinaryReader in(std::string(state), "pickled ModularRnn");
-            brain::ModularRnn rnn = brain::ModularRnn::Deserialize(in);
-            in.ExpectEnd();
-            return rnn;
-          }))
+      .def(SerializedPickle<brain::ModularRnn>("ModularRnn"))
       .def_static("load", &brain::ModularRnn::Load, py::arg("path"));
 
   // dynamic_attr: Python keeps what it knows about the M-bar on it (the electrode placement)
@@ -360,32 +374,11 @@ void BindCopac(py::module_& m) {
             return std::make_unique<CoprocessorMdp>(std::move(task), std::move(b), envelope);
           },
           py::arg("task_id"), py::arg("model_root"), py::arg("rnn"), py::arg("electrodes"), py::arg("envelope"))
-      .def(
-          "reset",
-          [](CoprocessorMdp& self, uint64_t seed) {
-            sim::Vec obs(self.task().spec().obs_dim);
-            self.Reset(seed, obs);
-            return obs;
-          },
-          py::arg("seed"))
-      .def(
-          "step",
-          [](CoprocessorMdp& self, const DoubleArray& stim) {
-            sim::Vec obs(self.task().spec().obs_dim), action(self.task().spec().act_dim), applied(self.stim_dim());
-            const CoprocessorStep s = self.Step(Vector1d(stim, "stimulation"), obs, action, applied);
-            return StepTuple(s, self.task(), obs, action, applied, self.envelope_events());
-          },
-          py::arg("stimulation"), "-> (obs, reward, terminated, truncated, info with world_action, envelope_events)")
-      .def_property_readonly(
-          "task", [](CoprocessorMdp& self) -> sim::Task& { return self.task(); },
-          py::return_value_policy::reference_internal)
-      .def_property_readonly("stim_dim", &CoprocessorMdp::stim_dim)
-      .def("save_state", &MdpStateBytes<CoprocessorMdp>, kSaveMdpStateDoc)
-      .def("load_state", &LoadMdpState<CoprocessorMdp>, py::arg("state"))
       .def_property_readonly("envelope_events", &CoprocessorMdp::envelope_events)
       .def(
           "brain_state", [](CoprocessorMdp& self) { return BrainState(self.brain().brain()); },
           "the brain's inspection arrays (lesion mask, stimulated units or electrodes, RNN state and rates)");
+  BindMdpApi(mdp, [](const CoprocessorMdp& self) { return self.envelope_events(); });
   BindBrainStateApi(mdp, [](CoprocessorMdp& self) -> StimulatedBrain& { return self.brain(); });
 
   py::class_<StimulatedBrain> stimulated(m, "StimulatedBrain",
@@ -529,7 +522,8 @@ void BindCopac(py::module_& m) {
       .def_property_readonly(
           "net", [](const BrainModel& self) { return self.net(); }, "a copy of the MLP");
 
-  py::class_<ModelMdp>(m, "ModelMdp", "M-hat: a task driven through a brain model f-hat.")
+  py::class_<ModelMdp> model_mdp(m, "ModelMdp", "M-hat: a task driven through a brain model f-hat.");
+  model_mdp
       .def(py::init([](const std::string& task_id, const std::string& model_root, const nn::Mlp& brain_model,
                        safety::EnvelopeSettings envelope) {
              return std::make_unique<ModelMdp>(sim::MakeTask(task_id, model_root), brain_model, envelope);
@@ -541,28 +535,9 @@ void BindCopac(py::module_& m) {
             return std::make_unique<ModelMdp>(std::make_unique<PythonTask>(std::move(task)), brain_model, envelope);
           },
           py::arg("task"), py::arg("brain_model"), py::arg("envelope"),
-          "M-hat on a task object that lives in Python (LunarLander's GymnasiumTask), stepped from C++")
-      .def(
-          "reset",
-          [](ModelMdp& self, uint64_t seed) {
-            sim::Vec obs(self.task().spec().obs_dim);
-            self.Reset(seed, obs);
-            return obs;
-          },
-          py::arg("seed"))
-      .def(
-          "step",
-          [](ModelMdp& self, const DoubleArray& stim) {
-            sim::Vec obs(self.task().spec().obs_dim), action(self.task().spec().act_dim), applied(self.stim_dim());
-            const CoprocessorStep s = self.Step(Vector1d(stim, "stimulation"), obs, action, applied);
-            return StepTuple(s, self.task(), obs, action, applied, 0);
-          },
-          py::arg("stimulation"))
-      .def_property_readonly(
-          "task", [](ModelMdp& self) -> sim::Task& { return self.task(); }, py::return_value_policy::reference_internal)
-      .def_property_readonly("stim_dim", &ModelMdp::stim_dim)
-      .def("save_state", &MdpStateBytes<ModelMdp>, kSaveMdpStateDoc)
-      .def("load_state", &LoadMdpState<ModelMdp>, py::arg("state"));
+          "M-hat on a task object that lives in Python (LunarLander's GymnasiumTask), stepped from C++");
+  // M-hat keeps no envelope event count: its info reports 0
+  BindMdpApi(model_mdp, [](const ModelMdp&) { return 0L; });
 }
 
 }  // namespace copac::bindings

@@ -15,7 +15,6 @@ namespace {
 
 using nn::Matrix;
 using nn::Vector;
-using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 
 Eigen::Map<const Matrix> Rows(const FloatArray& a, long rows, long cols, const char* what) {
   if (a.ndim() != 2 || a.shape(0) != rows || a.shape(1) != cols) {
@@ -30,10 +29,7 @@ py::dict StatsDict(const rl::CqlUpdateStats& s) {
   d["td_loss"] = s.td_loss;
   d["logsumexp"] = s.logsumexp;
   d["data_q"] = s.data_q;
-  d["critic_loss"] = s.critic_loss;
-  d["actor_loss"] = s.actor_loss;
-  d["alpha"] = s.alpha;
-  d["entropy"] = s.entropy;
+  AddSacLosses(d, s);
   return d;
 }
 

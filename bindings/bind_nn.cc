@@ -14,7 +14,6 @@ namespace {
 
 using nn::Matrix;
 using nn::Vector;
-using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 
 // Copies a 2-D numpy array into a row-major batch, checking shape and finiteness.
 Matrix ToBatch(const FloatArray& array, int cols, const char* what) {
@@ -86,18 +85,7 @@ void BindNn(py::module_& m) {
       .def_static("load", &nn::Mlp::Load, py::arg("path"))
       // pickle, copy and deepcopy: the architecture and every parameter bit for bit (what save
       // writes); the gradients and forward caches start empty in the copy
-      .def(py::pickle(
-          [](const nn::Mlp& self) {
-            nn::BinaryWriter out;
-            self.Serialize(out);
-            return py::bytes(out.bytes());
-          },
-          [](const py::bytes& state) {
-            nn::BinaryReader in(std::string(state), "pickled Mlp");
-            nn::Mlp mlp = nn::Mlp::Deserialize(in);
-            in.ExpectEnd();
-            return mlp;
-          }));
+      .def(SerializedPickle<nn::Mlp>("Mlp"));
 
   py::class_<nn::Adam>(m, "Adam", "Adam with torch.optim.Adam semantics over one Mlp.")
       .def(py::init([](const nn::Mlp& mlp, float lr, float beta1, float beta2, float eps, float weight_decay) {

@@ -32,10 +32,7 @@ const double* CheckedVector(const DoubleArray& array, long size, const char* wha
 
 py::dict StatsDict(const rl::SacUpdateStats& s) {
   py::dict d;
-  d["critic_loss"] = s.critic_loss;
-  d["actor_loss"] = s.actor_loss;
-  d["alpha"] = s.alpha;
-  d["entropy"] = s.entropy;
+  AddSacLosses(d, s);
   return d;
 }
 
@@ -46,10 +43,7 @@ py::dict ChunkDict(const rl::TrainerChunk& c) {
   d["episode_returns"] = c.episode_returns;
   d["episode_lengths"] = c.episode_lengths;
   d["episode_end_steps"] = c.episode_end_steps;
-  d["critic_loss"] = c.critic_loss;
-  d["actor_loss"] = c.actor_loss;
-  d["alpha"] = c.alpha;
-  d["entropy"] = c.entropy;
+  AddSacLosses(d, c);  // the means over the chunk's updates
   return d;
 }
 
