@@ -68,27 +68,6 @@ void BinaryReader::ReadRaw(void* data, size_t size) {
   pos_ += size;
 }
 
-uint32_t BinaryReader::ReadU32() {
-  uint32_t v;
-  ReadRaw(&v, sizeof v);
-  return v;
-}
-uint64_t BinaryReader::ReadU64() {
-  uint64_t v;
-  ReadRaw(&v, sizeof v);
-  return v;
-}
-int32_t BinaryReader::ReadI32() {
-  int32_t v;
-  ReadRaw(&v, sizeof v);
-  return v;
-}
-double BinaryReader::ReadF64() {
-  double v;
-  ReadRaw(&v, sizeof v);
-  return v;
-}
-
 std::string BinaryReader::ReadString() {
   const uint64_t size = ReadU64();
   if (size > bytes_.size() - pos_) {

@@ -37,10 +37,10 @@ class BinaryWriter {
 class BinaryReader {
  public:
   BinaryReader(std::string bytes, std::string context);
-  uint32_t ReadU32();
-  uint64_t ReadU64();
-  int32_t ReadI32();
-  double ReadF64();
+  uint32_t ReadU32() { return ReadPlain<uint32_t>(); }
+  uint64_t ReadU64() { return ReadPlain<uint64_t>(); }
+  int32_t ReadI32() { return ReadPlain<int32_t>(); }
+  double ReadF64() { return ReadPlain<double>(); }
   std::string ReadString();
   void ReadFloats(float* data, size_t count);
   void ReadDoubles(double* data, size_t count);
@@ -62,6 +62,14 @@ class BinaryReader {
   const std::string& context() const { return context_; }
 
  private:
+  // One value as BinaryWriter's WriteRaw(&value, sizeof value) wrote it.
+  template <typename T>
+  T ReadPlain() {
+    T value;
+    ReadRaw(&value, sizeof value);
+    return value;
+  }
+
   std::string bytes_;
   std::string context_;
   size_t pos_ = 0;
