@@ -58,45 +58,41 @@ void Report(const char* name, int obs_dim, int decisions, const std::function<do
               us[us.size() * 99 / 100], double(allocations) / decisions, total / decisions);
 }
 
+// Report for one search's Argmax on `nets` (the states have the search's obs_dim entries).
+void ReportSearch(const char* name, StimSearch& search, const Networks& nets) {
+  double stim[16];
+  Report(name, search.obs_dim(), 1000,
+         [&](const double* obs) { return search.Argmax(obs, nets.f_hat, nets.q1, nets.q2, stim); });
+}
+
 }  // namespace
 
 int main() {
   // Pendulum: obs 3, act 1, d = 2
   Networks pendulum(3, 2, 1, 32);
-  double stim[16];
   GridSearch grid(3, 2, 100, 5.0);
   GradientSearch gradient(3, 2, 5.0, GradientSearchSettings{});
-  Report("Pendulum d=2 grid 100x100", 3, 1000,
-         [&](const double* obs) { return grid.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
-  Report("Pendulum d=2 gradient", 3, 1000,
-         [&](const double* obs) { return gradient.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
+  ReportSearch("Pendulum d=2 grid 100x100", grid, pendulum);
+  ReportSearch("Pendulum d=2 gradient", gradient, pendulum);
   CemSearch cem(3, 2, 5.0);
-  Report("Pendulum d=2 CEM", 3, 1000,
-         [&](const double* obs) { return cem.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
+  ReportSearch("Pendulum d=2 CEM", cem, pendulum);
   LbfgsSearch lbfgs(3, 2, 5.0);
-  Report("Pendulum d=2 L-BFGS (Ceres)", 3, 1000,
-         [&](const double* obs) { return lbfgs.Argmax(obs, pendulum.f_hat, pendulum.q1, pendulum.q2, stim); });
+  ReportSearch("Pendulum d=2 L-BFGS (Ceres)", lbfgs, pendulum);
   // myoElbowPose1D6MRandom: obs 9, act 6 muscles, bryan preset d = 16
   Networks elbow(9, 16, 6, 256);
   GradientSearch gradient16(9, 16, 5.0, GradientSearchSettings{});
-  Report("elbow d=16 gradient (256-256 critics)", 9, 1000,
-         [&](const double* obs) { return gradient16.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
+  ReportSearch("elbow d=16 gradient (256-256 critics)", gradient16, elbow);
   CemSearch cem16(9, 16, 5.0);
-  Report("elbow d=16 CEM (256-256 critics)", 9, 1000,
-         [&](const double* obs) { return cem16.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
+  ReportSearch("elbow d=16 CEM (256-256 critics)", cem16, elbow);
   LbfgsSearch lbfgs16(9, 16, 5.0);
-  Report("elbow d=16 L-BFGS (Ceres, 2 starts)", 9, 1000,
-         [&](const double* obs) { return lbfgs16.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
+  ReportSearch("elbow d=16 L-BFGS (Ceres, 2 starts)", lbfgs16, elbow);
   LbfgsSearchSettings four;
   four.starts = 4;
   LbfgsSearch lbfgs16_four(9, 16, 5.0, four);
-  Report("elbow d=16 L-BFGS (Ceres, 4 starts)", 9, 1000,
-         [&](const double* obs) { return lbfgs16_four.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
+  ReportSearch("elbow d=16 L-BFGS (Ceres, 4 starts)", lbfgs16_four, elbow);
   // the other searches given L-BFGS's time: more starts and steps, a larger population
   GradientSearch gradient16_long(9, 16, 5.0, GradientSearchSettings{128, 4, 40, 0.1, 0});
-  Report("elbow d=16 gradient 4 starts x 40 steps", 9, 1000,
-         [&](const double* obs) { return gradient16_long.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
+  ReportSearch("elbow d=16 gradient 4 starts x 40 steps", gradient16_long, elbow);
   CemSearch cem16_long(9, 16, 5.0, CemSearchSettings{256, 12, 12, 0.01, 0});
-  Report("elbow d=16 CEM 256 x 12 iterations", 9, 1000,
-         [&](const double* obs) { return cem16_long.Argmax(obs, elbow.f_hat, elbow.q1, elbow.q2, stim); });
+  ReportSearch("elbow d=16 CEM 256 x 12 iterations", cem16_long, elbow);
 }

@@ -18,6 +18,7 @@
 #include "nn/binary_io.h"
 #include "nn/mlp.h"
 #include "support/alloc_counter.h"
+#include "support/file_bytes.h"
 
 namespace copac::controller {
 namespace {
@@ -31,15 +32,6 @@ std::string CriticFile(const std::string& task, int i) {
 
 std::string TempPath(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("copac_controller_test_" + name)).string();
-}
-
-std::string ReadBytes(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
-void WriteBytes(const std::string& path, const std::string& bytes) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
 FixedMlp ToFixed(const nn::Mlp& mlp) {
@@ -97,10 +89,10 @@ TEST(ModelFile, RejectsUntrustedFilesWithTheFileAndField) {
   EXPECT_EQ(LoadMlpFile(std::filesystem::temp_directory_path().string(), &net, &error), Status::kFileUnreadable)
       << error;
 
-  const std::string good = ReadBytes(CriticFile("Pendulum-v1", 0));
+  const std::string good = test::ReadFileBytes(CriticFile("Pendulum-v1", 0));
   const std::string path = TempPath("bad.mlp");
   auto expect_corrupt = [&](const std::string& bytes, const std::string& field) {
-    WriteBytes(path, bytes);
+    test::WriteFileBytes(path, bytes);
     std::string why;
     EXPECT_EQ(LoadMlpFile(path, &net, &why), Status::kFileCorrupt) << field;
     EXPECT_NE(why.find(path), std::string::npos) << why;

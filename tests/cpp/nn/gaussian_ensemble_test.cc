@@ -8,16 +8,10 @@
 
 #include "nn/mlp.h"
 #include "support/alloc_counter.h"
+#include "support/random_matrix.h"
 
 namespace copac::nn {
 namespace {
-
-Matrix RandomMatrix(int rows, int cols, std::mt19937_64& rng, float scale = 1.0f) {
-  std::normal_distribution<float> n(0.0f, scale);
-  Matrix m(rows, cols);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = n(rng);
-  return m;
-}
 
 double Softplus(double x) { return std::max(x, 0.0) + std::log1p(std::exp(-std::fabs(x))); }
 

@@ -6,16 +6,11 @@
 #include <gtest/gtest.h>
 
 #include "support/alloc_counter.h"
+#include "support/file_bytes.h"
+#include "support/random_matrix.h"
 
 namespace copac::nn {
 namespace {
-
-Matrix RandomMatrix(int rows, int cols, std::mt19937_64& rng, float scale = 1.0f) {
-  std::normal_distribution<float> dist(0.0f, scale);
-  Matrix m(rows, cols);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = dist(rng);
-  return m;
-}
 
 // L = sum(y .* r) for a fixed random r, so dL/dy = r; compared against central differences
 // of L in each parameter and each input. Where a ReLU kink lies within h of the point, the
@@ -148,12 +143,8 @@ TEST_F(MlpFile, SaveLoadRoundTrip) {
 TEST_F(MlpFile, TruncatedOrCorruptFilesAreRejected) {
   Mlp mlp(MlpSettings{{5, 7, 3}});
   mlp.Save(path_);
-  std::string bytes;
-  {
-    std::ifstream in(path_, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
-  auto write = [&](const std::string& b) { std::ofstream(path_, std::ios::binary) << b; };
+  const std::string bytes = test::ReadFileBytes(path_);
+  auto write = [&](const std::string& b) { test::WriteFileBytes(path_, b); };
   write(bytes.substr(0, bytes.size() - 9));
   EXPECT_THROW(Mlp::Load(path_), std::runtime_error);
   std::string flipped = bytes;

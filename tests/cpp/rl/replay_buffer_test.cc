@@ -1,11 +1,24 @@
 #include "rl/replay_buffer.h"
 
 #include <set>
+#include <string>
 
 #include <gtest/gtest.h>
 
 namespace copac::rl {
 namespace {
+
+// a buffer's checkpoint bytes, and those bytes read into another buffer
+std::string Saved(const ReplayBuffer& buffer) {
+  nn::BinaryWriter out;
+  buffer.Serialize(out);
+  return out.bytes();
+}
+
+void Load(ReplayBuffer& buffer, const std::string& saved) {
+  nn::BinaryReader in(saved, "buffer");
+  buffer.Deserialize(in);
+}
 
 TEST(ReplayBuffer, StoresWrapsAndSamplesStoredTransitions) {
   ReplayBuffer buffer(3, 2, 1);
@@ -30,15 +43,12 @@ TEST(ReplayBuffer, SerializeRoundTripAndMismatch) {
   ReplayBuffer buffer(4, 1, 1);
   const double obs[1] = {1}, act[1] = {0.5};
   buffer.Add(obs, act, 2.0, obs, false);
-  nn::BinaryWriter out;
-  buffer.Serialize(out);
+  const std::string saved = Saved(buffer);
   ReplayBuffer restored(4, 1, 1);
-  nn::BinaryReader in(out.bytes(), "buffer");
-  restored.Deserialize(in);
+  Load(restored, saved);
   EXPECT_EQ(restored.size(), 1);
   ReplayBuffer wrong(4, 2, 1);
-  nn::BinaryReader again(out.bytes(), "buffer");
-  EXPECT_THROW(wrong.Deserialize(again), std::runtime_error);
+  EXPECT_THROW(Load(wrong, saved), std::runtime_error);
   EXPECT_THROW(ReplayBuffer(0, 1, 1), std::invalid_argument);
   Batch batch;
   Rng rng(1);
@@ -54,11 +64,9 @@ TEST(ReplayBuffer, GrowsOnRestoreKeepingTheOldestFirst) {
   };
   ReplayBuffer small(3, 1, 1);
   for (int i = 0; i < 5; ++i) add(small, i);  // holds 2, 3, 4; the next write goes to 2's slot
-  nn::BinaryWriter out;
-  small.Serialize(out);
+  const std::string saved = Saved(small);
   ReplayBuffer grown(5, 1, 1);
-  nn::BinaryReader in(out.bytes(), "buffer");
-  grown.Deserialize(in);
+  Load(grown, saved);
   EXPECT_EQ(grown.size(), 3);
   for (int i = 5; i < 8; ++i) add(grown, i);  // 5 and 6 fill it; 7 replaces 2, the oldest
   EXPECT_EQ(grown.size(), 5);
@@ -72,8 +80,7 @@ TEST(ReplayBuffer, GrowsOnRestoreKeepingTheOldestFirst) {
   }
   EXPECT_EQ(seen, (std::set<float>{3, 4, 5, 6, 7}));
   ReplayBuffer shrunk(2, 1, 1);
-  nn::BinaryReader again(out.bytes(), "buffer");
-  EXPECT_THROW(shrunk.Deserialize(again), std::runtime_error);
+  EXPECT_THROW(Load(shrunk, saved), std::runtime_error);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "sim/registry.h"
 #include "support/alloc_counter.h"
+#include "support/file_bytes.h"
 
 namespace copac::rl {
 namespace {
@@ -99,12 +100,8 @@ TEST(SacTrainer, CorruptTruncatedOrMismatchedCheckpointsAreRejected) {
   trainer.Run(150);
   const std::string path = TempPath("bad.ckpt");
   trainer.Save(path, false);
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
-  auto write = [&](const std::string& b) { std::ofstream(path, std::ios::binary | std::ios::trunc) << b; };
+  const std::string bytes = test::ReadFileBytes(path);
+  auto write = [&](const std::string& b) { test::WriteFileBytes(path, b); };
   write(bytes.substr(0, bytes.size() / 2));
   EXPECT_THROW(SacTrainer::Load(path, sim::MakeTask("Pendulum-v1", "")), std::runtime_error);
   std::string flipped = bytes;
@@ -127,11 +124,7 @@ TEST(SacTrainer, CheckpointsAskingForHugeBuffersOrNetworksAreRefusedBeforeAlloca
   trainer.Run(20);
   const std::string path = TempPath("sizes.ckpt");
   trainer.Save(path, false);
-  std::string file;
-  {
-    std::ifstream in(path, std::ios::binary);
-    file.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
+  const std::string file = test::ReadFileBytes(path);
   std::remove(path.c_str());
   uint32_t version = 0;
   const std::string payload = nn::ParseChecksummedBytes(file, path, "COPACSAC", 1, &version);
