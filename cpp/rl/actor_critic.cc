@@ -74,6 +74,17 @@ void ActorCritic::FillCriticInput(const Matrix& obs, const Matrix& action, Matri
   out.rightCols(act_dim) = action;
 }
 
+void ActorCritic::EvaluateCritics(const Batch& batch, const PolicySample& next_sample, const Matrix& sa, float alpha,
+                                  float gamma, Vector& target_y, const Matrix* q[2]) {
+  FillCriticInput(batch.next_obs, next_sample.action, sa_next_);
+  const Matrix* q_next[2];
+  twin->Run([&](int c) {
+    q_next[c] = &target[c].Forward(sa_next_, target_ws[c]);
+    q[c] = &critic[c].Forward(sa, ws[c]);
+  });
+  SoftTdTarget(*q_next[0], *q_next[1], next_sample.log_prob, batch.reward, batch.not_done, alpha, gamma, target_y);
+}
+
 void ActorCritic::StepTemperature(const Vector& log_prob, float target_entropy) {
   alpha_grad_.resize(1);
   alpha_grad_[0] = -(log_prob.array() + target_entropy).mean();

@@ -14,6 +14,7 @@
 #include "nn/adam.h"
 #include "nn/mlp.h"
 #include "rl/gaussian_policy.h"
+#include "rl/replay_buffer.h"
 #include "rl/twin_worker.h"
 
 namespace copac::rl {
@@ -37,6 +38,11 @@ class ActorCritic {
   // out = [obs, action], the critics' input.
   void FillCriticInput(const Matrix& obs, const Matrix& action, Matrix& out) const;
 
+  // The soft TD target y = r + gamma * not_done * (min Q'(s', a') - alpha log pi(a'|s')) of the
+  // minibatch, a' ~ pi(s') from next_sample, and each critic's output at sa (q[c], the forward
+  // pass kept in ws[c] for StepCritics).
+  void EvaluateCritics(const Batch& batch, const PolicySample& next_sample, const Matrix& sa, float alpha, float gamma,
+                       Vector& target_y, const Matrix* q[2]);
   // Temperature step on the loss -log_alpha * mean(log_prob + target_entropy).
   void StepTemperature(const Vector& log_prob, float target_entropy);
   // Each critic c: backward of grad_q[c] through its forward pass kept in ws[c], its Adam step
@@ -67,7 +73,7 @@ class ActorCritic {
  private:
   // scratch, sized on first use
   nn::MlpWorkspace act_ws_;
-  Matrix obs_row_, act_row_, grad_pi_[2], grad_action_;
+  Matrix obs_row_, act_row_, sa_next_, grad_pi_[2], grad_action_;
   Vector alpha_grad_, grad_log_prob_, clipped_[2], actor_clipped_;
 };
 

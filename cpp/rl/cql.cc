@@ -5,8 +5,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "rl/critic.h"
-
 namespace copac::rl {
 
 void CqlSettings::Validate() const {
@@ -128,15 +126,8 @@ CqlUpdateStats Cql::Update() {
   log_density_.segment(nb, nb) = cql_s_sample_.log_prob;
   log_density_.tail(nb) = cql_next_sample_.log_prob;
 
-  nets_.FillCriticInput(batch_.next_obs, next_sample_.action, sa_next_);
-  const Matrix* q_next[2];
   const Matrix* q[2];
-  nets_.twin->Run([&](int c) {
-    q_next[c] = &nets_.target[c].Forward(sa_next_, nets_.target_ws[c]);
-    q[c] = &nets_.critic[c].Forward(sa_all_, nets_.ws[c]);
-  });
-  SoftTdTarget(*q_next[0], *q_next[1], next_sample_.log_prob, batch_.reward, batch_.not_done, alpha, settings_.gamma,
-               target_y_);
+  nets_.EvaluateCritics(batch_, next_sample_, sa_all_, alpha, settings_.gamma, target_y_, q);
   CqlLossTerms terms[2];
   nets_.twin->Run([&](int c) {
     terms[c] = CqlCriticLoss(*q[c], log_density_, target_y_, settings_.cql_weight, settings_.temperature, grad_q_[c]);

@@ -94,7 +94,7 @@ class Cql {
   // scratch, sized on first use
   Batch batch_;
   PolicySample next_sample_, pi_sample_, cql_s_sample_, cql_next_sample_;
-  Matrix obs_rep_, next_rep_, sa_all_, sa_next_, sa_pi_;
+  Matrix obs_rep_, next_rep_, sa_all_, sa_pi_;
   std::array<Matrix, 2> grad_q_;
   Vector log_density_, target_y_;
 };

@@ -5,8 +5,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "rl/critic.h"
-
 namespace copac::rl {
 
 void SacSettings::Validate() const {
@@ -98,17 +96,10 @@ SacUpdateStats Sac::Update() {
   });
   stats.entropy = -pi_sample_.log_prob.mean();
 
-  // target y = r + gamma * not_done * (min Q'(s', a') - alpha log pi(a'|s')), and Q_c(s, a)
-  nets_.FillCriticInput(batch_.next_obs, next_sample_.action, sa_next_);
+  // the soft TD target y, and Q_c(s, a)
   nets_.FillCriticInput(batch_.obs, batch_.action, sa_);
-  const Matrix* q_next[2];
   const Matrix* q[2];
-  nets_.twin->Run([&](int c) {
-    q_next[c] = &nets_.target[c].Forward(sa_next_, nets_.target_ws[c]);
-    q[c] = &nets_.critic[c].Forward(sa_, nets_.ws[c]);
-  });
-  SoftTdTarget(*q_next[0], *q_next[1], next_sample_.log_prob, batch_.reward, batch_.not_done, alpha, settings_.gamma,
-               target_y_);
+  nets_.EvaluateCritics(batch_, next_sample_, sa_, alpha, settings_.gamma, target_y_, q);
 
   // critic losses and gradients, checked before any parameter moves
   double critic_loss = 0.0;

@@ -101,7 +101,7 @@ class Sac {
   // scratch, sized on first use
   Batch batch_;
   PolicySample next_sample_, pi_sample_, act_sample_;
-  Matrix obs_row_, sa_, sa_next_, sa_pi_;
+  Matrix obs_row_, sa_, sa_pi_;
   std::array<Matrix, 2> grad_q_;
   Vector target_y_;
 };
