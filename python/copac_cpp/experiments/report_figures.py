@@ -184,31 +184,11 @@ def recovery(study: Study, path: Path, provenance: str) -> Path:
     for k, m in enumerate(methods):
         mine = [r for r in rows if r.method == m]
         x = [r.lesion + 0.006 * (k - len(methods) / 2) for r in mine]  # a small offset keeps bars apart
-        ax.errorbar(
-            x,
-            [r.recovered.mean for r in mine],
-            yerr=[
-                [r.recovered.mean - r.recovered.low for r in mine],
-                [r.recovered.high - r.recovered.mean for r in mine],
-            ],
-            color=colour[m],
-            marker="o",
-            ms=4,
-            capsize=3,
-            label=m,
-        )
+        _errorbars(ax, x, [r.recovered for r in mine], color=colour[m], label=m)
     bound = [(p, tables.oracle_recovery(study, p)) for p in study.lesions()]
     bound = [(p, b) for p, b in bound if b is not None and b.n > 0]
     if bound:
-        ax.plot(
-            [p for p, _ in bound],
-            [b.mean for _, b in bound],
-            color="darkred",
-            ls="-.",
-            marker="s",
-            ms=4,
-            label="oracle bound",
-        )
+        _oracle_bound(ax, [p for p, _ in bound], [b.mean for _, b in bound])
     ax.axhline(1.0, color="black", ls="--", lw=1)
     ax.axhline(RECOVERY_TARGET, color="gray", ls=":", lw=1)
     ax.set_xlabel("lesioned fraction p")
@@ -220,19 +200,7 @@ def recovery(study: Study, path: Path, provenance: str) -> Path:
         ax = axes[0][1]
         for m in methods:
             mine = [r for r in rows if r.method == m and r.of_oracle is not None and r.of_oracle.n > 0]
-            ax.errorbar(
-                [r.lesion for r in mine],
-                [r.of_oracle.mean for r in mine],
-                yerr=[
-                    [r.of_oracle.mean - r.of_oracle.low for r in mine],
-                    [r.of_oracle.high - r.of_oracle.mean for r in mine],
-                ],
-                color=colour[m],
-                marker="o",
-                ms=4,
-                capsize=3,
-                label=m,
-            )
+            _errorbars(ax, [r.lesion for r in mine], [r.of_oracle for r in mine], color=colour[m], label=m)
         ax.axhline(1.0, color="darkred", ls="-.", lw=1)
         ax.set_xlabel("lesioned fraction p")
         ax.set_ylabel("recovered fraction of the oracle bound")
@@ -246,6 +214,11 @@ def recovery(study: Study, path: Path, provenance: str) -> Path:
 
 
 PARAMETER_NAMES = {"gravity_scale": "gravity scale", "obs_scale": "observation scale"}
+
+
+def _oracle_bound(ax, x, y, **kwargs):
+    """The oracle's line, drawn alike in every figure that has one."""
+    ax.plot(x, y, color="darkred", ls="-.", marker="s", ms=4, label="oracle bound", **kwargs)
 
 
 def _errorbars(ax, x, intervals, **kwargs):
@@ -290,16 +263,7 @@ def robustness(group: RobustnessGroup, parameter: str, path: Path, provenance: s
         ax.plot(xs, [p.lines.injured for p in worlds], color="gray", ls=":", lw=1.2, label="injured, no stimulation")
         bound = [p for p in worlds if p.lines.oracle is not None]
         if bound:
-            ax.plot(
-                [p.scale for p in bound],
-                [p.lines.oracle for p in bound],
-                color="darkred",
-                ls="-.",
-                marker="s",
-                ms=4,
-                lw=1,
-                label="oracle bound",
-            )
+            _oracle_bound(ax, [p.scale for p in bound], [p.lines.oracle for p in bound], lw=1)
         ax.set_ylabel(f"evaluation return at episode {e}")
         ax.set_title(f"lesion {lesion:g}: evaluation return", fontsize=9)
         ax = row[1]
@@ -315,16 +279,7 @@ def robustness(group: RobustnessGroup, parameter: str, path: Path, provenance: s
                 )
         bound = [p for p in worlds if p.oracle_recovered is not None and p.oracle_recovered.n > 0]
         if bound:
-            ax.plot(
-                [p.scale for p in bound],
-                [p.oracle_recovered.mean for p in bound],
-                color="darkred",
-                ls="-.",
-                marker="s",
-                ms=4,
-                lw=1,
-                label="oracle bound",
-            )
+            _oracle_bound(ax, [p.scale for p in bound], [p.oracle_recovered.mean for p in bound], lw=1)
         ax.axhline(1.0, color="black", ls="--", lw=1)
         ax.set_ylabel(f"recovered fraction at episode {e}")
         ax.set_title(f"lesion {lesion:g}: of that world's healthy deficit" + _clip(ax), fontsize=9)
