@@ -37,27 +37,15 @@ void MyoElbowPose::DoReset(std::mt19937_64& rng, double* obs) {
 }
 
 StepResult MyoElbowPose::DoStep(const double* action, double* obs) {
-  StepResult result;
-  result.unstable = !Actuate(action);
+  const bool unstable = !Actuate(action);
   Observe(obs);
   const double dist = std::abs(target_ - d()->qpos[0]);
   double act_norm = 0.0;
   for (int i = 0; i < na(); ++i) act_norm += d()->act[i] * d()->act[i];
   act_norm = std::sqrt(act_norm) / na();
   const double bonus = (dist < kPoseThreshold ? 1.0 : 0.0) + (dist < 1.5 * kPoseThreshold ? 1.0 : 0.0);
-  const bool far = dist > kFarThreshold;
-  result.reward = -dist + 4.0 * bonus - act_norm - (far ? 50.0 : 0.0);
-  result.terminated = far;
-  double* terms = info();
-  terms[0] = -dist;
-  terms[1] = bonus;
-  terms[2] = far ? -1.0 : 0.0;
-  terms[3] = -act_norm;
-  terms[4] = -dist;
-  terms[5] = dist < kPoseThreshold ? 1.0 : 0.0;
-  terms[6] = far ? 1.0 : 0.0;
-  terms[7] = result.reward;
-  terms[8] = d()->time;
+  StepResult result = ScoreDistance(dist, bonus, dist<kPoseThreshold, dist> kFarThreshold, act_norm);
+  result.unstable = unstable;
   return result;
 }
 

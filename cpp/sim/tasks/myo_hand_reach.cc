@@ -67,24 +67,14 @@ void MyoHandReach::DoReset(std::mt19937_64&, double* obs) {
 }
 
 StepResult MyoHandReach::DoStep(const double* action, double* obs) {
-  StepResult result;
-  result.unstable = !Actuate(action);
+  const bool unstable = !Actuate(action);
   Observe(obs);
   const double dist = ReachDistance();
   // MyoSuite does not apply the far penalty while sim time <= 2 dt (only the first step)
   const bool far = d()->time > 2.0 * spec().dt && dist > kFarThreshold;
   const double bonus = (dist < 2.0 * kNearThreshold ? 1.0 : 0.0) + (dist < kNearThreshold ? 1.0 : 0.0);
-  result.reward = -dist + 4.0 * bonus - (far ? 50.0 : 0.0);
-  result.terminated = far;
-  double* terms = info();
-  terms[0] = -dist;
-  terms[1] = bonus;
-  terms[2] = far ? -1.0 : 0.0;
-  terms[3] = -dist;
-  terms[4] = dist < kNearThreshold ? 1.0 : 0.0;
-  terms[5] = far ? 1.0 : 0.0;
-  terms[6] = result.reward;
-  terms[7] = d()->time;
+  StepResult result = ScoreDistance(dist, bonus, dist < kNearThreshold, far, std::nullopt);  // no act_reg weight
+  result.unstable = unstable;
   return result;
 }
 

@@ -61,6 +61,23 @@ void MyoTask::SetTarget(const Eigen::Ref<const Vec>& target, Eigen::Ref<Vec> obs
   Observe(obs.data());
 }
 
+StepResult MyoTask::ScoreDistance(double dist, double bonus, bool solved, bool far, std::optional<double> act_reg) {
+  StepResult result;
+  result.reward = -dist + 4.0 * bonus - act_reg.value_or(0.0) - (far ? 50.0 : 0.0);
+  result.terminated = far;
+  double* terms = info();
+  *terms++ = -dist;
+  *terms++ = bonus;
+  *terms++ = far ? -1.0 : 0.0;
+  if (act_reg) *terms++ = -*act_reg;
+  *terms++ = -dist;
+  *terms++ = solved ? 1.0 : 0.0;
+  *terms++ = far ? 1.0 : 0.0;
+  *terms++ = result.reward;
+  *terms = d()->time;
+  return result;
+}
+
 void MyoTask::SerializeState(nn::BinaryWriter& out) const {
   MujocoTask::SerializeState(out);
   const std::vector<double> t = target();

@@ -4,6 +4,7 @@
 // activation. The MuJoCo 2.2 model files come from the pinned myosuite wheel.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "sim/mujoco_task.h"
@@ -37,6 +38,12 @@ class MyoTask : public MujocoTask {
   // returns the index after them.
   int ObserveJoints(double* obs) const;
   void ObserveActivation(double* obs) const;
+
+  // MyoSuite's reward of its pose and reach tasks at the step's distance to the target: dense =
+  // -dist + 4 bonus - act_reg - 50 far (act_reg: the activation cost, for a task that weighs one),
+  // terminated when far, and the rwd_dict in info() in MyoSuite's order: the distance term
+  // (-dist), bonus, penalty, [-act_reg,] sparse (-dist), solved, done, dense, then the sim time.
+  StepResult ScoreDistance(double dist, double bonus, bool solved, bool far, std::optional<double> act_reg);
 
   virtual void StoreTarget(const double* target) = 0;
   virtual int target_size() const = 0;
