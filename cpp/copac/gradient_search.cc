@@ -30,15 +30,6 @@ class BoundObjective {
   const nn::Mlp &f_hat_, &q1_, &q2_;
 };
 
-ScreenedAscentShape Shape(const GradientSearchSettings& settings) {
-  ScreenedAscentShape shape;
-  shape.screen = settings.screen;
-  shape.starts = settings.starts;
-  shape.iterations = settings.iterations;
-  shape.step = settings.step;
-  return shape;
-}
-
 }  // namespace
 
 nn::Matrix ScreeningPoints(int screen, int stim_dim, double amplitude, uint64_t seed) {
@@ -56,7 +47,7 @@ GradientSearch::GradientSearch(int obs_dim, int stim_dim, double amplitude, Grad
   // point 0 is no stimulation; the others are fixed uniform points, the same for every decision
   screen_points_.resize(settings_.screen, stim_dim);
   FillScreenPoints(settings_.seed, amplitude, screen_points_);
-  scratch_.Resize(Shape(settings_), stim_dim);
+  scratch_.Resize(settings_, stim_dim);
 }
 
 double GradientSearch::Argmax(const double* obs, const nn::Mlp& f_hat, const nn::Mlp& q1, const nn::Mlp& q2,
@@ -65,7 +56,7 @@ double GradientSearch::Argmax(const double* obs, const nn::Mlp& f_hat, const nn:
   screen_.SetState(obs, f_hat);
   climb_.SetState(obs, f_hat);
   BoundObjective screen(screen_, f_hat, q1, q2), climb(climb_, f_hat, q1, q2);
-  return ScreenedAscent(Shape(settings_), amplitude_, screen_points_, screen, climb, scratch_, stim);
+  return ScreenedAscent(settings_, amplitude_, screen_points_, screen, climb, scratch_, stim);
 }
 
 }  // namespace copac

@@ -16,11 +16,9 @@
 
 namespace copac {
 
-struct GradientSearchSettings {
-  int screen = 128;       // screening points, c = 0 among them
-  int starts = 2;         // the best screening points that climb
-  int iterations = 10;    // ascent steps per start
-  double step = 0.1;      // first step length, as a fraction of the box's half-width
+// The search's shape (screen, starts, iterations, step: copac/screened_ascent.h) and the seed of
+// its screening points; aggregate-initialised in that order.
+struct GradientSearchSettings : ScreenedAscentShape {
   uint64_t seed = 0;      // places the screening points
   void Validate() const;  // throws std::invalid_argument naming the field
 };
