@@ -48,6 +48,14 @@ void AddCopy(pybind11::module_& m, const char* name) {
                              pybind11::name("__deepcopy__"), pybind11::arg("memo"));
 }
 
+// f() with the GIL released (the long C++ calls: training, fits, episodes), its C++ result returned
+// once the GIL is held again.
+template <typename F>
+auto WithoutGil(F&& f) {
+  pybind11::gil_scoped_release release;
+  return f();
+}
+
 // pickle (so also copy.copy and copy.deepcopy) of a type with Serialize(BinaryWriter&) const and a
 // static Deserialize(BinaryReader&): the bytes its save writes, every parameter bit for bit. `what`
 // names the type in the error of a truncated or overlong state.

@@ -401,11 +401,7 @@ void BindAgent(py::module_& m) {
   m.def(
       "run_episode",
       [](CoprocessorMdp& mdp, StimulationPolicy& policy, uint64_t seed, bool training) {
-        EpisodeResult r;
-        {
-          py::gil_scoped_release release;
-          r = RunEpisode(mdp, policy, seed, training);
-        }
+        const EpisodeResult r = WithoutGil([&] { return RunEpisode(mdp, policy, seed, training); });
         py::dict d;
         d["return"] = r.episode_return;
         d["steps"] = r.steps;
@@ -418,11 +414,7 @@ void BindAgent(py::module_& m) {
   m.def(
       "evaluate",
       [](CoprocessorMdp& mdp, StimulationPolicy& policy, int episodes, uint64_t first_seed) {
-        Evaluation e;
-        {
-          py::gil_scoped_release release;
-          e = Evaluate(mdp, policy, episodes, first_seed);
-        }
+        const Evaluation e = WithoutGil([&] { return Evaluate(mdp, policy, episodes, first_seed); });
         return py::make_tuple(e.mean, e.std, e.returns);
       },
       py::arg("mdp"), py::arg("policy"), py::arg("episodes"), py::arg("first_seed"),

@@ -510,11 +510,7 @@ void BindCopac(py::module_& m) {
       .def(
           "fit",
           [](BrainModel& self) {
-            FitReport r;
-            {
-              py::gil_scoped_release release;
-              r = self.Fit();
-            }
+            const FitReport r = WithoutGil([&] { return self.Fit(); });
             return py::make_tuple(r.epochs, r.loss);
           },
           "-> (epochs, last epoch's mean loss)")

@@ -46,11 +46,8 @@ void BindCql(py::module_& m) {
   m.def(
       "collect_rollouts",
       [](sim::Task& task, const nn::Mlp& actor, int episodes, bool sample_actions, uint64_t seed) {
-        rl::RolloutDataset d;
-        {
-          py::gil_scoped_release release;
-          d = rl::CollectRollouts(task, actor, episodes, sample_actions, seed);
-        }
+        const rl::RolloutDataset d =
+            WithoutGil([&] { return rl::CollectRollouts(task, actor, episodes, sample_actions, seed); });
         py::dict out;
         out["obs"] = d.obs;
         out["action"] = d.action;
@@ -115,11 +112,7 @@ void BindCql(py::module_& m) {
           py::arg("obs"), py::arg("action"), py::arg("reward"), py::arg("next_obs"), py::arg("terminated"))
       .def("update",
            [](rl::Cql& self) {
-             rl::CqlUpdateStats s;
-             {
-               py::gil_scoped_release release;
-               s = self.Update();
-             }
+             const rl::CqlUpdateStats s = WithoutGil([&] { return self.Update(); });
              return StatsDict(s);
            })
       .def(

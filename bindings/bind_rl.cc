@@ -142,11 +142,7 @@ void BindRl(py::module_& m) {
           py::arg("obs"), py::arg("action"), py::arg("reward"), py::arg("next_obs"), py::arg("terminated"))
       .def("update",
            [](rl::Sac& self) {
-             rl::SacUpdateStats stats;
-             {
-               py::gil_scoped_release release;
-               stats = self.Update();
-             }
+             const rl::SacUpdateStats stats = WithoutGil([&] { return self.Update(); });
              return StatsDict(stats);
            })
       .def("q_value", &rl::Sac::QValue, py::arg("obs"), py::arg("action"),
@@ -176,11 +172,7 @@ void BindRl(py::module_& m) {
           "run",
           [](rl::SacTrainer& self, long steps) {
             if (steps < 0) throw py::value_error("steps should be >= 0");
-            rl::TrainerChunk chunk;
-            {
-              py::gil_scoped_release release;
-              chunk = self.Run(steps);
-            }
+            const rl::TrainerChunk chunk = WithoutGil([&] { return self.Run(steps); });
             return ChunkDict(chunk);
           },
           py::arg("steps"), "runs env steps with updates; returns the chunk's statistics")
