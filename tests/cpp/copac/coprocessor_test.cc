@@ -9,17 +9,14 @@
 #include "brain/mrnn_brain.h"
 #include "sim/registry.h"
 #include "support/alloc_counter.h"
+#include "support/pendulum_brain.h"
 
 namespace copac {
 namespace {
 
 // Records the largest stimulation it ever received, and whether any was not finite.
-class SpyBrain : public brain::Brain {
+class SpyBrain : public test::PendulumShapedBrain {
  public:
-  SpyBrain() : Brain({-2.0}, {2.0}) {}
-  int obs_dim() const override { return 3; }
-  int act_dim() const override { return 1; }
-  int stim_dim() const override { return 2; }
   void Reset(uint64_t) override {}
   void Act(const double*, const double* stim, double* action) override {
     for (int k = 0; k < 2; ++k) {

@@ -14,18 +14,15 @@
 #include "copac/online_protocol.h"
 #include "nn/binary_io.h"
 #include "sim/registry.h"
+#include "support/pendulum_brain.h"
 
 namespace copac {
 namespace {
 
 // A brain with inertia, as a recurrent one has: its torque follows its own last torque, so the
 // observation and the stimulation alone explain little of it.
-class LaggedBrain : public brain::Brain {
+class LaggedBrain : public test::PendulumShapedBrain {
  public:
-  LaggedBrain() : Brain({-2.0}, {2.0}) {}
-  int obs_dim() const override { return 3; }
-  int act_dim() const override { return 1; }
-  int stim_dim() const override { return 2; }
   void Reset(uint64_t) override { last_ = 0.0; }
   void Act(const double* obs, const double* stim, double* action) override {
     last_ = 0.9 * last_ + 0.1 * 2.0 * std::tanh(obs[2]) + 0.04 * stim[0];
