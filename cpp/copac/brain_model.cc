@@ -125,12 +125,8 @@ FitReport BrainModel::Fit() {
   nn::Adam adam(nn::AdamSettings{settings_.lr}, net_.parameters().size());
   const FitSchedule schedule{settings_.batch_size, settings_.max_epochs, settings_.patience, settings_.min_improvement};
   return FitMinibatches(n, schedule, rng_, [&](const long* rows, long b) {
-    batch_in_.resize(b, in);
-    batch_target_.resize(b, act_dim_);
-    for (long r = 0; r < b; ++r) {
-      std::copy_n(&inputs_[rows[r] * in], in, &batch_in_(r, 0));
-      std::copy_n(&targets_[rows[r] * act_dim_], act_dim_, &batch_target_(r, 0));
-    }
+    GatherRows(inputs_, in, rows, b, batch_in_);
+    GatherRows(targets_, act_dim_, rows, b, batch_target_);
     const nn::Matrix& y = net_.Forward(batch_in_, ws_);
     grad_ = y - batch_target_;
     const double loss = grad_.squaredNorm() / static_cast<double>(grad_.size());

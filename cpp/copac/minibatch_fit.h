@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "base/random.h"
+#include "nn/types.h"
 
 namespace copac {
 
@@ -45,6 +46,13 @@ FitReport FitMinibatches(long examples, const FitSchedule& schedule, copac::Rng&
     if (n > p && losses[n - 1 - p] - losses.back() < schedule.min_improvement) break;
   }
   return report;
+}
+
+// out (count x width) = the rows rows[0..count) of a row-major store of `width` floats per example:
+// a step's minibatch.
+inline void GatherRows(const std::vector<float>& store, int width, const long* rows, long count, nn::Matrix& out) {
+  out.resize(count, width);
+  for (long r = 0; r < count; ++r) std::copy_n(&store[rows[r] * width], width, &out(r, 0));
 }
 
 }  // namespace copac

@@ -122,12 +122,8 @@ FitReport QCalibration::Fit(nn::Mlp& q1, nn::Mlp& q2) {
   const float gamma = static_cast<float>(settings_.gamma), tau = static_cast<float>(settings_.tau);
   const FitSchedule schedule{settings_.batch_size, settings_.max_epochs, settings_.patience, settings_.min_improvement};
   return FitMinibatches(n, schedule, rng_, [&](const long* rows, long b) {
-    batch_in_.resize(b, in);
-    batch_next_.resize(b, in);
-    for (long r = 0; r < b; ++r) {
-      std::copy_n(&inputs_[rows[r] * in], in, &batch_in_(r, 0));
-      std::copy_n(&next_inputs_[rows[r] * in], in, &batch_next_(r, 0));
-    }
+    GatherRows(inputs_, in, rows, b, batch_in_);
+    GatherRows(next_inputs_, in, rows, b, batch_next_);
     // y = r + gamma * (1 - done) * min of the target critics at (s', f_hat(s', c'))
     const nn::Matrix& t1 = target_[0].Forward(batch_next_, target_ws_[0]);
     const nn::Matrix& t2 = target_[1].Forward(batch_next_, target_ws_[1]);
