@@ -38,6 +38,17 @@ py::bytes TaskStateBytes(const sim::Task& t) {
 
 bool IsMyoSuiteFlag(const std::string& name) { return name == "solved" || name == "done"; }
 
+// A MyoTask setter as Python sees it: set(values) -> the observation of the state it leaves; `what`
+// names the argument in a shape error.
+template <void (sim::MyoTask::*Set)(const Eigen::Ref<const Vec>&, Eigen::Ref<Vec>)>
+auto SetThenObserve(const char* what) {
+  return [what](sim::MyoTask& t, const DoubleArray& values) {
+    Vec obs(t.spec().obs_dim);
+    (t.*Set)(AsVector(values, what), obs);
+    return obs;
+  };
+}
+
 }  // namespace
 
 void AddTaskInfo(const sim::Task& task, py::dict& info) {
@@ -171,24 +182,12 @@ void BindSim(py::module_& m) {
       .def_property_readonly(
           "target", [](const sim::MyoTask& t) { return t.target(); },
           "elbow: [target angle]; hand: five fingertip targets (15)")
-      .def(
-          "set_target",
-          [](sim::MyoTask& t, const DoubleArray& target) {
-            Vec obs(t.spec().obs_dim);
-            t.SetTarget(AsVector(target, "target"), obs);
-            return obs;
-          },
-          py::arg("target"), "sets the target; returns the observation")
+      .def("set_target", SetThenObserve<&sim::MyoTask::SetTarget>("target"), py::arg("target"),
+           "sets the target; returns the observation")
       .def_property_readonly(
           "activation", [](const sim::MyoTask& t) { return t.activation(); }, "muscle activation state (mjData.act)")
-      .def(
-          "set_activation",
-          [](sim::MyoTask& t, const DoubleArray& act) {
-            Vec obs(t.spec().obs_dim);
-            t.SetActivation(AsVector(act, "act"), obs);
-            return obs;
-          },
-          py::arg("act"), "sets the activation state; returns the observation");
+      .def("set_activation", SetThenObserve<&sim::MyoTask::SetActivation>("act"), py::arg("act"),
+           "sets the activation state; returns the observation");
   // pybind11 returns the most derived registered type, so the concrete tasks are registered too
   py::class_<sim::MyoElbowPose, sim::MyoTask>(m, "MyoElbowPose");
   py::class_<sim::MyoHandReach, sim::MyoTask>(m, "MyoHandReach");
