@@ -15,7 +15,6 @@ namespace {
 
 using nn::Matrix;
 using nn::Vector;
-using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 
 Eigen::Map<const Matrix> Rows(const FloatArray& a, long rows, long cols, const char* what) {
   if (a.ndim() != 2 || a.shape(0) != rows || a.shape(1) != cols) {
@@ -30,10 +29,7 @@ py::dict StatsDict(const rl::CqlUpdateStats& s) {
   d["td_loss"] = s.td_loss;
   d["logsumexp"] = s.logsumexp;
   d["data_q"] = s.data_q;
-  d["critic_loss"] = s.critic_loss;
-  d["actor_loss"] = s.actor_loss;
-  d["alpha"] = s.alpha;
-  d["entropy"] = s.entropy;
+  AddSacLosses(d, s);
   return d;
 }
 
@@ -50,11 +46,8 @@ void BindCql(py::module_& m) {
   m.def(
       "collect_rollouts",
       [](sim::Task& task, const nn::Mlp& actor, int episodes, bool sample_actions, uint64_t seed) {
-        rl::RolloutDataset d;
-        {
-          py::gil_scoped_release release;
-          d = rl::CollectRollouts(task, actor, episodes, sample_actions, seed);
-        }
+        const rl::RolloutDataset d =
+            WithoutGil([&] { return rl::CollectRollouts(task, actor, episodes, sample_actions, seed); });
         py::dict out;
         out["obs"] = d.obs;
         out["action"] = d.action;
@@ -119,11 +112,7 @@ void BindCql(py::module_& m) {
           py::arg("obs"), py::arg("action"), py::arg("reward"), py::arg("next_obs"), py::arg("terminated"))
       .def("update",
            [](rl::Cql& self) {
-             rl::CqlUpdateStats s;
-             {
-               py::gil_scoped_release release;
-               s = self.Update();
-             }
+             const rl::CqlUpdateStats s = WithoutGil([&] { return self.Update(); });
              return StatsDict(s);
            })
       .def(

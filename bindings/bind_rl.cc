@@ -32,10 +32,7 @@ const double* CheckedVector(const DoubleArray& array, long size, const char* wha
 
 py::dict StatsDict(const rl::SacUpdateStats& s) {
   py::dict d;
-  d["critic_loss"] = s.critic_loss;
-  d["actor_loss"] = s.actor_loss;
-  d["alpha"] = s.alpha;
-  d["entropy"] = s.entropy;
+  AddSacLosses(d, s);
   return d;
 }
 
@@ -46,10 +43,7 @@ py::dict ChunkDict(const rl::TrainerChunk& c) {
   d["episode_returns"] = c.episode_returns;
   d["episode_lengths"] = c.episode_lengths;
   d["episode_end_steps"] = c.episode_end_steps;
-  d["critic_loss"] = c.critic_loss;
-  d["actor_loss"] = c.actor_loss;
-  d["alpha"] = c.alpha;
-  d["entropy"] = c.entropy;
+  AddSacLosses(d, c);  // the means over the chunk's updates
   return d;
 }
 
@@ -148,11 +142,7 @@ void BindRl(py::module_& m) {
           py::arg("obs"), py::arg("action"), py::arg("reward"), py::arg("next_obs"), py::arg("terminated"))
       .def("update",
            [](rl::Sac& self) {
-             rl::SacUpdateStats stats;
-             {
-               py::gil_scoped_release release;
-               stats = self.Update();
-             }
+             const rl::SacUpdateStats stats = WithoutGil([&] { return self.Update(); });
              return StatsDict(stats);
            })
       .def("q_value", &rl::Sac::QValue, py::arg("obs"), py::arg("action"),
@@ -182,11 +172,7 @@ void BindRl(py::module_& m) {
           "run",
           [](rl::SacTrainer& self, long steps) {
             if (steps < 0) throw py::value_error("steps should be >= 0");
-            rl::TrainerChunk chunk;
-            {
-              py::gil_scoped_release release;
-              chunk = self.Run(steps);
-            }
+            const rl::TrainerChunk chunk = WithoutGil([&] { return self.Run(steps); });
             return ChunkDict(chunk);
           },
           py::arg("steps"), "runs env steps with updates; returns the chunk's statistics")

@@ -11,24 +11,11 @@ constexpr double kTargetHigh = 2.27;
 constexpr double kPoseThreshold = 0.175;
 constexpr double kFarThreshold = 2.0 * M_PI;
 
-TaskSpec Spec() {
-  TaskSpec spec;
-  spec.id = "myoElbowPose1D6MRandom-v0";
-  spec.obs_dim = 9;
-  spec.act_dim = 6;
-  spec.act_low.assign(6, -1.0);
-  spec.act_high.assign(6, 1.0);
-  spec.obs_low.assign(9, -10.0);
-  spec.obs_high.assign(9, 10.0);
-  spec.max_episode_steps = 100;
-  spec.obs_float32 = true;
-  return spec;
-}
-
 }  // namespace
 
 MyoElbowPose::MyoElbowPose(const std::string& myosuite_dir)
-    : MyoTask(Spec(), myosuite_dir + "/envs/myo/assets/elbow/myoelbow_1dof6muscles.xml") {
+    : MyoTask(SymmetricBoxSpec("myoElbowPose1D6MRandom-v0", 9, 10.0, 6, 1.0, 100, /*obs_float32=*/true),
+              myosuite_dir + "/envs/myo/assets/elbow/myoelbow_1dof6muscles.xml") {
   // MyoSuite's rwd_dict of the pose task (unweighted terms; dense is the reward), then its sim time
   DeclareInfo({"pose", "bonus", "penalty", "act_reg", "sparse", "solved", "done", "dense", "time"});
 }
@@ -50,27 +37,15 @@ void MyoElbowPose::DoReset(std::mt19937_64& rng, double* obs) {
 }
 
 StepResult MyoElbowPose::DoStep(const double* action, double* obs) {
-  StepResult result;
-  result.unstable = !Actuate(action);
+  const bool unstable = !Actuate(action);
   Observe(obs);
   const double dist = std::abs(target_ - d()->qpos[0]);
   double act_norm = 0.0;
   for (int i = 0; i < na(); ++i) act_norm += d()->act[i] * d()->act[i];
   act_norm = std::sqrt(act_norm) / na();
   const double bonus = (dist < kPoseThreshold ? 1.0 : 0.0) + (dist < 1.5 * kPoseThreshold ? 1.0 : 0.0);
-  const bool far = dist > kFarThreshold;
-  result.reward = -dist + 4.0 * bonus - act_norm - (far ? 50.0 : 0.0);
-  result.terminated = far;
-  double* terms = info();
-  terms[0] = -dist;
-  terms[1] = bonus;
-  terms[2] = far ? -1.0 : 0.0;
-  terms[3] = -act_norm;
-  terms[4] = -dist;
-  terms[5] = dist < kPoseThreshold ? 1.0 : 0.0;
-  terms[6] = far ? 1.0 : 0.0;
-  terms[7] = result.reward;
-  terms[8] = d()->time;
+  StepResult result = ScoreDistance(dist, bonus, dist<kPoseThreshold, dist> kFarThreshold, act_norm);
+  result.unstable = unstable;
   return result;
 }
 

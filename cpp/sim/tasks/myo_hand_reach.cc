@@ -12,27 +12,15 @@ constexpr double kFarThreshold = 0.044 * 5;
 constexpr double kNearThreshold = 0.0125 * 5;
 constexpr const char* kTips[5] = {"THtip", "IFtip", "MFtip", "RFtip", "LFtip"};
 
-TaskSpec Spec() {
-  TaskSpec spec;
-  spec.id = "myoHandReachFixed-v0";
-  spec.obs_dim = 115;
-  spec.act_dim = 39;
-  spec.act_low.assign(39, -1.0);
-  spec.act_high.assign(39, 1.0);
-  spec.obs_low.assign(115, -10.0);
-  spec.obs_high.assign(115, 10.0);
-  spec.max_episode_steps = 100;
-  spec.obs_float32 = true;
-  return spec;
-}
-
 }  // namespace
 
 const std::array<double, 15> MyoHandReach::kFixedTargets = {
     -0.165, -0.537, 1.495, -0.151, -0.547, 1.455, -0.146, -0.547, 1.447, -0.148, -0.543, 1.445, -0.148, -0.528, 1.434};
 
 MyoHandReach::MyoHandReach(const std::string& myosuite_dir)
-    : MyoTask(Spec(), myosuite_dir + "/envs/myo/assets/hand/myohand_pose.xml"), target_(kFixedTargets) {
+    : MyoTask(SymmetricBoxSpec("myoHandReachFixed-v0", 115, 10.0, 39, 1.0, 100, /*obs_float32=*/true),
+              myosuite_dir + "/envs/myo/assets/hand/myohand_pose.xml"),
+      target_(kFixedTargets) {
   // MyoSuite's rwd_dict of the reach task (unweighted terms; dense is the reward), then its sim time
   DeclareInfo({"reach", "bonus", "penalty", "sparse", "solved", "done", "dense", "time"});
   for (int k = 0; k < 5; ++k) {
@@ -79,24 +67,14 @@ void MyoHandReach::DoReset(std::mt19937_64&, double* obs) {
 }
 
 StepResult MyoHandReach::DoStep(const double* action, double* obs) {
-  StepResult result;
-  result.unstable = !Actuate(action);
+  const bool unstable = !Actuate(action);
   Observe(obs);
   const double dist = ReachDistance();
   // MyoSuite does not apply the far penalty while sim time <= 2 dt (only the first step)
   const bool far = d()->time > 2.0 * spec().dt && dist > kFarThreshold;
   const double bonus = (dist < 2.0 * kNearThreshold ? 1.0 : 0.0) + (dist < kNearThreshold ? 1.0 : 0.0);
-  result.reward = -dist + 4.0 * bonus - (far ? 50.0 : 0.0);
-  result.terminated = far;
-  double* terms = info();
-  terms[0] = -dist;
-  terms[1] = bonus;
-  terms[2] = far ? -1.0 : 0.0;
-  terms[3] = -dist;
-  terms[4] = dist < kNearThreshold ? 1.0 : 0.0;
-  terms[5] = far ? 1.0 : 0.0;
-  terms[6] = result.reward;
-  terms[7] = d()->time;
+  StepResult result = ScoreDistance(dist, bonus, dist < kNearThreshold, far, std::nullopt);  // no act_reg weight
+  result.unstable = unstable;
   return result;
 }
 

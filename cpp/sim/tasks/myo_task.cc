@@ -61,9 +61,21 @@ void MyoTask::SetTarget(const Eigen::Ref<const Vec>& target, Eigen::Ref<Vec> obs
   Observe(obs.data());
 }
 
-void MyoTask::DoSetState(const double* qpos, const double* qvel, double* obs) {
-  SetQposQvel(qpos, qvel);
-  Observe(obs);
+StepResult MyoTask::ScoreDistance(double dist, double bonus, bool solved, bool far, std::optional<double> act_reg) {
+  StepResult result;
+  result.reward = -dist + 4.0 * bonus - act_reg.value_or(0.0) - (far ? 50.0 : 0.0);
+  result.terminated = far;
+  double* terms = info();
+  *terms++ = -dist;
+  *terms++ = bonus;
+  *terms++ = far ? -1.0 : 0.0;
+  if (act_reg) *terms++ = -*act_reg;
+  *terms++ = -dist;
+  *terms++ = solved ? 1.0 : 0.0;
+  *terms++ = far ? 1.0 : 0.0;
+  *terms++ = result.reward;
+  *terms = d()->time;
+  return result;
 }
 
 void MyoTask::SerializeState(nn::BinaryWriter& out) const {
