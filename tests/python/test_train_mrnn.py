@@ -155,6 +155,23 @@ def test_a_tiny_run_works_and_reports(tmp_path):
     assert len(rows) == 1 + 2 * 2  # header, 2 epochs in each of 2 rounds
 
 
+def test_a_run_can_start_from_a_saved_brain(elbow, tmp_path):
+    task, _ = elbow
+    start = small_rnn(task, 6)
+    start.save(str(tmp_path / "start.rnn"))
+    base = ["--task", ELBOW, "--expert-episodes", "1", "--epochs", "1", "--dagger-rounds", "0", "--eval-episodes", "1"]
+    summary = tm.main(
+        [*base, "--select-episodes", "1", "--init", str(tmp_path / "start.rnn"), "--out", str(tmp_path / "run")]
+    )
+    assert summary["selected"]["round"] == 0 and summary["selected"]["epoch"] in (-1, 0)  # the start is a candidate
+    rnn = copac_cpp.ModularRnn.load(str(tmp_path / "run" / f"{ELBOW}.rnn"))
+    np.testing.assert_array_equal(rnn.topology, start.topology)  # drawn with the start's seed 6, not --seed 0
+    other = copac_cpp.ModularRnn(3, 1, units_per_module=100, head_hidden=[32], seed=0)
+    other.save(str(tmp_path / "other.rnn"))
+    with pytest.raises(SystemExit):  # a Pendulum-sized brain for the elbow
+        tm.main([*base, "--init", str(tmp_path / "other.rnn"), "--out", str(tmp_path / "bad")])
+
+
 def test_bad_options_are_named(tmp_path):
     with pytest.raises(SystemExit):
         tm.main(["--task", ELBOW, "--beta", "1.5", "--out", str(tmp_path)])

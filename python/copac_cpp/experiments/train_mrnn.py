@@ -201,6 +201,12 @@ def main(argv=None) -> dict:
     )
     p.add_argument("--select-every", type=int, default=20, help="epochs between closed-loop selections")
     p.add_argument("--input-module", default="AIP", choices=["AIP", "F5", "M1"], help="where the observation enters")
+    p.add_argument(
+        "--init",
+        metavar="RNN",
+        help="start from this .rnn brain (its input module too) instead of a new network, e.g. to go on "
+        "with DAgger rounds; it is the first brain the selection measures",
+    )
     p.add_argument("--eval-episodes", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True)
@@ -230,9 +236,19 @@ def main(argv=None) -> dict:
         ["round", "epoch", "loss", "sequences", "select_return"],
     )
     rng = np.random.default_rng(args.seed)
-    rnn = copac_cpp.ModularRnn(task.obs_dim, task.act_dim, input_module=args.input_module, seed=args.seed)
+    if args.init:
+        rnn = copac_cpp.ModularRnn.load(args.init)
+        if (rnn.obs_dim, rnn.act_dim) != (task.obs_dim, task.act_dim):
+            p.error(
+                f"--init {args.init} reads {rnn.obs_dim} and acts in {rnn.act_dim} dimensions; "
+                f"{args.task} has {task.obs_dim} and {task.act_dim}"
+            )
+    else:
+        rnn = copac_cpp.ModularRnn(task.obs_dim, task.act_dim, input_module=args.input_module, seed=args.seed)
     rnn.set_learning_rate(args.lr)
     select = Selector(args.task, args.select_episodes)
+    if args.init and select.episodes:
+        select(rnn, 0, -1)  # the kept brain is never worse than the start on the selection seeds
     start = time.perf_counter()
     dropped = 0
 
