@@ -202,6 +202,7 @@ class LearningCurve:
         self.csv = run.csv("evaluations.csv", EVALUATION_FIELDS) if args.eval_every else None
         self.best_dir = run.path / "best"
         self.best = best_so_far(self.best_dir, env_steps) if args.resume else -math.inf
+        self.seconds = 0.0  # spent evaluating, which a run's training wall time leaves out
 
     def after(self, sac, env_steps: int, n: int) -> None:
         """Called after n more env steps, env_steps in all."""
@@ -219,6 +220,7 @@ class LearningCurve:
                 "eval_wall_s": time.perf_counter() - start,
             }
         )
+        self.seconds += time.perf_counter() - start
         if self.args.keep_best and mean > self.best:
             self.best = mean
             replace_best(sac, self.best_dir, {"step": env_steps, "eval_return_mean": mean})
@@ -305,7 +307,7 @@ def train_python_task(args, run: RunDir, settings):
     curve = LearningCurve(args, run, evaluate, 0)
     rng = np.random.default_rng(args.seed)
     obs = task.reset(int(rng.integers(2**62)))
-    episode, ep_return, ep_len, stats, evaluating = 0, 0.0, 0, {}, 0.0
+    episode, ep_return, ep_len, stats = 0, 0.0, 0, {}
     start = time.perf_counter()
     last_log = (0, start)
     with progress_bar(args.steps, args.task) as bar:
@@ -337,11 +339,9 @@ def train_python_task(args, run: RunDir, settings):
                 )
                 last_log = (step, now)
                 obs, ep_return, ep_len = task.reset(int(rng.integers(2**62))), 0.0, 0
-            eval_start = time.perf_counter()
             curve.after(sac, step, 1)
-            evaluating += time.perf_counter() - eval_start
             bar.update(1)
-    wall = time.perf_counter() - start - evaluating
+    wall = time.perf_counter() - start - curve.seconds
     sac.save(str(run.path / "sac.ckpt"), with_buffer=False)
     return sac, evaluate, wall
 
