@@ -27,6 +27,7 @@ import numpy as np
 import copac_cpp
 from copac_cpp import assets, brains
 from copac_cpp.coprocessor import make_coprocessor_mdp
+from copac_cpp.experiments.run import python_task_agent
 from copac_cpp.tasks import PYTHON_TASK_IDS, GymnasiumTask, make_task
 
 TASKS = ("LunarLander-v2", "Swimmer-v4", "Pendulum-v1")
@@ -41,18 +42,7 @@ def make_agent(task_id: str, episodes: int, seed: int):
     envelope = copac_cpp.EnvelopeSettings()
     if task_id in PYTHON_TASK_IDS:
         model_task = make_task(task_id)
-        return copac_cpp.CopacAgent.for_python_task(
-            model_task.obs_dim,
-            model_task.act_low,
-            model_task.act_high,
-            2,
-            q1,
-            q2,
-            envelope,
-            s,
-            seed,
-            model_task=model_task,
-        )
+        return python_task_agent(model_task, 2, q1, q2, envelope, s, seed, model_task)
     return copac_cpp.CopacAgent(task_id, str(assets.model_root()), 2, q1, q2, envelope, s, seed)
 
 

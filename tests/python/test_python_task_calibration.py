@@ -6,6 +6,7 @@ import pytest
 
 import copac_cpp
 from copac_cpp import brains
+from copac_cpp.experiments.run import python_task_agent
 from copac_cpp.tasks import GymnasiumTask
 
 ENGINES_OFF = np.array([-0.8, 0.0])  # LunarLander fires its main engine above 0, a side engine beyond +-0.5
@@ -43,18 +44,7 @@ def fast_settings(fit_period: int):
 
 def agent_on(model_task, settings):
     q1, q2 = brains.world_critics("LunarLander-v2")
-    return copac_cpp.CopacAgent.for_python_task(
-        model_task.obs_dim,
-        model_task.act_low,
-        model_task.act_high,
-        2,
-        q1,
-        q2,
-        copac_cpp.EnvelopeSettings(),
-        settings,
-        0,
-        model_task=model_task,
-    )
+    return python_task_agent(model_task, 2, q1, q2, copac_cpp.EnvelopeSettings(), settings, 0, model_task)
 
 
 def teach_engines_off(agent, episodes: int) -> None:

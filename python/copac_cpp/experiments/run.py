@@ -369,19 +369,17 @@ def make_policy(args, q1, q2, envelope, task):
     settings.calibration_episodes = args.calibration_episodes
     if task is not None:
         model_task = make_task(args.task) if settings.q_update else None  # M-hat's own instance, stepped from C++
-        return _core.CopacAgent.for_python_task(
-            task.obs_dim,
-            task.act_low,
-            task.act_high,
-            args.stim_dim,
-            q1,
-            q2,
-            envelope,
-            settings,
-            learner_seed,
-            model_task=model_task,
-        )
+        return python_task_agent(task, args.stim_dim, q1, q2, envelope, settings, learner_seed, model_task)
     return _core.CopacAgent(args.task, root, args.stim_dim, q1, q2, envelope, settings, learner_seed)
+
+
+def python_task_agent(task, stim_dim: int, q1, q2, envelope, settings, seed: int, model_task=None):
+    """A CopacAgent for a Gymnasium-backed task, its sizes (observations, action box) read from
+    ``task``: the C++ agent cannot ask a Python task for them. ``model_task`` is M-hat's instance
+    of the task (None without Q calibration)."""
+    return _core.CopacAgent.for_python_task(
+        task.obs_dim, task.act_low, task.act_high, stim_dim, q1, q2, envelope, settings, seed, model_task=model_task
+    )
 
 
 def python_episode(mdp, policy, seed: int, training: bool) -> dict:
