@@ -53,8 +53,10 @@ def real_episode(mdp, agent, seed: int) -> None:
     act_dim = len(mdp.task.act_low)
     while True:
         stim = agent.act(obs, True)
-        next_obs, _, terminated, truncated, info = mdp.step(stim)
-        agent.observe(obs, info["applied_stimulation"], info["world_action"], act_dim)
+        next_obs, reward, terminated, truncated, info = mdp.step(stim)
+        agent.observe(
+            obs, info["applied_stimulation"], info["world_action"], reward, next_obs, terminated, truncated, act_dim
+        )
         if terminated or truncated:
             return
         obs = next_obs
