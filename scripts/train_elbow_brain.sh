@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
-# Makes the packaged healthy modular RNN brain of the elbow (docs/results-mrnn.md, "A teacher with
-# the brain's latency"): a world SAC teacher that sees the elbow two steps late, as the RNN does
-# (its observation reaches M1 through AIP and F5), smooth through an action-rate cost; then three
-# rounds of DAgger imitation of it, each continuing from the last brain at a lower learning rate.
-# The last installs the brain into models/mrnn. About 80 minutes on one core.
+# The elbow brain recipe of docs/results-mrnn.md ("A teacher with the brain's latency", rows 15-17):
+# a world SAC teacher that sees the elbow two steps late, as the modular RNN does (its observation
+# reaches M1 through AIP and F5), smooth through an action-rate cost; then three stages of DAgger
+# imitation of it, each continuing from the last brain at a lower learning rate. The brain is
+# OUT/round3/<task>.rnn; it is not installed: the packaged brain is replaced only by a better one,
+# and with it every elbow result. About 50 minutes on one core.
 #
 #   bash scripts/train_elbow_brain.sh OUT [TEACHER_ACTOR]
 #
-# With TEACHER_ACTOR (e.g. the committed models/teachers/myoElbowPose1D6MRandom-v0-obs-delay2.mlp)
-# the teacher is not retrained.
+# With TEACHER_ACTOR (e.g. the committed models/teachers/myoElbowPose1D6MRandom-v0-obs-delay2.mlp,
+# the teacher this script made at commit 54b2e48) the teacher is not retrained.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:?usage: train_elbow_brain.sh OUT [TEACHER_ACTOR]}
@@ -18,7 +19,7 @@ py=.venv/bin/python
 mkdir -p "$out"
 
 if [ -z "$teacher" ]; then
-  # The best of the evaluations every 10k steps (it was the last, at 60k, when this was written).
+  # The best of the evaluations every 10k steps.
   $py -m copac_cpp.experiments.train_sac --task $task --hidden 256 256 --steps 60000 \
     --obs-delay 2 --action-rate-cost 4 --eval-every 10000 --keep-best --out "$out/teacher"
   teacher=$out/teacher/best/actor.mlp
@@ -37,4 +38,4 @@ imitate "$out/round1" --dagger-rounds 8 --dagger-episodes 64 --epochs 150 --beta
 later_rounds=(--expert-episodes 64 --dagger-rounds 6 --dagger-episodes 64 --epochs 100 --beta 0.3
               --lr-decay 0.9)
 imitate "$out/round2" --init "$out/round1/$task.rnn" "${later_rounds[@]}" --lr 5e-4
-imitate "$out/round3" --init "$out/round2/$task.rnn" "${later_rounds[@]}" --lr 3e-4 --install models/mrnn
+imitate "$out/round3" --init "$out/round2/$task.rnn" "${later_rounds[@]}" --lr 3e-4
