@@ -23,8 +23,6 @@ if [ -z "$teacher" ]; then
   $py -m copac_cpp.experiments.train_sac --task $task --hidden 256 256 --steps 60000 \
     --obs-delay 2 --action-rate-cost 4 --eval-every 10000 --keep-best --out "$out/teacher"
   teacher=$out/teacher/best/actor.mlp
-  mkdir -p models/teachers
-  cp "$teacher" models/teachers/$task-obs-delay2.mlp
 fi
 
 imitate() {  # imitate OUT [FLAGS...]: train_mrnn on the delayed teacher
