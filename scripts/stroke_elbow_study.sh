@@ -3,8 +3,9 @@
 # seeds 0-2, 25 patient episodes each evaluated on the same 10, with the oracle bound. On bryan's 16
 # electrodes the paper's CopAC, CopAC whose f-hat reads the previous world action, and that variant
 # without Q calibration; on the placements chosen after the injury (perilesional, probe) and on
-# icml's two electrodes, the previous-action variant. About 30 minutes on two cores. The sweeps
-# resume where they stopped; the tables go to OUT/tables.md.
+# icml's two electrodes, the previous-action variant. The two bryan sweeps took 17 minutes with one
+# worker (commit a025859); the whole script has not been timed. The sweeps resume where they
+# stopped; the tables go to OUT/tables.md.
 #
 #   bash scripts/stroke_elbow_study.sh OUT
 set -euo pipefail
