@@ -85,6 +85,24 @@ void AddSacLosses(pybind11::dict& d, const Stats& s) {
   d["entropy"] = s.entropy;
 }
 
+// What the SAC and CQL-SAC learners (rl::Sac, rl::Cql) show alike: the entropy temperature, the
+// update count, the settings and copies of the actor and the two critics.
+template <typename Learner, typename... Options>
+void DefActorCriticAccessors(pybind11::class_<Learner, Options...>& cls) {
+  cls.def_property_readonly("alpha", &Learner::alpha)
+      .def_property_readonly("updates", &Learner::updates)
+      .def_property_readonly("settings", &Learner::settings)
+      .def(
+          "actor_net", [](Learner& s) { return s.actor().net(); }, "a copy of the actor MLP (outputs [mean, log_std])")
+      .def(
+          "critic_net",
+          [](Learner& s, int i) {
+            if (i < 0 || i > 1) throw pybind11::index_error("critic index should be 0 or 1");
+            return s.critic(i);
+          },
+          pybind11::arg("index"), "a copy of critic 0 or 1");
+}
+
 void BindNn(pybind11::module_& m);
 void BindSim(pybind11::module_& m);
 void BindRl(pybind11::module_& m);

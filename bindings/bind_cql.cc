@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include "bind.h"
+#include "settings_keywords.h"
 #include "rl/cql.h"
 #include "rl/offline_dataset.h"
 
@@ -62,37 +63,17 @@ void BindCql(py::module_& m) {
       py::arg("task"), py::arg("actor"), py::arg("episodes"), py::arg("sample_actions") = true, py::arg("seed") = 0,
       "episodes of a C++ task driven by a healthy SAC actor (obs -> [mean, log_std]); actions in [-1, 1]");
 
-  py::class_<rl::CqlSettings>(m, "CqlSettings", "CQL-SAC hyperparameters (docs/spec.md §8 defaults).")
-      .def(py::init([](std::vector<int> hidden, float lr, int batch_size, float tau, float gamma, float init_alpha,
-                       bool auto_alpha, float cql_weight, float temperature, int num_sampled, float grad_clip,
-                       uint64_t seed, int threads) {
-             rl::CqlSettings s;
-             s.hidden = std::move(hidden);
-             s.lr = lr;
-             s.batch_size = batch_size;
-             s.tau = tau;
-             s.gamma = gamma;
-             s.init_alpha = init_alpha;
-             s.auto_alpha = auto_alpha;
-             s.cql_weight = cql_weight;
-             s.temperature = temperature;
-             s.num_sampled = num_sampled;
-             s.grad_clip = grad_clip;
-             s.seed = seed;
-             s.threads = threads;
-             s.Validate();
-             return s;
-           }),
-           py::arg("hidden") = std::vector<int>{256, 256}, py::arg("lr") = 3e-4f, py::arg("batch_size") = 512,
-           py::arg("tau") = 0.005f, py::arg("gamma") = 0.99f, py::arg("init_alpha") = 1.0f,
-           py::arg("auto_alpha") = true, py::arg("cql_weight") = 1.0f, py::arg("temperature") = 1.0f,
-           py::arg("num_sampled") = 10, py::arg("grad_clip") = 1.0f, py::arg("seed") = 0, py::arg("threads") = 1)
-      .def_readonly("cql_weight", &rl::CqlSettings::cql_weight)
-      .def_readonly("batch_size", &rl::CqlSettings::batch_size)
-      .def("as_dict", [](const rl::CqlSettings& s) { return RecordToDict(s.Record()); });
+  py::class_<rl::CqlSettings> cql_settings(m, "CqlSettings", "CQL-SAC hyperparameters (docs/spec.md §8 defaults).");
+  ActorCriticKeywords<rl::CqlSettings>("CqlSettings")
+      .Field("cql_weight", &rl::CqlSettings::cql_weight)
+      .Field("temperature", &rl::CqlSettings::temperature)
+      .Field("num_sampled", &rl::CqlSettings::num_sampled)
+      .Field("grad_clip", &rl::CqlSettings::grad_clip)
+      .Def(cql_settings);
+  cql_settings.def("as_dict", [](const rl::CqlSettings& s) { return RecordToDict(s.Record()); });
 
-  py::class_<rl::Cql>(m, "Cql", "Offline CQL-SAC learner in [-1, 1] action units.")
-      .def(py::init<int, int, rl::CqlSettings>(), py::arg("obs_dim"), py::arg("act_dim"), py::arg("settings"))
+  py::class_<rl::Cql> cql(m, "Cql", "Offline CQL-SAC learner in [-1, 1] action units.");
+  cql.def(py::init<int, int, rl::CqlSettings>(), py::arg("obs_dim"), py::arg("act_dim"), py::arg("settings"))
       .def(
           "set_dataset",
           [](rl::Cql& self, const FloatArray& obs, const FloatArray& action, const FloatArray& reward,
@@ -146,19 +127,8 @@ void BindCql(py::module_& m) {
             return a;
           },
           py::arg("obs"), "tanh(mean): the deterministic action in [-1, 1]")
-      .def_property_readonly("alpha", &rl::Cql::alpha)
-      .def_property_readonly("updates", &rl::Cql::updates)
-      .def_property_readonly("dataset_size", &rl::Cql::dataset_size)
-      .def_property_readonly("settings", &rl::Cql::settings)
-      .def(
-          "actor_net", [](rl::Cql& s) { return s.actor().net(); }, "a copy of the actor MLP ([mean, log_std])")
-      .def(
-          "critic_net",
-          [](rl::Cql& s, int i) {
-            if (i < 0 || i > 1) throw py::index_error("critic index should be 0 or 1");
-            return s.critic(i);
-          },
-          py::arg("index"), "a copy of critic 0 or 1");
+      .def_property_readonly("dataset_size", &rl::Cql::dataset_size);
+  DefActorCriticAccessors(cql);
   AddCopy<rl::CqlSettings>(m, "CqlSettings");
 }
 

@@ -3,6 +3,7 @@
 #include <pybind11/stl.h>
 
 #include "bind.h"
+#include "settings_keywords.h"
 #include "copac/mbpo_stimulation_policy.h"
 
 namespace py = pybind11;
@@ -10,59 +11,38 @@ namespace py = pybind11;
 namespace copac::bindings {
 
 void BindMbpo(py::module_& m) {
-  const MbpoSettings d;  // the defaults of docs/spec.md §9
-  py::class_<MbpoSettings>(m, "MbpoSettings", "MBPO hyperparameters (docs/spec.md §9, mbrl-lib where it is silent).")
-      .def(py::init([](int members, int elites, std::vector<int> model_hidden, float model_lr, float weight_decay,
-                       int model_batch_size, double holdout_ratio, int patience, int max_epochs, int model_train_period,
-                       int rollouts_per_step, int updates_per_step, int horizon_min, int horizon_max,
-                       int horizon_min_epoch, int horizon_max_epoch, long real_buffer_size, std::vector<int> sac_hidden,
-                       int sac_batch_size, long model_buffer_size, float alpha, int target_update_interval, int threads,
-                       uint64_t seed) {
-             MbpoSettings s;
-             s.model.members = members;
-             s.model.elites = elites;
-             s.model.hidden = std::move(model_hidden);
-             s.model.lr = model_lr;
-             s.model.weight_decay = weight_decay;
-             s.model.batch_size = model_batch_size;
-             s.model.holdout_ratio = holdout_ratio;
-             s.model.patience = patience;
-             s.model.max_epochs = max_epochs;
-             s.model_train_period = model_train_period;
-             s.rollouts_per_step = rollouts_per_step;
-             s.updates_per_step = updates_per_step;
-             s.horizon_min = horizon_min;
-             s.horizon_max = horizon_max;
-             s.horizon_min_epoch = horizon_min_epoch;
-             s.horizon_max_epoch = horizon_max_epoch;
-             s.real_buffer_size = real_buffer_size;
-             s.sac.hidden = std::move(sac_hidden);
-             s.sac.batch_size = sac_batch_size;
-             s.sac.buffer_size = model_buffer_size;
-             s.sac.init_alpha = alpha;
-             s.sac.target_update_interval = target_update_interval;
-             s.sac.threads = threads;
-             s.seed = seed;
-             s.sac.seed = seed;
-             s.Validate();
-             return s;
-           }),
-           py::arg("members") = d.model.members, py::arg("elites") = d.model.elites,
-           py::arg("model_hidden") = d.model.hidden, py::arg("model_lr") = d.model.lr,
-           py::arg("weight_decay") = d.model.weight_decay, py::arg("model_batch_size") = d.model.batch_size,
-           py::arg("holdout_ratio") = d.model.holdout_ratio, py::arg("patience") = d.model.patience,
-           py::arg("max_epochs") = d.model.max_epochs, py::arg("model_train_period") = d.model_train_period,
-           py::arg("rollouts_per_step") = d.rollouts_per_step, py::arg("updates_per_step") = d.updates_per_step,
-           py::arg("horizon_min") = d.horizon_min, py::arg("horizon_max") = d.horizon_max,
-           py::arg("horizon_min_epoch") = d.horizon_min_epoch, py::arg("horizon_max_epoch") = d.horizon_max_epoch,
-           py::arg("real_buffer_size") = d.real_buffer_size, py::arg("sac_hidden") = d.sac.hidden,
-           py::arg("sac_batch_size") = d.sac.batch_size, py::arg("model_buffer_size") = d.sac.buffer_size,
-           py::arg("alpha") = d.sac.init_alpha, py::arg("target_update_interval") = d.sac.target_update_interval,
-           py::arg("threads") = d.sac.threads, py::arg("seed") = d.seed)
-      .def("horizon_at", &MbpoSettings::HorizonAt, py::arg("epoch"), "the rollout horizon at a 1-based epoch")
-      .def_property_readonly("rollouts_per_step", [](const MbpoSettings& s) { return s.rollouts_per_step; })
-      .def_property_readonly("updates_per_step", [](const MbpoSettings& s) { return s.updates_per_step; })
-      .def_property_readonly("model_buffer_size", [](const MbpoSettings& s) { return s.sac.buffer_size; })
+  py::class_<MbpoSettings> mbpo_settings(m, "MbpoSettings",
+                                         "MBPO hyperparameters (docs/spec.md §9, mbrl-lib where it is silent).");
+  const auto model = &MbpoSettings::model;
+  const auto sac = &MbpoSettings::sac;
+  SettingsKeywords<MbpoSettings>("MbpoSettings")
+      .Field("members", model, &MbpoModelSettings::members)
+      .Field("elites", model, &MbpoModelSettings::elites)
+      .Field("model_hidden", model, &MbpoModelSettings::hidden)
+      .Field("model_lr", model, &MbpoModelSettings::lr)
+      .Field("weight_decay", model, &MbpoModelSettings::weight_decay)
+      .Field("model_batch_size", model, &MbpoModelSettings::batch_size)
+      .Field("holdout_ratio", model, &MbpoModelSettings::holdout_ratio)
+      .Field("patience", model, &MbpoModelSettings::patience)
+      .Field("max_epochs", model, &MbpoModelSettings::max_epochs)
+      .Field("model_train_period", &MbpoSettings::model_train_period)
+      .Field("rollouts_per_step", &MbpoSettings::rollouts_per_step)
+      .Field("updates_per_step", &MbpoSettings::updates_per_step)
+      .Field("horizon_min", &MbpoSettings::horizon_min)
+      .Field("horizon_max", &MbpoSettings::horizon_max)
+      .Field("horizon_min_epoch", &MbpoSettings::horizon_min_epoch)
+      .Field("horizon_max_epoch", &MbpoSettings::horizon_max_epoch)
+      .Field("real_buffer_size", &MbpoSettings::real_buffer_size)
+      .Field("sac_hidden", sac, &rl::SacSettings::hidden)
+      .Field("sac_batch_size", sac, &rl::SacSettings::batch_size)
+      .Field("model_buffer_size", sac, &rl::SacSettings::buffer_size)
+      .Field("alpha", sac, &rl::SacSettings::init_alpha)
+      .Field("target_update_interval", sac, &rl::SacSettings::target_update_interval)
+      .Field("threads", sac, &rl::SacSettings::threads)
+      .Keyword("seed", py::cast(MbpoSettings{}.seed),  // the policy's and its SAC's
+               [](MbpoSettings& s, py::handle v) { s.seed = s.sac.seed = v.cast<uint64_t>(); })
+      .Def(mbpo_settings);
+  mbpo_settings.def("horizon_at", &MbpoSettings::HorizonAt, py::arg("epoch"), "the rollout horizon at a 1-based epoch")
       .def(
           "as_dict", [](const MbpoSettings& s) { return RecordToDict(s.Record()); },
           "the settings for config files (float32 values as the decimals they were written as)");

@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include "bind.h"
+#include "settings_keywords.h"
 #include "rl/sac_trainer.h"
 #include "sim/registry.h"
 
@@ -50,49 +51,19 @@ py::dict ChunkDict(const rl::TrainerChunk& c) {
 }  // namespace
 
 void BindRl(py::module_& m) {
-  py::class_<rl::SacSettings>(m, "SacSettings", "SAC hyperparameters (Stable-Baselines3 defaults).")
-      .def(py::init([](std::vector<int> hidden, float lr, long buffer_size, long learning_starts, int batch_size,
-                       float tau, float gamma, float init_alpha, bool auto_alpha, py::object target_entropy,
-                       int gradient_steps, uint64_t seed, int threads, int target_update_interval) {
-             rl::SacSettings s;
-             s.hidden = std::move(hidden);
-             s.lr = lr;
-             s.buffer_size = buffer_size;
-             s.learning_starts = learning_starts;
-             s.batch_size = batch_size;
-             s.tau = tau;
-             s.gamma = gamma;
-             s.init_alpha = init_alpha;
-             s.auto_alpha = auto_alpha;
-             if (!target_entropy.is_none()) {
-               s.target_entropy = target_entropy.cast<float>();
-               s.target_entropy_set = true;
-             }
-             s.gradient_steps = gradient_steps;
-             s.seed = seed;
-             s.threads = threads;
-             s.target_update_interval = target_update_interval;
-             s.Validate();
-             return s;
-           }),
-           py::arg("hidden") = std::vector<int>{256, 256}, py::arg("lr") = 3e-4f, py::arg("buffer_size") = 1000000,
-           py::arg("learning_starts") = 100, py::arg("batch_size") = 256, py::arg("tau") = 0.005f,
-           py::arg("gamma") = 0.99f, py::arg("init_alpha") = 1.0f, py::arg("auto_alpha") = true,
-           py::arg("target_entropy") = py::none(), py::arg("gradient_steps") = 1, py::arg("seed") = 0,
-           py::arg("threads") = 1, py::arg("target_update_interval") = 1)
-      .def_readonly("hidden", &rl::SacSettings::hidden)
-      .def_readonly("lr", &rl::SacSettings::lr)
-      .def_readonly("buffer_size", &rl::SacSettings::buffer_size)
-      .def_readonly("learning_starts", &rl::SacSettings::learning_starts)
-      .def_readonly("batch_size", &rl::SacSettings::batch_size)
-      .def_readonly("tau", &rl::SacSettings::tau)
-      .def_readonly("gamma", &rl::SacSettings::gamma)
-      .def_readonly("init_alpha", &rl::SacSettings::init_alpha)
-      .def_readonly("auto_alpha", &rl::SacSettings::auto_alpha)
-      .def_readonly("gradient_steps", &rl::SacSettings::gradient_steps)
-      .def_readonly("seed", &rl::SacSettings::seed)
-      .def_readonly("threads", &rl::SacSettings::threads,
-                    "2 runs the twin critics on two cores with bitwise the same results; not saved")
+  py::class_<rl::SacSettings> sac_settings(m, "SacSettings", "SAC hyperparameters (Stable-Baselines3 defaults).");
+  ActorCriticKeywords<rl::SacSettings>("SacSettings")
+      .Field("buffer_size", &rl::SacSettings::buffer_size)
+      .Field("learning_starts", &rl::SacSettings::learning_starts)
+      .Keyword("target_entropy", py::none(),  // None: -act_dim, SB3's default
+               [](rl::SacSettings& s, py::handle v) {
+                 s.target_entropy_set = !v.is_none();
+                 if (s.target_entropy_set) s.target_entropy = v.cast<float>();
+               })
+      .Field("gradient_steps", &rl::SacSettings::gradient_steps)
+      .Field("target_update_interval", &rl::SacSettings::target_update_interval)
+      .Def(sac_settings);
+  sac_settings
       .def(
           "as_dict", [](const rl::SacSettings& s) { return RecordToDict(s.Record()); },
           "the settings for config files (float32 values as the decimals they were written as)")
@@ -115,8 +86,9 @@ void BindRl(py::module_& m) {
             return s;
           }));
 
-  py::class_<rl::Sac>(m, "Sac", "SAC learner in [-1, 1] action units, for loops driven from Python.")
-      .def(py::init<int, int, rl::SacSettings>(), py::arg("obs_dim"), py::arg("act_dim"), py::arg("settings"))
+  py::class_<rl::Sac> sac(m, "Sac", "SAC learner in [-1, 1] action units, for loops driven from Python.");
+  DefActorCriticAccessors(sac);
+  sac.def(py::init<int, int, rl::SacSettings>(), py::arg("obs_dim"), py::arg("act_dim"), py::arg("settings"))
       .def(
           "act",
           [](rl::Sac& self, const DoubleArray& obs, bool deterministic) {
@@ -147,19 +119,7 @@ void BindRl(py::module_& m) {
            })
       .def("q_value", &rl::Sac::QValue, py::arg("obs"), py::arg("action"),
            "min(Q1, Q2) for a batch; actions in [-1, 1] units")
-      .def_property_readonly("alpha", &rl::Sac::alpha)
-      .def_property_readonly("updates", &rl::Sac::updates)
       .def_property_readonly("buffer_size", [](const rl::Sac& s) { return s.buffer().size(); })
-      .def_property_readonly("settings", &rl::Sac::settings)
-      .def(
-          "actor_net", [](rl::Sac& s) { return s.actor().net(); }, "a copy of the actor MLP (outputs [mean, log_std])")
-      .def(
-          "critic_net",
-          [](rl::Sac& s, int i) {
-            if (i < 0 || i > 1) throw py::index_error("critic index should be 0 or 1");
-            return s.critic(i);
-          },
-          py::arg("index"), "a copy of critic 0 or 1")
       .def("save", &rl::Sac::Save, py::arg("path"), py::arg("with_buffer") = false)
       .def("load", &rl::Sac::Load, py::arg("path"));
 

@@ -4,11 +4,14 @@
 // finding and aborts, so libFuzzer records the input.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <stdexcept>
 #include <string>
+
+#include "nn/binary_io.h"
 
 namespace copac::fuzz {
 
@@ -47,6 +50,35 @@ bool LoadOrRefuse(F&& load, const std::string& must_contain) {
     Fail(std::string("unexpected exception type: ") + e.what());
   }
   return false;
+}
+
+// The targets that read one object of type T from the whole payload: T::Deserialize must use up
+// every byte, and an accepted object must pass `use` (a property it must have, e.g. it steps).
+template <typename T, typename Use>
+int LoadWholePayload(const uint8_t* data, size_t size, const std::string& context, const std::string& file, Use&& use) {
+  nn::BinaryReader in(std::string(reinterpret_cast<const char*>(data), size), context);
+  LoadOrRefuse(
+      [&] {
+        T loaded = T::Deserialize(in);
+        in.ExpectEnd();
+        use(loaded);
+      },
+      file);
+  return 0;
+}
+
+// An accepted state, saved again (`saved`), must load into a fresh object (`load_copy` reads it)
+// that saves back the same bytes (`save_copy`): what a loader keeps is what its saver writes.
+template <typename LoadCopy, typename SaveCopy>
+void RequireResavedStateLoads(const std::string& saved, const std::string& context, LoadCopy&& load_copy,
+                              SaveCopy&& save_copy) {
+  nn::BinaryReader again(saved, context);
+  try {
+    load_copy(again);
+  } catch (const std::exception& e) {
+    Fail(std::string("a re-saved accepted state was refused: ") + e.what());
+  }
+  COPAC_FUZZ_REQUIRE(save_copy() == saved, "a restored state does not save back identically");
 }
 
 }  // namespace copac::fuzz

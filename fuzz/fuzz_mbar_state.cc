@@ -21,6 +21,9 @@
 
 namespace {
 
+// how the loaders name the input in their refusals
+constexpr char kContext[] = "M-bar state 'fuzz.mbar'";
+
 std::string Saved(const copac::CoprocessorMdp& mdp) {
   copac::nn::BinaryWriter out;
   mdp.SaveState(out);
@@ -45,24 +48,18 @@ bool SameBits(const copac::sim::Vec& a, const copac::sim::Vec& b) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const int kind = data[0] % copac::fuzz::kMbarKinds;
-  const char* context = "M-bar state 'fuzz.mbar'";
   std::unique_ptr<copac::CoprocessorMdp> mdp = copac::fuzz::MakeMbar(kind);
   const int obs_dim = mdp->task().spec().obs_dim, act_dim = mdp->task().spec().act_dim, stim_dim = mdp->stim_dim();
   copac::sim::Vec obs_a(obs_dim), obs_b(obs_dim);
   mdp->Reset(0, obs_a);
-  copac::nn::BinaryReader in(std::string(reinterpret_cast<const char*>(data) + 1, size - 1), context);
+  copac::nn::BinaryReader in(std::string(reinterpret_cast<const char*>(data) + 1, size - 1), kContext);
   if (!copac::fuzz::LoadOrRefuse([&] { mdp->LoadState(in); }, "fuzz.mbar")) return 0;
 
   const std::string saved = Saved(*mdp);
   std::unique_ptr<copac::CoprocessorMdp> copy = copac::fuzz::MakeMbar(kind);
   copy->Reset(0, obs_b);
-  copac::nn::BinaryReader again(saved, context);
-  try {
-    copy->LoadState(again);
-  } catch (const std::exception& e) {
-    copac::fuzz::Fail(std::string("a re-saved accepted state was refused: ") + e.what());
-  }
-  COPAC_FUZZ_REQUIRE(Saved(*copy) == saved, "a restored state does not save back identically");
+  copac::fuzz::RequireResavedStateLoads(
+      saved, kContext, [&](copac::nn::BinaryReader& again) { copy->LoadState(again); }, [&] { return Saved(*copy); });
   COPAC_FUZZ_REQUIRE(copy->envelope_events() == mdp->envelope_events(), "the envelope events differ in the copy");
 
   const bool loaded_in_box = InBox(mdp->task().spec(), mdp->observation());

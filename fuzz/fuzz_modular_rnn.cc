@@ -9,11 +9,8 @@
 #include "nn/binary_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  copac::nn::BinaryReader in(std::string(reinterpret_cast<const char*>(data), size), "modular RNN file 'fuzz.rnn'");
-  copac::fuzz::LoadOrRefuse(
-      [&] {
-        copac::brain::ModularRnn rnn = copac::brain::ModularRnn::Deserialize(in);
-        in.ExpectEnd();
+  return copac::fuzz::LoadWholePayload<copac::brain::ModularRnn>(
+      data, size, "modular RNN file 'fuzz.rnn'", "fuzz.rnn", [](copac::brain::ModularRnn& rnn) {
         Eigen::VectorXf x(rnn.units()), r(rnn.units());
         const Eigen::VectorXf s = Eigen::VectorXf::Constant(rnn.units_per_module(), 0.25f);
         std::vector<double> u(rnn.obs_dim(), 0.5), action(rnn.act_dim());
@@ -22,7 +19,5 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         for (double a : action) {
           COPAC_FUZZ_REQUIRE(!(a < -1.0 || a > 1.0), "an action outside [-1, 1]: " + std::to_string(a));
         }
-      },
-      "fuzz.rnn");
-  return 0;
+      });
 }

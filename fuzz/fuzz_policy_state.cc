@@ -23,6 +23,9 @@
 
 namespace {
 
+// how the loaders name the input in their refusals
+constexpr char kContext[] = "policy state file 'fuzz.pol'";
+
 std::string Saved(const copac::StimulationPolicy& policy) {
   copac::nn::BinaryWriter out;
   copac::WritePolicyState(policy, out);
@@ -39,20 +42,15 @@ bool NonFiniteGuard(const std::exception& e) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const int kind = data[0] % copac::fuzz::kPolicyKinds;
-  const char* context = "policy state file 'fuzz.pol'";
   std::unique_ptr<copac::StimulationPolicy> policy = copac::fuzz::MakePolicy(kind);
-  copac::nn::BinaryReader in(std::string(reinterpret_cast<const char*>(data) + 1, size - 1), context);
+  copac::nn::BinaryReader in(std::string(reinterpret_cast<const char*>(data) + 1, size - 1), kContext);
   if (!copac::fuzz::LoadOrRefuse([&] { copac::ReadPolicyState(*policy, in); }, "fuzz.pol")) return 0;
 
   const std::string saved = Saved(*policy);
   std::unique_ptr<copac::StimulationPolicy> copy = copac::fuzz::MakePolicy(kind);
-  copac::nn::BinaryReader again(saved, context);
-  try {
-    copac::ReadPolicyState(*copy, again);
-  } catch (const std::exception& e) {
-    copac::fuzz::Fail(std::string("a re-saved accepted state was refused: ") + e.what());
-  }
-  COPAC_FUZZ_REQUIRE(Saved(*copy) == saved, "a restored state does not save back identically");
+  copac::fuzz::RequireResavedStateLoads(
+      saved, kContext, [&](copac::nn::BinaryReader& again) { copac::ReadPolicyState(*copy, again); },
+      [&] { return Saved(*copy); });
 
   const int obs_dim = policy->obs_dim(), stim_dim = policy->stim_dim();
   const double amplitude = copac::safety::EnvelopeSettings{}.amplitude;

@@ -49,9 +49,7 @@ void InverseModelPolicy::EndEpisode() {
   step_in_episode_ = 0;
 }
 
-namespace {
 constexpr char kInverseStateTag[] = "InverseModelPolicy/1";
-}  // namespace
 
 void InverseModelPolicy::SaveState(nn::BinaryWriter& out) const {
   WriteStateHead(out, kInverseStateTag, amplitude_);

@@ -205,9 +205,7 @@ void MbpoStimulationPolicy::Updates() {
   }
 }
 
-namespace {
 constexpr char kMbpoStateTag[] = "MbpoStimulationPolicy/1";
-}  // namespace
 
 void MbpoStimulationPolicy::SaveState(nn::BinaryWriter& out) const {
   WriteStateHead(out, kMbpoStateTag, amplitude_);

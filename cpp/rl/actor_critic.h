@@ -6,10 +6,12 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
 
+#include "base/field_check.h"
 #include "base/random.h"
 #include "nn/adam.h"
 #include "nn/mlp.h"
@@ -22,6 +24,18 @@ namespace copac::rl {
 // Scales g so that its norm is at most max_norm (g * max_norm / (|g| + 1e-6) when |g| exceeds it,
 // as torch.nn.utils.clip_grad_norm_); returns the norm before clipping.
 double ClipGradientNorm(Eigen::Ref<Vector> g, float max_norm);
+
+// The checks of the settings fields SacSettings and CqlSettings share, the ones ActorCritic and
+// the update read: hidden, lr, batch_size, tau, gamma, init_alpha.
+template <class Settings>
+void RequireActorCriticFields(const FieldCheck& check, const Settings& s) {
+  check.RequireWidths("hidden", s.hidden);
+  check.Require(std::isfinite(s.lr) && s.lr > 0, "lr", "positive and finite", s.lr);
+  check.Require(s.batch_size >= 1, "batch_size", ">= 1", s.batch_size);
+  check.Require(s.tau > 0 && s.tau <= 1, "tau", "in (0, 1]", s.tau);
+  check.Require(s.gamma >= 0 && s.gamma <= 1, "gamma", "in [0, 1]", s.gamma);
+  check.Require(std::isfinite(s.init_alpha) && s.init_alpha > 0, "init_alpha", "positive and finite", s.init_alpha);
+}
 
 class ActorCritic {
  public:

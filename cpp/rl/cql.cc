@@ -9,12 +9,7 @@ namespace copac::rl {
 
 void CqlSettings::Validate() const {
   const FieldCheck check("CqlSettings");
-  check.RequireWidths("hidden", hidden);
-  check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
-  check.Require(batch_size >= 1, "batch_size", ">= 1", batch_size);
-  check.Require(tau > 0 && tau <= 1, "tau", "in (0, 1]", tau);
-  check.Require(gamma >= 0 && gamma <= 1, "gamma", "in [0, 1]", gamma);
-  check.Require(std::isfinite(init_alpha) && init_alpha > 0, "init_alpha", "positive and finite", init_alpha);
+  RequireActorCriticFields(check, *this);
   check.Require(std::isfinite(cql_weight) && cql_weight >= 0, "cql_weight", ">= 0", cql_weight);
   check.Require(std::isfinite(temperature) && temperature > 0, "temperature", "positive and finite", temperature);
   check.Require(num_sampled >= 1, "num_sampled", ">= 1", num_sampled);

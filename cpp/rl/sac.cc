@@ -9,14 +9,9 @@ namespace copac::rl {
 
 void SacSettings::Validate() const {
   const FieldCheck check("SacSettings");
-  check.RequireWidths("hidden", hidden);
-  check.Require(std::isfinite(lr) && lr > 0, "lr", "positive and finite", lr);
+  RequireActorCriticFields(check, *this);
   check.Require(buffer_size >= 1, "buffer_size", ">= 1", buffer_size);
   check.Require(learning_starts >= 0, "learning_starts", ">= 0", learning_starts);
-  check.Require(batch_size >= 1, "batch_size", ">= 1", batch_size);
-  check.Require(tau > 0 && tau <= 1, "tau", "in (0, 1]", tau);
-  check.Require(gamma >= 0 && gamma <= 1, "gamma", "in [0, 1]", gamma);
-  check.Require(std::isfinite(init_alpha) && init_alpha > 0, "init_alpha", "positive and finite", init_alpha);
   check.Require(!target_entropy_set || std::isfinite(target_entropy), "target_entropy", "finite", target_entropy);
   check.Require(gradient_steps >= 0, "gradient_steps", ">= 0", gradient_steps);
   check.Require(target_update_interval >= 1, "target_update_interval", ">= 1", target_update_interval);

@@ -6,12 +6,10 @@
 #include <utility>
 
 #include "base/named_registry.h"
-#include "sim/tasks/inverted_double_pendulum.h"
+#include "sim/tasks/gymnasium_mujoco.h"
 #include "sim/tasks/myo_elbow_pose.h"
 #include "sim/tasks/myo_hand_reach.h"
 #include "sim/tasks/pendulum.h"
-#include "sim/tasks/reacher.h"
-#include "sim/tasks/swimmer.h"
 
 namespace copac::sim {
 namespace {
@@ -19,18 +17,17 @@ namespace {
 // The built-in tasks, one line each; RegisterTask appends.
 NamedRegistry<TaskFactory>& Factories() {
   static NamedRegistry<TaskFactory> factories(
-      "task id",
-      {
-          {"Pendulum-v1", [](const std::string&) { return std::make_unique<Pendulum>(); }},
-          {"Swimmer-v4", [](const std::string& root) { return std::make_unique<Swimmer>(root + "/gymnasium"); }},
-          {"Reacher-v4", [](const std::string& root) { return std::make_unique<Reacher>(root + "/gymnasium"); }},
-          {"InvertedDoublePendulum-v4",
-           [](const std::string& root) { return std::make_unique<InvertedDoublePendulum>(root + "/gymnasium"); }},
-          {"myoElbowPose1D6MRandom-v0",
-           [](const std::string& root) { return std::make_unique<MyoElbowPose>(root + "/myosuite"); }},
-          {"myoHandReachFixed-v0",
-           [](const std::string& root) { return std::make_unique<MyoHandReach>(root + "/myosuite"); }},
-      });
+      "task id", {
+                     {"Pendulum-v1", [](const std::string&) { return std::make_unique<Pendulum>(); }},
+                     {"Swimmer-v4", [](const std::string& root) { return MakeSwimmer(root + "/gymnasium"); }},
+                     {"Reacher-v4", [](const std::string& root) { return MakeReacher(root + "/gymnasium"); }},
+                     {"InvertedDoublePendulum-v4",
+                      [](const std::string& root) { return MakeInvertedDoublePendulum(root + "/gymnasium"); }},
+                     {"myoElbowPose1D6MRandom-v0",
+                      [](const std::string& root) { return std::make_unique<MyoElbowPose>(root + "/myosuite"); }},
+                     {"myoHandReachFixed-v0",
+                      [](const std::string& root) { return std::make_unique<MyoHandReach>(root + "/myosuite"); }},
+                 });
   return factories;
 }
 

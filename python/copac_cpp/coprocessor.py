@@ -367,25 +367,13 @@ class CoprocessorEnv(SteppedEnv):
         return self.mdp.recorded_activity()
 
 
-def coprocessor_env(
-    task_id: str,
-    brain: str = "mlp",
-    lesion: float = 0.0,
-    stim_dim: int = 2,
-    seed: int = 0,
-    electrodes="icml",
-    envelope=None,
-    *,
-    injury_seed: int | None = None,
-    stim_seed: int | None = None,
-    render_mode: str | None = None,
-) -> CoprocessorEnv:
-    """M-bar as a ``gymnasium.Env`` over stimulations in [-5, 5]^stim_dim (see make_coprocessor_mdp);
-    ``render_mode`` "rgb_array" or "human" draws the world (see copac_cpp.rendering)."""
-    envelope = envelope or _core.EnvelopeSettings()
-    mdp = make_coprocessor_mdp(
-        task_id, brain, lesion, stim_dim, seed, electrodes, envelope, injury_seed=injury_seed, stim_seed=stim_seed
-    )
+def coprocessor_env(task_id: str, *args, render_mode: str | None = None, **kwargs) -> CoprocessorEnv:
+    """M-bar as a ``gymnasium.Env`` over stimulations in [-5, 5]^stim_dim; every argument but
+    ``render_mode`` is make_coprocessor_mdp's (brain, lesion, stim_dim, seed, electrodes, envelope,
+    injury_seed, stim_seed), with its defaults. ``render_mode`` "rgb_array" or "human" draws the
+    world (see copac_cpp.rendering)."""
+    mdp = make_coprocessor_mdp(task_id, *args, **kwargs)
+    envelope = mdp.recipe[1]["envelope"]
     return CoprocessorEnv(mdp, task_id, envelope.amplitude, mdp.recipe, render_mode=render_mode)
 
 

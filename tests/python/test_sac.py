@@ -54,6 +54,28 @@ def test_settings_are_validated():
         copac_cpp.SacSettings(tau=2.0)
 
 
+@pytest.mark.parametrize("cls", [copac_cpp.SacSettings, copac_cpp.CqlSettings, copac_cpp.MbpoSettings])
+def test_settings_keywords_name_what_is_wrong(cls):
+    name = cls.__name__
+    with pytest.raises(TypeError, match=rf"{name}\(\) has no keyword 'hiden'; its keywords: .*threads"):
+        cls(hiden=[8])
+    with pytest.raises(TypeError, match=rf"{name}.seed cannot be -1"):
+        cls(seed=-1)
+    with pytest.raises(TypeError, match="keyword arguments only"):
+        cls(1)
+    # the docstring's defaults are the C++ struct's, and a keyword sets its attribute
+    assert f"{name}(" in cls.__init__.__doc__ and "threads=1" in cls.__init__.__doc__
+    assert cls(threads=2).threads == 2 and cls().threads == 1
+
+
+def test_sac_settings_defaults_come_from_cpp():
+    s = copac_cpp.SacSettings()
+    assert (s.hidden, s.batch_size, s.learning_starts, s.buffer_size) == ([256, 256], 256, 100, 1_000_000)
+    assert s.lr == pytest.approx(3e-4) and "lr=0.0003," in copac_cpp.SacSettings.__init__.__doc__
+    assert copac_cpp.SacSettings(target_entropy=-2.0).as_dict()["target_entropy"] == -2.0
+    assert copac_cpp.SacSettings().as_dict()["target_entropy"] == "-act_dim"
+
+
 def test_trainer_checkpoint_round_trip_and_corruption(tmp_path):
     trainer = copac_cpp.SacTrainer("Pendulum-v1", "", small_settings(seed=2))
     trainer.run(300)

@@ -89,8 +89,17 @@ EXTRA_SWEEPS = {
     ],
 }
 
-# CPU seconds of one run on this machine (2 cores, AMD EPYC), by task and method, as (setup, a, b):
-# setup (brains, critics, the healthy and injured evaluations, the episode-0 evaluation) and
+
+def _read_timings(path: Path) -> dict[tuple[str, str], tuple[float, float, float]]:
+    """run_timings.tsv: one row per task and method (setup_s, episode_s, episode_growth_s; the last
+    column, 25_episodes_s, is what they give for 25 episodes, for a reader)."""
+    lines = path.read_text().splitlines()[1:]
+    return {(t, m): (float(s), float(a), float(b)) for t, m, s, a, b, _ in (line.split("\t") for line in lines)}
+
+
+# run_timings.tsv: CPU seconds of one run on this machine (2 cores, AMD EPYC), by task and method,
+# as (setup, a, b): setup (brains, critics, the healthy and injured evaluations, the episode-0
+# evaluation) and
 # episode e's cost a + b * e (one patient episode and 10 evaluation episodes; b is f-hat's
 # retraining on a growing data set). A 25-episode run costs setup + 25 a + 325 b. Measured with
 # `python -m copac_cpp.experiments.sweep --tasks <all seven> --lesions 0.5 --seeds 0 --episodes 10
@@ -101,43 +110,7 @@ EXTRA_SWEEPS = {
 # calibration starts after episode 3). Against the README's 25-episode runs this is within about
 # 30%. Only lesion 0.5 was timed: other lesions change the cost (an inverted double pendulum that
 # falls early ends its episodes early; at lesion 0 it does not), so this is an estimate.
-TIMINGS: dict[tuple[str, str], tuple[float, float, float]] = {
-    ("InvertedDoublePendulum-v4", "copac"): (0.00, 0.893, 0.3317),  # 25 episodes: 130 s
-    ("InvertedDoublePendulum-v4", "copac-no-qupdate"): (1.37, -1.531, 0.5425),  # 25 episodes: 139 s
-    ("InvertedDoublePendulum-v4", "copac-random"): (0.41, 0.107, 0.0000),  # 25 episodes: 3 s
-    ("InvertedDoublePendulum-v4", "inverse"): (0.54, 0.049, 0.0000),  # 25 episodes: 2 s
-    ("InvertedDoublePendulum-v4", "sac"): (0.38, 0.018, 0.0000),  # 25 episodes: 1 s
-    ("LunarLander-v2", "copac"): (0.30, 0.997, 0.0000),  # 25 episodes: 25 s
-    ("LunarLander-v2", "copac-no-qupdate"): (0.76, 0.594, 0.0047),  # 25 episodes: 17 s
-    ("LunarLander-v2", "copac-random"): (1.99, -0.198, 0.1238),  # 25 episodes: 37 s
-    ("LunarLander-v2", "inverse"): (1.01, -0.138, 0.0919),  # 25 episodes: 27 s
-    ("LunarLander-v2", "sac"): (0.05, 1.194, 0.0000),  # 25 episodes: 30 s
-    ("Pendulum-v1", "copac"): (0.22, -0.025, 0.0536),  # 25 episodes: 17 s
-    ("Pendulum-v1", "copac-no-qupdate"): (0.26, 0.030, 0.0306),  # 25 episodes: 11 s
-    ("Pendulum-v1", "copac-random"): (0.04, 0.216, 0.0000),  # 25 episodes: 5 s
-    ("Pendulum-v1", "inverse"): (0.01, 0.001, 0.0099),  # 25 episodes: 3 s
-    ("Pendulum-v1", "sac"): (0.00, 0.933, 0.0196),  # 25 episodes: 30 s
-    ("Reacher-v4", "copac"): (0.07, 0.107, 0.0000),  # 25 episodes: 3 s
-    ("Reacher-v4", "copac-no-qupdate"): (0.06, 0.065, 0.0020),  # 25 episodes: 2 s
-    ("Reacher-v4", "copac-random"): (0.13, 0.069, 0.0018),  # 25 episodes: 2 s
-    ("Reacher-v4", "inverse"): (0.05, 0.023, 0.0011),  # 25 episodes: 1 s
-    ("Reacher-v4", "sac"): (0.00, 0.329, 0.0000),  # 25 episodes: 8 s
-    ("Swimmer-v4", "copac"): (0.00, 4.397, 0.0000),  # 25 episodes: 110 s
-    ("Swimmer-v4", "copac-no-qupdate"): (1.51, 1.700, 0.2315),  # 25 episodes: 119 s
-    ("Swimmer-v4", "copac-random"): (1.63, 0.383, 0.4618),  # 25 episodes: 161 s
-    ("Swimmer-v4", "inverse"): (1.45, 0.317, 0.3652),  # 25 episodes: 128 s
-    ("Swimmer-v4", "sac"): (0.00, 7.932, 0.0000),  # 25 episodes: 198 s
-    ("myoElbowPose1D6MRandom-v0", "copac"): (3.26, 2.181, 0.0536),  # 25 episodes: 75 s
-    ("myoElbowPose1D6MRandom-v0", "copac-no-qupdate"): (4.80, 1.176, 0.0000),  # 25 episodes: 34 s
-    ("myoElbowPose1D6MRandom-v0", "copac-random"): (2.86, 1.007, 0.0023),  # 25 episodes: 29 s
-    ("myoElbowPose1D6MRandom-v0", "inverse"): (2.22, 0.246, 0.0000),  # 25 episodes: 8 s
-    ("myoElbowPose1D6MRandom-v0", "sac"): (2.50, 0.930, 0.0000),  # 25 episodes: 26 s
-    ("myoHandReachFixed-v0", "copac"): (3.98, 4.889, 0.0000),  # 25 episodes: 126 s
-    ("myoHandReachFixed-v0", "copac-no-qupdate"): (7.10, 2.931, 0.0416),  # 25 episodes: 94 s
-    ("myoHandReachFixed-v0", "copac-random"): (5.67, 2.595, 0.0000),  # 25 episodes: 71 s
-    ("myoHandReachFixed-v0", "inverse"): (5.27, 1.239, 0.0000),  # 25 episodes: 36 s
-    ("myoHandReachFixed-v0", "sac"): (4.32, 1.994, 0.0271),  # 25 episodes: 63 s
-}
+TIMINGS: dict[tuple[str, str], tuple[float, float, float]] = _read_timings(Path(__file__).with_name("run_timings.tsv"))
 
 
 def budget_config(budget: str, out: Path, workers: int, backend: str, ray_address: str | None) -> dict:

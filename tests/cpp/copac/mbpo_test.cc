@@ -14,6 +14,7 @@
 #include "copac/termination.h"
 #include "sim/registry.h"
 #include "support/alloc_counter.h"
+#include "support/small_mbpo.h"
 
 namespace copac {
 namespace {
@@ -58,25 +59,6 @@ Data Collect(int steps, uint64_t seed) {
   return d;
 }
 
-// Small networks for the policy tests that only check bookkeeping.
-MbpoSettings Small(uint64_t seed) {
-  MbpoSettings s;
-  s.model.hidden = {32, 32};
-  s.model.members = 4;
-  s.model.elites = 2;
-  s.model.batch_size = 64;
-  s.model.max_epochs = 20;
-  s.sac.hidden = {32, 32};
-  s.sac.batch_size = 32;
-  s.sac.buffer_size = 5000;
-  s.model_train_period = 50;
-  s.rollouts_per_step = 16;
-  s.updates_per_step = 2;
-  s.real_buffer_size = 2000;
-  s.seed = seed;
-  return s;
-}
-
 TEST(MbpoSettings, DefaultsAreTheSpecs) {
   MbpoSettings s;
   EXPECT_EQ(s.model.members, 7);
@@ -114,9 +96,9 @@ TEST(MbpoSettings, BadValuesNameTheField) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("elites"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(MbpoStimulationPolicy("NoSuchTask-v0", 3, 2, safety::EnvelopeSettings{}, Small(0)),
+  EXPECT_THROW(MbpoStimulationPolicy("NoSuchTask-v0", 3, 2, safety::EnvelopeSettings{}, test::SmallMbpoSettings(0)),
                std::invalid_argument);
-  EXPECT_THROW(MbpoStimulationPolicy("Reacher-v4", 3, 2, safety::EnvelopeSettings{}, Small(0)),
+  EXPECT_THROW(MbpoStimulationPolicy("Reacher-v4", 3, 2, safety::EnvelopeSettings{}, test::SmallMbpoSettings(0)),
                std::invalid_argument);  // Reacher observes 11 values
 }
 
@@ -207,7 +189,7 @@ TEST(MbpoModel, HeldOutErrorFallsWithMoreData) {
 
 TEST(MbpoStimulationPolicy, ActsRandomlyUntilTheFirstFitThenRollsOutAndLearns) {
   auto mdp = PendulumMdp(0.5, 0);
-  MbpoStimulationPolicy policy("Pendulum-v1", 3, 2, safety::EnvelopeSettings{}, Small(0));
+  MbpoStimulationPolicy policy("Pendulum-v1", 3, 2, safety::EnvelopeSettings{}, test::SmallMbpoSettings(0));
   RunEpisode(*mdp, policy, 1, true);  // 200 steps: fits at 50, 100, 150, 200
   const MbpoCounters& c = policy.counters();
   EXPECT_EQ(c.real_steps, 200);
@@ -229,7 +211,7 @@ TEST(MbpoStimulationPolicy, ActsRandomlyUntilTheFirstFitThenRollsOutAndLearns) {
 }
 
 TEST(MbpoStimulationPolicy, RejectsANonFiniteRealTransition) {
-  MbpoStimulationPolicy policy("Pendulum-v1", 3, 2, safety::EnvelopeSettings{}, Small(0));
+  MbpoStimulationPolicy policy("Pendulum-v1", 3, 2, safety::EnvelopeSettings{}, test::SmallMbpoSettings(0));
   const double obs[3] = {1, 0, 0}, next[3] = {1, 0, NAN}, stim[2] = {0, 0}, act[1] = {0};
   EXPECT_THROW(policy.Observe(Transition{obs, stim, act, -1.0, next, false, false}), std::runtime_error);
   EXPECT_EQ(policy.model().size(), 0);
@@ -238,7 +220,7 @@ TEST(MbpoStimulationPolicy, RejectsANonFiniteRealTransition) {
 TEST(MbpoStimulationPolicy, SameSeedSameRun) {
   auto run = [](uint64_t seed) {
     auto mdp = PendulumMdp(0.5, 0);
-    MbpoStimulationPolicy policy("Pendulum-v1", 3, 2, safety::EnvelopeSettings{}, Small(seed));
+    MbpoStimulationPolicy policy("Pendulum-v1", 3, 2, safety::EnvelopeSettings{}, test::SmallMbpoSettings(seed));
     std::vector<double> returns;
     for (int e = 1; e <= 2; ++e) returns.push_back(RunEpisode(*mdp, policy, e, true).episode_return);
     returns.push_back(Evaluate(*mdp, policy, 2, 77).mean);
@@ -254,7 +236,7 @@ TEST(MbpoStimulationPolicy, SameSeedSameRun) {
 // non-finite reaches the model buffer.
 TEST(MbpoStimulationPolicy, DropsAndCountsNonFinitePredictions) {
   auto mdp = PendulumMdp(0.5, 0);
-  MbpoSettings s = Small(1);
+  MbpoSettings s = test::SmallMbpoSettings(1);
   s.rollouts_per_step = 200;
   MbpoStimulationPolicy policy("Pendulum-v1", 3, 2, safety::EnvelopeSettings{}, s);
   for (int step = 0; step < 50;) {  // real steps up to the first fit

@@ -19,6 +19,7 @@
 #include "copac/online_protocol.h"
 #include "copac/sac_stimulation_policy.h"
 #include "sim/registry.h"
+#include "support/small_mbpo.h"
 
 namespace copac {
 namespace {
@@ -64,18 +65,8 @@ std::unique_ptr<StimulationPolicy> Sac(const Fixture&) {
   return std::make_unique<SacStimulationPolicy>(3, 2, safety::EnvelopeSettings{}, s);
 }
 std::unique_ptr<StimulationPolicy> Mbpo(const Fixture&) {
-  MbpoSettings s;
-  s.model.hidden = {16, 16};
-  s.model.members = 3;
-  s.model.elites = 2;
-  s.model.max_epochs = 5;
-  s.sac.hidden = {16, 16};
-  s.sac.buffer_size = 3000;
-  s.model_train_period = 150;
-  s.rollouts_per_step = 4;
-  s.updates_per_step = 1;
+  MbpoSettings s = test::SmallMbpoSettings(6);
   s.real_buffer_size = 300;  // full, and wrapped, by the checkpoint
-  s.seed = 6;
   return std::make_unique<MbpoStimulationPolicy>("Pendulum-v1", 3, 2, safety::EnvelopeSettings{}, s);
 }
 

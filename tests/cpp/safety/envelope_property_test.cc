@@ -20,6 +20,7 @@
 #include "copac/sac_stimulation_policy.h"
 #include "base/random.h"
 #include "sim/registry.h"
+#include "support/small_mbpo.h"
 
 namespace copac {
 namespace {
@@ -214,19 +215,7 @@ TEST(EnvelopeProperty, NothingOutsideTheEnvelopeReachesTheBrainUnderAMillionAdve
   sac_settings.seed = 6;
   SacStimulationPolicy sac(3, 2, Limits(), sac_settings);
   record("sac", p.Run(sac, 5, 10, 600));
-  MbpoSettings mbpo_settings;
-  mbpo_settings.model.hidden = {32, 32};
-  mbpo_settings.model.members = 4;
-  mbpo_settings.model.elites = 2;
-  mbpo_settings.model.max_epochs = 10;
-  mbpo_settings.sac.hidden = {32, 32};
-  mbpo_settings.sac.buffer_size = 5000;
-  mbpo_settings.model_train_period = 100;
-  mbpo_settings.rollouts_per_step = 8;
-  mbpo_settings.updates_per_step = 1;
-  mbpo_settings.real_buffer_size = 2000;
-  mbpo_settings.seed = 8;
-  MbpoStimulationPolicy mbpo("Pendulum-v1", 3, 2, Limits(), mbpo_settings);
+  MbpoStimulationPolicy mbpo("Pendulum-v1", 3, 2, Limits(), test::SmallMbpoSettings(8));
   record("mbpo", p.Run(mbpo, 3, 5, 700));
   ASSERT_EQ(p.audit->violations(), 0) << p.audit->first_violation();
 
