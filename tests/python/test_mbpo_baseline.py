@@ -53,6 +53,22 @@ def test_runner_mbpo_is_deterministic_on_one_or_two_threads_and_logs_its_counter
     assert "rollouts_per_step: 20" in config and "model_buffer_size: 20000" in config  # 5 x 200 x 20 x 1
 
 
+def test_runner_mbpo_on_lunarlander_stepped_from_python(tmp_path):
+    # LunarLander's episodes run in Python; MBPO learns from each step and rolls its model out with
+    # the lander's own termination rule (off screen), deterministically under a seed
+    def lunar(name):
+        return run.parse_args(
+            [*"--task LunarLander-v2 --method mbpo --episodes 2 --eval-episodes 1 --out".split(), str(tmp_path / name)]
+            + SMALL
+        )
+
+    a, b = run.run(lunar("a")), run.run(lunar("b"))
+    assert a.pop("wall_s") > 0 and b.pop("wall_s") > 0 and a == b
+    assert len(a["eval_returns"]) == 3 and a["env_steps"] > 100 and a["envelope_events"] == 0
+    rows = list(csv.DictReader(open(tmp_path / "a" / "progress.csv")))
+    assert int(rows[-1]["model_steps"]) > 0 and int(rows[-1]["dropped_nonfinite"]) == 0
+
+
 def test_mbpo_rejects_bad_settings_and_an_unknown_task():
     with pytest.raises(ValueError, match="elites"):
         copac_cpp.MbpoSettings(elites=9)
