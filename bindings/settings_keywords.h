@@ -51,19 +51,16 @@ class SettingsKeywords {
 
   // A keyword with a setter of its own (one that sets two fields, or takes None), shown with
   // `shown_default` in the docstring.
-  SettingsKeywords& Keyword(const char* name, pybind11::object shown_default, Setter set) {
-    keywords_.push_back({name, std::move(shown_default), std::move(set)});
+  SettingsKeywords& Keyword(const char* name, const pybind11::object& shown_default, Setter set) {
+    keywords_.push_back({name, std::move(set)});
+    doc_ += (doc_.empty() ? "" : ", ") + std::string(name) + "=" + std::string(pybind11::repr(shown_default));
     return *this;
   }
 
   // __init__(**keywords) and the fields' attributes on the bound class.
   void Def(pybind11::class_<S>& cls) const {
     for (const auto& add : attributes_) add(cls);
-    std::string doc = owner_ + "(";
-    for (size_t i = 0; i < keywords_.size(); ++i) {
-      doc += (i ? ", " : "") + keywords_[i].name + "=" + std::string(pybind11::repr(keywords_[i].shown_default));
-    }
-    doc += ")";
+    const std::string doc = owner_ + "(" + doc_ + ")";
     const auto keywords = keywords_;
     const std::string owner = owner_;
     cls.def(pybind11::init([keywords, owner](const pybind11::args& args, const pybind11::kwargs& given) {
@@ -93,7 +90,6 @@ class SettingsKeywords {
  private:
   struct Entry {
     std::string name;
-    pybind11::object shown_default;
     Setter set;
   };
 
@@ -109,6 +105,7 @@ class SettingsKeywords {
 
   std::string owner_;
   std::vector<Entry> keywords_;
+  std::string doc_;  // "name=default, ..." in the keywords' order
   std::vector<std::function<void(pybind11::class_<S>&)>> attributes_;
 };
 
