@@ -58,7 +58,18 @@ BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, s
   }
   std::mt19937_64 init(rng_());
   net_.InitUniform(init);
+  if (settings_.recorded) {
+    recording_net_.emplace(nn::StackedMlp(state_dim_ + stim_dim, settings_.hidden, stim_dim, nn::Activation::kRelu,
+                                          nn::Activation::kIdentity));
+    recording_net_->InitUniform(init);
+    recording_rng_.seed(init());
+  }
   one_.resize(1, state_dim_ + stim_dim);
+}
+
+const nn::Mlp& BrainModel::recording_net() const {
+  if (!recording_net_) throw std::logic_error("BrainModel: the recording model needs settings.recorded");
+  return *recording_net_;
 }
 
 void BrainModel::Serialize(nn::BinaryWriter& out) const {
@@ -69,9 +80,14 @@ void BrainModel::Serialize(nn::BinaryWriter& out) const {
   out.WriteString(copac::SaveRng(rng_));
   out.WriteFloatVector(inputs_);
   out.WriteFloatVector(targets_);
+  if (recording_net_) {
+    recording_net_->Serialize(out);
+    out.WriteString(copac::SaveRng(recording_rng_));
+    out.WriteFloatVector(recording_targets_);
+  }
 }
 
-void BrainModel::Deserialize(nn::BinaryReader& in) {
+void BrainModel::Deserialize(nn::BinaryReader& in, bool legacy) {
   const int obs_dim = in.ReadI32(), stim_dim = in.ReadI32(), act_dim = in.ReadI32();
   if (obs_dim != obs_dim_ || stim_dim != stim_dim_ || act_dim != act_dim_) {
     throw std::runtime_error(in.context() + ": the saved brain model maps (obs " + std::to_string(obs_dim) + ", stim " +
@@ -89,6 +105,18 @@ void BrainModel::Deserialize(nn::BinaryReader& in) {
     throw std::runtime_error(in.context() + ": the brain model's inputs (" + std::to_string(inputs_.size()) +
                              " values) and targets (" + std::to_string(targets_.size()) +
                              ") are not whole transitions of the same count");
+  }
+  recording_targets_.clear();
+  if (recording_net_ && !legacy) {
+    recording_net_->DeserializeParameters(in, "recording model");
+    recording_rng_ = copac::LoadRng(in.ReadString(), in.context());
+    in.ReadFloatVector(recording_targets_, "the recording model's targets");
+    if (recording_targets_.size() % stim_dim_ != 0 || recording_targets_.size() / stim_dim_ > size()) {
+      throw std::runtime_error(in.context() + ": the recording model's targets (" +
+                               std::to_string(recording_targets_.size()) + " values) are not whole recordings of " +
+                               std::to_string(stim_dim_) + " for at most the " + std::to_string(size()) +
+                               " transitions kept");
+    }
   }
 }
 
@@ -110,10 +138,25 @@ void BrainModel::Add(const double* state, const double* stim, const double* worl
   }
 }
 
+void BrainModel::AddRecording(const double* recorded) {
+  if (!awaits_recording()) {
+    throw std::logic_error(settings_.recorded ? "BrainModel::AddRecording: no kept transition awaits its recording"
+                                              : "BrainModel::AddRecording needs settings.recorded");
+  }
+  for (int k = 0; k < stim_dim_; ++k) {
+    if (!std::isfinite(recorded[k]))
+      throw std::invalid_argument("BrainModel::AddRecording: the recording is not finite");
+  }
+  for (int k = 0; k < stim_dim_; ++k) recording_targets_.push_back(static_cast<float>(recorded[k]));
+}
+
 FitReport BrainModel::Fit() {
   const long n = static_cast<long>(size());
   if (n == 0) throw std::logic_error("BrainModel::Fit without data");
-  const int in = state_dim_ + stim_dim_;
+  const long recordings = static_cast<long>(recording_targets_.size() / stim_dim_);
+  if (recordings > 0) {
+    last_recording_loss_ = FitWithAdam(*recording_net_, recording_targets_, stim_dim_, recordings, recording_rng_).loss;
+  }
   if (settings_.fitter == BrainModelFitter::kLm) {
     last_lm_ = FitLevenbergMarquardt(net_, inputs_.data(), targets_.data(), n, settings_.lm, rng_);
     FitReport report;
@@ -122,17 +165,22 @@ FitReport BrainModel::Fit() {
     report.converged = last_lm_.converged;
     return report;
   }
-  nn::Adam adam(nn::AdamSettings{settings_.lr}, net_.parameters().size());
+  return FitWithAdam(net_, targets_, act_dim_, n, rng_);
+}
+
+FitReport BrainModel::FitWithAdam(nn::Mlp& net, const std::vector<float>& targets, int width, long n, copac::Rng& rng) {
+  const int in = state_dim_ + stim_dim_;
+  nn::Adam adam(nn::AdamSettings{settings_.lr}, net.parameters().size());
   const FitSchedule schedule{settings_.batch_size, settings_.max_epochs, settings_.patience, settings_.min_improvement};
-  return FitMinibatches(n, schedule, rng_, [&](const long* rows, long b) {
+  return FitMinibatches(n, schedule, rng, [&](const long* rows, long b) {
     GatherRows(inputs_, in, rows, b, batch_in_);
-    GatherRows(targets_, act_dim_, rows, b, batch_target_);
-    const nn::Matrix& y = net_.Forward(batch_in_, ws_);
+    GatherRows(targets, width, rows, b, batch_target_);
+    const nn::Matrix& y = net.Forward(batch_in_, ws_);
     grad_ = y - batch_target_;
     const double loss = grad_.squaredNorm() / static_cast<double>(grad_.size());
     grad_ *= 2.0f / static_cast<float>(grad_.size());
-    net_.Backward(grad_, ws_, /*input_grad=*/false);
-    adam.Step(net_.parameters(), net_.gradients());
+    net.Backward(grad_, ws_, /*input_grad=*/false);
+    adam.Step(net.parameters(), net.gradients());
     return loss;
   });
 }

@@ -2,6 +2,7 @@
 // output, fitted to every real transition (world action scaled to [-1, 1] by the task's box).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,7 +34,9 @@ struct BrainModelSettings {
   // f-hat also reads, after the observation (docs/spec.md §11.8): the world action of the step
   // before in [-1, 1] units (zero at an episode's first step), and the electrodes' recording of M1
   // (one value per electrode, so stim_dim). A recurrent brain's action depends on its hidden state,
-  // of which both tell part.
+  // of which both tell part. With `recorded` a second MLP of the same inputs and widths (linear
+  // output) also learns the recording after the step, so that M-hat can feed f-hat a recording of
+  // its own and Q calibration can run (an extension of the paper, docs/spec.md §11.8).
   bool previous_action = false;
   bool recorded = false;
   LmFitSettings lm;  // the lm fitter's (lr .. min_improvement are Adam's)
@@ -52,8 +55,14 @@ class BrainModel {
   // and the world action it produced (task units). Throws std::invalid_argument on non-finite values.
   void Add(const double* state, const double* stim, const double* world_action);
   size_t size() const { return targets_.size() / act_dim_; }
+  // With settings.recorded: the recording (stim_dim) perceived after the last kept transition's
+  // step, its recording model's target. Throws std::logic_error when no transition awaits one
+  // and std::invalid_argument on non-finite values.
+  void AddRecording(const double* recorded);
+  bool awaits_recording() const { return settings_.recorded && recording_targets_.size() / stim_dim_ < size(); }
   // Fits on everything kept so far (docs/spec.md §5's schedule: fresh Adam, shuffled minibatches,
-  // early stop; or the lm fitter). Throws std::logic_error with no data.
+  // early stop; or the lm fitter), then the recording model, with Adam on the same schedule, on
+  // the transitions whose recording has come. Throws std::logic_error with no data.
   FitReport Fit();
   // The lm fitter's account of the last fit (meaningful after an lm fit only).
   const LmFitReport& last_lm_report() const { return last_lm_; }
@@ -76,11 +85,17 @@ class BrainModel {
   // The parameters, the RNG and every kept transition (checkpoints; the optimiser is fresh
   // for every fit, so there is none to keep). Deserialize checks the dimensions and layer sizes
   // against this model's and throws std::runtime_error naming what differs.
+  // The recording model and its targets follow with settings.recorded, unless `legacy` (a state
+  // saved before the recording model existed: it starts unfitted, with no targets).
   void Serialize(nn::BinaryWriter& out) const;
-  void Deserialize(nn::BinaryReader& in);
+  void Deserialize(nn::BinaryReader& in, bool legacy = false);
 
   nn::Mlp& net() { return net_; }
   const nn::Mlp& net() const { return net_; }
+  // (state, stim) -> the recording after the step; only with settings.recorded (throws
+  // std::logic_error otherwise)
+  const nn::Mlp& recording_net() const;
+  double last_recording_loss() const { return last_recording_loss_; }
   int obs_dim() const { return obs_dim_; }
   // f-hat's state input: obs_dim, + act_dim with settings.previous_action, + stim_dim with .recorded
   int state_dim() const { return state_dim_; }
@@ -88,12 +103,22 @@ class BrainModel {
   int act_dim() const { return act_dim_; }
 
  private:
+  // docs/spec.md §5's Adam schedule on `net`: the first n rows of inputs_ against `targets`
+  // (`width` per row), mean squared error, minibatches drawn from `rng`.
+  FitReport FitWithAdam(nn::Mlp& net, const std::vector<float>& targets, int width, long n, copac::Rng& rng);
+
   int obs_dim_, stim_dim_, act_dim_, state_dim_;
   std::vector<double> low_, high_;
   BrainModelSettings settings_;
   nn::Mlp net_;
+  std::optional<nn::Mlp> recording_net_;
   copac::Rng rng_;
-  std::vector<float> inputs_, targets_;  // row-major, one transition per row
+  // the recording model's own stream (drawn from f-hat's initialisation), so that f-hat's fits
+  // are the same with and without it
+  copac::Rng recording_rng_;
+  std::vector<float> inputs_, targets_;   // row-major, one transition per row
+  std::vector<float> recording_targets_;  // stim_dim per row, for the first rows of inputs_
+  double last_recording_loss_ = 0.0;
   LmFitReport last_lm_;
   nn::MlpWorkspace ws_, predict_ws_;
   nn::Matrix batch_in_, batch_target_, grad_, one_;

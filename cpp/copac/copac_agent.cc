@@ -14,8 +14,6 @@ void CopacSettings::Validate() const {
   model.Validate();
   calibration.Validate();
   const FieldCheck check("CopacSettings");
-  // M-hat has no brain whose M1 could be recorded
-  check.Require(!(model.recorded && q_update), "model.recorded", "false with q_update (M-hat records nothing)", "true");
   check.Require(IsStimSearch(search), "search", "a registered stimulation search (" + StimSearchNameList() + ")",
                 "'" + search + "'");
   check.Require(grid_points >= 2, "grid_points", ">= 2", grid_points);
@@ -71,8 +69,10 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
       throw std::invalid_argument("CopacAgent: the M-hat task is " + model_task->spec().id + ", not " + spec.id);
     }
     target_search_ = MakeStimSearch(settings_.search, spec.obs_dim, stim_dim, amplitude_, settings_.target_grid_points);
-    model_mdp_ =
-        std::make_unique<ModelMdp>(std::move(model_task), model_.net(), envelope, settings_.model.previous_action);
+    std::optional<nn::Mlp> recording;
+    if (settings_.model.recorded) recording = model_.recording_net();
+    model_mdp_ = std::make_unique<ModelMdp>(std::move(model_task), model_.net(), envelope,
+                                            settings_.model.previous_action, std::move(recording));
     calibration_ = std::make_unique<QCalibration>(spec.obs_dim, q1, q2, settings_.calibration, rng_());
   }
   obs_.resize(spec.obs_dim);
@@ -85,6 +85,7 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
   applied_.resize(stim_dim);
   previous_unit_ = sim::Vec::Zero(spec.act_dim);
   recorded_ = sim::Vec::Zero(settings_.model.recorded ? stim_dim : 0);
+  reset_recorded_ = recorded_;
   model_state_ = sim::Vec::Zero(model_.state_dim());
   awaiting_percept_ = reads_percepts();
   noise_.resize(stim_dim);
@@ -136,6 +137,16 @@ void CopacAgent::Perceive(const Percept& percept) {
       if (!std::isfinite(percept.recorded[k])) throw std::invalid_argument("CopacAgent: the recording is not finite");
       recorded_[k] = percept.recorded[k];
     }
+    if (percept.world_action == nullptr) reset_recorded_ = recorded_;  // what M-hat's episodes start from
+  }
+  if (model_.awaits_recording()) {
+    // the recording after the last kept step: the recording model's target; after an episode's
+    // last step too, which f-hat never reads
+    if (percept.recorded == nullptr || percept.recorded_size != stim_dim_ || percept.world_action == nullptr) {
+      throw std::invalid_argument("CopacAgent: the step it observed awaits the recording after it (" +
+                                  std::to_string(stim_dim_) + " electrodes)");
+    }
+    model_.AddRecording(percept.recorded);
   }
   if (percept.world_action == nullptr || percept.episode_over) {
     previous_unit_.setZero();  // a reset, or the end: the next episode starts from zero
@@ -175,10 +186,12 @@ void CopacAgent::EndEpisode() {
 namespace {
 // 2 added the counters model_fits_not_converged and the searches' unconverged solves, 3 the
 // dropped non-finite M-hat transitions and the search by name (a registered search has no fixed
-// index); older states still load, with what they lack at 0.
+// index), 4 f-hat's recording model and the reset recording (with model.recorded); older states
+// still load, with what they lack at 0 (an unfitted recording model).
 // (model_fit_s, wall-clock time, is not state: a restored agent must save the same bytes as the
 // original; the runner's checkpoint carries it.)
-constexpr char kCopacStateTag[] = "CopacAgent/3";
+constexpr char kCopacStateTag[] = "CopacAgent/4";
+constexpr char kCopacStateTagV3[] = "CopacAgent/3";
 constexpr char kCopacStateTagV2[] = "CopacAgent/2";
 constexpr char kCopacStateTagV1[] = "CopacAgent/1";
 
@@ -211,12 +224,16 @@ void CopacAgent::SaveState(nn::BinaryWriter& out) const {
   out.WriteU64(static_cast<uint64_t>(search_->not_converged()));
   out.WriteU64(static_cast<uint64_t>(target_search_ ? target_search_->not_converged() : 0));
   out.WriteU64(static_cast<uint64_t>(counters_.dropped_nonfinite));
+  if (settings_.model.recorded) {
+    out.WriteU64(static_cast<uint64_t>(stim_dim_));
+    out.WriteDoubles(reset_recorded_.data(), static_cast<size_t>(stim_dim_));
+  }
 }
 
 void CopacAgent::LoadState(nn::BinaryReader& in) {
   const std::string tag = in.ReadString();
-  const bool v1 = tag == kCopacStateTagV1, v2 = tag == kCopacStateTagV2;
-  if (tag != kCopacStateTag && !v1 && !v2) {
+  const bool v1 = tag == kCopacStateTagV1, v2 = tag == kCopacStateTagV2, v3 = tag == kCopacStateTagV3;
+  if (tag != kCopacStateTag && !v1 && !v2 && !v3) {
     throw std::runtime_error(in.context() + ": holds the state of '" + tag + "', not of a CopAC agent ('" +
                              kCopacStateTag + "')");
   }
@@ -234,7 +251,7 @@ void CopacAgent::LoadState(nn::BinaryReader& in) {
     differs("random_collection", random_collection ? "true" : "false", settings_.random_collection ? "true" : "false");
   }
   rng_ = copac::LoadRng(in.ReadString(), in.context());
-  model_.Deserialize(in);
+  model_.Deserialize(in, /*legacy=*/v1 || v2 || v3);
   for (nn::Mlp& q : q_) q.DeserializeParameters(in, "critic");
   const bool has_calibration = in.ReadU32() != 0;
   if (has_calibration != static_cast<bool>(calibration_)) {
@@ -260,6 +277,15 @@ void CopacAgent::LoadState(nn::BinaryReader& in) {
     if (target_search_) target_search_->set_not_converged(target);
   }
   counters_.dropped_nonfinite = v1 || v2 ? 0 : in.ReadCounter("the dropped non-finite M-hat transitions");
+  reset_recorded_.setZero();
+  if (settings_.model.recorded && !(v1 || v2 || v3)) {
+    if (in.ReadU64() != static_cast<uint64_t>(stim_dim_)) {
+      throw std::runtime_error(in.context() + ": the reset recording should have " + std::to_string(stim_dim_) +
+                               " values");
+    }
+    in.ReadDoubles(reset_recorded_.data(), static_cast<size_t>(stim_dim_));
+    if (!reset_recorded_.allFinite()) throw std::runtime_error(in.context() + ": the reset recording is not finite");
+  }
   const int32_t most = std::numeric_limits<int32_t>::max() - 1;
   if (step_in_episode_ < 0 || step_in_episode_ > most || episodes_ < 0 || episodes_ > most) {
     throw std::runtime_error(in.context() + ": the episode counters (step " + std::to_string(step_in_episode_) +
@@ -285,6 +311,10 @@ void CopacAgent::ToUnit(const double* world_action, double* unit) const {
 void CopacAgent::CalibrationPhase() {
   // M-hat runs the task through the current f_hat; each phase fits on its own data
   model_mdp_->brain_model().SetParameters(model_.net().parameters());
+  if (settings_.model.recorded) {
+    model_mdp_->recording_model().SetParameters(model_.recording_net().parameters());
+    model_mdp_->set_reset_recording(reset_recorded_);
+  }
   calibration_->Clear();
   const QCalibrationSettings& cal = settings_.calibration;
   if (!warmed_up_) {

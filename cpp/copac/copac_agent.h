@@ -7,6 +7,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -70,17 +71,19 @@ class CopacAgent : public StimulationPolicy {
   void Act(const double* obs, bool training, double* stim) override;
   void Observe(const Transition& step) override;
   // With settings.model.previous_action or .recorded: keeps what f-hat reads at the next decision
-  // (the world action, zero after a reset; the recording). Act refuses to decide before it has
-  // been told since its last decision; Perceive throws std::invalid_argument if the recording it
-  // needs is missing or of another size.
+  // (the world action, zero after a reset; the recording), and with .recorded hands the recording
+  // after an observed step to the recording model. Act refuses to decide before it has been told
+  // since its last decision; Perceive throws std::invalid_argument if the recording it needs is
+  // missing or of another size.
   void Perceive(const Percept& percept) override;
   void EndEpisode() override;
   int obs_dim() const override { return spec_.obs_dim; }
   int stim_dim() const override { return stim_dim_; }
   // f-hat (parameters, RNG, transitions), both critics as calibrated, the calibration's target
-  // critics, RNG and data, the agent's RNG, episode count, warm-up flag and counters. M-hat
-  // needs nothing: each calibration phase copies f-hat into it and resets its task from a seed
-  // drawn from the agent's RNG. The searches keep no state between decisions.
+  // critics, RNG and data, the agent's RNG, episode count, warm-up flag and counters, and with
+  // model.recorded the recording at the last reset. M-hat needs nothing: each calibration phase
+  // copies f-hat (and the recording model and reset recording) into it and resets its task from
+  // a seed drawn from the agent's RNG. The searches keep no state between decisions.
   void SaveState(nn::BinaryWriter& out) const override;
   void LoadState(nn::BinaryReader& in) override;
 
@@ -117,6 +120,7 @@ class CopacAgent : public StimulationPolicy {
   std::unique_ptr<ModelMdp> model_mdp_;
   std::unique_ptr<QCalibration> calibration_;
   sim::Vec previous_unit_, recorded_, model_state_;  // the last perceived; f-hat's input
+  sim::Vec reset_recorded_;                          // the recording perceived at the last reset
   bool awaiting_percept_;                            // f-hat reads percepts and none has come since the last decision
   int step_in_episode_ = 0;
   int episodes_ = 0;

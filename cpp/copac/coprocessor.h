@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 
 #include "copac/stimulated_brain.h"
 #include "nn/mlp.h"
@@ -58,11 +59,14 @@ class CoprocessorMdp {
 // M-hat = task + brain model: a = rescale(f_hat([s, envelope(c)])), f_hat's tanh output in
 // [-1, 1] mapped to the task's action box (the reference forgot this for Pendulum). With
 // `previous_action` f-hat reads [s, a_prev, envelope(c)], a_prev its own last output in [-1, 1]
-// units (zero after a reset), as BrainModelSettings.previous_action fits it.
+// units (zero after a reset), as BrainModelSettings.previous_action fits it. With a
+// `recording_model` (BrainModelSettings.recorded) f-hat also reads a recording r_prev after
+// a_prev: the recording model's prediction from the same input at the step before, and at a reset
+// the recording set by set_reset_recording (zero until then).
 class ModelMdp {
  public:
   ModelMdp(std::unique_ptr<sim::Task> task, nn::Mlp brain_model, safety::EnvelopeSettings envelope,
-           bool previous_action = false);
+           bool previous_action = false, std::optional<nn::Mlp> recording_model = std::nullopt);
 
   void Reset(uint64_t seed, Eigen::Ref<sim::Vec> obs);
   CoprocessorStep Step(const Eigen::Ref<const sim::Vec>& stim, Eigen::Ref<sim::Vec> obs,
@@ -70,23 +74,31 @@ class ModelMdp {
 
   sim::Task& task() { return *task_; }
   nn::Mlp& brain_model() { return model_; }
+  // Throws std::logic_error without one.
+  nn::Mlp& recording_model();
+  // What a real brain's electrodes record after a reset (stim_dim, finite), the r_prev of every
+  // M-hat episode's first step. Throws std::invalid_argument otherwise or without a recording model.
+  void set_reset_recording(const Eigen::Ref<const sim::Vec>& recorded);
   int stim_dim() const { return envelope_.dim(); }
-  // f-hat's state input the next Step reads: the last observation, then a_prev if it has one.
+  // f-hat's state input the next Step reads: the last observation, then a_prev and r_prev if it
+  // reads them.
   const sim::Vec& model_state() const { return state_; }
 
-  // The task's SaveState, the last observation, the envelope's state and a_prev if f-hat reads it
-  // (f-hat is fixed).
+  // The task's SaveState, the last observation, the envelope's state, a_prev and r_prev if f-hat
+  // reads them, and the reset recording (f-hat and the recording model are fixed).
   void SaveState(nn::BinaryWriter& out) const;
   void LoadState(nn::BinaryReader& in);
 
  private:
   std::unique_ptr<sim::Task> task_;
   nn::Mlp model_;
-  int obs_dim_, context_dim_;  // context: a_prev's act_dim entries, or none
+  std::optional<nn::Mlp> recording_;
+  int obs_dim_, action_dim_, recording_dim_;  // a_prev's entries in the state (act_dim or 0), r_prev's
   safety::StimEnvelope envelope_;
-  sim::Vec state_;  // [obs, a_prev]
+  sim::Vec state_;            // [obs, a_prev, r_prev]
+  sim::Vec reset_recording_;  // recording_dim_
   nn::Matrix input_;
-  nn::MlpWorkspace ws_;
+  nn::MlpWorkspace ws_, recording_ws_;
 };
 
 }  // namespace copac

@@ -138,8 +138,18 @@ def test_runner_feeds_fhat_the_recording_of_a_modular_rnn(tmp_path):
     f_hat = copac_cpp.Mlp.load(str(out / "f_hat.mlp"))
     assert f_hat.sizes[0] == 9 + 6 + 16 + 16  # (obs, previous action, recording, stimulation)
     assert summary["model_recorded"] is True and all(np.isfinite(summary["eval_returns"]))
-    with pytest.raises(ValueError, match="M-hat has no brain to record"):
-        run.run(run.parse_args([*flags.replace("copac-no-qupdate", "copac").split(), str(out / "x")]))
+
+
+def test_copac_calibrates_its_critic_on_mhat_with_a_predicted_recording(tmp_path):
+    # the first calibration phase comes after the fourth episode (docs/spec.md §7); a short one here
+    flags = "--task myoElbowPose1D6MRandom-v0 --method copac --episodes 4 --eval-episodes 1 --stim-dim 16"
+    flags += " --electrodes bryan --model-previous-action --model-recorded"
+    flags += " --calibration-episodes 1 --calibration-fit-period 50 --out"
+    summary = run.run(run.parse_args([*flags.split(), str(tmp_path / "rec")]))
+    with open(tmp_path / "rec" / "progress.csv") as f:
+        last = list(csv.DictReader(f))[-1]
+    assert summary["model_recorded"] is True and int(last["model_steps"]) > 0
+    assert int(last["dropped_nonfinite"]) == 0 and all(np.isfinite(summary["eval_returns"]))
 
 
 def test_an_agent_reading_the_previous_action_must_be_told_it():

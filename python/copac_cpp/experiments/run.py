@@ -153,7 +153,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--model-recorded",
         action="store_true",
         help="CopAC's f-hat also reads the electrodes' recording of M1 (docs/spec.md §11.8; a modular RNN "
-        "brain; no Q calibration: M-hat has no brain to record, so copac-no-qupdate or copac-random)",
+        "brain); a recording model learnt beside it gives M-hat's f-hat a recording for Q calibration",
     )
     p.add_argument(
         "--collection-noise",
@@ -308,14 +308,8 @@ def check_args(args, method_rules: bool = True) -> None:
         if method_rules and getattr(args, flag, False) and not args.method.startswith("copac"):
             option = "--" + flag.replace("_", "-")
             raise ValueError(f"{option} is a CopAC option; --method {args.method} does not take it")
-    if method_rules and getattr(args, "model_recorded", False):
-        if default_brain(args) != "mrnn":
-            raise ValueError("--model-recorded reads the electrodes' recording: it needs --brain mrnn")
-        if args.method not in ("copac-no-qupdate", "copac-random"):
-            raise ValueError(
-                "--model-recorded: M-hat has no brain to record, so Q calibration cannot run; use "
-                "--method copac-no-qupdate or copac-random"
-            )
+    if method_rules and getattr(args, "model_recorded", False) and default_brain(args) != "mrnn":
+        raise ValueError("--model-recorded reads the electrodes' recording: it needs --brain mrnn")
 
 
 def warn_if_stimulation_cannot_act(mdp) -> list[int]:

@@ -99,18 +99,88 @@ TEST(Recorded, FHatThatReadsTheRecordingLearnsAHiddenDrive) {
   EXPECT_LT(loss[1], 0.25 * loss[0]) << "without " << loss[0] << ", with " << loss[1];
 }
 
-TEST(Recorded, NeedsABrainThatRecordsAndNoModelRollouts) {
+TEST(Recorded, NeedsABrainThatRecords) {
   CoprocessorMdp mdp(sim::MakeTask("Pendulum-v1", ""), std::make_unique<LaggedBrain>(), safety::EnvelopeSettings{});
   auto agent = Agent(false, false, true, true);
   EXPECT_THROW(RunEpisode(mdp, *agent, 0, true), std::invalid_argument);  // the MLP-like brain records nothing
-  CopacSettings s;
-  s.model.recorded = true;  // with q_update: M-hat would have no recording to give f-hat
-  try {
-    s.Validate();
-    FAIL() << "Validate accepted recorded with q_update";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("model.recorded"), std::string::npos) << e.what();
-  }
+}
+
+TEST(Recorded, TheRecordingModelLearnsTheNextRecordingAndMHatRollsIt) {
+  CoprocessorMdp mdp(sim::MakeTask("Pendulum-v1", ""), std::make_unique<RecordedBrain>(), safety::EnvelopeSettings{});
+  auto agent = Agent(false, true, false, true);  // Q calibration after the fourth episode
+  for (int e = 0; e < 5; ++e) RunEpisode(mdp, *agent, e, true);
+  // the next drive, 0.8 drive + 0.6 sin(3 obs[0] + obs[2]), is a function of what f-hat reads
+  // (the recording holds the drive): of mean square ~0.5 here, fitted far better than by zero
+  const double loss = agent->brain_model().last_recording_loss();
+  EXPECT_GT(loss, 0.0);  // fitted
+  EXPECT_LT(loss, 0.02);
+  EXPECT_GT(agent->counters().calibration_fits, 0);
+  EXPECT_GT(agent->counters().model_steps, 0);
+  EXPECT_EQ(agent->counters().dropped_nonfinite, 0);
+  // the recording model, its data and the reset recording survive a save and restore
+  nn::BinaryWriter out;
+  agent->SaveState(out);
+  auto restored = Agent(false, true, false, true);
+  nn::BinaryReader in(out.bytes(), "state");
+  restored->LoadState(in);
+  nn::BinaryWriter again;
+  restored->SaveState(again);
+  EXPECT_EQ(again.bytes(), out.bytes());
+  RunEpisode(mdp, *agent, 7, true);
+  RunEpisode(mdp, *restored, 7, true);
+  EXPECT_EQ(agent->critic(0).parameters(), restored->critic(0).parameters());
+}
+
+TEST(Recorded, AnObservedStepMustBeFollowedByItsRecording) {
+  auto agent = Agent(false, false, false, true);
+  const double obs[3] = {0.1, 0.9, -2.0}, recorded[2] = {0.5, -0.5}, action[1] = {0.3}, stim[2] = {0.0, 0.0};
+  agent->Perceive(Percept{nullptr, recorded, 2, false});
+  double c[2];
+  agent->Act(obs, true, c);
+  agent->Observe(Transition{obs, stim, action, -1.0, obs, false, false});
+  EXPECT_THROW(agent->Perceive(Percept{action, nullptr, 0, true}), std::invalid_argument);
+  agent->Perceive(Percept{action, recorded, 2, true});
+  EXPECT_FALSE(agent->brain_model().awaits_recording());
+}
+
+// a recording model r = 2 obs[1] + applied[0], f-hat tanh(0.1 r_prev[0]): M-hat steps both
+TEST(Recorded, ModelMdpFeedsFHatThePredictedRecording) {
+  const int in = 3 + 2 + 2;  // obs, r_prev, stim
+  nn::Mlp f(nn::MlpSettings{{in, 1, 1}, nn::Activation::kIdentity, nn::Activation::kTanh});
+  f.parameters().setZero();
+  f.weight(0)(0, 3) = 1.0f;
+  f.weight(1)(0, 0) = 0.1f;
+  nn::Mlp r(nn::MlpSettings{{in, 2}, nn::Activation::kIdentity, nn::Activation::kIdentity});
+  r.parameters().setZero();
+  r.weight(0)(0, 1) = 2.0f;
+  r.weight(0)(0, 5) = 1.0f;
+  ModelMdp mhat(sim::MakeTask("Pendulum-v1", ""), f, safety::EnvelopeSettings{}, false, r);
+  EXPECT_EQ(mhat.stim_dim(), 2);
+  sim::Vec reset(2), obs(3), action(1), applied(2), stim(2);
+  reset << 3.0, -1.0;
+  mhat.set_reset_recording(reset);
+  mhat.Reset(1, obs);
+  EXPECT_EQ(mhat.model_state().tail(2), reset);
+  stim << 0.5, 0.0;
+  const double y = obs[1];
+  mhat.Step(stim, obs, action, applied);
+  EXPECT_NEAR(action[0], 2.0 * std::tanh(0.3), 1e-5);  // f-hat read the reset recording
+  EXPECT_NEAR(mhat.model_state()[3], 2.0 * y + applied[0], 1e-5);
+  EXPECT_EQ(mhat.model_state()[4], 0.0);
+  nn::BinaryWriter out;
+  mhat.SaveState(out);
+  ModelMdp copy(sim::MakeTask("Pendulum-v1", ""), f, safety::EnvelopeSettings{}, false, r);
+  nn::BinaryReader saved(out.bytes(), "state");
+  copy.LoadState(saved);
+  EXPECT_EQ(copy.model_state(), mhat.model_state());
+  copy.Reset(2, obs);  // the reset recording came with the state
+  EXPECT_EQ(copy.model_state().tail(2), reset);
+
+  reset[0] = std::nan("");
+  EXPECT_THROW(mhat.set_reset_recording(reset), std::invalid_argument);
+  nn::Mlp narrow(nn::MlpSettings{{in, 1}, nn::Activation::kIdentity, nn::Activation::kIdentity});
+  EXPECT_THROW(ModelMdp(sim::MakeTask("Pendulum-v1", ""), f, safety::EnvelopeSettings{}, false, narrow),
+               std::invalid_argument);
 }
 
 TEST(PreviousAction, TheAgentRefusesToDecideTwiceWithoutBeingToldTheAction) {

@@ -191,17 +191,24 @@ TEST(PolicyCheckpointFile, TheFitAndSearchCountersSurviveARestore) {
   EXPECT_EQ(restored->search_not_converged(), agent->search_not_converged());
   EXPECT_EQ(StateBytes(*restored), StateBytes(*agent));
 
-  // states of the older formats still load, with the counts they lack at 0: "CopacAgent/2" has no
-  // dropped-transition count at the end; "CopacAgent/1" neither, nor the unconverged-fit count
-  // before the M-hat step count, nor the search counts; both saved the search as its index among
-  // the four built-in ones (lbfgs: 3) where /3 saves its name
+  // states of the older formats still load, with the counts they lack at 0: "CopacAgent/3" is
+  // /4 without the recording model (this agent has none); "CopacAgent/2" has no dropped-transition
+  // count at the end; "CopacAgent/1" neither, nor the unconverged-fit count before the M-hat step
+  // count, nor the search counts; both saved the search as its index among the four built-in ones
+  // (lbfgs: 3) where /3 saves its name
+  const std::string v4 = StateBytes(*agent);
+  std::string v3 = v4;
+  v3.replace(v3.find("CopacAgent/4"), 12, "CopacAgent/3");
+  auto from_v3 = make();
+  nn::BinaryReader in_v3(v3, "state");
+  from_v3->LoadState(in_v3);
+  EXPECT_EQ(StateBytes(*from_v3), v4);
   auto older = [](std::string bytes, const std::string& tag) {
     const size_t at = bytes.find("CopacAgent/3");
     const int32_t lbfgs = 3;
     bytes.replace(at + 12, 8 + std::string("lbfgs").size(), reinterpret_cast<const char*>(&lbfgs), 4);
     return bytes.replace(at, 12, tag);
   };
-  const std::string v3 = StateBytes(*agent);
   const std::string v2 = older(v3.substr(0, v3.size() - 8), "CopacAgent/2");
   const std::string v1 = older(v3.substr(0, v3.size() - 64) + v3.substr(v3.size() - 56, 32), "CopacAgent/1");
   auto from_v2 = make();
