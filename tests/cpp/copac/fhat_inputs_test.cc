@@ -129,6 +129,16 @@ TEST(Recorded, TheRecordingModelLearnsTheNextRecordingAndMHatRollsIt) {
   RunEpisode(mdp, *agent, 7, true);
   RunEpisode(mdp, *restored, 7, true);
   EXPECT_EQ(agent->critic(0).parameters(), restored->critic(0).parameters());
+
+  // a corrupt state is refused by name, never loaded: the reset recording (the last 2 doubles)
+  // not finite, the state cut short
+  std::string bad = out.bytes();
+  const double nan = std::nan("");
+  std::memcpy(&bad[bad.size() - 8], &nan, 8);
+  nn::BinaryReader corrupt(bad, "state");
+  EXPECT_THROW(Agent(false, true, false, true)->LoadState(corrupt), std::runtime_error);
+  nn::BinaryReader cut(out.bytes().substr(0, out.bytes().size() - 12), "state");
+  EXPECT_THROW(Agent(false, true, false, true)->LoadState(cut), std::runtime_error);
 }
 
 TEST(Recorded, AnObservedStepMustBeFollowedByItsRecording) {
