@@ -42,7 +42,7 @@ SettingsRecord BrainModelSettings::Record() const {
 }
 
 BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, std::vector<double> act_high,
-                       BrainModelSettings settings, uint64_t seed)
+                       BrainModelSettings settings, uint64_t seed, bool learn_recording)
     : obs_dim_(obs_dim),
       stim_dim_(stim_dim),
       act_dim_(static_cast<int>(act_low.size())),
@@ -58,7 +58,8 @@ BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, s
   }
   std::mt19937_64 init(rng_());
   net_.InitUniform(init);
-  if (settings_.recorded) {
+  if (learn_recording) {
+    if (!settings_.recorded) throw std::invalid_argument("BrainModel: a recording model needs settings.recorded");
     recording_net_.emplace(nn::StackedMlp(state_dim_ + stim_dim, settings_.hidden, stim_dim, nn::Activation::kRelu,
                                           nn::Activation::kIdentity));
     recording_net_->InitUniform(init);
@@ -68,7 +69,7 @@ BrainModel::BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, s
 }
 
 const nn::Mlp& BrainModel::recording_net() const {
-  if (!recording_net_) throw std::logic_error("BrainModel: the recording model needs settings.recorded");
+  if (!recording_net_) throw std::logic_error("BrainModel: this f-hat learns no recording model");
   return *recording_net_;
 }
 
@@ -140,8 +141,8 @@ void BrainModel::Add(const double* state, const double* stim, const double* worl
 
 void BrainModel::AddRecording(const double* recorded) {
   if (!awaits_recording()) {
-    throw std::logic_error(settings_.recorded ? "BrainModel::AddRecording: no kept transition awaits its recording"
-                                              : "BrainModel::AddRecording needs settings.recorded");
+    throw std::logic_error(recording_net_ ? "BrainModel::AddRecording: no kept transition awaits its recording"
+                                          : "BrainModel::AddRecording: this f-hat learns no recording model");
   }
   for (int k = 0; k < stim_dim_; ++k) {
     if (!std::isfinite(recorded[k]))

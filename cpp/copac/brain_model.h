@@ -34,9 +34,7 @@ struct BrainModelSettings {
   // f-hat also reads, after the observation (docs/spec.md §11.8): the world action of the step
   // before in [-1, 1] units (zero at an episode's first step), and the electrodes' recording of M1
   // (one value per electrode, so stim_dim). A recurrent brain's action depends on its hidden state,
-  // of which both tell part. With `recorded` a second MLP of the same inputs and widths (linear
-  // output) also learns the recording after the step, so that M-hat can feed f-hat a recording of
-  // its own and Q calibration can run (an extension of the paper, docs/spec.md §11.8).
+  // of which both tell part.
   bool previous_action = false;
   bool recorded = false;
   LmFitSettings lm;  // the lm fitter's (lr .. min_improvement are Adam's)
@@ -47,19 +45,23 @@ struct BrainModelSettings {
 
 class BrainModel {
  public:
+  // With `learn_recording` (needs settings.recorded) a second MLP of f-hat's inputs and widths
+  // (linear output) also learns the recording after each step, so that M-hat can feed f-hat a
+  // recording of its own and Q calibration can run (docs/spec.md §11.8); without Q calibration
+  // nothing would use it.
   BrainModel(int obs_dim, int stim_dim, std::vector<double> act_low, std::vector<double> act_high,
-             BrainModelSettings settings, uint64_t seed);
+             BrainModelSettings settings, uint64_t seed, bool learn_recording = false);
 
   // Keeps one real transition: the model state (state_dim: the observation, then the previous
   // world action in [-1, 1] units and the recording, as the settings ask), the stimulation the brain received
   // and the world action it produced (task units). Throws std::invalid_argument on non-finite values.
   void Add(const double* state, const double* stim, const double* world_action);
   size_t size() const { return targets_.size() / act_dim_; }
-  // With settings.recorded: the recording (stim_dim) perceived after the last kept transition's
-  // step, its recording model's target. Throws std::logic_error when no transition awaits one
+  // With the recording model: the recording (stim_dim) perceived after the last kept transition's
+  // step, its target. Throws std::logic_error when no transition awaits one
   // and std::invalid_argument on non-finite values.
   void AddRecording(const double* recorded);
-  bool awaits_recording() const { return settings_.recorded && recording_targets_.size() / stim_dim_ < size(); }
+  bool awaits_recording() const { return recording_net_ && recording_targets_.size() / stim_dim_ < size(); }
   // Fits on everything kept so far (docs/spec.md §5's schedule: fresh Adam, shuffled minibatches,
   // early stop; or the lm fitter), then the recording model, with Adam on the same schedule, on
   // the transitions whose recording has come. Throws std::logic_error with no data.
@@ -85,14 +87,14 @@ class BrainModel {
   // The parameters, the RNG and every kept transition (checkpoints; the optimiser is fresh
   // for every fit, so there is none to keep). Deserialize checks the dimensions and layer sizes
   // against this model's and throws std::runtime_error naming what differs.
-  // The recording model and its targets follow with settings.recorded, unless `legacy` (a state
+  // The recording model and its targets follow if there is one, unless `legacy` (a state
   // saved before the recording model existed: it starts unfitted, with no targets).
   void Serialize(nn::BinaryWriter& out) const;
   void Deserialize(nn::BinaryReader& in, bool legacy = false);
 
   nn::Mlp& net() { return net_; }
   const nn::Mlp& net() const { return net_; }
-  // (state, stim) -> the recording after the step; only with settings.recorded (throws
+  // (state, stim) -> the recording after the step; only with learn_recording (throws
   // std::logic_error otherwise)
   const nn::Mlp& recording_net() const;
   double last_recording_loss() const { return last_recording_loss_; }

@@ -53,7 +53,7 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
       amplitude_((envelope.Validate(), envelope.amplitude)),
       settings_((settings.Validate(), std::move(settings))),
       rng_(seed),
-      model_(spec.obs_dim, stim_dim, spec.act_low, spec.act_high, settings_.model, rng_()),
+      model_(spec.obs_dim, stim_dim, spec.act_low, spec.act_high, settings_.model, rng_(), learns_recording()),
       q_{q1, q2} {
   if (stim_dim < 1) throw std::invalid_argument("CopacAgent: stim_dim should be >= 1, got " + std::to_string(stim_dim));
   for (const nn::Mlp& q : q_) {
@@ -71,7 +71,7 @@ CopacAgent::CopacAgent(const sim::TaskSpec& spec, int stim_dim, const nn::Mlp& q
     }
     target_search_ = MakeStimSearch(settings_.search, spec.obs_dim, stim_dim, amplitude_, settings_.target_grid_points);
     std::optional<nn::Mlp> recording;
-    if (settings_.model.recorded) recording = model_.recording_net();
+    if (learns_recording()) recording = model_.recording_net();
     model_mdp_ = std::make_unique<ModelMdp>(std::move(model_task), model_.net(), envelope,
                                             settings_.model.previous_action, std::move(recording));
     calibration_ = std::make_unique<QCalibration>(spec.obs_dim, q1, q2, settings_.calibration, rng_());
@@ -225,7 +225,7 @@ void CopacAgent::SaveState(nn::BinaryWriter& out) const {
   out.WriteU64(static_cast<uint64_t>(search_->not_converged()));
   out.WriteU64(static_cast<uint64_t>(target_search_ ? target_search_->not_converged() : 0));
   out.WriteU64(static_cast<uint64_t>(counters_.dropped_nonfinite));
-  if (settings_.model.recorded) {
+  if (learns_recording()) {
     out.WriteU64(static_cast<uint64_t>(stim_dim_));
     out.WriteDoubles(reset_recorded_.data(), static_cast<size_t>(stim_dim_));
   }
@@ -279,7 +279,7 @@ void CopacAgent::LoadState(nn::BinaryReader& in) {
   }
   counters_.dropped_nonfinite = v1 || v2 ? 0 : in.ReadCounter("the dropped non-finite M-hat transitions");
   reset_recorded_.setZero();
-  if (settings_.model.recorded && !(v1 || v2 || v3)) {
+  if (learns_recording() && !(v1 || v2 || v3)) {
     if (in.ReadU64() != static_cast<uint64_t>(stim_dim_)) {
       throw std::runtime_error(in.context() + ": the reset recording should have " + std::to_string(stim_dim_) +
                                " values");
@@ -312,7 +312,7 @@ void CopacAgent::ToUnit(const double* world_action, double* unit) const {
 void CopacAgent::CalibrationPhase() {
   // M-hat runs the task through the current f_hat; each phase fits on its own data
   model_mdp_->brain_model().SetParameters(model_.net().parameters());
-  if (settings_.model.recorded) {
+  if (learns_recording()) {
     model_mdp_->recording_model().SetParameters(model_.recording_net().parameters());
     model_mdp_->set_reset_recording(reset_recorded_);
   }

@@ -80,7 +80,7 @@ class CopacAgent : public StimulationPolicy {
   int stim_dim() const override { return stim_dim_; }
   // f-hat (parameters, RNG, transitions), both critics as calibrated, the calibration's target
   // critics, RNG and data, the agent's RNG, episode count, warm-up flag and counters, and with
-  // model.recorded the recording at the last reset. M-hat needs nothing: each calibration phase
+  // a recording model the recording at the last reset. M-hat needs nothing: each calibration phase
   // copies f-hat (and the recording model and reset recording) into it and resets its task from
   // a seed drawn from the agent's RNG. The searches keep no state between decisions.
   void SaveState(nn::BinaryWriter& out) const override;
@@ -107,6 +107,8 @@ class CopacAgent : public StimulationPolicy {
   // action, the recording), as last perceived.
   const sim::Vec& ModelState(const double* obs);
   bool reads_percepts() const { return settings_.model.previous_action || settings_.model.recorded; }
+  // f-hat's recording model (BrainModel's learn_recording) serves M-hat only: Q calibration
+  bool learns_recording() const { return settings_.model.recorded && settings_.q_update; }
 
   sim::TaskSpec spec_;
   int stim_dim_;

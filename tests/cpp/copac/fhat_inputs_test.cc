@@ -110,7 +110,8 @@ TEST(Recorded, TheRecordingModelLearnsTheNextRecordingAndMHatRollsIt) {
   auto agent = Agent(false, true, false, true);  // Q calibration after the fourth episode
   for (int e = 0; e < 5; ++e) RunEpisode(mdp, *agent, e, true);
   // the next drive, 0.8 drive + 0.6 sin(3 obs[0] + obs[2]), is a function of what f-hat reads
-  // (the recording holds the drive): of mean square ~0.5 here, fitted far better than by zero
+  // (the recording holds the drive): of mean square 0.76 over five unstimulated episodes, fitted
+  // far better than by zero
   const double loss = agent->brain_model().last_recording_loss();
   EXPECT_GT(loss, 0.0);  // fitted
   EXPECT_LT(loss, 0.02);
@@ -142,7 +143,9 @@ TEST(Recorded, TheRecordingModelLearnsTheNextRecordingAndMHatRollsIt) {
 }
 
 TEST(Recorded, AnObservedStepMustBeFollowedByItsRecording) {
-  auto agent = Agent(false, false, false, true);
+  // without Q calibration nothing would use a recording model, so none is learnt
+  EXPECT_THROW(Agent(false, false, false, true)->brain_model().recording_net(), std::logic_error);
+  auto agent = Agent(false, true, false, true);
   const double obs[3] = {0.1, 0.9, -2.0}, recorded[2] = {0.5, -0.5}, action[1] = {0.3}, stim[2] = {0.0, 0.0};
   agent->Perceive(Percept{nullptr, recorded, 2, false});
   double c[2];
