@@ -160,6 +160,8 @@ void BindAgent(py::module_& m) {
   DefPartField(copac_settings, "calibration_warmup_steps", calibration, &QCalibrationSettings::warmup_steps);
   DefPartField(copac_settings, "calibration_episodes", calibration, &QCalibrationSettings::episodes_per_phase);
   DefPartField(copac_settings, "calibration_fit_period", calibration, &QCalibrationSettings::fit_period);
+  DefPartField(copac_settings, "calibration_first_episode", calibration, &QCalibrationSettings::first_episode,
+               "the first real episode after which a calibration phase runs (docs/spec.md §7: 4)");
   DefPartField(copac_settings, "calibration_gamma", calibration, &QCalibrationSettings::gamma);
   copac_settings.def_property(
       "calibration_lr", [](const CopacSettings& s) { return Decimal(s.calibration.lr); },
@@ -175,11 +177,13 @@ void BindAgent(py::module_& m) {
             return py::make_tuple(s.search, BrainModelFitterName(s.model.fitter), s.grid_points, s.target_grid_points,
                                   s.q_update, s.random_collection, s.model.fit_period, c.warmup_steps,
                                   c.episodes_per_phase, c.fit_period, c.gamma, c.lr, c.max_epochs, c.patience,
-                                  c.min_improvement, s.model.previous_action, s.model.recorded, s.collection_noise);
+                                  c.min_improvement, s.model.previous_action, s.model.recorded, s.collection_noise,
+                                  c.first_episode);
           },
           [](const py::tuple& t) {
-            if (t.size() != 18 && t.size() != 15)  // 15: pickled before the last three fields
-              throw std::runtime_error("a pickled CopacSettings has 18 fields, got " + std::to_string(t.size()));
+            // 15 and 18: pickled before the last four and the last field
+            if (t.size() != 19 && t.size() != 18 && t.size() != 15)
+              throw std::runtime_error("a pickled CopacSettings has 19 fields, got " + std::to_string(t.size()));
             CopacSettings s;
             s.search = t[0].cast<std::string>();
             s.model.fitter = ParseBrainModelFitter(t[1].cast<std::string>());
@@ -197,11 +201,12 @@ void BindAgent(py::module_& m) {
             c.max_epochs = t[12].cast<int>();
             c.patience = t[13].cast<int>();
             c.min_improvement = t[14].cast<double>();
-            if (t.size() == 18) {
+            if (t.size() >= 18) {
               s.model.previous_action = t[15].cast<bool>();
               s.model.recorded = t[16].cast<bool>();
               s.collection_noise = t[17].cast<double>();
             }
+            if (t.size() == 19) c.first_episode = t[18].cast<int>();
             s.Validate();
             return s;
           }))

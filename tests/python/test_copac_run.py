@@ -208,6 +208,19 @@ def test_runner_calibrates_q_on_lunarlander(tmp_path):
     assert len(summary["eval_returns"]) == 6 and all(np.isfinite(summary["eval_returns"]))
 
 
+def test_q_calibration_can_start_after_an_earlier_episode(tmp_path):
+    # the first phase after episode 1 instead of 4: its warm-up, then one M-hat episode per phase
+    summary = run.run(
+        run_args(tmp_path, *"--method copac --calibration-first-episode 1 --calibration-episodes 1".split())
+    )
+    rows = list(csv.DictReader(open(tmp_path / "run" / "progress.csv")))
+    model_steps = [int(r["model_steps"]) for r in rows]
+    assert model_steps[0] == 0 and 500 < model_steps[1] < model_steps[2] < model_steps[3]
+    assert summary["calibration_first_episode"] == 1
+    with pytest.raises(ValueError, match="first_episode.*>= 1.*0"):
+        run.run(run_args(tmp_path / "zero", *"--method copac --calibration-first-episode 0".split()))
+
+
 def test_results_table_summarises_run_directories(tmp_path, capsys):
     from copac_cpp.experiments import results_table
 

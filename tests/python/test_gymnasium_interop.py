@@ -342,11 +342,12 @@ def test_modular_rnn_and_settings_copies():
     copac.fitter = "lm"
     copac.model_previous_action = copac.model_recorded = True
     copac.collection_noise = 0.3
+    copac.calibration_first_episode = 2
     twin = pickle.loads(pickle.dumps(copac))
     assert twin.as_dict() == copac.as_dict() and twin.calibration_lr == copac.calibration_lr
     assert (twin.search, twin.fitter, twin.grid_points, twin.q_update) == ("cem", "lm", 7, False)
     assert twin.model_previous_action and twin.as_dict()["model"]["previous_action"] and twin.model_recorded
-    assert twin.collection_noise == 0.3
+    assert twin.collection_noise == 0.3 and twin.calibration_first_episode == 2
     for settings in (sac, copac, copac_cpp.CqlSettings(), copac_cpp.MbpoSettings()):
         for how in ("copy", "deepcopy"):
             twin = COPIES[how](settings)

@@ -44,6 +44,9 @@ def label(summary: dict) -> str:
         name += " +recorded"
     if summary.get("collection_noise"):
         name += f" noise {summary['collection_noise']:g}"
+    first = summary.get("calibration_first_episode", 4)  # docs/spec.md §7's default
+    if summary["method"] == "copac" and first != 4:
+        name += f" Q from ep {first}"
     return name
 
 

@@ -61,6 +61,7 @@ LEARNER_ONLY_OPTIONS = (
     "collection_noise",
     "calibration_fit_period",
     "calibration_episodes",
+    "calibration_first_episode",
     "train_missing",
     "out",
     "mbpo_rollouts_per_step",
@@ -173,6 +174,12 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=5,
         help="M-hat episodes after each real episode (docs/spec.md §7: 5)",
+    )
+    p.add_argument(
+        "--calibration-first-episode",
+        type=int,
+        default=4,
+        help="the first real episode after which Q is calibrated (docs/spec.md §7 and the reference: 4)",
     )
     p.add_argument(
         "--brain",
@@ -361,6 +368,7 @@ def make_policy(args, q1, q2, envelope, task):
     settings.collection_noise = args.collection_noise
     settings.calibration_fit_period = args.calibration_fit_period
     settings.calibration_episodes = args.calibration_episodes
+    settings.calibration_first_episode = args.calibration_first_episode
     if task is not None:
         model_task = make_task(args.task) if settings.q_update else None  # M-hat's own instance, stepped from C++
         return python_task_agent(task, args.stim_dim, q1, q2, envelope, settings, learner_seed, model_task)
@@ -699,6 +707,7 @@ def run(args, on_last_evaluation=None) -> dict:
         model_previous_action=args.model_previous_action,
         model_recorded=args.model_recorded,
         collection_noise=args.collection_noise,
+        calibration_first_episode=args.calibration_first_episode,
         brain=brain,
         electrodes=args.electrodes if brain == "mrnn" else None,
         eval_episodes=n,
