@@ -279,6 +279,31 @@ def test_results_table_keeps_electrode_placements_apart(tmp_path, capsys):
     assert "| copac | 0 | 100.0 | 250.0 | 0.25 | 0.25 | 0.50 | 0.50 |" in printed  # bryan: half its bound
 
 
+def test_results_table_pairs_variants_by_injury_seed(tmp_path, capsys):
+    from copac_cpp.experiments import results_table
+
+    # healthy 700 and injured 100: a return r recovers (r - 100) / 600 of the deficit
+    base = dict(task="myoHandReachFixed-v0", lesion=0.5, stim_dim=16, brain="mrnn", method="copac")
+    base.update(healthy_return=700.0, injured_return=100.0, train_returns=[0.0], wall_s=1.0)
+    finals = {("bryan", 0): (250.0, 400.0), ("bryan", 1): (400.0, 430.0), ("probe", 0): (100.0, 160.0)}
+    for (where, seed), (reference, earlier) in finals.items():
+        for first, final in ((4, reference), (1, earlier)):
+            run_dir = tmp_path / where / f"q{first}-seed{seed}"
+            run_dir.mkdir(parents=True)
+            summary = dict(base, electrodes=where, seed=seed, injury_seed=seed, calibration_first_episode=first)
+            (run_dir / "summary.json").write_text(json.dumps({**summary, "eval_returns": [100.0, final]}))
+    results_table.main([str(tmp_path), "--episodes", "0", "1", "--paired", "copac"])
+    printed = capsys.readouterr().out
+    assert "| copac Q from ep 1 | 1 | 100.0 | 430.0 |" in printed
+    assert "- copac Q from ep 1 minus copac, ep 1: +0.15 ± 0.10 over 2 (+0.25 / +0.05)" in printed  # bryan
+    assert "- copac Q from ep 1 minus copac, ep 1: +0.10 ± nan over 1 (+0.10)" in printed  # probe
+    assert "- copac Q from ep 1 minus copac, ep 1: +0.13 ± 0.06 over 3\n" in printed  # pooled
+    assert "- copac Q from ep 1 minus copac, ep 0: +0.00 ± 0.00 over 3\n" in printed
+    # copac-offline calibrates Q too, so its schedule names its row group; copac-no-qupdate's does not
+    assert results_table.label(dict(method="copac-offline", calibration_first_episode=2)) == "copac-offline Q from ep 2"
+    assert results_table.label(dict(method="copac-no-qupdate", calibration_first_episode=2)) == "copac-no-qupdate"
+
+
 def test_runner_trains_a_missing_world_agent_when_asked(tmp_path, monkeypatch):
     monkeypatch.setattr(brains, "MODELS", tmp_path / "models")
     monkeypatch.setattr(brains, "TRAINED", tmp_path / "trained")

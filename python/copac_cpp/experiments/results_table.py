@@ -1,6 +1,6 @@
 """Per-run tables of online runs: every summary.json below ROOT, grouped by task, method and seed.
 
-    python -m copac_cpp.experiments.results_table ROOT [--episodes 0 5 10 25]
+    python -m copac_cpp.experiments.results_table ROOT [--episodes 0 5 10 25] [--paired METHOD]
 
 ROOT is any tree of run directories: ROOT/TASK/METHOD/seedS, or a sweep's ROOT/runs/TASK/METHOD/
 lesionP/seedS (a sweep's oracle runs are left out; the task and method come from each summary).
@@ -17,6 +17,10 @@ holds the oracle bound of a run's injury (a sweep's ``--oracle``; matched by tas
 seed, stimulation channels and the healthy and injured returns), the table adds the bound's
 recovered fraction and each recovered fraction's share of it ("–" where the bound recovers less
 than 0.1 of the deficit: stimulation cannot help that injury).
+
+``--paired METHOD`` (a row group's name, e.g. ``"copac +action"``) adds, per table and pooled
+over the tables, every other row group's recovered fraction minus METHOD's on the same injury
+seeds at the chosen episodes: per seed, then mean ± standard error over the pairs.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ import yaml
 from copac_cpp.experiments.report_stats import episodes_to
 
 METHOD_ORDER = ["copac", "copac-no-qupdate", "copac-random", "inverse"]
+CALIBRATING_METHODS = ("copac", "copac-offline")  # the methods whose critic Q calibration updates
 # a bound that recovers less of the deficit than this leaves no share of it to speak of ("–")
 MIN_BOUND = 0.1
 
@@ -45,7 +50,7 @@ def label(summary: dict) -> str:
     if summary.get("collection_noise"):
         name += f" noise {summary['collection_noise']:g}"
     first = summary.get("calibration_first_episode", 4)  # docs/spec.md §7's default
-    if summary["method"] == "copac" and first != 4:
+    if summary["method"] in CALIBRATING_METHODS and first != 4:
         name += f" Q from ep {first}"
     return name
 
@@ -184,15 +189,56 @@ def table(task: str, methods: dict, episodes: list[int], oracles: dict | None = 
     return "\n".join(lines)
 
 
+def paired_differences(methods: dict, base: str, episodes: list[int]) -> dict:
+    """{other row group: {episode: [(seed, its recovered fraction minus base's)]}} over the seeds
+    both have; empty without base."""
+    reference = methods.get(base, {})
+    out = {}
+    for other, runs in methods.items():
+        seeds = sorted(set(runs) & set(reference))
+        if other == base or not seeds:
+            continue
+        out[other] = {}
+        for k in episodes:
+            for seed in seeds:
+                a, b = runs[seed], reference[seed]
+                h, i = b["healthy_return"], b["injured_return"]
+                d = fraction(a["eval_returns"][k], h, i) - fraction(b["eval_returns"][k], h, i)
+                out[other].setdefault(k, []).append((seed, d))
+    return out
+
+
+def paired_lines(differences: dict, base: str, per_seed: bool) -> list[str]:
+    lines = []
+    for other in sorted(differences, key=method_key):
+        for k, pairs in differences[other].items():
+            d = [x for _, x in pairs]
+            se = statistics.stdev(d) / len(d) ** 0.5 if len(d) > 1 else float("nan")
+            seeds = " (" + " / ".join(f"{x:+.2f}" for x in d) + ")" if per_seed else ""
+            lines.append(f"- {other} minus {base}, ep {k}: {statistics.mean(d):+.2f} ± {se:.2f} over {len(d)}{seeds}")
+    return lines
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("root")
     parser.add_argument("--episodes", type=int, nargs="+", default=[0, 5, 10, 25])
+    parser.add_argument("--paired", metavar="METHOD", help="recovered fractions paired by seed against this row group")
     args = parser.parse_args(argv)
     tables, oracles = load(Path(args.root))
+    pooled = {}
     for task, methods in tables.items():
         print(table(task, methods, args.episodes, oracles))
         print()
+        if args.paired:
+            differences = paired_differences(methods, args.paired, args.episodes)
+            print("\n".join([f"Paired by injury seed ({task}):", *paired_lines(differences, args.paired, True)]))
+            print()
+            for other, by_episode in differences.items():
+                for k, pairs in by_episode.items():
+                    pooled.setdefault(other, {}).setdefault(k, []).extend(pairs)
+    if args.paired and len(tables) > 1:
+        print("\n".join(["Paired, pooled over the tables:", *paired_lines(pooled, args.paired, False)]))
 
 
 if __name__ == "__main__":
