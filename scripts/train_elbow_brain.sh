@@ -3,13 +3,13 @@
 # a world SAC teacher that sees the elbow two steps late, as the modular RNN does (its observation
 # reaches M1 through AIP and F5), smooth through an action-rate cost; then three stages of DAgger
 # imitation of it, each continuing from the last brain at a lower learning rate. The brain is
-# OUT/round3/<task>.rnn; it is not installed: the packaged brain is replaced only by a better one,
-# and with it every elbow result. About 50 minutes on one core.
+# OUT/round3/<task>.rnn (not installed). On an AVX-512 machine this made the packaged elbow brain
+# (719.2 +- 74.3, at commit 12ba3a5, 38 minutes); on an AVX2 one the chain is another draw (423.5).
 #
 #   bash scripts/train_elbow_brain.sh OUT [TEACHER_ACTOR]
 #
 # With TEACHER_ACTOR (e.g. the committed models/teachers/myoElbowPose1D6MRandom-v0-obs-delay2.mlp,
-# the teacher this script made at commit 54b2e48) the teacher is not retrained.
+# the teacher this script made at commit 12ba3a5 on an AVX-512 machine) the teacher is not retrained.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:?usage: train_elbow_brain.sh OUT [TEACHER_ACTOR]}

@@ -32,8 +32,10 @@ def episode_actions(mdp, stim_dim, seed):
 
 @pytest.mark.parametrize("preset,stim_dim", [("icml", 2), ("bryan", 16)])
 def test_presets_act_as_the_electrodes_before_layouts(preset, stim_dim):
-    # recorded with the implementation before this change (ElectrodeSettings only); on the machine
-    # that recorded them the actions are bit for bit equal, the tolerance allows other CPUs' rounding
+    # first recorded with the implementation before layouts were data (ElectrodeSettings only);
+    # re-recorded from the preset path when the packaged elbow brain was replaced (the brain of
+    # docs/results-mrnn.md's reproduced chain). On the machine that recorded them the actions are
+    # bit for bit equal; the tolerance allows other CPUs' rounding
     recorded = np.load(DATA / "mrnn_preset_actions.npz")[f"{preset}_seed1"]
     by_name = episode_actions(make_coprocessor_mdp(ELBOW, "mrnn", 0.5, stim_dim, 1, preset), stim_dim, 1)
     np.testing.assert_allclose(by_name, recorded, rtol=0, atol=1e-5)
