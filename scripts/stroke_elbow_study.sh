@@ -7,7 +7,7 @@
 # variant again with Q calibrated from the first episode (OUT/PLACEMENT/q1) and without Q
 # calibration (OUT/PLACEMENT/no-q, the hand's best variant); results_table reads the subfolders
 # into their placement's table, and --paired "copac +action +recorded" pairs them by injury. On
-# icml's two electrodes and on the probe's two most responsive sites (OUT/probe-2) the
+# icml's two electrodes and on the probe's K = 2, 4, 8 most responsive sites (OUT/probe-K) the
 # previous-action variant. The sweeps resume where they stopped; the tables go to OUT/tables.md.
 #
 #   bash scripts/stroke_elbow_study.sh OUT
@@ -31,9 +31,11 @@ for placement in bryan perilesional probe; do
     --model-previous-action --model-recorded
 done
 sweep --electrodes icml --stim-dim 2 --out "$out/icml" --methods copac --model-previous-action
-sweep --electrodes probe --stim-dim 2 --out "$out/probe-2" --methods copac --model-previous-action
+for k in 2 4 8; do
+  sweep --electrodes probe --stim-dim $k --out "$out/probe-$k" --methods copac --model-previous-action
+done
 
-for placement in bryan perilesional probe icml probe-2; do
+for placement in bryan perilesional probe icml probe-2 probe-4 probe-8; do
   echo "\`python -m copac_cpp.experiments.results_table $out/$placement --episodes 0 10 25\`:"
   echo
   $py -m copac_cpp.experiments.results_table "$out/$placement" --episodes 0 10 25
