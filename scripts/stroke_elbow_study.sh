@@ -18,6 +18,7 @@ py=.venv/bin/python
 common=(--tasks myoElbowPose1D6MRandom-v0 --brain mrnn --lesions 0.5 --seeds 0 1 2 --episodes 25
         --eval-episodes 10 --workers 2)
 sweep() { $py -m copac_cpp.experiments.sweep "${common[@]}" --oracle "$@"; }
+# for a subfolder: its injuries are the parent folder's, whose bound results_table already has
 sweep_without_bound() { $py -m copac_cpp.experiments.sweep "${common[@]}" "$@"; }
 
 sweep --electrodes bryan --stim-dim 16 --out "$out/bryan" --methods copac
